@@ -1,0 +1,29 @@
+"""GINO - GPS/IMU Navigation and Orientation: INS/GNSS post-processing for mobile mapping.
+
+Conventions used everywhere in the package
+------------------------------------------
+Frames: ``i`` inertial (coincides with ECEF at the start epoch), ``e`` ECEF/WGS84, ``n``
+local north-east-down, ``b`` IMU body (forward-right-down), ``v`` vehicle (three-antenna
+frame).  Vectors are named ``name_frame`` (``vel_n``, ``f_b``, ``lever_b``); a DCM ``C_ab``
+maps frame ``b`` to ``a`` (``v_a = C_ab @ v_b``); quaternions are scalar-last and compose
+like DCMs.
+
+Units: SI and radians inside the package; degrees, deg/h, mGal and ppm only in run files,
+file formats and the GUI, converted once through :mod:`gino.units`.
+
+Time: float64 seconds on one clock per run (GPS seconds of week by default).
+
+Euler angles: roll, pitch, heading of ``C_nb`` (ZYX), heading from north, clockwise, in
+[0, 360) degrees at the boundaries.
+
+The core never imports Qt; long routines take ``progress(fraction, message)`` and
+``should_stop()`` callbacks; errors are :mod:`gino.errors` exceptions.
+"""
+
+from .errors import GinoError
+from .types import GnssData, ImuData, ImuErrorModel, InitialState, StaticWindow, Trajectory
+
+__version__ = "0.1.0"
+
+__all__ = ["GinoError", "GnssData", "ImuData", "ImuErrorModel", "InitialState",
+           "StaticWindow", "Trajectory", "__version__"]

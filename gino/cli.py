@@ -1,0 +1,77 @@
+"""The ``gino`` command.
+
+Each subcommand is a module in :mod:`gino.commands` defining ``NAME``, ``HELP``,
+``add_arguments(parser)`` and ``run(args) -> int``; they are found automatically.
+
+Exit codes: 0 success, 1 processing failed, 2 bad input (run file, data file,
+arguments), 3 internal error, 130 cancelled.  Failures print one line on stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+
+from . import __version__, commands
+from .errors import Cancelled, FileFormatError, GinoError, InputError, RunFileError
+
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERNAL, EXIT_CANCELLED = 0, 1, 2, 3, 130
+
+
+def _command_modules():
+    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
+        if not info.name.startswith("_"):
+            yield importlib.import_module(f"{commands.__name__}.{info.name}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="gino", description="GINO - GPS/IMU Navigation and Orientation post-processing")
+    parser.add_argument("--version", action="version", version=f"gino {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for mod in _command_modules():
+        p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
+        mod.add_arguments(p)
+        p.set_defaults(_run=mod.run)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "_run", None):
+        parser.print_help()
+        return EXIT_INPUT
+    try:
+        return int(args._run(args) or 0)
+    except Cancelled:
+        print("gino: cancelled", file=sys.stderr)
+        return EXIT_CANCELLED
+    except (RunFileError, FileFormatError, InputError, FileNotFoundError, IsADirectoryError,
+            PermissionError) as exc:
+        print(f"gino {args.command}: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_INPUT
+    except GinoError as exc:
+        print(f"gino {args.command}: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        print("gino: interrupted", file=sys.stderr)
+        return EXIT_CANCELLED
+    except Exception as exc:  # noqa: BLE001 - the CLI promises one line, never a traceback
+        print(f"gino {args.command}: internal error: {type(exc).__name__}: {_one_line(exc)}",
+              file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+def _one_line(exc: BaseException) -> str:
+    if isinstance(exc, OSError) and exc.filename is not None:
+        text = f"{exc.strerror}: {exc.filename}"
+    else:
+        text = str(exc)
+    return " ".join(text.split())
+
+
+if __name__ == "__main__":
+    sys.exit(main())

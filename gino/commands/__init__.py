@@ -1,0 +1,1 @@
+"""Subcommands of the ``gino`` command, one module each (see :mod:`gino.cli`)."""

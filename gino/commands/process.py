@@ -1,0 +1,37 @@
+"""``gino process RUN.toml [--out DIR]``: process a run and write its outputs."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+NAME = "process"
+HELP = "process a run file (align, integrate, write trajectory.csv and the chosen formats)"
+
+
+def add_arguments(p):
+    p.add_argument("run", help="run file (TOML)")
+    p.add_argument("--out", help="output folder (default: [output] dir of the run file)")
+    p.add_argument("--json", action="store_true",
+                   help="print the run summary as one JSON object on the last line")
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
+def run(args) -> int:
+    from ..pipeline import process, write_outputs
+    from ..report import format_summary
+    from ..runfile import load_run
+
+    cfg = load_run(args.run)
+    result, _ = process(cfg)
+    paths = write_outputs(result, cfg, args.out)
+    if args.json:
+        print(json.dumps({**result.summary, "outputs": [str(p) for p in paths]},
+                         default=str))
+    elif not args.quiet:
+        print(format_summary(result))
+        print("outputs:")
+        for p in paths:
+            print(f"  {p}")
+    sys.stdout.flush()
+    return 0

@@ -1,0 +1,164 @@
+"""One run, end to end: load, preprocess, align, integrate, write.
+
+The CLI (``gino process``) and the GUI both go through these functions, so a run saved
+from the GUI is reproduced exactly by ``gino process RUN.toml``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from .engines import get_engine
+from .errors import InputError
+from .progress import ProgressFn, StopFn, check_stop, report, sub_progress
+from .result import Result
+from .types import GnssData, ImuData, ImuErrorModel, StaticWindow, Trajectory
+
+
+@dataclass(frozen=True, eq=False)
+class RunInputs:
+    """Everything an engine needs, loaded and preprocessed.
+
+    Attributes
+    ----------
+    imu : ImuData
+        Calibrated, denoised IMU samples inside the processing window.
+    gnss : tuple of GnssData
+        One per antenna (lever arm set), inside the window, simulated outages removed.
+    error_model : ImuErrorModel
+        The IMU's 1-sigma error model (grade profile with ``[imu.errors]`` overrides).
+    static_windows : tuple of StaticWindow
+        Stationary windows given in the run file (engines may detect more).
+    imu_raw : ImuData
+        The IMU samples as read, before preprocessing and windowing.
+    gnss_all : tuple of GnssData
+        The antennas as read, outages included (for plots and evaluation).
+    reference : Trajectory or None
+        A reference trajectory to compare with (``[reference]`` of the run file).
+    gnss_outages : tuple of (float, float)
+        The simulated outage windows that were removed from ``gnss``.
+    """
+
+    imu: ImuData
+    gnss: tuple[GnssData, ...]
+    error_model: ImuErrorModel
+    static_windows: tuple[StaticWindow, ...] = ()
+    imu_raw: ImuData | None = None
+    gnss_all: tuple[GnssData, ...] = ()
+    reference: Trajectory | None = None
+    gnss_outages: tuple[tuple[float, float], ...] = ()
+
+
+def remove_outages(gnss: GnssData, outages) -> GnssData | None:
+    """``gnss`` without the epochs inside any ``[start, end]`` window; None if none left."""
+    keep = np.ones(len(gnss), bool)
+    for t0, t1 in outages:
+        keep &= ~((gnss.time_s >= t0) & (gnss.time_s <= t1))
+    return gnss.select(keep) if keep.any() else None
+
+
+def select_window(inputs: RunInputs, start_s: float | None, end_s: float | None) -> RunInputs:
+    """Restrict IMU and GNSS to ``[start_s, end_s]`` (None = open)."""
+    t0 = -np.inf if start_s is None else float(start_s)
+    t1 = np.inf if end_s is None else float(end_s)
+    imu = inputs.imu
+    keep = (imu.time_s >= t0) & (imu.time_s <= t1)
+    if keep.sum() < 2:
+        raise InputError(
+            f"processing window [{start_s}, {end_s}] holds {int(keep.sum())} IMU samples; the "
+            f"IMU record spans {imu.time_s[0]:.3f} to {imu.time_s[-1]:.3f} s")
+    gnss = []
+    for g in inputs.gnss:
+        k = (g.time_s >= t0) & (g.time_s <= t1)
+        if k.any():
+            gnss.append(g.select(k))
+    return replace(inputs, imu=imu.select(keep), gnss=tuple(gnss))
+
+
+def load_inputs(run, progress: ProgressFn = None) -> RunInputs:
+    """Read and preprocess everything a run file names.
+
+    Parameters
+    ----------
+    run : gino.runfile.RunConfig
+        A validated run.
+    progress : callable, optional
+    """
+    from . import io as gio
+    from .grades import error_model
+    from .preprocess import prepare_imu
+
+    report(progress, 0.0, "reading IMU")
+    imu_raw = gio.read_imu(run)
+    report(progress, 0.4, "reading GNSS")
+    gnss_all = tuple(gio.read_gnss(run))
+    reference = gio.read_reference(run)
+    report(progress, 0.6, "preprocessing IMU")
+    imu = prepare_imu(imu_raw, run)
+    proc = run.processing
+    outages = tuple((float(a), float(b)) for a, b in proc.get("gnss_outages", ()))
+    gnss = tuple(g for g in (remove_outages(g, outages) for g in gnss_all) if g is not None)
+    windows = tuple(StaticWindow(float(a), float(b), "given")
+                    for a, b in run.data.get("static", {}).get("windows", ()))
+    inputs = RunInputs(imu=imu, gnss=gnss, error_model=error_model(run.imu),
+                       static_windows=windows, imu_raw=imu_raw, gnss_all=gnss_all,
+                       reference=reference, gnss_outages=outages)
+    inputs = select_window(inputs, proc.get("start_s"), proc.get("end_s"))
+    report(progress, 1.0, "inputs ready")
+    return inputs
+
+
+def process(run, progress: ProgressFn = None, should_stop: StopFn = None,
+            inputs: RunInputs | None = None) -> tuple[Result, RunInputs]:
+    """Process a run: align, then integrate with the engine the run file names.
+
+    Returns the result and the inputs it was computed from.
+    """
+    from .alignment import align
+
+    t_start = time.perf_counter()
+    if inputs is None:
+        inputs = load_inputs(run, sub_progress(progress, 0.0, 0.1))
+    check_stop(should_stop)
+    report(progress, 0.1, "aligning")
+    alignment = align(inputs, run)
+    check_stop(should_stop)
+    engine = get_engine(run.processing["engine"])
+    result = engine(inputs, alignment.initial, run.processing,
+                    sub_progress(progress, 0.15, 0.95), should_stop)
+    summary = dict(result.summary)
+    summary.update(engine=result.engine, alignment=alignment.to_dict(),
+                   n_imu=len(inputs.imu), n_gnss=[len(g) for g in inputs.gnss],
+                   n_outliers=len(result.outliers),
+                   process_time_s=round(time.perf_counter() - t_start, 3))
+    report(progress, 0.95, "done")
+    return replace(result, summary=summary), inputs
+
+
+def write_outputs(result: Result, run, out_dir=None) -> list[Path]:
+    """Write the formats of ``[output] formats`` (``trajectory.csv`` always) atomically.
+
+    Returns the paths written.
+    """
+    from .io.atomic import atomic_write
+    from .io.export import write_outputs as export
+
+    out = Path(out_dir) if out_dir is not None else run.resolve(run.output.get("dir", "out"))
+    paths = export(result.trajectory, out, run.output.get("formats", ["csv"]),
+                   rate_hz=float(run.output.get("rate_hz", 0.0)), options=run.output)
+    with atomic_write(out / "summary.json") as f:
+        json.dump(result.summary, f, indent=2, default=_json_default)
+    return [*paths, out / "summary.json"]
+
+
+def _json_default(obj):
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")

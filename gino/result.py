@@ -1,0 +1,99 @@
+"""What an engine returns: the trajectory, its quality measures and the outliers found."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .types import InitialState, Trajectory
+
+
+@dataclass(frozen=True)
+class Outlier:
+    """One observation rejected by a statistical test.
+
+    Attributes
+    ----------
+    time_s : float
+        Epoch of the observation.
+    source : str
+        What was observed: an antenna name (``"ant1"``), ``"attitude"``, ``"gyro"``,
+        ``"accel"``, ``"zupt"``, ``"nhc"``, ...
+    component : str
+        Which component (``"N"``, ``"E"``, ``"D"``, ``"x"``, ``"heading"``, ``"all"``).
+    statistic : float
+        The test statistic (normalised innovation, w-test value or chi-square value).
+    test : str
+        ``"chi2"``, ``"slippage"`` or ``"w-test"``.
+    """
+
+    time_s: float
+    source: str
+    component: str
+    statistic: float
+    test: str
+
+
+@dataclass(frozen=True, eq=False)
+class InnovationSeries:
+    """Innovations of one measurement type.
+
+    Attributes
+    ----------
+    time_s : (m,) float64
+    value : (m, k) float64
+        Innovation (measurement minus prediction) in SI units.
+    sd : (m, k) float64
+        Its predicted 1-sigma (square root of the innovation covariance diagonal).
+    accepted : (m,) bool
+        False where the observation was rejected.
+    components : tuple of str
+        Names of the k components.
+    """
+
+    time_s: np.ndarray
+    value: np.ndarray
+    sd: np.ndarray
+    accepted: np.ndarray
+    components: tuple[str, ...]
+
+    @property
+    def normalised(self) -> np.ndarray:
+        return self.value / self.sd
+
+
+@dataclass(frozen=True, eq=False)
+class Result:
+    """Output of one processing run.
+
+    Attributes
+    ----------
+    engine : str
+        Engine name (``"eskf"``, ``"seed-kalman"``, ``"seed-batch"``, ``"free-inertial"``).
+    trajectory : Trajectory
+        The final solution (smoothed when the smoother ran) at every IMU epoch processed.
+    initial : InitialState
+        The initial state the engine started from.
+    forward : Trajectory or None
+        The forward-only solution when a smoother ran (for the separation plot).
+    backward : Trajectory or None
+        The backward-only solution when the engine made one.
+    outliers : tuple of Outlier
+    innovations : dict of str -> InnovationSeries
+    series : dict of str -> (n, k) arrays
+        Engine-specific per-epoch series on ``trajectory.time_s`` (e.g. ``"gyro_bias_rps"``,
+        ``"accel_bias_mps2"``, ``"separation_ned_m"``).
+    summary : dict
+        Scalars for the report (run time, counts, RMS values ...), JSON-serialisable.
+    """
+
+    engine: str
+    trajectory: Trajectory
+    initial: InitialState
+    forward: Trajectory | None = None
+    backward: Trajectory | None = None
+    outliers: tuple[Outlier, ...] = ()
+    innovations: dict = field(default_factory=dict)
+    series: dict = field(default_factory=dict)
+    summary: dict = field(default_factory=dict)
