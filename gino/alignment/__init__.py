@@ -1,0 +1,59 @@
+"""Initial alignment: where the IMU is, how fast it moves and how it is oriented at the start.
+
+``[alignment] method`` of the run file selects one of
+
+``given``
+    the state typed into the run file (:mod:`.given`);
+``static-coarse``
+    self-alignment from a static window: gravity and the Earth rate, solved as the
+    quaternion eigenvalue problem of the thesis §3 (:mod:`.coarse`);
+``antennas``
+    attitude from three GNSS antennas with known body-frame positions (§3, §6.1,
+    :mod:`.antennas`);
+``kinematic``
+    roll and pitch from the accelerometers, heading from the GNSS course over ground on a
+    straight stretch (:mod:`.kinematic`).
+
+Every method returns an :class:`AlignmentReport` whose ``initial`` is the
+:class:`~gino.types.InitialState` the engines start from, at ``initial.time_s``.
+"""
+
+from __future__ import annotations
+
+from ..errors import AlignmentError
+from ..progress import ProgressFn, StopFn, check_stop
+from ..progress import report as report_progress
+from .given import DEFAULT_SD, given_alignment
+from .report import AlignmentReport
+
+__all__ = ["AlignmentReport", "DEFAULT_SD", "align", "given_alignment"]
+
+
+def align(inputs, run, progress: ProgressFn = None, should_stop: StopFn = None) -> AlignmentReport:
+    """The initial state of a run, by the method of ``[alignment] method``.
+
+    Parameters
+    ----------
+    inputs : gino.pipeline.RunInputs
+        Loaded and preprocessed data (IMU inside the processing window).
+    run : gino.runfile.RunConfig
+        The validated run (``run.alignment``, ``run.processing`` are used).
+    progress, should_stop : callable, optional
+        Progress and cancel callbacks.
+
+    Raises
+    ------
+    gino.errors.AlignmentError
+        When the method cannot give a trustworthy state (e.g. a heading the gyros cannot
+        see); the message says why and what to use instead.
+    """
+    cfg = run.alignment
+    method = cfg.get("method", "given")
+    check_stop(should_stop)
+    report_progress(progress, 0.0, f"alignment: {method}")
+    if method == "given":
+        result = given_alignment(cfg, run.processing, inputs.imu.time_s)
+    else:
+        raise AlignmentError(f"alignment.method {method!r} is not available")
+    report_progress(progress, 1.0, "alignment done")
+    return result
