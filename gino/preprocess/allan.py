@@ -1,0 +1,198 @@
+"""Overlapping Allan deviation and a fit of the IMU noise terms.
+
+For each axis the rate is integrated to an angle (or velocity) ``theta`` and
+
+    sigma^2(tau) = < (theta_{k+2m} - 2 theta_{k+m} + theta_k)^2 > / (2 tau^2),  tau = m dt
+
+over all overlapping clusters.  Confidence intervals come from a chi-square distribution
+with the equivalent degrees of freedom of white rate noise for the overlapping estimator
+(Howe, Allan & Barnes 1981), the dominant term of inertial sensors at short ``tau``.
+
+The fit matches the error model of the grade profiles (``[imu.errors]``): white rate noise
+(angle/velocity random walk ``N``, ``sigma^2 = N^2 / tau``), a first-order Gauss-Markov bias
+of steady standard deviation ``sigma_b`` and correlation time ``T`` (the "bias instability"
+of the profiles) and a rate random walk ``K`` (``sigma^2 = K^2 tau / 3``).  The model is
+linear in ``N^2, sigma_b^2, K^2`` for a given ``T``: non-negative least squares in relative
+error on a grid of ``T``.  The classic flat-floor bias instability ``min sigma / 0.664`` is
+reported too.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+from scipy.optimize import nnls
+
+from ..errors import InputError
+from ..types import ImuData
+from ..units import DEG_H, DEG_SQRTH, MGAL, MPS_SQRTH
+
+FLOOR_FACTOR = np.sqrt(2.0 * np.log(2.0) / np.pi)    # 0.664: flat floor of flicker noise
+
+
+@dataclass(frozen=True)
+class AllanDeviation:
+    """Overlapping Allan deviation of one or more axes.
+
+    Attributes
+    ----------
+    tau_s : (m,) float64
+        Averaging times.
+    adev : (m, k) float64
+        Allan deviation, in the rate unit of the input.
+    lo, hi : (m, k) float64
+        Confidence interval bounds (``confidence`` level).
+    edf : (m,) float64
+        Equivalent degrees of freedom.
+    confidence : float
+    """
+
+    tau_s: np.ndarray
+    adev: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    edf: np.ndarray
+    confidence: float
+
+
+def _cluster_sizes(n: int, points_per_decade: int) -> np.ndarray:
+    top = max(1, n // 4)
+    m = np.unique(np.round(10.0 ** np.arange(0.0, np.log10(top) + 1e-9,
+                                              1.0 / points_per_decade)).astype(np.int64))
+    return m[m >= 1]
+
+
+def allan_deviation(rate: np.ndarray, dt_s: float, points_per_decade: int = 10,
+                    confidence: float = 0.683) -> AllanDeviation:
+    """Overlapping Allan deviation of ``rate`` (n,) or (n, k) sampled every ``dt_s``."""
+    x = np.asarray(rate, dtype=np.float64)
+    if x.ndim == 1:
+        x = x[:, None]
+    n = x.shape[0]
+    if n < 16:
+        raise InputError(f"Allan deviation needs at least 16 samples, got {n}")
+    if dt_s <= 0:
+        raise InputError(f"dt_s must be > 0, got {dt_s}")
+    theta = np.concatenate([np.zeros((1, x.shape[1])), np.cumsum((x - x.mean(axis=0)) * dt_s,
+                                                                   axis=0)])
+    ms = _cluster_sizes(n, points_per_decade)
+    avar = np.empty((ms.size, x.shape[1]))
+    for i, m in enumerate(ms):
+        d = theta[2 * m:] - 2.0 * theta[m:-m] + theta[:-2 * m]
+        avar[i] = np.mean(d * d, axis=0) / (2.0 * (m * dt_s) ** 2)
+    edf = (3.0 * (n - 1) / (2.0 * ms) - 2.0 * (n - 2) / n) * 4.0 * ms ** 2 / (4.0 * ms ** 2 + 5.0)
+    edf = np.maximum(edf, 1.0)
+    a = 0.5 * (1.0 - confidence)
+    lo = np.sqrt(avar * edf[:, None] / stats.chi2.ppf(1.0 - a, edf)[:, None])
+    hi = np.sqrt(avar * edf[:, None] / stats.chi2.ppf(a, edf)[:, None])
+    return AllanDeviation(ms * dt_s, np.sqrt(avar), lo, hi, edf, confidence)
+
+
+def gauss_markov_avar(tau_s, sigma: float, corr_time_s: float) -> np.ndarray:
+    """Allan variance of a first-order Gauss-Markov process of std ``sigma`` and time ``T``."""
+    tau = np.asarray(tau_s, dtype=np.float64)
+    t = corr_time_s
+    r = tau / t
+    return (2.0 * sigma ** 2 * t / tau) * (1.0 - (3.0 - 4.0 * np.exp(-r) + np.exp(-2.0 * r))
+                                             / (2.0 * r))
+
+
+@dataclass(frozen=True)
+class NoiseFit:
+    """Fitted noise terms of one axis (SI rate units of the input).
+
+    Attributes
+    ----------
+    white : float
+        Random walk coefficient N (rad/sqrt(s) for gyros, m/s/sqrt(s) for accelerometers).
+    gm_sigma, gm_corr_time_s : float
+        Gauss-Markov bias std (rad/s, m/s^2) and correlation time (s).
+    rate_random_walk : float
+        K (rad/s/sqrt(s), m/s^2/sqrt(s)).
+    floor_instability : float
+        Classic bias instability ``min adev / 0.664``.
+    rms_rel_residual : float
+        RMS relative misfit of the Allan variance.
+    """
+
+    white: float
+    gm_sigma: float
+    gm_corr_time_s: float
+    rate_random_walk: float
+    floor_instability: float
+    rms_rel_residual: float
+
+
+def fit_noise(ad: AllanDeviation, axis: int = 0, corr_times_s=None) -> NoiseFit:
+    """Fit ``N``, Gauss-Markov (``sigma_b``, ``T``) and ``K`` to one axis of ``ad``."""
+    tau = ad.tau_s
+    y = ad.adev[:, axis] ** 2
+    w = np.sqrt(ad.edf) / y            # relative error, each point by its reliability
+    if corr_times_s is None:
+        corr_times_s = 10.0 ** np.arange(np.log10(tau[0]), np.log10(tau[-1] * 3.0), 0.05)
+    best = None
+    for t in corr_times_s:
+        a = np.column_stack([1.0 / tau, gauss_markov_avar(tau, 1.0, t), tau / 3.0])
+        coef, rnorm = nnls(a * w[:, None], y * w)
+        if best is None or rnorm < best[0]:
+            best = (rnorm, coef, t, a)
+    _, coef, t, a = best
+    rel = (a @ coef - y) / y
+    return NoiseFit(float(np.sqrt(coef[0])), float(np.sqrt(coef[1])), float(t),
+                    float(np.sqrt(coef[2])), float(ad.adev[:, axis].min() / FLOOR_FACTOR),
+                    float(np.sqrt(np.mean(rel ** 2))))
+
+
+@dataclass(frozen=True)
+class ImuAllan:
+    """Allan analysis of a static IMU record: deviations and per-axis fits."""
+
+    gyro: AllanDeviation
+    accel: AllanDeviation
+    gyro_fit: tuple
+    accel_fit: tuple
+
+    def errors_table(self) -> dict:
+        """``[imu.errors]`` values (display units), the largest over the three axes."""
+        g, a = self.gyro_fit, self.accel_fit
+
+        def worst(fits, attr):
+            return max(getattr(f, attr) for f in fits)
+
+        def tau_of_worst(fits):
+            return max(fits, key=lambda f: f.gm_sigma).gm_corr_time_s
+
+        return {
+            "gyro_arw_deg_sqrth": worst(g, "white") / DEG_SQRTH,
+            "gyro_bias_instability_deg_h": worst(g, "gm_sigma") / DEG_H,
+            "gyro_bias_corr_time_s": tau_of_worst(g),
+            "accel_vrw_mps_sqrth": worst(a, "white") / MPS_SQRTH,
+            "accel_bias_instability_mgal": worst(a, "gm_sigma") / MGAL,
+            "accel_bias_corr_time_s": tau_of_worst(a),
+        }
+
+    def report(self) -> dict:
+        """Per-axis numbers in display units (for JSON and the GUI)."""
+        out = {}
+        for name, fits, wu, bu in (("gyro", self.gyro_fit, DEG_SQRTH, DEG_H),
+                                   ("accel", self.accel_fit, MPS_SQRTH, MGAL)):
+            wn = "arw_deg_sqrth" if name == "gyro" else "vrw_mps_sqrth"
+            bn = "deg_h" if name == "gyro" else "mgal"
+            out[name] = [{wn: f.white / wu, f"bias_instability_{bn}": f.gm_sigma / bu,
+                          "bias_corr_time_s": f.gm_corr_time_s,
+                          f"rate_random_walk_{bn}_sqrts": f.rate_random_walk / bu,
+                          f"floor_instability_{bn}": f.floor_instability / bu,
+                          "rms_rel_residual": f.rms_rel_residual} for f in fits]
+        return out
+
+
+def allan_imu(imu: ImuData, points_per_decade: int = 10) -> ImuAllan:
+    """Allan deviation and noise fit of every gyro and accelerometer axis of a static record."""
+    gyro, accel = imu.rates()
+    dt = 1.0 / imu.rate_hz
+    ag = allan_deviation(gyro, dt, points_per_decade)
+    aa = allan_deviation(accel, dt, points_per_decade)
+    return ImuAllan(ag, aa, tuple(fit_noise(ag, k) for k in range(3)),
+                    tuple(fit_noise(aa, k) for k in range(3)))

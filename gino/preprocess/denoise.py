@@ -1,0 +1,264 @@
+"""Random-noise reduction of inertial signals (thesis §5.1-5.2).
+
+* FIR low-pass filters (a moving average, or a Kaiser-window design from a cut-off
+  frequency), applied forward and then backward in time so that the result has zero phase:
+  the filtered signal stays synchronised with the GNSS (§5.1).  The zero-phase response is
+  ``|H(f)|^2``, so the stop-band attenuation in dB is twice that of one pass.
+* Wavelet denoising with PyWavelets (§5.2): multilevel decomposition (Haar or Daubechies),
+  thresholding of the detail coefficients (hard or soft, universal or SURE threshold, or
+  discarding them entirely, the "approximation only" reconstruction of the thesis' Fig. 4),
+  and reconstruction.  :func:`wavelet_bands` tells which frequency band each level holds,
+  since the level is otherwise hard to relate to frequencies.
+
+All functions work along axis 0 of ``(n,)`` or ``(n, k)`` arrays.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pywt
+from scipy import signal
+
+from ..errors import InputError, RunFileError
+from ..types import ImuData
+from ._keys import check_keys, get_choice, get_float, get_int, get_sensors
+
+WAVELET_RULES = ("universal", "sure", "zero")
+THRESHOLD_MODES = ("soft", "hard")
+
+
+# ------------------------------------------------------------------------------ FIR
+def moving_average_taps(n: int) -> np.ndarray:
+    """Coefficients of an ``n``-sample moving average."""
+    if int(n) != n or n < 1:
+        raise InputError(f"moving average length must be an integer >= 1, got {n}")
+    return np.full(int(n), 1.0 / int(n))
+
+
+def design_lowpass(cutoff_hz: float, rate_hz: float, transition_hz: float | None = None,
+                   attenuation_db: float = 60.0) -> np.ndarray:
+    """Kaiser-window FIR low-pass coefficients (one pass).
+
+    Parameters
+    ----------
+    cutoff_hz : float
+        -6 dB point of one pass (the pass band ends at ``cutoff - transition/2``, the stop
+        band starts at ``cutoff + transition/2``).
+    rate_hz : float
+        Sample rate.
+    transition_hz : float, optional
+        Width of the transition band; default a quarter of the cut-off.
+    attenuation_db : float
+        Stop-band attenuation of one pass (dB); the zero-phase filter doubles it.
+    """
+    nyq = 0.5 * rate_hz
+    if not 0.0 < cutoff_hz < nyq:
+        raise InputError(f"FIR cut-off must be between 0 and the Nyquist frequency {nyq:g} Hz, "
+                         f"got {cutoff_hz:g} Hz")
+    width = 0.25 * cutoff_hz if transition_hz is None else float(transition_hz)
+    if width <= 0 or cutoff_hz + 0.5 * width > nyq or cutoff_hz - 0.5 * width <= 0:
+        raise InputError(f"FIR transition band {width:g} Hz does not fit around the cut-off "
+                         f"{cutoff_hz:g} Hz below {nyq:g} Hz")
+    if attenuation_db < 21:
+        raise InputError(f"FIR attenuation must be at least 21 dB, got {attenuation_db:g}")
+    numtaps, beta = signal.kaiserord(attenuation_db, width / nyq)
+    numtaps |= 1    # odd length: a type-I filter, integer group delay
+    return signal.firwin(numtaps, cutoff_hz, window=("kaiser", beta), fs=rate_hz)
+
+
+def zero_phase_fir(x: np.ndarray, taps: np.ndarray) -> np.ndarray:
+    """Apply FIR ``taps`` forward then backward along axis 0 (zero phase, §5.1)."""
+    x = np.asarray(x, dtype=np.float64)
+    taps = np.asarray(taps, dtype=np.float64)
+    n = x.shape[0]
+    if n < 2:
+        raise InputError("zero_phase_fir needs at least 2 samples")
+    padlen = min(3 * taps.size, n - 1)
+    return signal.filtfilt(taps, [1.0], x, axis=0, padtype="odd", padlen=padlen)
+
+
+# -------------------------------------------------------------------------- wavelets
+def _wavelet(name: str) -> pywt.Wavelet:
+    if name != "haar" and not (name.startswith("db") and name[2:].isdigit()):
+        raise InputError(f"wavelet must be 'haar' or a Daubechies 'dbN' (N = 1..38), got {name!r}")
+    try:
+        return pywt.Wavelet(name)
+    except ValueError as exc:
+        raise InputError(f"unknown wavelet {name!r}: {exc}") from None
+
+
+def max_wavelet_level(n: int, wavelet: str) -> int:
+    """Deepest useful decomposition level for ``n`` samples."""
+    return pywt.dwt_max_level(n, _wavelet(wavelet).dec_len)
+
+
+def wavelet_bands(rate_hz: float, level: int) -> list[tuple[int, float, float]]:
+    """Frequency band (Hz) of the detail coefficients of each level, ``(level, lo, hi)``.
+
+    Level ``j`` holds roughly ``[fs / 2^(j+1), fs / 2^j]``; the approximation kept after
+    ``level`` levels is ``[0, fs / 2^(level+1)]``.  These are the bands that thresholding
+    reduces (rule ``"zero"`` removes them entirely).
+    """
+    if int(level) != level or level < 1:
+        raise InputError(f"wavelet level must be an integer >= 1, got {level}")
+    return [(j, rate_hz / 2 ** (j + 1), rate_hz / 2 ** j) for j in range(1, int(level) + 1)]
+
+
+def sure_threshold(d: np.ndarray) -> float:
+    """SureShrink threshold (Donoho & Johnstone 1995) for coefficients of unit noise.
+
+    Minimises Stein's unbiased risk estimate of soft thresholding; falls back to the
+    universal threshold when the coefficients are sparse (the hybrid rule).
+    """
+    d = np.asarray(d, dtype=np.float64).ravel()
+    n = d.size
+    universal = np.sqrt(2.0 * np.log(n))
+    if np.sum(d * d - 1.0) / n <= np.log2(n) ** 1.5 / np.sqrt(n):
+        return float(universal)
+    a = np.sort(np.abs(d))
+    a2 = a * a
+    # risk(t = a_k) = n - 2 (k+1) + sum_{i<=k} a_i^2 + (n - k - 1) a_k^2
+    k = np.arange(n)
+    risk = n - 2.0 * (k + 1) + np.cumsum(a2) + (n - k - 1) * a2
+    return float(min(a[int(np.argmin(risk))], universal))
+
+
+def wavelet_denoise(x: np.ndarray, wavelet: str = "haar", level: int = 4,
+                    threshold: str = "soft", rule: str = "universal") -> np.ndarray:
+    """Wavelet denoising along axis 0.
+
+    Parameters
+    ----------
+    x : (n,) or (n, k) array
+    wavelet : str
+        ``"haar"`` or ``"dbN"``.
+    level : int
+        Decomposition level (1 .. the maximum for the record length).
+    threshold : {"soft", "hard"}
+        How coefficients above the threshold are treated.
+    rule : {"universal", "sure", "zero"}
+        Threshold selection: ``sigma sqrt(2 ln n)`` (VisuShrink), SureShrink per level, or
+        ``"zero"`` to discard every detail coefficient (approximation only).  The noise
+        ``sigma`` comes from the median absolute deviation of the finest detail
+        coefficients (white-noise assumption), per column.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    w = _wavelet(wavelet)
+    if threshold not in THRESHOLD_MODES:
+        raise InputError(f"wavelet threshold must be one of {THRESHOLD_MODES}, got {threshold!r}")
+    if rule not in WAVELET_RULES:
+        raise InputError(f"wavelet rule must be one of {WAVELET_RULES}, got {rule!r}")
+    n = x.shape[0]
+    top = pywt.dwt_max_level(n, w.dec_len)
+    if int(level) != level or not 1 <= level <= max(top, 1):
+        raise InputError(f"wavelet level must be an integer 1..{max(top, 1)} for {n} samples "
+                         f"and {wavelet}, got {level}")
+    coeffs = pywt.wavedec(x, w, level=int(level), axis=0, mode="symmetric")
+    details = coeffs[1:]            # coarsest first, finest last
+    if rule == "zero":
+        details = [np.zeros_like(d) for d in details]
+    else:
+        sigma = np.median(np.abs(details[-1]), axis=0) / 0.6745
+        sigma = np.where(sigma > 0, sigma, np.finfo(float).tiny)
+        out = []
+        for d in details:
+            if rule == "universal":
+                t = sigma * np.sqrt(2.0 * np.log(n))
+            else:
+                dd = d.reshape(d.shape[0], -1) / sigma.reshape(1, -1)
+                t = sigma * np.array([sure_threshold(c) for c in dd.T]).reshape(sigma.shape)
+            out.append(pywt.threshold(d, t, mode=threshold) if np.ndim(t) == 0
+                       else _threshold_columns(d, t, threshold))
+        details = out
+    y = pywt.waverec([coeffs[0], *details], w, axis=0, mode="symmetric")
+    return y[:n]
+
+
+def _threshold_columns(d: np.ndarray, t: np.ndarray, mode: str) -> np.ndarray:
+    d2 = d.reshape(d.shape[0], -1)
+    t2 = np.asarray(t).reshape(-1)
+    cols = [pywt.threshold(d2[:, j], t2[j], mode=mode) for j in range(d2.shape[1])]
+    return np.stack(cols, axis=1).reshape(d.shape)
+
+
+# ----------------------------------------------------------------- run-file driven
+@dataclass(frozen=True)
+class DenoiseConfig:
+    """Validated ``[imu.denoise]`` table (see :func:`parse_denoise`)."""
+
+    method: str = "none"
+    sensors: tuple[str, ...] = ("gyro", "accel")
+    window_samples: int = 5
+    cutoff_hz: float = 0.0
+    transition_hz: float | None = None
+    attenuation_db: float = 60.0
+    wavelet: str = "haar"
+    level: int = 4
+    threshold: str = "soft"
+    rule: str = "universal"
+
+
+DENOISE_METHODS = ("none", "moving-average", "fir", "wavelet")
+
+
+def parse_denoise(table: dict | None, rate_hz: float | None = None) -> DenoiseConfig:
+    """Validate an ``[imu.denoise]`` table; errors name the key (``imu.denoise.level``)."""
+    t = dict(table or {})
+    p = "imu.denoise"
+    check_keys(t, p, ("method", "sensors", "window_samples", "cutoff_hz", "transition_hz",
+                      "attenuation_db", "wavelet", "level", "threshold", "rule"))
+    method = get_choice(t, p, "method", DENOISE_METHODS, "none")
+    cfg = DenoiseConfig(
+        method=method,
+        sensors=get_sensors(t, p, ("gyro", "accel")),
+        window_samples=get_int(t, p, "window_samples", 5, 1, 100000),
+        cutoff_hz=get_float(t, p, "cutoff_hz", 0.0, 0.0, None),
+        transition_hz=(None if "transition_hz" not in t
+                       else get_float(t, p, "transition_hz", None, 0.0, None, open_lo=True)),
+        attenuation_db=get_float(t, p, "attenuation_db", 60.0, 21.0, 300.0),
+        wavelet=get_choice(t, p, "wavelet", None, "haar"),
+        level=get_int(t, p, "level", 4, 1, 10),
+        threshold=get_choice(t, p, "threshold", THRESHOLD_MODES, "soft"),
+        rule=get_choice(t, p, "rule", WAVELET_RULES, "universal"))
+    if method == "fir" and cfg.cutoff_hz <= 0:
+        raise RunFileError(f"{p}.cutoff_hz: expected a frequency > 0 Hz for method 'fir'")
+    if method == "wavelet":
+        try:
+            _wavelet(cfg.wavelet)
+        except InputError as exc:
+                raise RunFileError(f"{p}.wavelet: {exc}") from None
+    if method == "fir" and rate_hz is not None:
+        try:
+            design_lowpass(cfg.cutoff_hz, rate_hz, cfg.transition_hz, cfg.attenuation_db)
+        except InputError as exc:
+                raise RunFileError(f"{p}.cutoff_hz: {exc}") from None
+    return cfg
+
+
+def denoise_array(x: np.ndarray, rate_hz: float, cfg: DenoiseConfig) -> np.ndarray:
+    """``x`` (n, k) denoised as ``cfg`` says."""
+    if cfg.method == "none":
+        return np.asarray(x, dtype=np.float64)
+    if cfg.method == "moving-average":
+        return zero_phase_fir(x, moving_average_taps(cfg.window_samples))
+    if cfg.method == "fir":
+        return zero_phase_fir(x, design_lowpass(cfg.cutoff_hz, rate_hz, cfg.transition_hz,
+                                                cfg.attenuation_db))
+    return wavelet_denoise(x, cfg.wavelet, cfg.level, cfg.threshold, cfg.rule)
+
+
+def denoise_imu(imu: ImuData, cfg: DenoiseConfig | dict) -> ImuData:
+    """``imu`` with the sensors named in ``cfg`` denoised (kind and time tags unchanged).
+
+    Increments are filtered as they are: on a uniform clock this equals filtering rates.
+    """
+    if isinstance(cfg, dict):
+        cfg = parse_denoise(cfg, imu.rate_hz)
+    if cfg.method == "none":
+        return imu
+    fs = imu.rate_hz
+    gyro = denoise_array(imu.gyro, fs, cfg) if "gyro" in cfg.sensors else imu.gyro
+    accel = denoise_array(imu.accel, fs, cfg) if "accel" in cfg.sensors else imu.accel
+    return replace(imu, gyro=gyro, accel=accel)

@@ -1,0 +1,174 @@
+"""IMU-GNSS time offset by cross-correlation (thesis §6.4).
+
+The IMU's own clock may be off the GNSS time by a constant (the IMU400CC could not take a
+pps, the thesis found the offset "by maximising the correlation between the IMU and GNSS
+estimates").  A signal seen by both is compared for trial offsets:
+
+* one antenna: the heading rate about the local vertical from the gyros against the
+  course rate of the GNSS velocity (when the vehicle moves faster than ``min_speed``, where
+  course follows heading);
+* three antennas: the gyro heading rate against the rate of the antenna-derived heading.
+
+The vertical is taken from the mean specific force in the body frame, so the result does
+not depend on how the IMU is mounted (z up or down): the gyro component about "down" is
+the clockwise heading rate, the same sign as the GNSS course rate.  The correlation is
+evaluated on a grid of the IMU sample interval and the peak is refined by a parabola
+through its three best points.  The offset is ``offset_s``: add it to the IMU time tags to
+put them on the GNSS clock.  Its 1-sigma is the Cramer-Rao-type bound from the peak's
+curvature, the peak correlation and the number of epochs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..earth import ned_offset
+from ..errors import InputError
+from ..types import GnssData, ImuData
+from .denoise import moving_average_taps, zero_phase_fir
+
+
+@dataclass(frozen=True)
+class SyncResult:
+    """Estimated time offset.
+
+    Attributes
+    ----------
+    offset_s : float
+        Add to the IMU time tags to put them on the GNSS clock.
+    correlation : float
+        Peak Pearson correlation of the two signals (1 = identical shape).
+    sd_offset_s : float
+        1-sigma of the offset.
+    n : int
+        Number of epochs compared.
+    lags_s, correlations : (m,) float64
+        The correlation curve (for plots).
+    signal : str
+        What was correlated.
+    """
+
+    offset_s: float
+    correlation: float
+    sd_offset_s: float
+    n: int
+    lags_s: np.ndarray
+    correlations: np.ndarray
+    signal: str
+
+    def to_dict(self) -> dict:
+        return {"offset_s": self.offset_s, "correlation": self.correlation,
+                "sd_offset_s": self.sd_offset_s, "n": self.n, "signal": self.signal}
+
+
+def _corr(a: np.ndarray, b: np.ndarray) -> float:
+    a = a - a.mean()
+    b = b - b.mean()
+    d = np.sqrt((a @ a) * (b @ b))
+    return float(a @ b / d) if d > 0 else 0.0
+
+
+def estimate_offset(t_ref: np.ndarray, ref: np.ndarray, t_imu: np.ndarray, imu_signal: np.ndarray,
+                    max_lag_s: float = 1.0, step_s: float | None = None,
+                    signal: str = "") -> SyncResult:
+    """Offset that best aligns ``imu_signal`` (tags ``t_imu``) with ``ref`` (tags ``t_ref``).
+
+    For a trial offset ``d`` the IMU signal is interpolated at ``t_ref - d`` (the IMU tag
+    that corresponds to GNSS time ``t_ref``).  Epochs of ``ref`` whose shifted time falls
+    outside the IMU record for any trial offset are left out.
+    """
+    t_ref = np.asarray(t_ref, float)
+    ref = np.asarray(ref, float)
+    t_imu = np.asarray(t_imu, float)
+    imu_signal = np.asarray(imu_signal, float)
+    if step_s is None:
+        step_s = float(np.median(np.diff(t_imu)))
+    inside = (t_ref - max_lag_s >= t_imu[0]) & (t_ref + max_lag_s <= t_imu[-1]) & np.isfinite(ref)
+    if inside.sum() < 10:
+        raise InputError(f"time sync: only {int(inside.sum())} reference epochs overlap the IMU "
+                         f"record within +-{max_lag_s} s; need at least 10")
+    tr, r = t_ref[inside], ref[inside]
+    lags = np.arange(-max_lag_s, max_lag_s + 0.5 * step_s, step_s)
+    rho = np.array([_corr(r, np.interp(tr - d, t_imu, imu_signal)) for d in lags])
+    i = int(np.argmax(rho))
+    offset = float(lags[i])
+    curvature = np.nan
+    if 0 < i < lags.size - 1:
+        y0, y1, y2 = rho[i - 1], rho[i], rho[i + 1]
+        den = y0 - 2.0 * y1 + y2
+        if den < 0:
+            offset += 0.5 * step_s * (y0 - y2) / den
+            curvature = -den / step_s ** 2
+    peak = _corr(r, np.interp(tr - offset, t_imu, imu_signal))
+    n = int(tr.size)
+    if np.isfinite(curvature) and 0 < peak < 1:
+        sd = float(np.sqrt((1.0 - peak ** 2) / (peak * n * curvature)))
+    else:
+        sd = float("inf")
+    return SyncResult(offset, peak, sd, n, lags, rho, signal)
+
+
+def vertical_rate(imu: ImuData, smooth_s: float = 0.0) -> np.ndarray:
+    """Gyro rate about the local down direction (rad/s, clockwise seen from above).
+
+    Down in the body frame is minus the direction of the mean specific force, which holds
+    for a land vehicle whose attitude stays near level, whatever the IMU mounting.
+    """
+    gyro, accel = imu.rates()
+    up_b = accel.mean(axis=0)
+    norm = np.linalg.norm(up_b)
+    if norm < 1.0:
+        raise InputError("time sync: the mean specific force is below 1 m/s^2, so the "
+                         "vertical cannot be found (are the accelerometers in m/s^2?)")
+    rate = -(gyro @ (up_b / norm))
+    n = int(round(smooth_s * imu.rate_hz))
+    if n > 1:
+        rate = zero_phase_fir(rate, moving_average_taps(n))
+    return rate
+
+
+def course_rate(gnss: GnssData, min_speed_mps: float = 3.0) -> tuple[np.ndarray, np.ndarray]:
+    """GNSS epochs and course rate (rad/s, clockwise), NaN where slower than ``min_speed``.
+
+    Uses the file's velocities when present, else central differences of the positions.
+    """
+    t = gnss.time_s
+    if len(gnss) < 5:
+        raise InputError(f"time sync: {gnss.name} has {len(gnss)} epochs; need at least 5")
+    if gnss.vel_ned_mps is not None:
+        v = gnss.vel_ned_mps[:, :2]
+    else:
+        ned = ned_offset(gnss.llh[0], gnss.llh)
+        v = np.column_stack([np.gradient(ned[:, 0], t), np.gradient(ned[:, 1], t)])
+    a = np.column_stack([np.gradient(v[:, 0], t), np.gradient(v[:, 1], t)])
+    speed2 = v[:, 0] ** 2 + v[:, 1] ** 2
+    rate = np.full(t.shape, np.nan)
+    ok = speed2 >= min_speed_mps ** 2
+    rate[ok] = (v[ok, 0] * a[ok, 1] - v[ok, 1] * a[ok, 0]) / speed2[ok]
+    return t, rate
+
+
+def sync_course(imu: ImuData, gnss: GnssData, max_lag_s: float = 1.0,
+                min_speed_mps: float = 3.0) -> SyncResult:
+    """Time offset from the gyro heading rate against one antenna's course rate."""
+    t, rate = course_rate(gnss, min_speed_mps)
+    dt_gnss = float(np.median(np.diff(t)))
+    # the GNSS course rate is a central difference over two epochs: smooth the gyros alike
+    yaw = vertical_rate(imu, smooth_s=dt_gnss)
+    return estimate_offset(t, rate, imu.time_s, yaw, max_lag_s,
+                           signal=f"gyro heading rate vs course rate of {gnss.name}")
+
+
+def sync_heading(imu: ImuData, time_s: np.ndarray, heading_rad: np.ndarray,
+                 max_lag_s: float = 1.0) -> SyncResult:
+    """Time offset from the gyro heading rate against a heading series (three antennas)."""
+    t = np.asarray(time_s, float)
+    h = np.unwrap(np.asarray(heading_rad, float))
+    if t.size < 5:
+        raise InputError(f"time sync: the heading series has {t.size} epochs; need at least 5")
+    rate = np.gradient(h, t)
+    yaw = vertical_rate(imu, smooth_s=float(np.median(np.diff(t))))
+    return estimate_offset(t, rate, imu.time_s, yaw, max_lag_s,
+                           signal="gyro heading rate vs antenna heading rate")
