@@ -86,14 +86,17 @@ def sensitivity(s: np.ndarray, w: np.ndarray) -> np.ndarray:
     s : (..., m, 3) float64
         Target-frame vectors (at the solution).
     w : (..., m) or (m,) float64
-        The weights used in the solution.
+        The weights used in the solution (``s`` and ``w`` broadcast against each other).
 
     Returns
     -------
     (..., m, 3, 3) float64
     """
     s = np.asarray(s, dtype=np.float64)
-    w = np.broadcast_to(np.asarray(w, dtype=np.float64), s.shape[:-1])
+    w = np.asarray(w, dtype=np.float64)
+    batch = np.broadcast_shapes(s.shape[:-1], w.shape)
+    s = np.broadcast_to(s, batch + (3,))
+    w = np.broadcast_to(w, batch)
     ss = np.einsum("...ja,...jb->...jab", s, s)
     n2 = np.einsum("...ja,...ja->...j", s, s)
     H = np.einsum("...j,...jab->...ab", w, n2[..., None, None] * np.eye(3) - ss)

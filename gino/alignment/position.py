@@ -1,0 +1,91 @@
+"""Position and velocity of the IMU origin from the GNSS antennas, for the initial state."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..earth import C_en, C_ne, ecef_to_llh
+from ..errors import AlignmentError
+from ..types import GnssData
+
+#: Longest GNSS gap (s) across which an antenna position is interpolated.
+MAX_INTERPOLATION_GAP_S = 1.5
+
+
+def antenna_pos_e_at(gnss: GnssData, t_s: np.ndarray,
+                     max_gap_s: float = MAX_INTERPOLATION_GAP_S) -> tuple[np.ndarray, np.ndarray]:
+    """ECEF position (m) of one antenna at ``t_s`` by linear interpolation, and a validity mask.
+
+    An epoch is valid when it lies between two solutions at most ``max_gap_s`` apart (or
+    coincides with one within 1 ms).
+    """
+    t_s = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
+    tg = gnss.time_s
+    pos = gnss.pos_e()
+    i = np.clip(np.searchsorted(tg, t_s), 1, max(tg.size - 1, 1))
+    if tg.size == 1:
+        ok = np.abs(t_s - tg[0]) < 1e-3
+        return np.broadcast_to(pos[0], (t_s.size, 3)).copy(), ok
+    t0, t1 = tg[i - 1], tg[i]
+    a = np.clip((t_s - t0) / (t1 - t0), 0.0, 1.0)
+    out = pos[i - 1] + a[:, None] * (pos[i] - pos[i - 1])
+    inside = (t_s >= t0 - 1e-3) & (t_s <= t1 + 1e-3)
+    ok = inside & ((t1 - t0 <= max_gap_s) | (np.abs(t_s - t0) < 1e-3) | (np.abs(t_s - t1) < 1e-3))
+    return out, ok
+
+
+def imu_position_static(gnss_list, t0: float, t1: float, C_nb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """IMU origin (llh) and its 1-sigma NED (m) from the antennas' solutions in ``[t0, t1]``.
+
+    Each antenna's mean ECEF position over the window, moved to the IMU origin with its lever
+    arm and the attitude ``C_nb``, then averaged over the antennas.  The sigma is the median of
+    the solutions' sigmas: GNSS errors are correlated over a window, so averaging does not
+    reduce them.
+    """
+    points, sds = [], []
+    for g in gnss_list:
+        k = (g.time_s >= t0) & (g.time_s <= t1)
+        if not k.any():
+            continue
+        p = g.pos_e()[k].mean(axis=0)
+        llh = ecef_to_llh(p)
+        points.append(p - C_en(llh[0], llh[1]) @ C_nb @ g.lever_arm_b)
+        sds.append(g.sd_ned_m[k])
+    if not points:
+        raise AlignmentError(f"no GNSS solution between {t0:.3f} and {t1:.3f} s to position "
+                             f"the alignment window")
+    return ecef_to_llh(np.mean(points, axis=0)), np.median(np.concatenate(sds), axis=0)
+
+
+def antenna_velocity_n(gnss: GnssData) -> np.ndarray:
+    """(m, 3) NED velocity (m/s) of an antenna at its epochs.
+
+    The file's velocity when it has one, otherwise central differences of the ECEF positions
+    (one-sided at the ends) rotated to the local NED frame.
+    """
+    if gnss.vel_ned_mps is not None:
+        return np.array(gnss.vel_ned_mps)
+    if len(gnss) < 2:
+        raise AlignmentError(f"antenna {gnss.name}: one epoch cannot give a velocity")
+    v_e = np.gradient(gnss.pos_e(), gnss.time_s, axis=0)
+    return np.einsum("nij,nj->ni", C_ne(gnss.llh[:, 0], gnss.llh[:, 1]), v_e)
+
+
+def imu_state_at(gnss: GnssData, t_s: float, C_nb: np.ndarray,
+                 omega_nb_b: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """IMU origin position (llh) and NED velocity at ``t_s`` from one moving antenna.
+
+    ``omega_nb_b`` (rad/s), when given, removes the lever-arm velocity ``C_nb (w x l)``.
+    """
+    p, ok = antenna_pos_e_at(gnss, np.array([t_s]))
+    if not ok[0]:
+        raise AlignmentError(f"antenna {gnss.name} has no solution near t = {t_s:.3f} s")
+    llh_a = ecef_to_llh(p[0])
+    lever_n = C_nb @ gnss.lever_arm_b
+    llh = ecef_to_llh(p[0] - C_en(llh_a[0], llh_a[1]) @ lever_n)
+    v = antenna_velocity_n(gnss)
+    vel = np.array([np.interp(t_s, gnss.time_s, v[:, k]) for k in range(3)])
+    if omega_nb_b is not None:
+        vel = vel - C_nb @ np.cross(omega_nb_b, gnss.lever_arm_b)
+    return llh, vel
+
