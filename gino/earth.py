@@ -155,14 +155,21 @@ def ecef_to_llh(pos_e) -> np.ndarray:
     return out[0] if single else out
 
 
+@numba.njit(cache=True)
+def _gravity_ned_n(lat, h):
+    out = np.zeros((lat.size, 3))
+    for i in range(lat.size):
+        out[i, 0], out[i, 2] = gravity_ned_kernel(lat[i], h[i])
+    return out
+
+
 def gravity_n(lat, h) -> np.ndarray:
     """Normal gravity in NED (m/s^2): ``(3,)`` for scalars, ``(n, 3)`` for arrays."""
     lat_a = np.asarray(lat, dtype=np.float64)
     h_a = np.asarray(h, dtype=np.float64)
     lat_b, h_b = np.broadcast_arrays(np.atleast_1d(lat_a), np.atleast_1d(h_a))
-    out = np.zeros(lat_b.shape + (3,))
-    for i, (la, hh) in enumerate(zip(lat_b.ravel(), h_b.ravel())):
-        out[i, 0], out[i, 2] = gravity_ned_kernel(float(la), float(hh))
+    out = _gravity_ned_n(np.ascontiguousarray(lat_b.ravel()), np.ascontiguousarray(h_b.ravel()))
+    out = out.reshape(lat_b.shape + (3,))
     return out[0] if lat_a.ndim == 0 and h_a.ndim == 0 else out
 
 

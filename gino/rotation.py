@@ -37,7 +37,17 @@ def _vec3(x, name):
 def rpy_to_rotation(rpy) -> Rotation:
     """``Rotation`` of ``C_nb`` from roll, pitch, heading (rad), (3,) or (n, 3)."""
     r = _vec3(rpy, "rpy")
-    return Rotation.from_euler("ZYX", r[..., ::-1])
+    # closed-form product qz(heading) qy(pitch) qx(roll): several times faster than
+    # Rotation.from_euler on long arrays
+    c = np.cos(0.5 * r)
+    s = np.sin(0.5 * r)
+    cr, cp, cy = c[..., 0], c[..., 1], c[..., 2]
+    sr, sp, sy = s[..., 0], s[..., 1], s[..., 2]
+    q = np.stack([sr * cp * cy - cr * sp * sy,
+                  cr * sp * cy + sr * cp * sy,
+                  cr * cp * sy - sr * sp * cy,
+                  cr * cp * cy + sr * sp * sy], axis=-1)
+    return Rotation.from_quat(q)
 
 
 def rpy_to_dcm(rpy) -> np.ndarray:
