@@ -1,0 +1,6 @@
+"""GINO desktop application: PySide6 + pyqtgraph front end on the :mod:`gino` core.
+
+Layout: ``state/`` holds Qt-free session and per-tab state objects (testable without Qt),
+``tabs/`` the views, ``workers.py`` the thread workers, ``dialogs/`` the dialogs,
+``plots/`` pyqtgraph helpers.  The GUI calls the core; it computes nothing itself.
+"""

@@ -1,0 +1,1 @@
+"""Dialogs: message boxes, column/unit mapping, export."""

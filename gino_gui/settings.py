@@ -1,0 +1,80 @@
+"""Settings remembered between sessions: window layout and recent files.
+
+Stored as JSON in the user's configuration folder (``$GINO_CONFIG_DIR`` when set, so tests
+use a temporary folder; else ``$XDG_CONFIG_HOME/gino``, ``%APPDATA%/gino`` or
+``~/.config/gino``).  Qt-free: the window passes its geometry as a base64 string.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from gino.io.atomic import atomic_write
+
+MAX_RECENT = 10
+
+
+def config_dir() -> Path:
+    """The folder holding ``gui.json``."""
+    env = os.environ.get("GINO_CONFIG_DIR")
+    if env:
+        return Path(env)
+    if sys.platform.startswith("win") and os.environ.get("APPDATA"):
+        return Path(os.environ["APPDATA"]) / "gino"
+    base = os.environ.get("XDG_CONFIG_HOME") or str(Path.home() / ".config")
+    return Path(base) / "gino"
+
+
+@dataclass
+class Settings:
+    """What the GUI remembers.
+
+    Attributes
+    ----------
+    geometry, window_state : str
+        Base64 of ``QMainWindow.saveGeometry()`` / ``saveState()`` ("" = default layout).
+    recent : list of str
+        Recently opened run files and projects, newest first.
+    last_dir : str
+        Folder of the last file dialog.
+    current_tab : int
+    """
+
+    geometry: str = ""
+    window_state: str = ""
+    recent: list[str] = field(default_factory=list)
+    last_dir: str = ""
+    current_tab: int = 0
+
+    def add_recent(self, path) -> None:
+        p = str(Path(path).resolve())
+        self.recent = [p] + [r for r in self.recent if r != p]
+        del self.recent[MAX_RECENT:]
+
+    def save(self, folder: Path | None = None) -> Path:
+        path = (folder or config_dir()) / "gui.json"
+        with atomic_write(path) as f:
+            json.dump(asdict(self), f, indent=2)
+        return path
+
+    @classmethod
+    def load(cls, folder: Path | None = None) -> "Settings":
+        """The saved settings; defaults when the file is missing or unreadable."""
+        path = (folder or config_dir()) / "gui.json"
+        try:
+            raw = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return cls()
+        if not isinstance(raw, dict):
+            return cls()
+        defaults = asdict(cls())
+        # keep only values of the expected type: a hand-edited file must not break the GUI
+        known = {k: raw[k] for k, v in defaults.items()
+                 if k in raw and isinstance(raw[k], type(v))}
+        s = cls(**known)
+        s.recent = [r for r in s.recent if isinstance(r, str)][:MAX_RECENT]
+        return s

@@ -1,0 +1,96 @@
+"""Alignment tab state: ``[alignment]`` (method, window, given values) and the alignment job."""
+
+from __future__ import annotations
+
+from gino.runfile import ALIGNMENT_KEYS
+
+from .session import Session
+
+METHODS = tuple(ALIGNMENT_KEYS)
+METHOD_LABELS = {
+    "given": "Given (typed in)",
+    "static-coarse": "Coarse self-alignment (static window, gravity + Earth rate)",
+    "antennas": "Three GNSS antennas",
+    "kinematic": "Kinematic (GNSS course over ground)",
+}
+#: Keys of the ``given`` method shown in the form, with labels.
+GIVEN_KEYS = (("lat_deg", "latitude (°)"), ("lon_deg", "longitude (°)"), ("h_m", "height (m)"),
+              ("roll_deg", "roll (°)"), ("pitch_deg", "pitch (°)"),
+              ("heading_deg", "heading (°)"))
+
+
+class AlignmentState:
+    def __init__(self, session: Session):
+        self.session = session
+
+    @property
+    def table(self) -> dict:
+        return self.session.section("alignment")
+
+    @property
+    def method(self) -> str:
+        return self.table.get("method", "static-coarse")
+
+    def set_method(self, method: str) -> None:
+        """Change the method, keeping only the keys the new method accepts."""
+        old = self.table
+        allowed = ALIGNMENT_KEYS[method]
+        kept = {k: v for k, v in old.items() if k in allowed}
+        kept["method"] = method
+        stash = self.session.extras.setdefault("alignment_values", {})
+        stash.update({k: v for k, v in old.items() if k != "method"})
+        for k, v in stash.items():
+            if k in allowed and k not in kept:
+                kept[k] = v
+        self.session.run["alignment"] = kept
+        self.session.changed("settings")
+
+    def set_value(self, key: str, value) -> None:
+        """Set ``[alignment] key``; None removes it."""
+        t = self.table
+        if value is None:
+            t.pop(key, None)
+        else:
+            t[key] = value
+        self.session.changed("settings")
+
+    def set_window(self, start_s: float | None, end_s: float | None) -> None:
+        t = self.table
+        for k, v in (("start_s", start_s), ("end_s", end_s)):
+            if v is None:
+                t.pop(k, None)
+            else:
+                t[k] = float(v)
+        self.session.changed("settings")
+
+    def align_job(self):
+        """A job loading the run's inputs and running :func:`gino.alignment.align`."""
+        cfg = self.session.config()
+
+        def job(progress, should_stop):
+            from gino.alignment import align
+            from gino.pipeline import load_inputs
+            from gino.progress import sub_progress
+            inputs = load_inputs(cfg, sub_progress(progress, 0.0, 0.6))
+            return align(inputs, cfg, sub_progress(progress, 0.6, 1.0), should_stop)
+        return job
+
+    def apply_report(self, report) -> None:
+        self.session.alignment = report
+        self.session.changed("alignment")
+
+    def use_as_given(self) -> None:
+        """Copy the last alignment result into ``method = "given"`` (freeze it)."""
+        rep = self.session.alignment
+        if rep is None:
+            return
+        d = rep.to_dict()
+        t = {"method": "given"}
+        for k in ("time_s", "lat_deg", "lon_deg", "h_m", "roll_deg", "pitch_deg", "heading_deg",
+                  "sd_n_m", "sd_e_m", "sd_d_m", "sd_vn_mps", "sd_ve_mps", "sd_vd_mps",
+                  "sd_roll_deg", "sd_pitch_deg", "sd_heading_deg"):
+            if d.get(k) is not None and (not k.startswith("sd_") or d[k] > 0):
+                t[k] = float(d[k])
+        t["vel_ned_mps"] = [float(d["vn_mps"]), float(d["ve_mps"]), float(d["vd_mps"])]
+        self.session.run["alignment"] = t
+        self.session.changed("settings")

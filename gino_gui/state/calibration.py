@@ -1,0 +1,154 @@
+"""Calibration tab state: a calibration session (six-face or multi-position), its static
+windows assigned to faces, the estimate, and "apply to this run" (``[imu.calibration]``)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from .session import Session
+
+FACES = ("x+", "x-", "y+", "y-", "z+", "z-")
+METHODS = ("six-face", "multi-position")
+
+
+@dataclass
+class CalibrationSession:
+    """The calibration record being worked on (kept in ``Session.extras["calibration"]``)."""
+
+    path: str = ""
+    imu: object = None
+    windows: list = field(default_factory=list)
+    lat_deg: float = 45.0
+    h_m: float = 0.0
+    method: str = "six-face"
+    result: object = None
+
+
+def read_session(path):
+    """The IMU record of a calibration session: a run file (its ``[imu]``) or an IMU file."""
+    from gino import io as gio
+    p = Path(path)
+    if p.suffix.lower() == ".toml":
+        from gino.runfile import load_run
+        return gio.read_imu(load_run(p))
+    return gio.read_imu_file(p)
+
+
+class CalibrationState:
+    def __init__(self, session: Session):
+        self.session = session
+
+    @property
+    def cal(self) -> CalibrationSession:
+        return self.session.extras.setdefault("calibration", CalibrationSession())
+
+    def load_job(self, path):
+        def job(progress, should_stop):
+            return str(Path(path).resolve()), read_session(path)
+        return job
+
+    def apply_loaded(self, value) -> None:
+        path, imu = value
+        old = self.cal
+        self.session.extras["calibration"] = CalibrationSession(path=path, imu=imu,
+                                                                lat_deg=old.lat_deg,
+                                                                h_m=old.h_m, method=old.method)
+        self.session.changed("calibration")
+
+    def set_site(self, lat_deg: float, h_m: float) -> None:
+        self.cal.lat_deg, self.cal.h_m = float(lat_deg), float(h_m)
+        self.session.changed("calibration-settings")
+
+    def set_method(self, method: str) -> None:
+        self.cal.method = method
+        self.session.changed("calibration-settings")
+
+    def detect_job(self, **options):
+        imu = self._imu()
+
+        def job(progress, should_stop):
+            from gino.preprocess.calibration import assign_faces
+            from gino.preprocess.static import detect_static_windows
+            return assign_faces(imu, detect_static_windows(imu, **options))
+        return job
+
+    def apply_windows(self, windows) -> None:
+        self.cal.windows = list(windows)
+        self.cal.result = None
+        self.session.changed("calibration")
+
+    def set_face(self, index: int, face: str) -> None:
+        w = self.cal.windows
+        w[index] = replace(w[index], label=face)
+        self.cal.result = None
+        self.session.changed("calibration")
+
+    def move_window(self, index: int, start_s: float, end_s: float) -> None:
+        from gino.preprocess.static import edit_window
+        self.cal.windows = edit_window(self.cal.windows, index, start_s, end_s)
+        self.session.changed("calibration")
+
+    def calibrate_job(self):
+        cal = self.cal
+        imu = self._imu()
+        windows = list(cal.windows)
+        lat, h, method = math.radians(cal.lat_deg), cal.h_m, cal.method
+        grade = self.session.run.get("imu", {}).get("grade")
+
+        def job(progress, should_stop):
+            from gino.preprocess import calibration, multipos
+            if method == "six-face":
+                from gino.grades import load_grade
+                model = load_grade(grade) if grade else None
+                result = calibration.six_face(imu, windows, lat, h, error_model=model)
+                notes = ()
+            else:
+                mp = multipos.multi_position(imu, windows,
+                                             gravity_mps2=calibration.local_gravity(lat, h))
+                result = mp.calibration
+                notes = tuple(f"{k}: {v:.4g}" for k, v in mp.summary().items())
+            return replace(result, messages=tuple(result.messages) + notes), result.apply(imu)
+        return job
+
+    def apply_result(self, value) -> None:
+        result, calibrated = value
+        self.cal.result = result
+        self.session.extras["calibration_applied_preview"] = calibrated
+        self.session.changed("calibration")
+
+    def apply_to_run(self) -> dict:
+        """Store the estimate as the run's ``[imu.calibration]``."""
+        from gino.errors import InputError
+        if self.cal.result is None:
+            raise InputError("no calibration yet: detect the windows and press Calibrate")
+        table = self.cal.result.to_table()
+        self.session.section("imu")["calibration"] = table
+        self.session.changed("settings")
+        return table
+
+    def _imu(self):
+        from gino.errors import InputError
+        if self.cal.imu is None:
+            raise InputError("no calibration session loaded: open its run or IMU file first")
+        return self.cal.imu
+
+
+def result_rows(result) -> list[tuple[str, str, str, float, float | None]]:
+    """(sensor, axis, quantity, value, σ) rows in display units (σ None: not estimated)."""
+    import numpy as np
+    from gino.units import DEG_H, MGAL, PPM
+    rows = []
+    for name, bias, bsd, mat, ssd, unit, bunit in (
+            ("accel", result.accel_bias, result.accel_bias_sd, result.accel_matrix,
+             result.accel_scale_sd, MGAL, "mGal"),
+            ("gyro", result.gyro_bias, result.gyro_bias_sd, result.gyro_matrix,
+             result.gyro_scale_sd, DEG_H, "deg/h")):
+        scale = 1.0 / np.diag(mat) - 1.0
+        for k, axis in enumerate("xyz"):
+            sd = None if bsd is None else float(bsd[k]) / unit
+            sc_sd = None if ssd is None or not np.isfinite(ssd[k]) else float(ssd[k]) / PPM
+            rows.append((name, axis, f"bias ({bunit})", float(bias[k]) / unit, sd))
+            rows.append((name, axis, "scale (ppm)", float(scale[k]) / PPM, sc_sd))
+    return rows

@@ -1,0 +1,135 @@
+"""Data tab state: the IMU, GNSS and reference files of the run, read through :mod:`gino.io`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .session import Session
+
+IMU_FORMATS = ("auto", "kfgins", "csv", "imr")
+GNSS_FORMATS = ("auto", "rtklib-pos", "kfgins", "csv", "nav")
+REFERENCE_FORMATS = ("auto", "nav", "rtklib-pos", "kfgins", "csv", "sbet", "trajectory-csv")
+MAX_ANTENNAS = 3
+
+
+@dataclass
+class Loaded:
+    """What a load job read (applied to the session on the GUI thread)."""
+
+    imu: object
+    gnss: list
+    reference: object
+    inspect: dict = field(default_factory=dict)
+
+
+class DataState:
+    """Edits the ``[imu]``, ``[[gnss]]`` and ``[reference]`` tables and reads the files."""
+
+    def __init__(self, session: Session):
+        self.session = session
+
+    # -- run-file edits --------------------------------------------------------------------
+    @property
+    def imu(self) -> dict:
+        return self.session.section("imu")
+
+    @property
+    def antennas(self) -> list[dict]:
+        return self.session.run.setdefault("gnss", [])
+
+    def set_imu_file(self, path, fmt: str = "auto", csv: dict | None = None) -> None:
+        imu = self.imu
+        imu["file"] = str(Path(path).resolve())
+        imu["format"] = fmt
+        if csv is not None:
+            imu["csv"] = csv
+        elif fmt != "csv":
+            imu.pop("csv", None)
+        self.session.changed("data-settings")
+
+    def set_imu_option(self, key: str, value) -> None:
+        self.imu[key] = value
+        self.session.changed("data-settings")
+
+    def add_antenna(self, path, fmt: str = "auto", lever_arm_m=(0.0, 0.0, 0.0),
+                    csv: dict | None = None) -> int:
+        """Add an antenna file; returns its index.  At most three."""
+        from gino.errors import InputError
+        ants = self.antennas
+        if len(ants) >= MAX_ANTENNAS:
+            raise InputError(f"a run has one to three GNSS antennas; {len(ants)} are loaded "
+                             f"already (remove one first)")
+        used = {a.get("name") for a in ants}
+        name = next(f"ant{i}" for i in range(1, 5) if f"ant{i}" not in used)
+        entry = {"file": str(Path(path).resolve()), "format": fmt, "name": name,
+                 "lever_arm_m": [float(v) for v in lever_arm_m]}
+        if csv is not None:
+            entry["csv"] = csv
+        ants.append(entry)
+        self.session.changed("data-settings")
+        return len(ants) - 1
+
+    def remove_antenna(self, index: int) -> None:
+        del self.antennas[index]
+        if index < len(self.session.gnss):
+            del self.session.gnss[index]
+        self.session.changed("data")
+
+    def set_antenna(self, index: int, key: str, value) -> None:
+        self.antennas[index][key] = value
+        self.session.changed("data-settings")
+
+    def set_reference(self, path, fmt: str = "auto") -> None:
+        if not path:
+            self.session.run.pop("reference", None)
+        else:
+            self.session.run["reference"] = {"file": str(Path(path).resolve()), "format": fmt}
+        self.session.changed("data-settings")
+
+    @property
+    def complete(self) -> bool:
+        """True when the run names an IMU file and at least one antenna."""
+        return bool(self.imu.get("file")) and bool(self.antennas)
+
+    # -- reading ---------------------------------------------------------------------------
+    def load_all_job(self):
+        """A job reading every file of the run (validated now, read on the worker)."""
+        cfg = self.session.config()
+
+        def job(progress, should_stop):
+            from gino import io as gio
+            from gino.progress import check_stop, report
+            report(progress, 0.0, "reading the IMU file")
+            imu = gio.read_imu(cfg)
+            check_stop(should_stop)
+            report(progress, 0.6, "reading the GNSS files")
+            gnss = list(gio.read_gnss(cfg))
+            check_stop(should_stop)
+            report(progress, 0.85, "reading the reference")
+            reference = gio.read_reference(cfg)
+            reports = inspect_files(cfg)
+            report(progress, 1.0, "data loaded")
+            return Loaded(imu, gnss, reference, reports)
+        return job
+
+    def apply_loaded(self, loaded: Loaded) -> None:
+        s = self.session
+        s.imu, s.gnss, s.reference = loaded.imu, loaded.gnss, loaded.reference
+        s.inspect = loaded.inspect
+        s.result = None
+        s.inputs = None
+        s.changed("data")
+
+
+def inspect_files(cfg) -> dict:
+    """``gino inspect`` reports of every input file of ``cfg``: path -> dict."""
+    from gino.io import inspect_file
+    out = {}
+    entries = [(cfg.imu, "imu")] + [(g, "gnss") for g in cfg.gnss]
+    if cfg.reference is not None:
+        entries.append((cfg.reference, "reference"))
+    for table, kind in entries:
+        path = cfg.resolve(table["file"])
+        out[str(path)] = inspect_file(path, table.get("format", "auto"), kind=kind)
+    return out

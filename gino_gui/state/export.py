@@ -1,0 +1,64 @@
+"""Export state: the ``[output]`` table (formats, folder, rate, time range, CRS) and the job."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .session import Session
+
+FORMAT_LABELS = {
+    "csv": "trajectory.csv (always written)",
+    "pos-att": "ASCII position and attitude files (thesis)",
+    "sbet": "Applanix SBET + smrmsg",
+    "kml": "KML track (Google Earth)",
+    "utm": "Projected coordinates (EPSG / UTM)",
+    "project": "GINO project (.h5)",
+}
+
+
+class ExportState:
+    def __init__(self, session: Session):
+        self.session = session
+
+    @property
+    def output(self) -> dict:
+        return self.session.section("output")
+
+    def set(self, key: str, value) -> None:
+        """Set ``[output] key``; None removes an optional key (start_s, end_s)."""
+        out = self.output
+        if value is None:
+            if key in out:
+                del out[key]
+                self.session.changed("settings")
+        elif out.get(key) != value:
+            out[key] = value
+            self.session.changed("settings")
+
+    def set_format(self, name: str, on: bool) -> None:
+        formats = [f for f in self.output.get("formats", ["csv"]) if f != name]
+        if on or name == "csv":
+            formats.append(name)
+        order = list(FORMAT_LABELS)
+        self.set("formats", sorted(set(formats), key=order.index))
+
+    def out_dir(self) -> Path:
+        return self.session.config().resolve(self.output.get("dir", "out"))
+
+    def export_job(self, out_dir=None):
+        """A job writing the last result in the chosen formats; returns the paths."""
+        from gino.errors import InputError
+        result = self.session.result
+        if result is None:
+            raise InputError("there is no result to export yet: run the integration first")
+        cfg = self.session.config()
+        target = Path(out_dir) if out_dir is not None else cfg.resolve(cfg.output["dir"])
+
+        def job(progress, should_stop):
+            from gino.pipeline import write_outputs
+            from gino.progress import report
+            report(progress, 0.0, "writing outputs")
+            paths = write_outputs(result, cfg, target)
+            report(progress, 1.0, "outputs written")
+            return paths
+        return job

@@ -1,0 +1,121 @@
+"""Integration tab state: engine, smoother, IMU error model, GNSS outages; the processing job."""
+
+from __future__ import annotations
+
+from gino.engines import ENGINES
+
+from .session import Session
+
+ENGINE_NAMES = tuple(ENGINES)
+ENGINE_LABELS = {
+    "eskf": "Error-state Kalman filter (21/15 states)",
+    "seed-kalman": "Thesis: decoupled attitude and position filters",
+    "seed-batch": "Thesis: batch least squares (banded)",
+    "free-inertial": "Free inertial (no GNSS)",
+}
+#: ``[imu.errors]`` keys in display units, with their labels.
+ERROR_KEYS = (
+    ("gyro_bias_deg_h", "gyro bias (°/h)"),
+    ("gyro_arw_deg_sqrth", "angle random walk (°/√h)"),
+    ("gyro_bias_instability_deg_h", "gyro bias instability (°/h)"),
+    ("gyro_bias_corr_time_s", "gyro bias correlation time (s)"),
+    ("gyro_scale_ppm", "gyro scale (ppm)"),
+    ("accel_bias_mgal", "accel bias (mGal)"),
+    ("accel_vrw_mps_sqrth", "velocity random walk (m/s/√h)"),
+    ("accel_bias_instability_mgal", "accel bias instability (mGal)"),
+    ("accel_bias_corr_time_s", "accel bias correlation time (s)"),
+    ("accel_scale_ppm", "accel scale (ppm)"),
+)
+
+
+class IntegrationState:
+    """Edits ``[processing]`` and ``[imu] grade / [imu.errors]``; makes the processing job."""
+
+    def __init__(self, session: Session):
+        self.session = session
+
+    @property
+    def processing(self) -> dict:
+        return self.session.section("processing")
+
+    @property
+    def engine(self) -> str:
+        return self.processing.get("engine", "eskf")
+
+    def set(self, key: str, value) -> None:
+        """Set ``[processing] key``."""
+        if self.processing.get(key) != value:
+            self.processing[key] = value
+            self.session.changed("settings")
+
+    @property
+    def outages(self) -> list[list[float]]:
+        return [list(map(float, w)) for w in self.processing.get("gnss_outages", [])]
+
+    def set_outages(self, windows) -> None:
+        clean = sorted([float(a), float(b)] for a, b in windows if float(b) > float(a))
+        self.set("gnss_outages", clean)
+
+    def add_outage(self, start_s: float, length_s: float) -> None:
+        self.set_outages(self.outages + [[start_s, start_s + length_s]])
+
+    def remove_outage(self, index: int) -> None:
+        w = self.outages
+        del w[index]
+        self.set_outages(w)
+
+    # -- IMU error model -------------------------------------------------------------------
+    @property
+    def grade(self) -> str:
+        return self.session.run.get("imu", {}).get("grade", "tactical")
+
+    def set_grade(self, grade: str) -> None:
+        imu = self.session.section("imu")
+        if imu.get("grade") != grade:
+            imu["grade"] = grade
+            self.session.changed("settings")
+
+    @property
+    def error_overrides(self) -> dict:
+        return dict(self.session.run.get("imu", {}).get("errors", {}))
+
+    def set_error(self, key: str, value: float | None) -> None:
+        """Override one ``[imu.errors]`` value (display units); None = use the grade's."""
+        imu = self.session.section("imu")
+        errors = dict(imu.get("errors", {}))
+        if value is None:
+            errors.pop(key, None)
+        else:
+            errors[key] = float(value)
+        if errors:
+            imu["errors"] = errors
+        else:
+            imu.pop("errors", None)
+        self.session.changed("settings")
+
+    def set_errors(self, values: dict) -> None:
+        """Replace ``[imu.errors]`` (e.g. with an Allan fit)."""
+        imu = self.session.section("imu")
+        imu["errors"] = {k: float(v) for k, v in values.items()}
+        self.session.changed("settings")
+
+    def grade_values(self) -> dict:
+        """The grade's ``[imu.errors]`` values in display units (key -> value)."""
+        from gino.grades import grade_table
+        return grade_table(self.grade)
+
+    # -- processing ------------------------------------------------------------------------
+    def process_job(self):
+        """A job running :func:`gino.pipeline.process` on the current run."""
+        cfg = self.session.config()
+
+        def job(progress, should_stop):
+            from gino.pipeline import process
+            return process(cfg, progress, should_stop)
+        return job
+
+    def apply_result(self, value) -> None:
+        result, inputs = value
+        self.session.result = result
+        self.session.inputs = inputs
+        self.session.changed("result")

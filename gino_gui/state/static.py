@@ -1,0 +1,190 @@
+"""Static windows & denoising tab state: windows, denoising, bias polynomial, Allan deviation.
+
+Windows are edited with the pure helpers of :mod:`gino.preprocess.static` and written to
+``[static] windows``; denoising to ``[imu.denoise]``; the bias fit to ``[imu.bias]``; the
+Allan fit to ``[imu.errors]``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .session import Session
+
+DENOISE_METHODS = ("none", "moving-average", "fir", "wavelet")
+WAVELETS = ("haar", "db2", "db4", "db6", "db8", "sym4")
+
+
+class StaticState:
+    def __init__(self, session: Session):
+        self.session = session
+
+    # -- windows ---------------------------------------------------------------------------
+    @property
+    def windows(self) -> list:
+        return list(self.session.static_windows)
+
+    def _store(self, windows) -> None:
+        from gino.preprocess.static import sort_windows, windows_to_list
+        windows = sort_windows(windows)
+        self.session.static_windows = list(windows)
+        self.session.section("static")["windows"] = windows_to_list(windows)
+        self.session.changed("static")
+
+    def detect_job(self, **options):
+        """A job detecting the stationary windows of the loaded IMU record."""
+        imu = self._imu()
+
+        def job(progress, should_stop):
+            from gino.preprocess.static import detect_static
+            return detect_static(imu, **options)
+        return job
+
+    def apply_detection(self, detection) -> None:
+        self.session.extras["static_thresholds"] = {
+            "gyro": detection.gyro_threshold, "accel": detection.accel_threshold}
+        self._store(detection.windows)
+
+    def add(self, start_s: float, end_s: float) -> None:
+        from gino.preprocess.static import add_window
+        self._store(add_window(self.windows, start_s, end_s))
+
+    def edit(self, index: int, start_s: float, end_s: float) -> None:
+        from gino.preprocess.static import edit_window
+        self._store(edit_window(self.windows, index, start_s, end_s))
+
+    def delete(self, index: int) -> None:
+        from gino.preprocess.static import delete_window
+        self._store(delete_window(self.windows, index))
+
+    def merge(self, max_gap_s: float) -> None:
+        from gino.preprocess.static import merge_windows
+        self._store(merge_windows(self.windows, max_gap_s))
+
+    def clear(self) -> None:
+        self._store([])
+
+    def _imu(self):
+        from gino.errors import InputError
+        if self.session.imu is None:
+            raise InputError("no IMU record is loaded: open a run or choose the IMU file on "
+                             "the Data tab")
+        return self.session.imu
+
+    # -- denoising -------------------------------------------------------------------------
+    @property
+    def denoise(self) -> dict:
+        return dict(self.session.run.get("imu", {}).get("denoise", {"method": "none"}))
+
+    def set_denoise(self, table: dict) -> None:
+        """Store ``[imu.denoise]`` after validating it against the record's rate."""
+        from gino.preprocess.denoise import parse_denoise
+        rate = None if self.session.imu is None else self.session.imu.rate_hz
+        parse_denoise(table, rate)
+        self.session.section("imu")["denoise"] = dict(table)
+        self.session.changed("settings")
+
+    def preview_job(self, table: dict, start_s: float, end_s: float, sensor: str = "gyro"):
+        """A job denoising ``[start_s, end_s]`` of the record: returns before/after rates
+        and their spectra."""
+        imu = self._imu()
+
+        def job(progress, should_stop):
+            from scipy.signal import welch
+
+            from gino.preprocess.denoise import denoise_array, parse_denoise
+            part = imu.between(start_s, end_s)
+            cfg = parse_denoise(table, part.rate_hz)
+            gyro, accel = part.rates()
+            before = gyro if sensor == "gyro" else accel
+            after = denoise_array(before, part.rate_hz, cfg)
+            nper = int(min(len(part), max(64, 4 * part.rate_hz)))
+            f, p_before = welch(before, fs=part.rate_hz, nperseg=nper, axis=0)
+            _, p_after = welch(after, fs=part.rate_hz, nperseg=nper, axis=0)
+            return {"time_s": part.time_s, "before": before, "after": after, "freq_hz": f,
+                    "psd_before": p_before, "psd_after": p_after, "sensor": sensor}
+        return job
+
+    # -- bias polynomial -------------------------------------------------------------------
+    def bias_job(self, variable: str, sensors, max_degree: int):
+        """A job fitting the bias polynomials in the current windows."""
+        imu = self._imu()
+        windows = self.windows
+
+        def job(progress, should_stop):
+            from gino.preprocess.bias import fit_bias
+            from gino.preprocess.static import window_mask
+            model = fit_bias(imu, windows, variable=variable, sensors=tuple(sensors),
+                             max_degree=max_degree)
+            mask = window_mask(imu.time_s, windows)
+            part = imu.select(mask)
+            bg, ba = model.evaluate(part)
+            gyro, accel = part.rates()
+            return {"model": model, "time_s": part.time_s,
+                    "x": part.time_s if variable == "time" else part.temperature_c,
+                    "gyro": gyro, "accel": accel, "bias_gyro": bg, "bias_accel": ba}
+        return job
+
+    def apply_bias(self, fit: dict) -> None:
+        """Write the fitted polynomials as ``[imu.bias]`` (removed before processing)."""
+        self.session.extras["bias_fit"] = fit
+        self.session.section("imu")["bias"] = fit["model"].to_table()
+        self.session.changed("settings")
+
+    def clear_bias(self) -> None:
+        self.session.section("imu").pop("bias", None)
+        self.session.changed("settings")
+
+    # -- Allan deviation -------------------------------------------------------------------
+    def allan_job(self, window_index: int | None = None):
+        """A job computing the Allan deviation of the record (or of one static window) and
+        fitting the noise terms."""
+        imu = self._imu()
+        windows = self.windows
+        if window_index is not None:
+            w = windows[window_index]
+            imu = imu.between(w.start_s, w.end_s)
+
+        def job(progress, should_stop):
+            from gino.preprocess.allan import allan_imu
+            return allan_imu(imu)
+        return job
+
+    def apply_allan(self, analysis) -> None:
+        self.session.extras["allan"] = analysis
+        self.session.changed("allan")
+
+    def allan_to_error_model(self) -> dict:
+        """Write the Allan fit as ``[imu.errors]`` (keeps other overrides)."""
+        analysis = self.session.extras.get("allan")
+        if analysis is None:
+            return {}
+        imu = self.session.section("imu")
+        errors = dict(imu.get("errors", {}))
+        errors.update({k: float(v) for k, v in analysis.errors_table().items()})
+        imu["errors"] = errors
+        self.session.changed("settings")
+        return errors
+
+
+def allan_curves(ad, fits) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Per axis (tau, measured adev, fitted adev) of an Allan analysis; the fitted curve is
+    the model of :func:`gino.preprocess.allan.fit_noise`: N²/τ + Gauss-Markov + K²τ/3."""
+    from gino.preprocess.allan import gauss_markov_avar
+    tau = ad.tau_s
+    out = []
+    for k, f in enumerate(fits):
+        avar = (f.white ** 2 / tau + gauss_markov_avar(tau, f.gm_sigma, f.gm_corr_time_s)
+                + f.rate_random_walk ** 2 * tau / 3.0)
+        out.append((tau, ad.adev[:, k], np.sqrt(avar)))
+    return out
+
+
+def window_table(windows) -> list[tuple[float, float, float, str]]:
+    """Rows (start, end, duration, label) for the windows table."""
+    return [(w.start_s, w.end_s, w.duration_s, w.label) for w in windows]
+
+
+def view_slice(time_s: np.ndarray, x0: float, x1: float) -> tuple[float, float]:
+    """The part of ``[x0, x1]`` inside the record (for the preview range)."""
+    return max(float(time_s[0]), x0), min(float(time_s[-1]), x1)

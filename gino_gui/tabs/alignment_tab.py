@@ -1,0 +1,166 @@
+"""Alignment tab: method, window, given values; the result with σ and warnings."""
+
+from __future__ import annotations
+
+from PySide6.QtWidgets import (QCheckBox, QComboBox, QDoubleSpinBox, QFormLayout, QGroupBox,
+                               QHBoxLayout, QHeaderView, QLabel, QPlainTextEdit, QPushButton,
+                               QTableWidget, QTableWidgetItem, QVBoxLayout)
+
+from ..dialogs import message
+from ..state.alignment import GIVEN_KEYS, METHOD_LABELS, METHODS, AlignmentState
+from . import Tab
+
+
+def _spin(decimals=6, lo=-1e10, hi=1e10, suffix=""):
+    s = QDoubleSpinBox()
+    s.setRange(lo, hi)
+    s.setDecimals(decimals)
+    s.setSuffix(suffix)
+    s.setKeyboardTracking(False)
+    return s
+
+
+class AlignmentTab(Tab):
+    KEY = "alignment"
+    TITLE = "Alignment"
+
+    def __init__(self, window):
+        super().__init__(window)
+        self.state = AlignmentState(self.session)
+        self._updating = False
+        self.method = QComboBox()
+        for m in METHODS:
+            self.method.addItem(METHOD_LABELS.get(m, m), m)
+        self.method.currentIndexChanged.connect(lambda *_: self._method())
+        self.use_window = QCheckBox("Use the window")
+        self.use_window.toggled.connect(lambda *_: self._window())
+        self.start = _spin(3, suffix=" s")
+        self.end = _spin(3, suffix=" s")
+        for s in (self.start, self.end):
+            s.valueChanged.connect(lambda *_: self._window())
+        self.given = {}
+        given_box = QGroupBox("Given state (method 'given')")
+        gf = QFormLayout(given_box)
+        for key, label in GIVEN_KEYS:
+            s = _spin(9 if key in ("lat_deg", "lon_deg") else 4)
+            s.valueChanged.connect(lambda v, key=key: self._given(key, v))
+            self.given[key] = s
+            gf.addRow(label, s)
+        self.given_box = given_box
+        box = QGroupBox("Method")
+        f = QFormLayout(box)
+        f.addRow("Method", self.method)
+        w = QHBoxLayout()
+        w.addWidget(self.use_window)
+        w.addWidget(self.start)
+        w.addWidget(QLabel("to"))
+        w.addWidget(self.end)
+        f.addRow("Window (empty: found automatically)", w)
+        self.align_button = QPushButton("Align")
+        self.align_button.clicked.connect(lambda *_: self.align())
+        self.freeze_button = QPushButton("Use the result as the given state")
+        self.freeze_button.clicked.connect(lambda *_: self.state.use_as_given())
+        self.table = QTableWidget(0, 3)
+        self.table.setHorizontalHeaderLabels(["quantity", "value", "1σ"])
+        self.table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.Stretch)
+        self.table.verticalHeader().setVisible(False)
+        self.warnings = QPlainTextEdit()
+        self.warnings.setReadOnly(True)
+        self.warnings.setMaximumHeight(120)
+        self.warnings.setPlaceholderText("Warnings of the alignment appear here.")
+        lay = QVBoxLayout(self)
+        top = QHBoxLayout()
+        left = QVBoxLayout()
+        left.addWidget(box)
+        left.addWidget(given_box)
+        b = QHBoxLayout()
+        b.addWidget(self.align_button)
+        b.addWidget(self.freeze_button)
+        left.addLayout(b)
+        left.addStretch(1)
+        top.addLayout(left, 1)
+        right = QVBoxLayout()
+        self.result_label = QLabel("No alignment yet.")
+        right.addWidget(self.result_label)
+        right.addWidget(self.table, 1)
+        right.addWidget(QLabel("Warnings"))
+        right.addWidget(self.warnings)
+        top.addLayout(right, 1)
+        lay.addLayout(top)
+        self.refresh("all")
+
+    @message.guarded("Could not start the alignment.")
+    def align(self) -> None:
+        self.run_job("Aligning", self.state.align_job(), self.state.apply_report,
+                     "The alignment failed.")
+
+    def _method(self) -> None:
+        if not self._updating:
+            self.state.set_method(self.method.currentData())
+
+    def _window(self) -> None:
+        if self._updating:
+            return
+        if self.use_window.isChecked() and self.end.value() > self.start.value():
+            self.state.set_window(self.start.value(), self.end.value())
+        elif not self.use_window.isChecked():
+            self.state.set_window(None, None)
+
+    def _given(self, key, value) -> None:
+        if not self._updating and self.state.method == "given":
+            self.state.set_value(key, float(value))
+
+    def refresh(self, topic: str) -> None:
+        if topic in ("all", "settings", "saved", "data"):
+            self._show_settings()
+        if topic in ("all", "alignment", "data"):
+            self._show_result()
+
+    def _show_settings(self) -> None:
+        self._updating = True
+        try:
+            t = self.session.run.get("alignment", {})
+            method = t.get("method", "static-coarse")
+            self.method.setCurrentIndex(max(0, self.method.findData(method)))
+            has = "start_s" in t and "end_s" in t
+            self.use_window.setChecked(has)
+            self.use_window.setEnabled(method != "given")
+            imu = self.session.imu
+            if has:
+                self.start.setValue(float(t["start_s"]))
+                self.end.setValue(float(t["end_s"]))
+            elif imu is not None:
+                self.start.setValue(float(imu.time_s[0]))
+                self.end.setValue(float(min(imu.time_s[-1], imu.time_s[0] + 60.0)))
+            for key, s in self.given.items():
+                if key in t:
+                    s.setValue(float(t[key]))
+            self.given_box.setEnabled(method == "given")
+        finally:
+            self._updating = False
+
+    def _show_result(self) -> None:
+        rep = self.session.alignment
+        if rep is None:
+            self.table.setRowCount(0)
+            self.warnings.setPlainText("")
+            self.result_label.setText("No alignment yet: press Align.")
+            return
+        d = rep.to_dict()
+        rows = [("latitude (°)", d["lat_deg"], None), ("longitude (°)", d["lon_deg"], None),
+                ("height (m)", d["h_m"], d["sd_d_m"]), ("roll (°)", d["roll_deg"],
+                                                        d["sd_roll_deg"]),
+                ("pitch (°)", d["pitch_deg"], d["sd_pitch_deg"]),
+                ("heading (°)", d["heading_deg"], d["sd_heading_deg"]),
+                ("north σ (m)", d["sd_n_m"], None), ("east σ (m)", d["sd_e_m"], None)]
+        self.table.setRowCount(len(rows))
+        for i, (name, value, sd) in enumerate(rows):
+            self.table.setItem(i, 0, QTableWidgetItem(name))
+            self.table.setItem(i, 1, QTableWidgetItem("" if value is None else f"{value:.9g}"))
+            self.table.setItem(i, 2, QTableWidgetItem("not determined" if sd is None and
+                                                      name.endswith("(°)") and "itude" not in name
+                                                      else ("" if sd is None else f"{sd:.4g}")))
+        win = ("" if d["window_start_s"] is None
+               else f", window {d['window_start_s']:.2f}–{d['window_end_s']:.2f} s")
+        self.result_label.setText(f"Method {d['method']} at t = {d['time_s']:.3f} s{win}")
+        self.warnings.setPlainText("\n".join(d["warnings"]) or "No warnings.")

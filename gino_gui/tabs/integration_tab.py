@@ -1,0 +1,222 @@
+"""Integration tab: engine, smoother, IMU error model, GNSS outage windows, Run / Cancel."""
+
+from __future__ import annotations
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import Qt
+from PySide6.QtWidgets import (QCheckBox, QComboBox, QDoubleSpinBox, QFormLayout, QGroupBox,
+                               QHBoxLayout, QHeaderView, QLabel, QPlainTextEdit, QPushButton,
+                               QSplitter, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
+
+from .. import plots
+from ..dialogs import message
+from ..state.integration import ENGINE_LABELS, ENGINE_NAMES, ERROR_KEYS, IntegrationState
+from . import Tab
+
+GRADES = ("strategic", "navigation", "tactical", "mems")
+
+
+class IntegrationTab(Tab):
+    KEY = "integration"
+    TITLE = "Integration"
+
+    def __init__(self, window):
+        super().__init__(window)
+        self.state = IntegrationState(self.session)
+        self._updating = False
+
+        self.engine = QComboBox()
+        for name in ENGINE_NAMES:
+            self.engine.addItem(f"{name} — {ENGINE_LABELS.get(name, '')}", name)
+        self.engine.currentIndexChanged.connect(
+            lambda *_: self._set("engine", self.engine.currentData()))
+        self.smoother = QCheckBox("Backward smoother (use all data)")
+        self.smoother.toggled.connect(lambda v: self._set("smoother", bool(v)))
+        self.states = QComboBox()
+        self.states.addItems(["15", "21"])
+        self.states.currentTextChanged.connect(lambda t: self._set("states", int(t)))
+        self.zupt = QCheckBox("Zero-velocity updates in static windows")
+        self.zupt.toggled.connect(lambda v: self._set("zupt", bool(v)))
+        self.nhc = QCheckBox("Non-holonomic constraint (land vehicle)")
+        self.nhc.toggled.connect(lambda v: self._set("nhc", bool(v)))
+        eng_box = QGroupBox("Engine")
+        ef = QFormLayout(eng_box)
+        ef.addRow("Engine", self.engine)
+        ef.addRow(self.smoother)
+        ef.addRow("ESKF states", self.states)
+        ef.addRow(self.zupt)
+        ef.addRow(self.nhc)
+
+        self.grade = QComboBox()
+        self.grade.addItems(GRADES)
+        self.grade.currentTextChanged.connect(lambda t: self._grade(t))
+        self.errors = QTableWidget(len(ERROR_KEYS), 3)
+        self.errors.setHorizontalHeaderLabels(["error term", "grade", "this run"])
+        self.errors.verticalHeader().setVisible(False)
+        self.errors.horizontalHeader().setSectionResizeMode(0, QHeaderView.ResizeMode.Stretch)
+        self.errors.itemChanged.connect(self._error_edited)
+        err_box = QGroupBox("IMU error model (1σ; empty = the grade's value)")
+        ev = QVBoxLayout(err_box)
+        gr = QHBoxLayout()
+        gr.addWidget(QLabel("Grade"))
+        gr.addWidget(self.grade, 1)
+        ev.addLayout(gr)
+        ev.addWidget(self.errors)
+
+        self.outage_start = QDoubleSpinBox()
+        self.outage_start.setRange(-1e9, 1e9)
+        self.outage_start.setDecimals(1)
+        self.outage_start.setSuffix(" s")
+        self.outage_len = QDoubleSpinBox()
+        self.outage_len.setRange(1, 1e5)
+        self.outage_len.setValue(30)
+        self.outage_len.setSuffix(" s")
+        add = QPushButton("Add outage")
+        add.clicked.connect(lambda *_: self.add_outage())
+        remove = QPushButton("Remove all")
+        remove.clicked.connect(lambda *_: self.state.set_outages([]))
+        out_box = QGroupBox("GNSS outage simulation (drag the orange windows)")
+        ol = QHBoxLayout(out_box)
+        for w in (QLabel("start"), self.outage_start, QLabel("length"), self.outage_len, add,
+                  remove):
+            ol.addWidget(w)
+
+        self.run_button = QPushButton("Run")
+        self.run_button.setDefault(True)
+        self.run_button.clicked.connect(lambda *_: self.run())
+        self.cancel_button = QPushButton("Cancel")
+        self.cancel_button.clicked.connect(lambda *_: self.window_.runner.cancel())
+        self.cancel_button.setEnabled(False)
+        window.runner.started.connect(lambda *_: self._busy(True))
+        window.runner.finished.connect(lambda *_: self._busy(False))
+        rb = QHBoxLayout()
+        rb.addStretch(1)
+        rb.addWidget(self.run_button)
+        rb.addWidget(self.cancel_button)
+
+        self.summary = QPlainTextEdit()
+        self.summary.setReadOnly(True)
+        self.summary.setPlaceholderText("The run report appears here after Run.")
+
+        left = QWidget()
+        lv = QVBoxLayout(left)
+        lv.setContentsMargins(0, 0, 0, 0)
+        lv.addWidget(eng_box)
+        lv.addWidget(err_box, 1)
+        lv.addLayout(rb)
+
+        self.timeline = plots.plot_widget("GNSS antenna heights and outage windows",
+                                          "height (m)")
+        self.outage_items: list[pg.LinearRegionItem] = []
+        right = QWidget()
+        rv = QVBoxLayout(right)
+        rv.setContentsMargins(0, 0, 0, 0)
+        rv.addWidget(out_box)
+        rv.addWidget(self.timeline, 2)
+        rv.addWidget(QLabel("Run report"))
+        rv.addWidget(self.summary, 1)
+        split = QSplitter()
+        split.addWidget(left)
+        split.addWidget(right)
+        split.setStretchFactor(1, 2)
+        QVBoxLayout(self).addWidget(split)
+        self.refresh("all")
+
+    # -- actions ---------------------------------------------------------------------------
+    @message.guarded("Could not start processing.")
+    def run(self) -> None:
+        self.run_job("Processing", self.state.process_job(), self.state.apply_result,
+                     "Processing failed.")
+
+    def add_outage(self) -> None:
+        self.state.add_outage(self.outage_start.value(), self.outage_len.value())
+
+    def _busy(self, busy: bool) -> None:
+        self.run_button.setEnabled(not busy)
+        self.cancel_button.setEnabled(busy)
+
+    def _set(self, key, value) -> None:
+        if not self._updating and value is not None:
+            self.state.set(key, value)
+
+    def _grade(self, grade: str) -> None:
+        if not self._updating:
+            self.state.set_grade(grade)
+
+    def _error_edited(self, item: QTableWidgetItem) -> None:
+        if self._updating or item.column() != 2:
+            return
+        key = ERROR_KEYS[item.row()][0]
+        text = item.text().strip()
+        try:
+            self.state.set_error(key, float(text) if text else None)
+        except ValueError:
+            message.show_info(self, f"{text!r} is not a number.")
+            self.refresh("settings")
+
+    def _outage_dragged(self) -> None:
+        self.state.set_outages([list(r.getRegion()) for r in self.outage_items])
+
+    # -- view ------------------------------------------------------------------------------
+    def refresh(self, topic: str) -> None:
+        if topic in ("all", "settings", "saved", "data-settings"):
+            self._show_settings()
+        if topic in ("all", "data", "settings"):
+            self._show_timeline()
+        if topic in ("all", "result"):
+            self._show_summary()
+
+    def _show_settings(self) -> None:
+        self._updating = True
+        try:
+            proc = self.session.run.get("processing", {})
+            i = self.engine.findData(proc.get("engine", "eskf"))
+            self.engine.setCurrentIndex(max(i, 0))
+            self.smoother.setChecked(bool(proc.get("smoother", True)))
+            self.states.setCurrentText(str(proc.get("states", 15)))
+            self.zupt.setChecked(bool(proc.get("zupt", False)))
+            self.nhc.setChecked(bool(proc.get("nhc", False)))
+            is_eskf = proc.get("engine", "eskf") == "eskf"
+            for w in (self.states, self.zupt, self.nhc):
+                w.setEnabled(is_eskf)
+            self.smoother.setEnabled(proc.get("engine") != "free-inertial")
+            self.grade.setCurrentText(self.state.grade)
+            try:
+                base = self.state.grade_values()
+            except Exception:  # noqa: BLE001 - the grade table is optional in the view
+                base = {}
+            over = self.state.error_overrides
+            for r, (key, label) in enumerate(ERROR_KEYS):
+                name = QTableWidgetItem(label)
+                name.setFlags(name.flags() & ~Qt.ItemFlag.ItemIsEditable)
+                name.setToolTip(key)
+                self.errors.setItem(r, 0, name)
+                g = QTableWidgetItem("" if key not in base else f"{base[key]:.6g}")
+                g.setFlags(g.flags() & ~Qt.ItemFlag.ItemIsEditable)
+                self.errors.setItem(r, 1, g)
+                self.errors.setItem(r, 2, QTableWidgetItem(
+                    "" if key not in over else f"{over[key]:.6g}"))
+            imu = self.session.imu
+            if imu is not None and self.outage_start.value() == 0.0:
+                self.outage_start.setValue(float(imu.time_s[0] + 0.5 * (imu.time_s[-1]
+                                                                        - imu.time_s[0])))
+        finally:
+            self._updating = False
+
+    def _show_timeline(self) -> None:
+        plots.clear(self.timeline)
+        for k, g in enumerate(self.session.gnss):
+            plots.fast_curve(self.timeline, g.time_s, g.llh[:, 2],
+                             plots.ANTENNA_COLOURS[k % 3], g.name)
+        self.outage_items = plots.spans(self.timeline, self.state.outages, movable=True)
+        for r in self.outage_items:
+            r.sigRegionChangeFinished.connect(lambda *_: self._outage_dragged())
+
+    def _show_summary(self) -> None:
+        result = self.session.result
+        if result is None:
+            self.summary.setPlainText("")
+            return
+        from gino.report import format_summary
+        self.summary.setPlainText(format_summary(result))

@@ -1,0 +1,237 @@
+"""Results tab: attitude, position, velocity with σ bands, differences from a reference,
+drift in outages, the E/N track coloured by σ, innovations and outliers; PNG/SVG export."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pyqtgraph as pg
+import pyqtgraph.exporters as pge
+from PySide6.QtWidgets import (QHBoxLayout, QHeaderView, QLabel, QPushButton, QTableWidget,
+                               QTableWidgetItem, QTabWidget, QVBoxLayout, QWidget)
+
+from .. import plots
+from ..dialogs import files, message
+from ..state import results as rs
+from . import Tab
+
+MAX_TRACK_POINTS = 20000
+
+
+class _Stack(pg.GraphicsLayoutWidget):
+    """Three plots stacked on one time axis with a linked cursor."""
+
+    def __init__(self, titles):
+        super().__init__()
+        self.plots = []
+        for i, t in enumerate(titles):
+            p = self.addPlot(row=i, col=0, title=t)
+            p.showGrid(x=True, y=True, alpha=0.25)
+            p.addLegend(offset=(5, 5))
+            if self.plots:
+                p.setXLink(self.plots[0])
+            self.plots.append(p)
+        self.plots[-1].setLabel("bottom", "time (s)")
+        self.cursor = None
+
+    def clear_plots(self):
+        for p in self.plots:
+            p.clear()
+
+    def show_series(self, series: rs.Series, outages=(), colour_from: int = 0):
+        self.clear_plots()
+        for k, p in enumerate(self.plots):
+            c = plots.AXIS_COLOURS[(k + colour_from) % 3]
+            if series.sd is not None:
+                plots.sigma_band(p, series.time_s, series.values[:, k], series.sd[:, k], c)
+            plots.fast_curve(p, series.time_s, series.values[:, k], c, series.labels[k])
+            p.setLabel("left", f"{series.labels[k]} ({series.unit})")
+            plots.spans(p, outages)
+        self._cursor()
+
+    def _cursor(self):
+        self.cursor = _SceneCursor(self)
+
+
+class _SceneCursor:
+    """A vertical line on every plot of a stack, following the mouse."""
+
+    def __init__(self, stack: _Stack):
+        self.lines = []
+        for p in stack.plots:
+            line = pg.InfiniteLine(angle=90, movable=False, pen=pg.mkPen((90, 90, 90)))
+            p.addItem(line, ignoreBounds=True)
+            line.setVisible(False)
+            self.lines.append(line)
+        self.stack = stack
+        stack.scene().sigMouseMoved.connect(self._moved)
+
+    def _moved(self, pos):
+        for p in self.stack.plots:
+            if p.sceneBoundingRect().contains(pos):
+                self.set_x(p.vb.mapSceneToView(pos).x())
+                return
+
+    def set_x(self, x):
+        for line in self.lines:
+            line.setVisible(True)
+            line.setPos(x)
+
+
+class ResultsTab(Tab):
+    KEY = "results"
+    TITLE = "Results"
+
+    def __init__(self, window):
+        super().__init__(window)
+        self.views = QTabWidget()
+        self.att = _Stack(["roll", "pitch", "heading"])
+        self.pos = _Stack(["north", "east", "down"])
+        self.vel = _Stack(["velocity north", "velocity east", "velocity down"])
+        self.err_pos = _Stack(["north error", "east error", "down error"])
+        self.err_att = _Stack(["roll error", "pitch error", "heading error"])
+        self.track = pg.GraphicsLayoutWidget()
+        self.track_plot = self.track.addPlot(title="Track (E/N) coloured by horizontal σ")
+        self.track_plot.setAspectLocked(True)
+        self.track_plot.showGrid(x=True, y=True, alpha=0.25)
+        self.track_plot.setLabel("bottom", "east (m)")
+        self.track_plot.setLabel("left", "north (m)")
+        self.innov = pg.GraphicsLayoutWidget()
+        self.innov_plot = self.innov.addPlot(title="Normalised innovations (outliers in red)")
+        self.innov_plot.showGrid(x=True, y=True, alpha=0.25)
+        self.innov_plot.addLegend(offset=(5, 5))
+        self.innov_plot.setLabel("bottom", "time (s)")
+        self.drift = QTableWidget(0, 7)
+        self.drift.setHorizontalHeaderLabels(["outage start (s)", "end (s)", "max horiz (m)",
+                                              "max vert (m)", "max roll (°)", "max pitch (°)",
+                                              "max heading (°)"])
+        self.drift.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.Stretch)
+        self.drift.verticalHeader().setVisible(False)
+        ref = QWidget()
+        rv = QVBoxLayout(ref)
+        rv.setContentsMargins(0, 0, 0, 0)
+        self.ref_note = QLabel("Load a reference trajectory (truth, another run) on the Data "
+                               "tab to see the differences.")
+        rv.addWidget(self.ref_note)
+        rv.addWidget(self.err_pos, 3)
+        rv.addWidget(QLabel("Drift during GNSS outages"))
+        rv.addWidget(self.drift, 1)
+        for w, t in ((self.att, "Attitude"), (self.pos, "Position"), (self.vel, "Velocity"),
+                     (ref, "Position error"), (self.err_att, "Attitude error"),
+                     (self.track, "Track"), (self.innov, "Innovations")):
+            self.views.addTab(w, t)
+        self.png = QPushButton("Save plot as PNG…")
+        self.png.clicked.connect(lambda *_: self.export_plot("png"))
+        self.svg = QPushButton("Save plot as SVG…")
+        self.svg.clicked.connect(lambda *_: self.export_plot("svg"))
+        self.info = QLabel("Run the integration to see results.")
+        bar = QHBoxLayout()
+        bar.addWidget(self.info, 1)
+        bar.addWidget(self.png)
+        bar.addWidget(self.svg)
+        lay = QVBoxLayout(self)
+        lay.addLayout(bar)
+        lay.addWidget(self.views)
+        self.refresh("all")
+
+    def current_scene(self):
+        w = self.views.currentWidget()
+        if not isinstance(w, pg.GraphicsView):
+            w = self.err_pos
+        return w.scene()
+
+    @message.guarded("Could not save the plot.")
+    def export_plot(self, kind: str, path: str | None = None) -> Path | None:
+        if path is None:
+            name = self.views.tabText(self.views.currentIndex()).lower().replace(" ", "_")
+            path = files.save_file(self, "Save plot", f"{name}.{kind}",
+                                   "PNG images (*.png)" if kind == "png" else "SVG (*.svg)")
+        if not path:
+            return None
+        exporter = (pge.ImageExporter if kind == "png" else pge.SVGExporter)(self.current_scene())
+        if kind == "png":
+            exporter.parameters()["width"] = 1600
+        exporter.export(str(path))
+        return Path(path)
+
+    def refresh(self, topic: str) -> None:
+        if topic not in ("all", "result", "data"):
+            return
+        result = self.session.result
+        for s in (self.att, self.pos, self.vel, self.err_pos, self.err_att):
+            s.clear_plots()
+        self.track_plot.clear()
+        self.innov_plot.clear()
+        self.drift.setRowCount(0)
+        if result is None:
+            self.info.setText("Run the integration to see results.")
+            return
+        traj = result.trajectory
+        outages = [] if self.session.inputs is None else list(self.session.inputs.gnss_outages)
+        self.info.setText(f"{result.engine}: {len(traj)} epochs, {len(result.outliers)} "
+                          f"outliers; {len(outages)} simulated outages")
+        self.att.show_series(rs.attitude(traj), outages)
+        self.pos.show_series(rs.position(traj), outages)
+        self.vel.show_series(rs.velocity(traj), outages)
+        self._track(traj)
+        self._innovations(result)
+        self._reference(traj, outages)
+
+    def _track(self, traj) -> None:
+        p = rs.position(traj)
+        sd = rs.horizontal_sd(traj)
+        sl = rs.thin(len(traj), MAX_TRACK_POINTS)
+        e, n = p.values[sl, 1], p.values[sl, 0]
+        self.track_plot.plot(e, n, pen=pg.mkPen((150, 150, 150), width=1))
+        if sd is not None:
+            s = sd[sl]
+            lo, hi = float(s.min()), float(s.max())
+            cmap = pg.colormap.get("viridis")
+            frac = (s - lo) / (hi - lo) if hi > lo else np.zeros_like(s)
+            brushes = [pg.mkBrush(c) for c in cmap.map(frac, mode="qcolor")]
+            self.track_plot.addItem(pg.ScatterPlotItem(e, n, size=4, pen=None, brush=brushes))
+            self.track_plot.setTitle(f"Track (E/N): horizontal σ from {lo:.3f} m (dark) to "
+                                     f"{hi:.3f} m (yellow)")
+
+    def _innovations(self, result) -> None:
+        for k, (name, inn) in enumerate(sorted(result.innovations.items())):
+            z = inn.normalised
+            c = plots.ANTENNA_COLOURS[k % 3]
+            for j in range(z.shape[1]):
+                plots.fast_curve(self.innov_plot, inn.time_s, z[:, j], c,
+                                 f"{name} {inn.components[j]}" if j == 0 or z.shape[1] == 1
+                                 else None)
+            bad = ~np.asarray(inn.accepted, bool)
+            if bad.any():
+                self.innov_plot.plot(np.repeat(inn.time_s[bad], z.shape[1]),
+                                     z[bad].ravel(), pen=None, symbol="x", symbolSize=9,
+                                     symbolBrush="r", symbolPen="r")
+        if result.outliers and not result.innovations:
+            t = [o.time_s for o in result.outliers]
+            self.innov_plot.plot(t, [o.statistic for o in result.outliers], pen=None,
+                                 symbol="x", symbolPen="r", name="outliers")
+
+    def _reference(self, traj, outages) -> None:
+        ref = self.session.reference
+        if ref is None and self.session.inputs is not None:
+            ref = self.session.inputs.reference
+        found = None if ref is None else rs.errors(traj, ref)
+        if found is None:
+            self.ref_note.setText("Load a reference trajectory (truth, another run) on the "
+                                  "Data tab to see the differences." if ref is None else
+                                  "The reference has no epoch in common with the solution.")
+            return
+        pos_err, att_err = found
+        self.ref_note.setText(f"Solution minus reference ({ref.name or 'reference'}), σ bands "
+                              "from the solution.")
+        self.err_pos.show_series(pos_err, outages)
+        self.err_att.show_series(att_err, outages)
+        rows = rs.outage_drift(pos_err, att_err, outages)
+        self.drift.setRowCount(len(rows))
+        keys = ("start_s", "end_s", "max_horizontal_m", "max_vertical_m", "max_roll_deg",
+                "max_pitch_deg", "max_heading_deg")
+        for i, row in enumerate(rows):
+            for j, k in enumerate(keys):
+                self.drift.setItem(i, j, QTableWidgetItem(f"{row[k]:.4g}" if j >= 2
+                                                          else f"{row[k]:.1f}"))

@@ -1,0 +1,39 @@
+"""GUI test fixtures: offscreen Qt (tests/conftest.py), a temporary config folder, errors
+re-raised instead of shown, and a main window whose close never blocks on a question."""
+
+from __future__ import annotations
+
+import pytest
+from PySide6.QtWidgets import QMessageBox
+
+
+@pytest.fixture(autouse=True)
+def gui_env(tmp_path, monkeypatch):
+    from gino_gui.dialogs import message
+    monkeypatch.setenv("GINO_CONFIG_DIR", str(tmp_path / "config"))
+    monkeypatch.setattr(message, "RAISE", True)
+    boxes = []
+    monkeypatch.setattr(message, "present", lambda box: boxes.append(box) or 0)
+    return boxes
+
+
+@pytest.fixture
+def window(qtbot, monkeypatch):
+    from gino_gui import main_window
+    monkeypatch.setattr(main_window, "ask_unsaved",
+                        lambda parent: QMessageBox.StandardButton.Discard)
+    w = main_window.MainWindow()
+    qtbot.addWidget(w)
+    w.show()
+    yield w
+    w.runner.cancel()
+    w.runner.wait(20000)
+
+
+def wait_job(qtbot, window, timeout=60000):
+    """Wait until the window's running job has finished; returns how it finished."""
+    if not window.runner.busy:
+        return "idle"
+    with qtbot.waitSignal(window.runner.finished, timeout=timeout) as blocker:
+        pass
+    return blocker.args[0]
