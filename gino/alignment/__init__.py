@@ -23,11 +23,13 @@ from __future__ import annotations
 from ..errors import AlignmentError
 from ..progress import ProgressFn, StopFn, check_stop
 from ..progress import report as report_progress
+from .antennas import AntennaAttitude, antennas_alignment, three_antenna_attitude
 from .coarse import coarse_attitude, static_coarse_alignment
 from .given import DEFAULT_SD, given_alignment
 from .report import AlignmentReport
 
-__all__ = ["AlignmentReport", "DEFAULT_SD", "align", "coarse_attitude", "given_alignment",
+__all__ = ["AlignmentReport", "AntennaAttitude", "antennas_alignment", "three_antenna_attitude",
+           "DEFAULT_SD", "align", "coarse_attitude", "given_alignment",
            "static_coarse_alignment"]
 
 
@@ -57,6 +59,8 @@ def align(inputs, run, progress: ProgressFn = None, should_stop: StopFn = None) 
         result = given_alignment(cfg, run.processing, inputs.imu.time_s)
     elif method == "static-coarse":
         result = static_coarse_alignment(inputs, cfg)
+    elif method == "antennas":
+        result = antennas_alignment(inputs, cfg)
     else:
         raise AlignmentError(f"alignment.method {method!r} is not available")
     report_progress(progress, 1.0, "alignment done")

@@ -71,21 +71,50 @@ def antenna_velocity_n(gnss: GnssData) -> np.ndarray:
     return np.einsum("nij,nj->ni", C_ne(gnss.llh[:, 0], gnss.llh[:, 1]), v_e)
 
 
-def imu_state_at(gnss: GnssData, t_s: float, C_nb: np.ndarray,
-                 omega_nb_b: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """IMU origin position (llh) and NED velocity at ``t_s`` from one moving antenna.
+def antenna_velocity_sd(gnss: GnssData) -> np.ndarray:
+    """(m, 3) 1-sigma of :func:`antenna_velocity_n`: the file's, or the sigma of a central
+    difference of two independent positions."""
+    if gnss.sd_vel_ned_mps is not None:
+        return np.array(gnss.sd_vel_ned_mps)
+    dt = np.gradient(gnss.time_s) if len(gnss) > 1 else np.ones(1)
+    return gnss.sd_ned_m * np.sqrt(2.0) / (2.0 * dt[:, None])
 
-    ``omega_nb_b`` (rad/s), when given, removes the lever-arm velocity ``C_nb (w x l)``.
+
+def imu_position_at(gnss_list, t_s: float, C_nb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """IMU origin (llh) and its 1-sigma NED (m) at ``t_s``: the mean over the antennas that
+    have a solution there (interpolated), each moved by its lever arm."""
+    points, sds = [], []
+    for g in gnss_list:
+        p, ok = antenna_pos_e_at(g, np.array([t_s]))
+        if not ok[0]:
+            continue
+        llh_a = ecef_to_llh(p[0])
+        points.append(p[0] - C_en(llh_a[0], llh_a[1]) @ C_nb @ g.lever_arm_b)
+        sds.append([np.interp(t_s, g.time_s, g.sd_ned_m[:, k]) for k in range(3)])
+    if not points:
+        raise AlignmentError(f"no antenna has a GNSS solution near t = {t_s:.3f} s")
+    return ecef_to_llh(np.mean(points, axis=0)), np.mean(sds, axis=0)
+
+
+def imu_velocity_at(gnss_list, t_s: float, C_nb: np.ndarray,
+                    omega_nb_b: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """IMU NED velocity (m/s) and its 1-sigma at ``t_s`` from the antennas.
+
+    The antennas' velocities interpolated to ``t_s`` and averaged; ``omega_nb_b`` (rad/s),
+    when given, removes the lever-arm velocity ``C_nb (w x l)`` of each antenna.
     """
-    p, ok = antenna_pos_e_at(gnss, np.array([t_s]))
-    if not ok[0]:
-        raise AlignmentError(f"antenna {gnss.name} has no solution near t = {t_s:.3f} s")
-    llh_a = ecef_to_llh(p[0])
-    lever_n = C_nb @ gnss.lever_arm_b
-    llh = ecef_to_llh(p[0] - C_en(llh_a[0], llh_a[1]) @ lever_n)
-    v = antenna_velocity_n(gnss)
-    vel = np.array([np.interp(t_s, gnss.time_s, v[:, k]) for k in range(3)])
-    if omega_nb_b is not None:
-        vel = vel - C_nb @ np.cross(omega_nb_b, gnss.lever_arm_b)
-    return llh, vel
-
+    vels, sds = [], []
+    for g in gnss_list:
+        if not g.time_s[0] <= t_s <= g.time_s[-1] or len(g) < 2:
+            continue
+        v = antenna_velocity_n(g)
+        sd = antenna_velocity_sd(g)
+        vel = np.array([np.interp(t_s, g.time_s, v[:, k]) for k in range(3)])
+        if omega_nb_b is not None:
+            vel = vel - C_nb @ np.cross(omega_nb_b, g.lever_arm_b)
+        vels.append(vel)
+        sds.append([np.interp(t_s, g.time_s, sd[:, k]) for k in range(3)])
+    if not vels:
+        raise AlignmentError(f"no antenna has GNSS solutions around t = {t_s:.3f} s to give a "
+                             f"velocity")
+    return np.mean(vels, axis=0), np.mean(sds, axis=0)

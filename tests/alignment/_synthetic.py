@@ -37,3 +37,52 @@ def static_gnss(llh_imu, rpy, lever_b, t0, t1, sd_m=0.02, rate_hz=1.0, rng=None,
     pos = p + noise @ C.T
     return GnssData(time_s=t, llh=ecef_to_llh(pos), sd_ned_m=np.full((t.size, 3), sd_m),
                     lever_arm_b=lever_b, name=name)
+
+
+class Circle:
+    """A vehicle on a circle of radius ``v / turn`` with gentle roll and pitch oscillations,
+    in the NED frame of ``llh0`` (analytic position, velocity and attitude)."""
+
+    def __init__(self, llh0=LLH_45N, speed=10.0, turn=0.02, heading0=0.5, roll_amp=2 * DEG,
+                 pitch_amp=1 * DEG):
+        self.llh0, self.v, self.k, self.h0 = np.asarray(llh0), speed, turn, heading0
+        self.roll_amp, self.pitch_amp = roll_amp, pitch_amp
+
+    def heading(self, t):
+        return self.h0 + self.k * np.asarray(t)
+
+    def rpy(self, t):
+        t = np.asarray(t, float)
+        return np.stack([self.roll_amp * np.sin(0.3 * t), self.pitch_amp * np.cos(0.2 * t),
+                         self.heading(t)], axis=-1)
+
+    def pos_n(self, t):
+        rad = self.v / self.k
+        h = self.heading(t)
+        return np.stack([rad * (np.sin(h) - np.sin(self.h0)), -rad * (np.cos(h) - np.cos(self.h0)),
+                         np.zeros_like(h)], axis=-1)
+
+    def vel_n(self, t):
+        h = self.heading(t)
+        return np.stack([self.v * np.cos(h), self.v * np.sin(h), np.zeros_like(h)], axis=-1)
+
+    def pos_e(self, t):
+        return llh_to_ecef(self.llh0) + self.pos_n(t) @ C_en(self.llh0[0], self.llh0[1]).T
+
+    def C_nb(self, t):
+        """True C_nb in the local NED of each point (not of llh0)."""
+        llh = ecef_to_llh(self.pos_e(t))
+        C0 = C_en(self.llh0[0], self.llh0[1])
+        return np.swapaxes(C_en(llh[:, 0], llh[:, 1]), -1, -2) @ C0 @ rpy_to_dcm(self.rpy(t))
+
+    def antenna(self, rng, lever_b, t, sd_h=0.01, sd_v=0.02, name="ant"):
+        """Antenna solutions at epochs ``t`` with white RTK-like noise."""
+        C = self.C_nb(t)
+        llh = ecef_to_llh(self.pos_e(t))
+        off_n = np.einsum("nab,b->na", C, np.asarray(lever_b, float))
+        Cen = C_en(llh[:, 0], llh[:, 1])
+        sd = np.tile([sd_h, sd_h, sd_v], (t.size, 1))
+        noise = rng.normal(size=(t.size, 3)) * sd
+        pos = self.pos_e(t) + np.einsum("nab,nb->na", Cen, off_n + noise)
+        return GnssData(time_s=t, llh=ecef_to_llh(pos), sd_ned_m=sd, lever_arm_b=lever_b,
+                        name=name)

@@ -1,0 +1,280 @@
+"""Attitude from three (or more) GNSS antennas on the vehicle roof (thesis §3, §6.1).
+
+At each epoch where every antenna has a solution, the antenna positions relative to their
+centroid, rotated to the local NED frame, are matched to the antenna coordinates in the vehicle
+frame by the exact weighted least-squares rotation (:mod:`.wahba`, the roto-translation
+problem of Sansò 1973).  The antennas are not sampled at the same instants: a solution within
+``match_tolerance_s`` of the epoch is used as it is, otherwise the antenna track is
+interpolated linearly across gaps of at most ``max_gap_s``.
+
+Accuracy: with weights ``w_j`` and the weighted centroid removed, the centroid error drops
+out of the rotation and ``theta = -sum_j G_j C_ne dp_j`` (:func:`.wahba.sensitivity`), so
+``P = sum_j G_j S_j G_j^T`` with ``S_j`` the NED covariance of antenna ``j``.  For baselines
+of length ``L`` and horizontal sigma ``s`` the heading sigma is of the order of ``s / L``.
+An interpolated position keeps the sigma of the nearest solution: real GNSS errors are
+correlated from epoch to epoch, so interpolation does not average them away.
+
+Robustness: the residuals of the rigid fit have ``3 m - 6`` degrees of freedom (3 for three
+antennas).  An epoch whose residual chi-square exceeds the ``1 - alpha`` quantile is not
+used; the antenna whose distances to the others disagree most with the vehicle geometry is
+recorded as the likely culprit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+from scipy.stats import chi2
+
+from ..earth import C_en, C_ne, ecef_to_llh
+from ..errors import AlignmentError, InputError
+from ..rotation import rotation_to_rpy, rpy_to_dcm, skew
+from ..units import DEG
+from .position import antenna_pos_e_at, imu_velocity_at
+from .report import AlignmentReport, make_report
+from .wahba import davenport_quat, rpy_covariance, sensitivity
+from .windows import given_window
+
+#: A solution closer than this to the epoch is used without interpolation (s).
+MATCH_TOLERANCE_S = 0.005
+#: Longest gap (s) across which an antenna track is interpolated to an epoch.
+MAX_GAP_S = 0.3
+#: Significance level of the rigid-geometry residual test.
+ALPHA = 0.001
+
+
+@dataclass(frozen=True, eq=False)
+class AntennaAttitude:
+    """Per-epoch attitude from the antennas.
+
+    Arrays cover every candidate epoch; where ``used`` is False the estimates are NaN.
+
+    Attributes
+    ----------
+    time_s : (n,) float64
+        Epochs.
+    used : (n,) bool
+        Every antenna had a solution and the rigid-geometry test passed.
+    q_nb : (n, 4) float64
+        Attitude of the body frame (scalar-last quaternion of ``C_nb``).
+    cov_theta_n : (n, 3, 3) float64
+        Covariance (rad^2) of the small attitude error rotation in NED.
+    sd_rpy_rad : (n, 3) float64
+        1-sigma roll, pitch, heading (rad).
+    llh : (n, 3) float64
+        IMU origin (lat, lon rad, h m): antenna centroid minus the rotated mean lever arm.
+    sd_ned_m : (n, 3) float64
+        Its 1-sigma NED (m).
+    chi2 : (n,) float64
+        Residual chi-square of the rigid fit (``3 m - 6`` degrees of freedom).
+    bad_antenna : (n,) int64
+        Index of the antenna blamed for a failed test, -1 otherwise.
+    available : (n,) bool
+        Every antenna had a solution (before the test).
+    """
+
+    time_s: np.ndarray
+    used: np.ndarray
+    q_nb: np.ndarray
+    cov_theta_n: np.ndarray
+    sd_rpy_rad: np.ndarray
+    llh: np.ndarray
+    sd_ned_m: np.ndarray
+    chi2: np.ndarray
+    bad_antenna: np.ndarray
+    available: np.ndarray
+
+    def __len__(self) -> int:
+        return self.time_s.size
+
+    def select_used(self) -> "AntennaAttitude":
+        """The epochs with ``used`` True only."""
+        k = self.used
+        return AntennaAttitude(*(getattr(self, f)[k] for f in (
+            "time_s", "used", "q_nb", "cov_theta_n", "sd_rpy_rad", "llh", "sd_ned_m", "chi2",
+            "bad_antenna", "available")))
+
+
+def _antenna_coordinates(gnss_list, antenna_v) -> np.ndarray:
+    r = (np.array([g.lever_arm_b for g in gnss_list]) if antenna_v is None
+         else np.asarray(antenna_v, dtype=np.float64))
+    if r.shape != (len(gnss_list), 3):
+        raise InputError(f"alignment.antenna_b must hold {len(gnss_list)} positions of 3 "
+                         f"numbers (one per antenna), got shape {r.shape}")
+    centred = r - r.mean(axis=0)
+    sv = np.linalg.svd(centred, compute_uv=False)
+    if sv[1] < 0.05:
+        raise AlignmentError(f"the antennas' vehicle-frame positions are (nearly) on one line "
+                             f"(second singular value {sv[1]:.3f} m): their lever arms cannot "
+                             f"give an attitude")
+    return r
+
+
+def three_antenna_attitude(gnss_list, time_s=None, antenna_v=None, C_bv=None,
+                           match_tolerance_s: float = MATCH_TOLERANCE_S,
+                           max_gap_s: float = MAX_GAP_S, robust: bool = True,
+                           alpha: float = ALPHA) -> AntennaAttitude:
+    """Attitude and position of the IMU at each epoch from three or more antennas.
+
+    Parameters
+    ----------
+    gnss_list : sequence of GnssData
+        The antennas (at least 3), lever arms set.
+    time_s : (n,) float64, optional
+        Epochs to evaluate; default the epochs of the first antenna.
+    antenna_v : (m, 3) float64, optional
+        Antenna coordinates in the vehicle frame (m); default their lever arms (then the
+        vehicle frame is the body frame).
+    C_bv : (3, 3) float64, optional
+        Rotation from the vehicle frame to the IMU body frame (boresight); default identity.
+    match_tolerance_s, max_gap_s : float
+        Use a solution as it is within this distance of the epoch / interpolate across
+        gaps up to this long.
+    robust : bool
+        Reject epochs that fail the rigid-geometry chi-square test.
+    alpha : float
+        Significance level of that test.
+    """
+    gnss_list = tuple(gnss_list)
+    m = len(gnss_list)
+    if m < 3:
+        raise AlignmentError(f"three-antenna attitude needs at least 3 antennas, the run has {m}")
+    r_v = _antenna_coordinates(gnss_list, antenna_v)
+    C_bv = np.eye(3) if C_bv is None else np.asarray(C_bv, dtype=np.float64)
+    lever_b = np.array([g.lever_arm_b for g in gnss_list])
+    t = np.asarray(gnss_list[0].time_s if time_s is None else time_s, dtype=np.float64)
+    n = t.size
+
+    pos = np.empty((m, n, 3))
+    var = np.empty((m, n, 3))
+    ok = np.ones(n, bool)
+    for j, g in enumerate(gnss_list):
+        i = np.clip(np.searchsorted(g.time_s, t), 1, max(len(g) - 1, 1))
+        near = np.where(np.abs(g.time_s[i - 1] - t) <= np.abs(g.time_s[i] - t), i - 1, i)
+        exact = np.abs(g.time_s[near] - t) <= match_tolerance_s
+        p_int, ok_int = antenna_pos_e_at(g, t, max_gap_s)
+        pos[j] = np.where(exact[:, None], g.pos_e()[near], p_int)
+        var[j] = g.sd_ned_m[near] ** 2
+        ok &= exact | ok_int
+    available = ok.copy()
+
+    w = 1.0 / var.mean(axis=2)                                            # (m, n)
+    W = w.sum(axis=0)
+    centroid = np.einsum("jn,jna->na", w, pos) / W[:, None]
+    llh_c = ecef_to_llh(centroid)
+    Cne = C_ne(llh_c[:, 0], llh_c[:, 1])                                  # (n, 3, 3)
+    s = np.einsum("nab,jnb->nja", Cne, pos - centroid[None])              # (n, m, 3)
+    wT = w.T                                                              # (n, m)
+    r_c = r_v[None] - np.einsum("nj,ja->na", wT, r_v)[:, None] / W[:, None, None]
+    B = np.einsum("nj,nja,njb->nab", wT, s, r_c)
+    q_nv = davenport_quat(B)
+    rot_nb = Rotation.from_quat(q_nv) * Rotation.from_matrix(C_bv.T)
+    C_nv = Rotation.from_quat(q_nv).as_matrix()
+
+    fit = np.einsum("nab,njb->nja", C_nv, r_c)
+    resid = s - fit
+    chi = np.einsum("nja,nja,jna->n", resid, resid, 1.0 / var)
+    dof = 3 * m - 6
+    limit = chi2.ppf(1.0 - alpha, dof) if dof > 0 else np.inf
+    failed = ok & (chi > limit)
+    bad = np.full(n, -1, np.int64)
+    if failed.any():
+        # the antenna whose distances to the others are most distorted
+        d_obs = np.linalg.norm(s[:, :, None] - s[:, None], axis=-1)
+        d_veh = np.linalg.norm(r_v[:, None] - r_v[None], axis=-1)
+        blame = np.abs(d_obs - d_veh).sum(axis=2)
+        bad = np.where(failed, np.argmax(blame, axis=1), -1)
+    used = ok & ~failed if robust else ok
+
+    G = sensitivity(fit, wT)                                              # (n, m, 3, 3)
+    S = np.einsum("jna,ab->njab", var, np.eye(3))
+    P = np.einsum("njab,njbc,njdc->nad", G, S, G)
+    rpy = rotation_to_rpy(rot_nb)
+    sd_rpy = np.sqrt(np.diagonal(rpy_covariance(P, rpy), axis1=-2, axis2=-1))
+
+    # IMU origin: centroid minus the rotated weighted-mean lever arm
+    C_nb = rot_nb.as_matrix()
+    lever_c = np.einsum("nj,ja->na", wT, lever_b) / W[:, None]
+    lever_n = np.einsum("nab,nb->na", C_nb, lever_c)
+    Cen = C_en(llh_c[:, 0], llh_c[:, 1])
+    llh = ecef_to_llh(centroid - np.einsum("nab,nb->na", Cen, lever_n))
+    var_c = np.einsum("jn,jna->na", w ** 2, var) / W[:, None] ** 2
+    L = skew(lever_n)
+    var_pos = var_c + np.diagonal(L @ P @ np.swapaxes(L, -1, -2), axis1=-2, axis2=-1)
+
+    nan = ~used
+    q_nb = rot_nb.as_quat()
+    for a in (q_nb, P, sd_rpy, llh, var_pos):
+        a[nan] = np.nan
+    return AntennaAttitude(time_s=t, used=used, q_nb=q_nb, cov_theta_n=P, sd_rpy_rad=sd_rpy,
+                           llh=llh, sd_ned_m=np.sqrt(var_pos), chi2=chi, bad_antenna=bad,
+                           available=available)
+
+
+#: A heading sigma above this gets a "weak antenna geometry" warning (rad).
+WEAK_HEADING_SD_RAD = 1.0 * DEG
+#: Baselines shorter than this get a warning (m).
+SHORT_BASELINE_M = 0.5
+
+
+def antennas_alignment(inputs, cfg: dict) -> AlignmentReport:
+    """``method = "antennas"``: the three-antenna attitude at the first usable IMU epoch.
+
+    The state is at the first IMU epoch of the window (``[alignment] start_s/end_s``, default
+    the whole record) where every antenna has a solution (interpolated) that passes the
+    rigid-geometry test.  ``antenna_b`` gives the antennas' vehicle-frame coordinates and
+    ``vehicle_to_body_rpy_deg`` the boresight ``C_bv`` (both default to "vehicle = body",
+    coordinates = lever arms).
+    """
+    imu = inputs.imu
+    window = given_window(cfg, imu) or (float(imu.time_s[0]), float(imu.time_s[-1]))
+    C_bv = (rpy_to_dcm(np.radians(cfg["vehicle_to_body_rpy_deg"]))
+            if "vehicle_to_body_rpy_deg" in cfg else None)
+    gnss = inputs.gnss
+    t_imu = imu.time_s[(imu.time_s >= window[0]) & (imu.time_s <= window[1])]
+    t_ant = gnss[0].time_s if len(gnss) else np.zeros(0)
+    t_ant = t_ant[(t_ant >= window[0]) & (t_ant <= window[1])]
+    if t_imu.size == 0 or t_ant.size == 0:
+        raise AlignmentError(f"antennas alignment: no IMU and GNSS data in the window "
+                             f"[{window[0]:.3f}, {window[1]:.3f}] s")
+    # candidate epochs: the IMU epochs next to the first antenna's solutions
+    cand = np.unique(t_imu[np.clip(np.searchsorted(t_imu, t_ant), 0, t_imu.size - 1)])
+    att = three_antenna_attitude(gnss, cand, antenna_v=cfg.get("antenna_b"), C_bv=C_bv)
+    if not att.used.any():
+        reason = ("no epoch where all antennas have a solution" if not att.available.any()
+                  else "every epoch failed the rigid-geometry test (check the lever arms)")
+        raise AlignmentError(f"antennas alignment in [{window[0]:.3f}, {window[1]:.3f}] s: "
+                             f"{reason}")
+    k = int(np.argmax(att.used))
+    t = float(att.time_s[k])
+    C_nb = Rotation.from_quat(att.q_nb[k]).as_matrix()
+    i = int(np.searchsorted(imu.time_s, t))
+    w_b, _ = imu.rates()
+    vel, sd_vel = imu_velocity_at(gnss, t, C_nb, w_b[min(i, len(imu) - 1)])
+
+    warnings = []
+    sd = att.sd_rpy_rad[k]
+    r_v = _antenna_coordinates(gnss, cfg.get("antenna_b"))
+    base = np.linalg.norm(r_v[:, None] - r_v[None], axis=-1)[np.triu_indices(len(gnss), 1)]
+    if sd[2] > WEAK_HEADING_SD_RAD:
+        warnings.append(f"weak antenna geometry: heading sigma {np.degrees(sd[2]):.2f} deg "
+                        f"(baselines {base.min():.2f} to {base.max():.2f} m)")
+    if base.min() < SHORT_BASELINE_M:
+        warnings.append(f"an antenna baseline is only {base.min():.2f} m long")
+    rejected = att.available & ~att.used
+    if rejected.sum() > 0.1 * max(att.available.sum(), 1):
+        warnings.append(f"{int(rejected.sum())} of {int(att.available.sum())} antenna epochs "
+                        f"failed the rigid-geometry test")
+    lag = t - float(imu.time_s[0])
+    if lag > 1.0:
+        warnings.append(f"the first usable antenna epoch is {lag:.1f} s after the first IMU "
+                        f"epoch: the initial state is at {t:.3f} s")
+    return make_report(
+        time_s=t, llh=att.llh[k], vel_n=vel, q_nb=att.q_nb[k], sd_ned_m=att.sd_ned_m[k],
+        sd_vel_ned_mps=sd_vel, sd_rpy_rad=sd, method="antennas", window=(t, t),
+        warnings=warnings,
+        details={"n_epochs_available": int(att.available.sum()),
+                 "n_epochs_rejected": int(rejected.sum()),
+                 "baselines_m": base.tolist(), "chi2": float(att.chi2[k])})
