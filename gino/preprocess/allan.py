@@ -125,23 +125,38 @@ class NoiseFit:
     rms_rel_residual: float
 
 
-def fit_noise(ad: AllanDeviation, axis: int = 0, corr_times_s=None) -> NoiseFit:
-    """Fit ``N``, Gauss-Markov (``sigma_b``, ``T``) and ``K`` to one axis of ``ad``."""
+TERMS = ("white", "gauss-markov", "rate-random-walk")
+
+
+def fit_noise(ad: AllanDeviation, axis: int = 0, terms=TERMS, corr_times_s=None) -> NoiseFit:
+    """Fit white noise ``N``, Gauss-Markov (``sigma_b``, ``T``) and ``K`` to one axis of ``ad``.
+
+    ``terms`` selects the model; a Gauss-Markov bias whose ``T`` exceeds the record looks
+    like a rate random walk, so leave one of the two out when the record is short.
+    """
+    unknown = set(terms) - set(TERMS)
+    if unknown or not terms:
+        raise InputError(f"fit_noise: terms must be a non-empty subset of {TERMS}, got {terms}")
     tau = ad.tau_s
     y = ad.adev[:, axis] ** 2
     w = np.sqrt(ad.edf) / y            # relative error, each point by its reliability
+    use_gm = "gauss-markov" in terms
     if corr_times_s is None:
         corr_times_s = 10.0 ** np.arange(np.log10(tau[0]), np.log10(tau[-1] * 3.0), 0.05)
     best = None
-    for t in corr_times_s:
-        a = np.column_stack([1.0 / tau, gauss_markov_avar(tau, 1.0, t), tau / 3.0])
+    for t in (corr_times_s if use_gm else [np.nan]):
+        cols = [1.0 / tau if "white" in terms else np.zeros_like(tau),
+                gauss_markov_avar(tau, 1.0, t) if use_gm else np.zeros_like(tau),
+                tau / 3.0 if "rate-random-walk" in terms else np.zeros_like(tau)]
+        a = np.column_stack(cols)
         coef, rnorm = nnls(a * w[:, None], y * w)
         if best is None or rnorm < best[0]:
             best = (rnorm, coef, t, a)
     _, coef, t, a = best
     rel = (a @ coef - y) / y
-    return NoiseFit(float(np.sqrt(coef[0])), float(np.sqrt(coef[1])), float(t),
-                    float(np.sqrt(coef[2])), float(ad.adev[:, axis].min() / FLOOR_FACTOR),
+    return NoiseFit(float(np.sqrt(coef[0])), float(np.sqrt(coef[1])),
+                    float(t) if use_gm else float("inf"), float(np.sqrt(coef[2])),
+                    float(ad.adev[:, axis].min() / FLOOR_FACTOR),
                     float(np.sqrt(np.mean(rel ** 2))))
 
 
@@ -188,11 +203,11 @@ class ImuAllan:
         return out
 
 
-def allan_imu(imu: ImuData, points_per_decade: int = 10) -> ImuAllan:
+def allan_imu(imu: ImuData, points_per_decade: int = 10, terms=TERMS) -> ImuAllan:
     """Allan deviation and noise fit of every gyro and accelerometer axis of a static record."""
     gyro, accel = imu.rates()
     dt = 1.0 / imu.rate_hz
     ag = allan_deviation(gyro, dt, points_per_decade)
     aa = allan_deviation(accel, dt, points_per_decade)
-    return ImuAllan(ag, aa, tuple(fit_noise(ag, k) for k in range(3)),
-                    tuple(fit_noise(aa, k) for k in range(3)))
+    return ImuAllan(ag, aa, tuple(fit_noise(ag, k, terms) for k in range(3)),
+                    tuple(fit_noise(aa, k, terms) for k in range(3)))

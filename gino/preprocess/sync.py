@@ -107,7 +107,7 @@ def estimate_offset(t_ref: np.ndarray, ref: np.ndarray, t_imu: np.ndarray, imu_s
         sd = float(np.sqrt((1.0 - peak ** 2) / (peak * n * curvature)))
     else:
         sd = float("inf")
-    return SyncResult(offset, peak, sd, n, lags, rho, signal)
+    return SyncResult(float(offset), peak, sd, n, lags, rho, signal)
 
 
 def vertical_rate(imu: ImuData, smooth_s: float = 0.0) -> np.ndarray:
@@ -155,8 +155,9 @@ def sync_course(imu: ImuData, gnss: GnssData, max_lag_s: float = 1.0,
     """Time offset from the gyro heading rate against one antenna's course rate."""
     t, rate = course_rate(gnss, min_speed_mps)
     dt_gnss = float(np.median(np.diff(t)))
-    # the GNSS course rate is a central difference over two epochs: smooth the gyros alike
-    yaw = vertical_rate(imu, smooth_s=dt_gnss)
+    # the course rate is a central difference over two GNSS intervals (a 2-interval boxcar of
+    # the true rate): smooth the gyros alike
+    yaw = vertical_rate(imu, smooth_s=2.0 * dt_gnss)
     return estimate_offset(t, rate, imu.time_s, yaw, max_lag_s,
                            signal=f"gyro heading rate vs course rate of {gnss.name}")
 
@@ -169,6 +170,6 @@ def sync_heading(imu: ImuData, time_s: np.ndarray, heading_rad: np.ndarray,
     if t.size < 5:
         raise InputError(f"time sync: the heading series has {t.size} epochs; need at least 5")
     rate = np.gradient(h, t)
-    yaw = vertical_rate(imu, smooth_s=float(np.median(np.diff(t))))
+    yaw = vertical_rate(imu, smooth_s=2.0 * float(np.median(np.diff(t))))
     return estimate_offset(t, rate, imu.time_s, yaw, max_lag_s,
                            signal="gyro heading rate vs antenna heading rate")
