@@ -17,6 +17,25 @@ AXIS_COLOURS = ("#d62728", "#2ca02c", "#1f77b4")
 ANTENNA_COLOURS = ("#1f77b4", "#ff7f0e", "#9467bd")
 
 
+class FastCurve(pg.PlotDataItem):
+    """A PlotDataItem with peak downsampling and clip-to-view.
+
+    pyqtgraph 0.14 looks up the view of a clip-to-view curve while the curve is being
+    removed from its plot and then finds the GraphicsView instead of a ViewBox; answering
+    None there ("no ViewBox to clip to") keeps ``clear()`` working.
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.setDownsampling(auto=True, method="peak")
+        self.setClipToView(True)
+        self.setSkipFiniteCheck(True)
+
+    def getViewBox(self):
+        vb = super().getViewBox()
+        return vb if isinstance(vb, pg.ViewBox) else None
+
+
 def plot_widget(title: str = "", left: str = "", bottom: str = "time (s)",
                 legend: bool = True) -> pg.PlotWidget:
     """A white plot with grid, axis labels and an optional legend."""
@@ -42,10 +61,7 @@ def fast_curve(plot, x, y, colour, name: str | None = None, width: float = 1.0,
     pen = pg.mkPen(colour, width=width) if style is None else pg.mkPen(colour, width=width,
                                                                         style=style)
     kwargs.setdefault("pen", pen)
-    item = pg.PlotDataItem(np.asarray(x), np.asarray(y), name=name, **kwargs)
-    item.setDownsampling(auto=True, method="peak")
-    item.setClipToView(True)
-    item.setSkipFiniteCheck(True)
+    item = FastCurve(np.asarray(x), np.asarray(y), name=name, **kwargs)
     _plot_item(plot).addItem(item)
     return item
 

@@ -1,0 +1,105 @@
+"""Static windows & denoising tab driven as a user would, on a synthetic record."""
+
+import numpy as np
+import pytest
+
+from gino.errors import InputError
+
+from .conftest import wait_job
+from .data import static_moving_static
+
+
+@pytest.fixture
+def tab(window):
+    window.session.imu = static_moving_static()
+    window.session.changed("data")
+    t = window.tab_pages["static"]
+    window.tabs.setCurrentWidget(t)
+    return t
+
+
+def test_detect_shows_the_stationary_windows_as_regions(qtbot, window, tab):
+    tab.detect()
+    assert wait_job(qtbot, window) == "done"
+    w = window.session.static_windows
+    assert len(w) == 2
+    assert w[0].start_s == pytest.approx(1000.0, abs=1.5) and w[0].end_s == pytest.approx(1025.0, abs=1.5)
+    assert w[1].end_s == pytest.approx(1120.0, abs=1.5)
+    assert len(tab.regions) == 2 and tab.win_table.rowCount() == 2
+    assert window.session.run["static"]["windows"][0] == [w[0].start_s, w[0].end_s]
+
+
+def test_dragging_a_region_edits_the_window(qtbot, window, tab):
+    tab.detect()
+    wait_job(qtbot, window)
+    region = tab.regions[0]
+    region.setRegion((1002.0, 1012.0))
+    region.sigRegionChangeFinished.emit(region)
+    w = window.session.static_windows[0]
+    assert (w.start_s, w.end_s) == pytest.approx((1002.0, 1012.0))
+    assert window.session.run["static"]["windows"][0] == pytest.approx([1002.0, 1012.0])
+    assert tab.win_table.item(0, 0).text() == "1002.000"
+    assert window.session.dirty
+
+
+def test_add_edit_and_delete_windows(window, tab):
+    tab.record.getPlotItem().setXRange(1030, 1050, padding=0)
+    tab.add_in_view()
+    assert len(window.session.static_windows) == 1
+    tab.win_table.item(0, 1).setText("1049.5")
+    assert window.session.static_windows[0].end_s == pytest.approx(1049.5)
+    tab.win_table.selectRow(0)
+    tab.delete_selected()
+    assert window.session.static_windows == []
+    assert window.session.run["static"]["windows"] == []
+
+
+def test_denoise_preview_and_apply(qtbot, window, tab):
+    tab.dn_method.setCurrentText("wavelet")
+    tab.dn_level.setValue(3)
+    tab.record.getPlotItem().setXRange(1000, 1020, padding=0)
+    tab.preview()
+    assert wait_job(qtbot, window) == "done"
+    curves = tab.dn_time.getPlotItem().listDataItems()
+    before, after = curves[0].yData, curves[1].yData
+    assert before.size == pytest.approx(2000, abs=5)
+    assert np.std(after) < 0.5 * np.std(before)
+    assert len(tab.dn_psd.getPlotItem().listDataItems()) == 2
+    tab.apply_denoise()
+    assert window.session.run["imu"]["denoise"] == {"method": "wavelet", "wavelet": "haar",
+                                                    "level": 3, "threshold": "soft",
+                                                    "rule": "universal"}
+
+
+def test_bias_fit_in_the_windows_and_use_it(qtbot, window, tab):
+    tab.detect()
+    wait_job(qtbot, window)
+    tab.bias_degree.setValue(1)
+    tab.fit_bias()
+    assert wait_job(qtbot, window) == "done"
+    assert "gyro x: degree" in tab.bias_info.text()
+    tab.use_bias()
+    table = window.session.run["imu"]["bias"]
+    assert table["variable"] == "time" and len(table["gyro_coeffs_deg_h"]) == 3
+    # the synthetic constant bias 2e-5 rad/s = 4.125 deg/h on x
+    assert table["gyro_coeffs_deg_h"][0][0] == pytest.approx(2e-5 * 180 / np.pi * 3600, abs=0.5)
+
+
+def test_allan_deviation_and_error_model(qtbot, window, tab):
+    tab.detect()
+    wait_job(qtbot, window)
+    tab.allan_window.setCurrentIndex(1)
+    tab.allan()
+    assert wait_job(qtbot, window) == "done"
+    assert len(tab.allan_gyro.getPlotItem().listDataItems()) == 6
+    tab.use_allan()
+    errors = window.session.run["imu"]["errors"]
+    # white gyro noise 1e-4 rad/s at 100 Hz -> ARW = 1e-4/sqrt(100) rad/sqrt(s)
+    arw = 1e-4 / 10 * 180 / np.pi * 60
+    assert errors["gyro_arw_deg_sqrth"] == pytest.approx(arw, rel=0.3)
+
+
+def test_detect_without_a_record_says_what_to_do(window):
+    tab = window.tab_pages["static"]
+    with pytest.raises(InputError, match="no IMU record is loaded"):
+        tab.detect()
