@@ -22,3 +22,36 @@ def static_moving_static(seed: int = 1, rate_hz: float = 100.0, duration_s: floa
     accel[moving] += 2.0 * swing[moving]
     temp = 20.0 + 5.0 * (t - t[0]) / duration_s
     return ImuData(t, gyro, accel, kind="rate", temperature_c=temp, source="synthetic")
+
+
+def six_face_session(seed: int = 2, rate_hz: float = 50.0, hold_s: float = 20.0,
+                     turn_s: float = 6.0, lat_deg: float = 45.0,
+                     accel_bias=(0.02, -0.01, 0.03), accel_scale=(1e-3, -2e-3, 5e-4)) -> ImuData:
+    """Rates of an IMU held still on each face (x+, x-, y+, y-, z+, z-) with turns between.
+
+    The accelerometer measures ``b + (1 + s) f`` with f = +g on the axis pointing up.
+    """
+    from gino.preprocess.calibration import local_gravity
+    rng = np.random.default_rng(seed)
+    g = local_gravity(np.radians(lat_deg))
+    faces = [(0, 1), (0, -1), (1, 1), (1, -1), (2, 1), (2, -1)]
+    chunks_t, chunks_g, chunks_a = [], [], []
+    t0 = 0.0
+    n_hold, n_turn = int(hold_s * rate_hz), int(turn_s * rate_hz)
+    for i, (axis, sign) in enumerate(faces):
+        f = np.zeros(3)
+        f[axis] = sign * g
+        t = t0 + np.arange(n_hold + n_turn) / rate_hz
+        a = np.tile(f, (t.size, 1))
+        w = np.zeros((t.size, 3))
+        w[n_hold:, (axis + 1) % 3] = 0.8 * np.sin(np.pi * np.arange(n_turn) / n_turn)[:, None].ravel()
+        a[n_hold:] += rng.normal(0, 0.5, (n_turn, 3))
+        chunks_t.append(t)
+        chunks_g.append(w)
+        chunks_a.append(a)
+        t0 = t[-1] + 1.0 / rate_hz
+    t = np.concatenate(chunks_t)
+    accel = np.concatenate(chunks_a) * (1 + np.array(accel_scale)) + np.array(accel_bias)
+    accel += rng.normal(0, 1e-3, accel.shape)
+    gyro = np.concatenate(chunks_g) + rng.normal(0, 1e-4, accel.shape)
+    return ImuData(t, gyro, accel, kind="rate", source="six-face synthetic")
