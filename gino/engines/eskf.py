@@ -1,0 +1,317 @@
+"""Engine ``eskf``: 21-state (or 15-state) error-state Kalman filter with an RTS smoother.
+
+The nominal navigation state (ECEF position, velocity, attitude) is advanced at the IMU
+rate by the closed-form ECEF mechanization of :mod:`gino.mechanization`; a Kalman filter
+estimates its errors together with the gyro and accelerometer biases (first-order
+Gauss-Markov, or random walk when the correlation time is infinite) and, with
+``[processing] states = 21``, their scale factors.  Observations: GNSS position of each
+antenna with its lever arm (sigma from the file, scaled by the quality flag), GNSS velocity
+(``gnss_velocity = true``), antenna attitude or heading (``use_antenna_attitude``, from
+:func:`gino.alignment.antenna_attitude` when the run has two or three antennas), zero
+velocity and zero angular rate in static windows (``zupt = true``), the non-holonomic
+constraint of a land vehicle (``nhc = true``).  Position, velocity and attitude
+observations pass a chi-square test on their innovation (``outlier_test = "chi2"``,
+significance ``outlier_alpha`` or the threshold ``gating_chi2``); rejected ones are
+reported as :class:`gino.result.Outlier`.
+
+With ``smoother = true`` (default) a Rauch-Tung-Striebel pass over the filter's nodes
+(observation epochs, at most one second apart) gives the smoothed trajectory and sigma;
+the forward solution is kept in ``Result.forward`` and their difference, the separation,
+in ``Result.series["separation_ned_m"]``.
+
+Model details: :mod:`gino.engines.eskf_model`; observation models:
+:mod:`gino.engines.eskf_measurements`; compiled loop: :mod:`gino.engines.eskf_kernels`;
+smoother: :mod:`gino.engines.eskf_smoother`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..earth import C_en
+from ..mechanization import initial_ecef
+from ..errors import InputError, RunFileError
+from ..progress import check_stop, report
+from ..result import InnovationSeries, Outlier, Result
+from ..types import Trajectory
+from . import eskf_measurements as meas
+from .eskf_kernels import ecef_to_navigation, forward_chunk, ned_difference, sigma9
+from .eskf_smoother import rts, smooth_epochs
+
+NAME = "eskf"
+
+#: Covariance propagation block (s): the error dynamics are linearised once per block.
+BLOCK_S = 0.1
+#: Longest interval between two smoother nodes (s).
+NODE_SPACING_S = 1.0
+#: Rate of ZUPT/ZARU observations inside static windows and of NHC observations (Hz).
+ZUPT_RATE_HZ = 5.0
+NHC_RATE_HZ = 2.0
+#: Defaults of the measurement sigmas (m/s).
+ZUPT_SD_MPS = 0.01
+NHC_SD_MPS = 0.1
+#: Default significance of the innovation test.
+OUTLIER_ALPHA = 1e-4
+#: Consecutive rejections of one observation type after which the next is accepted.
+MAX_REJECT = 10
+#: IMU epochs per compiled call (progress and cancel granularity).
+CHUNK = 100_000
+#: Heading sigma used when the alignment could not determine the heading (rad).
+UNKNOWN_HEADING_SD = math.pi / 2
+
+
+def _axes(value) -> np.ndarray:
+    return np.broadcast_to(np.asarray(value, dtype=np.float64), (3,)).copy()
+
+
+def _noise(model) -> np.ndarray:
+    """(arw^2, vrw^2, q_bg, q_ba, 1/tau_g, 1/tau_a) from an ImuErrorModel.
+
+    A first-order Gauss-Markov bias of steady sigma ``s`` and time ``tau`` has the
+    driving density ``2 s^2 / tau``; an infinite ``tau`` makes it a random walk whose
+    sigma grows by ``s`` per hour.
+    """
+    out = []
+    for s, tau in ((model.gyro_bias_instability_rps, model.gyro_bias_corr_time_s),
+                   (model.accel_bias_instability_mps2, model.accel_bias_corr_time_s)):
+        if math.isinf(tau):
+            out.append((s * s / 3600.0, 0.0))
+        else:
+            out.append((2.0 * s * s / tau, 1.0 / tau))
+    (qbg, itg), (qba, ita) = out
+    return np.array([model.gyro_arw_rad_sqrts ** 2, model.accel_vrw_mps_sqrts ** 2,
+                     qbg, qba, itg, ita])
+
+
+def _options(processing: dict) -> dict:
+    states = int(processing.get("states", 21))
+    if states not in (15, 21):
+        raise RunFileError(f"processing.states: must be 15 or 21, got {states}")
+    test = processing.get("outlier_test", "chi2")
+    if test not in ("chi2", "none"):
+        raise RunFileError(f"processing.outlier_test: engine eskf tests innovations with "
+                           f"'chi2' (or 'none'), got {test!r}")
+    alpha = processing.get("outlier_alpha", OUTLIER_ALPHA)
+    if not 0.0 < alpha < 1.0:
+        raise RunFileError(f"processing.outlier_alpha: must be in (0, 1), got {alpha}")
+    scale = dict(meas.GNSS_SD_SCALE)
+    for name, value in dict(processing.get("gnss_sd_scale", {})).items():
+        if name not in meas.QUALITY_NAMES or not value > 0:
+            raise RunFileError(f"processing.gnss_sd_scale: expected positive factors for "
+                               f"{', '.join(meas.QUALITY_NAMES)}; got {name} = {value!r}")
+        scale[meas.QUALITY_NAMES[name]] = float(value)
+    return dict(states=states, smoother=bool(processing.get("smoother", True)),
+                zupt=bool(processing.get("zupt", False)),
+                nhc=bool(processing.get("nhc", False)),
+                zupt_sd=float(processing.get("zupt_sd_mps", ZUPT_SD_MPS)),
+                nhc_sd=float(processing.get("nhc_sd_mps", NHC_SD_MPS)),
+                alpha=None if test == "none" else alpha,
+                gating=processing.get("gating_chi2"),
+                gnss_velocity=bool(processing.get("gnss_velocity", False)),
+                antenna_attitude=bool(processing.get("use_antenna_attitude", True)),
+                sd_scale=scale)
+
+
+def _static_windows(inputs, enabled: bool):
+    windows = list(inputs.static_windows)
+    if enabled:
+        from ..preprocess.static import detect_static_windows, merge_windows
+        windows = merge_windows(windows + detect_static_windows(inputs.imu, margin_s=0.2))
+    return windows
+
+
+def _gnss_parts(inputs, opts):
+    """Antenna positions, or with three antennas their joint position and attitude."""
+    if opts["antenna_attitude"] and len(inputs.gnss) >= 3:
+        from ..alignment import three_antenna_attitude
+        att = three_antenna_attitude(inputs.gnss)
+        return meas.antenna_parts(inputs.gnss, opts["sd_scale"], att)
+    return meas.gnss_parts(inputs.gnss, opts["sd_scale"], opts["gnss_velocity"])
+
+
+def schedule_for(inputs, opts, t0: float, t1: float) -> meas.Schedule:
+    """All observations of a run inside ``(t0, t1]``."""
+    imu = inputs.imu
+    windows = _static_windows(inputs, opts["zupt"])
+    parts = _gnss_parts(inputs, opts)
+    if opts["zupt"] and windows:
+        gyro, _ = imu.rates()
+        parts += meas.static_parts(imu.time_s, gyro, windows, ZUPT_RATE_HZ, opts["zupt_sd"],
+                                   inputs.error_model.gyro_arw_rad_sqrts)
+    if opts["nhc"]:
+        parts += meas.nhc_parts(imu.time_s, windows, NHC_RATE_HZ, opts["nhc_sd"])
+    parts = [(tt[(tt > t0) & (tt <= t1)], kind, pay[(tt > t0) & (tt <= t1)], src)
+             for tt, kind, pay, src in parts]
+    sched = meas.build_schedule(parts, opts["alpha"])
+    if opts["gating"] is not None and opts["alpha"] is not None:
+        sched.gate[sched.gate > 0] = float(opts["gating"])
+    return sched
+
+
+def initial_covariance(initial, model, nx: int) -> np.ndarray:
+    """P0 in ECEF from the alignment sigmas (NED) and the IMU error model."""
+    lat, lon = initial.llh[0], initial.llh[1]
+    Cen = C_en(lat, lon)
+    sd_att = np.array(initial.sd_rpy_rad, dtype=float)
+    if not np.isfinite(sd_att[2]):
+        sd_att[2] = UNKNOWN_HEADING_SD
+    P = np.zeros((nx, nx))
+    for i, sd in enumerate((initial.sd_ned_m, initial.sd_vel_ned_mps, sd_att)):
+        P[3 * i:3 * i + 3, 3 * i:3 * i + 3] = Cen @ np.diag(np.asarray(sd) ** 2) @ Cen.T
+    sig = [model.gyro_bias_rps, model.accel_bias_mps2, model.gyro_scale, model.accel_scale]
+    for i, s in enumerate(sig[: (nx - 9) // 3]):
+        P[9 + 3 * i:12 + 3 * i, 9 + 3 * i:12 + 3 * i] = np.diag(_axes(s) ** 2)
+    # states that no sigma constrains would make the smoother's solves singular
+    d = np.diag(P).copy()
+    floor = np.array([1e-6] * 3 + [1e-6] * 3 + [1e-9] * 3 + [1e-14] * 3 + [1e-12] * 3
+                     + [1e-12] * (nx - 15))
+    P[np.diag_indices(nx)] = np.maximum(d, floor)
+    return P
+
+
+def _to_trajectory(time_s, r_e, v_e, q_eb, sig, name) -> Trajectory:
+    n = time_s.size
+    llh, vel_n, q_nb = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 4))
+    ecef_to_navigation(r_e, v_e, q_eb, llh, vel_n, q_nb)
+    return Trajectory(time_s, llh, vel_n, q_nb, sd_ned_m=sig[:, 0:3],
+                      sd_vel_ned_mps=sig[:, 3:6], sd_rpy_rad=sig[:, 6:9], name=name)
+
+
+def _innovations(sched, inn_val, inn_sd, inn_ok, used) -> dict:
+    out = {}
+    for kind, name in enumerate(meas.TYPE_NAMES):
+        sel = (sched.kind == kind) & used
+        if not sel.any():
+            continue
+        m = int(meas.TYPE_DIMS[kind])
+        out[name] = InnovationSeries(sched.time_s[sel], inn_val[sel, :m], inn_sd[sel, :m],
+                                     inn_ok[sel].copy(), meas.COMPONENTS[kind])
+    return out
+
+
+def _outliers(sched, inn_nis, inn_ok, used) -> tuple:
+    rows = np.flatnonzero(used & ~inn_ok)
+    return tuple(Outlier(float(sched.time_s[i]), sched.source[i], "all",
+                         float(inn_nis[i]), "chi2") for i in rows)
+
+
+def run(inputs, initial, processing: dict, progress=None, should_stop=None) -> Result:
+    """Process ``inputs`` from ``initial``; see the module docstring for the options."""
+    t_start = time.perf_counter()
+    opts = _options(processing)
+    nx = opts["states"]
+    imu = inputs.imu
+    i0 = int(np.searchsorted(imu.time_s, initial.time_s - 1e-6))
+    if i0 >= len(imu) - 1:
+        raise InputError(f"the initial state at t = {initial.time_s:.3f} s leaves fewer than "
+                         f"two IMU samples (the IMU ends at {imu.time_s[-1]:.3f} s)")
+    imu = imu.select(slice(i0, None))
+    t = imu.time_s
+    n = t.size
+    dtheta, dvel = imu.increments()
+    dtheta = np.ascontiguousarray(dtheta)
+    dvel = np.ascontiguousarray(dvel)
+    model = inputs.error_model
+    noise = _noise(model)
+
+    sched = schedule_for(inputs, opts, t[0], t[-1])
+    m_t = np.ascontiguousarray(sched.time_s)
+    m_kind = np.ascontiguousarray(sched.kind)
+    m_pay = np.ascontiguousarray(sched.payload)
+    m_gate = np.ascontiguousarray(sched.gate)
+    epochs = np.unique(np.searchsorted(t, m_t - 1e-9))
+    n_nodes_max = epochs.size + int((t[-1] - t[0]) / NODE_SPACING_S) + 3
+
+    # nominal state and filter state
+    nav = np.concatenate(initial_ecef(initial))
+    err = np.zeros(12)
+    prev = np.zeros(6)
+    P = initial_covariance(initial, model, nx)
+    scale = np.sqrt(np.diag(P))
+    Phi_chain = np.eye(nx)
+    blk = np.zeros(6)
+    ist = np.zeros(4, np.int64)
+    fst = np.array([t[0], 0.0])
+    block_len = max(1, int(round(BLOCK_S * imu.rate_hz)))
+
+    out_r = np.empty((n, 3))
+    out_v = np.empty((n, 3))
+    out_q = np.empty((n, 4))
+    out_sig = np.empty((n, 9))
+    node_k = np.zeros(n_nodes_max, np.int64)
+    node_Ppred = np.empty((n_nodes_max, nx, nx))
+    node_Ppost = np.empty((n_nodes_max, nx, nx))
+    node_Phi = np.empty((n_nodes_max, nx, nx))
+    node_delta = np.zeros((n_nodes_max, nx))
+    node_err = np.zeros((n_nodes_max, 12))
+    n_m = m_t.size
+    inn_val = np.zeros((n_m, 3))
+    inn_sd = np.ones((n_m, 3))
+    inn_ok = np.ones(n_m, bool)
+    inn_nis = np.zeros(n_m)
+    inn_k = np.full(n_m, -1, np.int64)
+    reject_run = np.zeros(len(meas.TYPE_NAMES), np.int64)
+
+    out_r[0], out_v[0], out_q[0] = nav[0:3], nav[3:6], nav[6:10]
+    out_sig[0] = sigma9(P, nav[0:3])
+    node_Ppred[0] = node_Ppost[0] = P
+    node_Phi[0] = np.eye(nx)
+    ist[1] = 1
+
+    weight_fwd = 0.8 if opts["smoother"] else 0.95
+    for k0 in range(1, n, CHUNK):
+        check_stop(should_stop)
+        report(progress, weight_fwd * k0 / n, "forward filter")
+        k1 = min(n, k0 + CHUNK)
+        forward_chunk(k0, k1, t, dtheta, dvel, nav, err, prev, P, Phi_chain, blk, ist, fst, noise,
+                      block_len, NODE_SPACING_S, m_t, m_kind, m_pay, m_gate, MAX_REJECT,
+                      out_r, out_v, out_q, out_sig, node_k, node_Ppred, node_Ppost, node_Phi,
+                      node_delta, node_err, inn_val, inn_sd, inn_ok, inn_nis, inn_k,
+                      reject_run)
+    n_nodes = int(ist[1])
+    t_forward = time.perf_counter() - t_start
+    used = inn_k >= 0
+    forward = _to_trajectory(t, out_r, out_v, out_q, out_sig, "eskf forward")
+
+    series = {}
+    summary = dict(states=nx, n_nodes=n_nodes, forward_time_s=round(t_forward, 3),
+                   n_observations={name: int(((sched.kind == k) & used).sum())
+                                   for k, name in enumerate(meas.TYPE_NAMES)
+                                   if ((sched.kind == k) & used).any()})
+    if opts["smoother"]:
+        check_stop(should_stop)
+        report(progress, weight_fwd, "smoother")
+        dxs, Ps = rts(node_Ppred, node_Ppost, node_Phi, node_delta, n_nodes, scale)
+        sm_r = np.empty((n, 3))
+        sm_v = np.empty((n, 3))
+        sm_q = np.empty((n, 4))
+        sm_sig = np.empty((n, 9))
+        sm_err = np.empty((n, 12))
+        smooth_epochs(t, dtheta, dvel, out_r, out_v, out_q, node_k, node_err, node_delta,
+                      dxs, Ps, n_nodes, sm_r, sm_v, sm_q, sm_sig, sm_err)
+        trajectory = _to_trajectory(t, sm_r, sm_v, sm_q, sm_sig, "eskf smoothed")
+        separation = np.empty((n, 3))
+        ned_difference(trajectory.llh, out_r, sm_r, separation)
+        series["separation_ned_m"] = separation
+        errors = sm_err
+        summary["smoother_time_s"] = round(time.perf_counter() - t_start - t_forward, 3)
+    else:
+        trajectory = forward
+        forward_err = node_err[:n_nodes]
+        idx = np.searchsorted(node_k[:n_nodes], np.arange(n), side="right") - 1
+        errors = forward_err[idx]
+    series["gyro_bias_rps"] = errors[:, 0:3]
+    series["accel_bias_mps2"] = errors[:, 3:6]
+    if nx > 15:
+        series["gyro_scale"] = errors[:, 6:9]
+        series["accel_scale"] = errors[:, 9:12]
+    outliers = _outliers(sched, inn_nis, inn_ok, used)
+    innovations = _innovations(sched, inn_val, inn_sd, inn_ok, used)
+    summary["n_rejected"] = len(outliers)
+    report(progress, 1.0, "eskf done")
+    return Result(engine=NAME, trajectory=trajectory, initial=initial,
+                  forward=forward if opts["smoother"] else None, outliers=outliers,
+                  innovations=innovations, series=series, summary=summary)

@@ -1,0 +1,230 @@
+"""Compiled forward pass of the ``eskf`` engine.
+
+One call of :func:`forward_chunk` advances the filter over IMU epochs ``[k0, k1)``; the
+caller loops over chunks so that progress can be reported and a cancel honoured.  All
+state lives in arrays owned by :class:`ForwardState`, so a chunk boundary changes nothing.
+
+Per IMU epoch: the nominal state (ECEF position, velocity, ``q_eb``) is advanced by the
+mechanization kernel of :mod:`gino.mechanization` with the increments corrected for the
+estimated biases and scale factors.  The covariance is propagated once per block of
+``block_len`` samples (or earlier when an observation falls due) with the exact
+discretisation of :func:`gino.engines.eskf_model.discretise_propagate`, the error dynamics
+linearised at the block's mean specific force and rate and its middle attitude.
+
+Every observation epoch, and every ``node_spacing_s`` without one, is a smoother *node*:
+the kernel stores the predicted and updated covariance there, the transition from the
+previous node and the correction fed back, which is all the RTS pass needs
+(:mod:`gino.engines.eskf_smoother`).  Memory is therefore linear in the number of nodes,
+not IMU epochs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from ..earth import C_ne_kernel, ecef_to_llh_kernel
+from ..estimation.kalman import correct
+from ..mechanization import (increments_kernel, navigation_state_kernel, q_eb_kernel,
+                             strapdown_step_kernel)
+from ..rotation import quat_mult_kernel, quat_to_dcm_kernel, rotvec_to_quat_kernel
+from .eskf_measurements import model
+from .eskf_model import ATT, BA, BG, POS, SA, SG, VEL, discretise_propagate, fill_F, fill_Qc
+
+# integer state slots
+I_PTR, I_NODE, I_BLOCK_K0, I_BLOCK_N = range(4)
+# float state slots
+F_T_NODE, F_BLOCK_T = range(2)
+
+
+@numba.njit(cache=True)
+def apply_correction(nav, err, dx, nx):
+    """Feed the error estimate ``dx`` back into the nominal state and IMU errors."""
+    for i in range(3):
+        nav[i] += dx[POS + i]
+        nav[3 + i] += dx[VEL + i]
+        err[i] += dx[BG + i]
+        err[3 + i] += dx[BA + i]
+    if nx > 15:
+        for i in range(3):
+            err[6 + i] += dx[SG + i]
+            err[9 + i] += dx[SA + i]
+    dq = rotvec_to_quat_kernel(dx[ATT:ATT + 3])
+    q = quat_mult_kernel(dq, nav[6:10])
+    nrm = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
+    for i in range(4):
+        nav[6 + i] = q[i] / nrm
+
+
+@numba.njit(cache=True)
+def corrected_increments(dth, dv, err, dt):
+    """Increments with the estimated biases and scale factors removed."""
+    th = np.empty(3)
+    v = np.empty(3)
+    for i in range(3):
+        th[i] = (dth[i] - err[i] * dt) / (1.0 + err[6 + i])
+        v[i] = (dv[i] - err[3 + i] * dt) / (1.0 + err[9 + i])
+    return th, v
+
+
+@numba.njit(cache=True)
+def sigma9(P, r_e):
+    """1-sigma position, velocity (m, m/s) and attitude (rad) in NED from ECEF ``P``."""
+    lat, lon, _ = ecef_to_llh_kernel(r_e[0], r_e[1], r_e[2])
+    C = C_ne_kernel(lat, lon)
+    out = np.empty(9)
+    for b in range(3):
+        blk = np.ascontiguousarray(P[3 * b:3 * b + 3, 3 * b:3 * b + 3])
+        M = C @ blk @ C.T
+        for i in range(3):
+            out[3 * b + i] = math.sqrt(max(M[i, i], 0.0))
+    return out
+
+
+@numba.njit(cache=True)
+def _flush_block(k, nav_q, nav, err, P, Phi_chain, blk, ist, fst, noise,
+                 F, Qc, Phi, wa, wb, sig_now):
+    """Propagate ``P`` over the open block (epochs ist[I_BLOCK_K0]+1 .. k)."""
+    n_s = ist[I_BLOCK_N]
+    T = fst[F_BLOCK_T]
+    if n_s == 0 or T <= 0.0:
+        return
+    nx = P.shape[0]
+    f_b = np.empty(3)
+    w_b = np.empty(3)
+    for i in range(3):
+        w_b[i] = (blk[i] / T - err[i]) / (1.0 + err[6 + i])
+        f_b[i] = (blk[3 + i] / T - err[3 + i]) / (1.0 + err[9 + i])
+    # linearise at the attitude in the middle of the block (epochs K0+1 .. k)
+    C = quat_to_dcm_kernel(nav_q[(ist[I_BLOCK_K0] + 1 + k) // 2])
+    fill_F(F, C, f_b, w_b, nav[0:3], noise[4], noise[5])
+    fill_Qc(Qc, noise[0], noise[1], noise[2], noise[3])
+    discretise_propagate(F, Qc, T, P, Phi, wa, wb)
+    Pc = Phi @ Phi_chain
+    Phi_chain[:, :] = Pc
+    for i in range(6):
+        blk[i] = 0.0
+    ist[I_BLOCK_N] = 0
+    ist[I_BLOCK_K0] = k
+    fst[F_BLOCK_T] = 0.0
+    s = sigma9(P, nav[0:3])
+    for i in range(9):
+        sig_now[i] = s[i]
+
+
+@numba.njit(cache=True)
+def forward_chunk(k0, k1, t, dtheta, dvel, nav, err, prev, P, Phi_chain, blk, ist, fst, noise,
+                  block_len, node_spacing_s, m_t, m_kind, m_pay, m_gate, max_reject,
+                  out_r, out_v, out_q, out_sig,
+                  node_k, node_Ppred, node_Ppost, node_Phi, node_delta, node_err,
+                  inn_val, inn_sd, inn_ok, inn_nis, inn_k, reject_run):
+    """Advance the filter over IMU epochs ``[k0, k1)``, ``k0 >= 1`` (epoch 0 is the start).
+
+    ``nav`` (10,) holds ECEF position, velocity and ``q_eb``; ``err`` (12,) the gyro and
+    accelerometer biases and scale factors; ``prev`` (6,) the previous corrected
+    increments (for the two-sample coning and sculling corrections of the mechanization).
+
+    ``noise`` = (arw^2, vrw^2, q_bg, q_ba, 1/tau_g, 1/tau_a).  ``reject_run`` (n_types,)
+    counts consecutive rejections per observation type; after ``max_reject`` in a row the
+    next one is accepted whatever its test (the filter, not the data, has lost its way).
+    """
+    nx = P.shape[0]
+    F = np.zeros((nx, nx))
+    Qc = np.zeros((nx, nx))
+    Phi = np.zeros((nx, nx))
+    wa = np.zeros((nx, nx))
+    wb = np.zeros((nx, nx))
+    sig_now = out_sig[k0 - 1].copy()
+    m_total = m_t.size
+    w_last = np.zeros(3)
+    for k in range(k0, k1):
+        dt = t[k] - t[k - 1]
+        th, dv = corrected_increments(dtheta[k], dvel[k], err, dt)
+        for i in range(3):
+            w_last[i] = th[i] / dt
+        # the inertial frame of the step coincides with ECEF at its start, so q_ib = q_eb
+        dphi, dv_b = increments_kernel(th, dv, prev[0:3], prev[3:6], True)
+        r, v, q_ib = strapdown_step_kernel(nav[0:3], nav[3:6], nav[6:10], 0.0, dphi, dv_b, dt)
+        nav[0:3] = r
+        nav[3:6] = v
+        nav[6:10] = q_eb_kernel(q_ib, dt)
+        prev[0:3] = th
+        prev[3:6] = dv
+        for i in range(3):
+            blk[i] += dtheta[k, i]
+            blk[3 + i] += dvel[k, i]
+        fst[F_BLOCK_T] += dt
+        ist[I_BLOCK_N] += 1
+        # nominal before any update at this epoch (the middle-of-block attitude uses it)
+        out_q[k, :] = nav[6:10]
+        due = ist[I_PTR] < m_total and m_t[ist[I_PTR]] <= t[k] + 1e-9
+        new_node = due or (t[k] - fst[F_T_NODE] >= node_spacing_s) or k == t.size - 1
+        if ist[I_BLOCK_N] >= block_len or new_node:
+            _flush_block(k, out_q, nav, err, P, Phi_chain, blk, ist, fst,
+                         noise, F, Qc, Phi, wa, wb, sig_now)
+        if new_node:
+            j = ist[I_NODE]
+            node_k[j] = k
+            node_Ppred[j] = P
+            node_Phi[j] = Phi_chain
+            node_delta[j, :] = 0.0
+            for a in range(nx):
+                for b in range(nx):
+                    Phi_chain[a, b] = 1.0 if a == b else 0.0
+            while ist[I_PTR] < m_total and m_t[ist[I_PTR]] <= t[k] + 1e-9:
+                p = ist[I_PTR]
+                kind = m_kind[p]
+                y, H, R = model(kind, m_pay[p], t[k] - m_t[p], nav[0:3], nav[3:6],
+                                nav[6:10], w_last, err[0:3], nx)
+                gate = m_gate[p]
+                if reject_run[kind] >= max_reject:
+                    gate = 0.0
+                S = H @ P @ H.T + R
+                nis = y @ np.linalg.solve(S, y)
+                ok = not (gate > 0.0 and nis > gate)
+                if ok:
+                    dx, Pn, _, _ = correct(np.zeros(nx), P, y, H, R)
+                    P[:, :] = Pn
+                    apply_correction(nav, err, dx, nx)
+                    for a in range(nx):
+                        node_delta[j, a] += dx[a]
+                    reject_run[kind] = 0
+                else:
+                    reject_run[kind] += 1
+                for c in range(y.size):
+                    inn_val[p, c] = y[c]
+                    inn_sd[p, c] = math.sqrt(S[c, c])
+                inn_ok[p] = ok
+                inn_nis[p] = nis
+                inn_k[p] = k
+                ist[I_PTR] += 1
+            node_Ppost[j] = P
+            node_err[j] = err
+            ist[I_NODE] = j + 1
+            fst[F_T_NODE] = t[k]
+            s = sigma9(P, nav[0:3])
+            for i in range(9):
+                sig_now[i] = s[i]
+        out_r[k, :] = nav[0:3]
+        out_v[k, :] = nav[3:6]
+        out_q[k, :] = nav[6:10]
+        out_sig[k, :] = sig_now
+
+
+@numba.njit(cache=True)
+def ecef_to_navigation(r_e, v_e, q_eb, llh, vel_n, q_nb):
+    """Geodetic position, NED velocity and ``q_nb`` of every epoch, in place."""
+    for k in range(r_e.shape[0]):
+        llh[k], vel_n[k], q_nb[k] = navigation_state_kernel(r_e[k], v_e[k], q_eb[k], 0.0)
+
+
+@numba.njit(cache=True)
+def ned_difference(llh_ref, r_a, r_b, out):
+    """``C_ne (r_a - r_b)`` at every epoch (NED at ``llh_ref``), in place."""
+    for k in range(r_a.shape[0]):
+        C = C_ne_kernel(llh_ref[k, 0], llh_ref[k, 1])
+        for i in range(3):
+            out[k, i] = (C[i, 0] * (r_a[k, 0] - r_b[k, 0]) + C[i, 1] * (r_a[k, 1] - r_b[k, 1])
+                         + C[i, 2] * (r_a[k, 2] - r_b[k, 2]))

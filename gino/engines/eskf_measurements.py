@@ -1,0 +1,304 @@
+"""Measurements of the ``eskf`` engine: the schedule (built in numpy) and the models (numba).
+
+A schedule is a time-sorted table of observations of every kind; each row has a type code,
+a time, a payload of up to :data:`PAYLOAD` numbers and the chi-square gate of its test.
+The compiled filter loop applies a row at the first IMU epoch at or after its time and
+evaluates the model of its type there (:func:`model`).
+
+Payloads
+--------
+``GNSS_POS``   x, y, z (ECEF antenna position, m), sd N, E, D (m), lever arm (3, body, m)
+``GNSS_VEL``   vN, vE, vD (antenna velocity, m/s), sd N, E, D (m/s), lever arm (3)
+``ATTITUDE``   rotation vector of C_nb (3, rad), covariance of the small NED attitude
+               error (rad^2: xx, yy, zz, xy, xz, yz), from three or more antennas
+``ZUPT``       sd (m/s): the IMU is at rest, velocity NED = 0
+``ZARU``       mean measured angular rate over the preceding interval (3, rad/s), sd (rad/s):
+               at rest the gyros see only the Earth rate
+``NHC``        sd lateral, sd vertical (m/s): no sideways or vertical body velocity
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from scipy.stats import chi2
+
+from ..earth import OMEGA_E, C_ne_kernel, ecef_to_llh_kernel
+from ..rotation import quat_to_dcm_kernel, rotvec_to_quat_kernel
+from ..types import Q_DGPS, Q_FIX, Q_FLOAT, Q_PPP, Q_SBAS, Q_SINGLE, Q_UNKNOWN
+from .eskf_model import ATT, BG, POS, VEL
+
+GNSS_POS, GNSS_VEL, ATTITUDE, ZUPT, ZARU, NHC = range(6)
+TYPE_NAMES = ("gnss_pos", "gnss_vel", "attitude", "zupt", "zaru", "nhc")
+TYPE_DIMS = np.array([3, 3, 3, 3, 3, 2], np.int64)
+COMPONENTS = (("N", "E", "D"), ("vN", "vE", "vD"), ("N", "E", "D"),
+              ("vN", "vE", "vD"), ("wx", "wy", "wz"), ("vy", "vz"))
+PAYLOAD = 9
+
+#: Default factors on the file's GNSS sigma by RTKLIB quality flag: the receiver's own
+#: sigmas are optimistic for float and code solutions.
+GNSS_SD_SCALE = {Q_FIX: 1.0, Q_FLOAT: 3.0, Q_SBAS: 3.0, Q_DGPS: 3.0, Q_SINGLE: 5.0,
+                 Q_PPP: 2.0, Q_UNKNOWN: 1.0}
+QUALITY_NAMES = {"fix": Q_FIX, "float": Q_FLOAT, "sbas": Q_SBAS, "dgps": Q_DGPS,
+                 "single": Q_SINGLE, "ppp": Q_PPP, "unknown": Q_UNKNOWN}
+
+
+@dataclass(frozen=True, eq=False)
+class Schedule:
+    """Observations of every kind, sorted by time.
+
+    Attributes
+    ----------
+    time_s : (m,) float64
+    kind : (m,) int64
+        Type code (:data:`GNSS_POS` ...).
+    payload : (m, PAYLOAD) float64
+    gate : (m,) float64
+        Chi-square threshold of the innovation test (0: not tested).
+    source : tuple of str
+        Per row, the name reported for outliers (antenna name or type name).
+    """
+
+    time_s: np.ndarray
+    kind: np.ndarray
+    payload: np.ndarray
+    gate: np.ndarray
+    source: tuple
+
+    def __len__(self):
+        return self.time_s.size
+
+
+def chi2_gate(alpha: float, dims) -> np.ndarray:
+    """Chi-square thresholds at significance ``alpha`` for innovation sizes ``dims``."""
+    return chi2.isf(alpha, np.asarray(dims))
+
+
+def build_schedule(parts: list[tuple[np.ndarray, int, np.ndarray, str]],
+                   alpha: float | None) -> Schedule:
+    """Merge ``(time_s, kind, payload, source)`` blocks into one time-sorted schedule.
+
+    ``alpha`` is the significance of the chi-square test (None: no test).  ZUPT, ZARU and
+    NHC are constraints, never tested: a rejected constraint would mean a wrong static
+    window, which the test cannot tell apart from a filter error.
+    """
+    parts = [p for p in parts if p[0].size]
+    if not parts:
+        return Schedule(np.zeros(0), np.zeros(0, np.int64), np.zeros((0, PAYLOAD)),
+                        np.zeros(0), ())
+    t = np.concatenate([p[0] for p in parts])
+    kind = np.concatenate([np.full(p[0].size, p[1], np.int64) for p in parts])
+    payload = np.zeros((t.size, PAYLOAD))
+    row = 0
+    for p in parts:
+        payload[row:row + p[0].size, :p[2].shape[1]] = p[2]
+        row += p[0].size
+    sources = [s for p in parts for s in [p[3]] * p[0].size]
+    gate = np.zeros(t.size)
+    if alpha is not None:
+        tested = np.isin(kind, (GNSS_POS, GNSS_VEL, ATTITUDE))
+        gate[tested] = chi2_gate(alpha, TYPE_DIMS[kind[tested]])
+    order = np.argsort(t, kind="stable")
+    return Schedule(t[order], kind[order], payload[order], gate[order],
+                    tuple(sources[i] for i in order))
+
+
+def gnss_parts(gnss, sd_scale: dict, use_velocity: bool):
+    """Schedule blocks of the position (and velocity) of each antenna."""
+    from ..earth import llh_to_ecef
+    parts = []
+    for g in gnss:
+        factor = np.ones(len(g))
+        for q, s in sd_scale.items():
+            factor[g.quality == q] = s
+        lever = np.broadcast_to(g.lever_arm_b, (len(g), 3))
+        pay = np.column_stack([llh_to_ecef(g.llh), g.sd_ned_m * factor[:, None], lever])
+        parts.append((g.time_s, GNSS_POS, pay, g.name))
+        if use_velocity and g.vel_ned_mps is not None:
+            sd = (g.sd_vel_ned_mps if g.sd_vel_ned_mps is not None
+                  else np.full((len(g), 3), 0.05)) * factor[:, None]
+            ok = np.all(np.isfinite(g.vel_ned_mps), axis=1)
+            pay = np.column_stack([g.vel_ned_mps, sd, lever])[ok]
+            parts.append((g.time_s[ok], GNSS_VEL, pay, g.name + "_vel"))
+    return parts
+
+
+def static_parts(imu_time, gyro_rate, windows, rate_hz: float, zupt_sd: float,
+                 arw_rad_sqrts: float):
+    """ZUPT and zero-angular-rate blocks at ``rate_hz`` inside each static window.
+
+    The ZARU value at an epoch is the mean gyro rate since the previous epoch of the same
+    window, its sd the angle random walk over that interval.
+    """
+    t_all, zaru_t, zaru_pay = [], [], []
+    csum = np.vstack([np.zeros((1, 3)), np.cumsum(gyro_rate * np.gradient(imu_time)[:, None],
+                                                  axis=0)])
+    step = 1.0 / rate_hz
+    for w in windows:
+        tz = np.arange(w.start_s + step, w.end_s + 1e-9, step)
+        if tz.size == 0:
+            continue
+        t_all.append(tz)
+        edges = np.concatenate(([tz[0] - step], tz))
+        idx = np.clip(np.searchsorted(imu_time, edges), 0, imu_time.size - 1)
+        dt = imu_time[idx[1:]] - imu_time[idx[:-1]]
+        ok = dt > 0
+        mean = (csum[idx[1:] + 1] - csum[idx[:-1] + 1])[ok] / dt[ok, None]
+        zaru_t.append(tz[ok])
+        sd = max(arw_rad_sqrts, 1e-9) / np.sqrt(dt[ok])
+        zaru_pay.append(np.column_stack([mean, sd]))
+    if not t_all:
+        return []
+    tz = np.concatenate(t_all)
+    parts = [(tz, ZUPT, np.full((tz.size, 1), zupt_sd), "zupt")]
+    if zaru_t:
+        parts.append((np.concatenate(zaru_t), ZARU, np.vstack(zaru_pay), "zaru"))
+    return parts
+
+
+def nhc_parts(imu_time, windows, rate_hz: float, sd: float):
+    """NHC epochs at ``rate_hz`` outside the static windows."""
+    t = np.arange(imu_time[0] + 1.0 / rate_hz, imu_time[-1], 1.0 / rate_hz)
+    keep = np.ones(t.size, bool)
+    for w in windows:
+        keep &= ~((t >= w.start_s) & (t <= w.end_s))
+    t = t[keep]
+    return [(t, NHC, np.full((t.size, 2), sd), "nhc")]
+
+
+def antenna_parts(gnss, sd_scale: dict, attitude):
+    """Blocks of the three-antenna solution: IMU position and attitude per epoch.
+
+    ``attitude`` is a :class:`gino.alignment.AntennaAttitude`.  At its used epochs the
+    antennas' own positions are replaced by the solution's IMU position, which carries
+    the same information, so that nothing is counted twice; elsewhere each antenna's
+    position is observed with its lever arm.
+    """
+    from ..earth import llh_to_ecef
+    from scipy.spatial.transform import Rotation
+    att = attitude.select_used()
+    parts = []
+    if len(att):
+        pos = np.column_stack([llh_to_ecef(att.llh), att.sd_ned_m, np.zeros((len(att), 3))])
+        parts.append((att.time_s, GNSS_POS, pos, "antennas"))
+        c = att.cov_theta_n
+        pay = np.column_stack([Rotation.from_quat(att.q_nb).as_rotvec(), c[:, 0, 0],
+                               c[:, 1, 1], c[:, 2, 2], c[:, 0, 1], c[:, 0, 2], c[:, 1, 2]])
+        parts.append((att.time_s, ATTITUDE, pay, "attitude"))
+    for g in gnss:
+        keep = ~np.isin(g.time_s, att.time_s)
+        if keep.any():
+            parts += gnss_parts([g.select(keep)], sd_scale, False)
+    return parts
+
+
+# ----------------------------------------------------------------------- compiled models
+
+@numba.njit(cache=True)
+def _cross(a, b):
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+@numba.njit(cache=True)
+def _minus_skew_times(M, a, out, r0, c0):
+    """out[r0:r0+3, c0:c0+3] = -M @ [a x]."""
+    for i in range(3):
+        out[r0 + i, c0 + 0] = -(M[i, 1] * a[2] - M[i, 2] * a[1])
+        out[r0 + i, c0 + 1] = -(M[i, 2] * a[0] - M[i, 0] * a[2])
+        out[r0 + i, c0 + 2] = -(M[i, 0] * a[1] - M[i, 1] * a[0])
+
+
+@numba.njit(cache=True)
+def model(kind, pay, tau, r_e, v_e, q_eb, w_b, bg, nx):
+    """Innovation ``y`` (m,), Jacobian ``H`` (m, nx) and noise ``R`` (m, m) of one row.
+
+    ``tau`` is how long ago the observation was made (s, >= 0): positions are carried
+    back with the velocity.  ``w_b`` is the corrected angular rate (rad/s) of the latest
+    sample, for the lever-arm velocity; ``bg`` the gyro bias estimate (rad/s).
+    """
+    C_eb = quat_to_dcm_kernel(q_eb)
+    lat, lon, _ = ecef_to_llh_kernel(r_e[0], r_e[1], r_e[2])
+    C_ne = C_ne_kernel(lat, lon)
+    m = 2 if kind == NHC else 3
+    y = np.zeros(m)
+    H = np.zeros((m, nx))
+    R = np.zeros((m, m))
+    if kind == GNSS_POS:
+        lever = pay[6:9]
+        l_e = C_eb @ lever
+        pred = r_e + l_e - v_e * tau
+        y[:] = C_ne @ (pay[0:3] - pred)
+        H[:, POS:POS + 3] = C_ne
+        _minus_skew_times(C_ne, l_e, H, 0, ATT)
+        for i in range(3):
+            R[i, i] = pay[3 + i] ** 2
+    elif kind == GNSS_VEL:
+        lever = pay[6:9]
+        l_e = C_eb @ lever
+        wl_e = C_eb @ _cross(w_b, lever)
+        w_ie = np.array([0.0, 0.0, OMEGA_E])
+        pred = v_e + wl_e - _cross(w_ie, l_e)
+        y[:] = pay[0:3] - C_ne @ pred
+        H[:, VEL:VEL + 3] = C_ne
+        # d/dphi of C (w x l) - w_ie x (C l)
+        J = np.zeros((3, 3))
+        _minus_skew_times(np.eye(3), wl_e, J, 0, 0)
+        K = np.zeros((3, 3))
+        _minus_skew_times(np.eye(3), l_e, K, 0, 0)
+        Wie = np.zeros((3, 3))
+        Wie[0, 1] = -OMEGA_E
+        Wie[1, 0] = OMEGA_E
+        H[:, ATT:ATT + 3] = C_ne @ (J - Wie @ K)
+        for i in range(3):
+            R[i, i] = pay[3 + i] ** 2
+    elif kind == ATTITUDE:
+        # eps_n = vee(C_nb_meas C_nb') and C_nb_true = (I + [C_ne phi_e x]) C_nb
+        C_nb = C_ne @ C_eb
+        D = quat_to_dcm_kernel(rotvec_to_quat_kernel(pay[0:3])) @ C_nb.T
+        y[0] = 0.5 * (D[2, 1] - D[1, 2])
+        y[1] = 0.5 * (D[0, 2] - D[2, 0])
+        y[2] = 0.5 * (D[1, 0] - D[0, 1])
+        H[:, ATT:ATT + 3] = C_ne
+        R[0, 0], R[1, 1], R[2, 2] = pay[3], pay[4], pay[5]
+        R[0, 1] = R[1, 0] = pay[6]
+        R[0, 2] = R[2, 0] = pay[7]
+        R[1, 2] = R[2, 1] = pay[8]
+    elif kind == ZUPT:
+        y[:] = -(C_ne @ v_e)
+        H[:, VEL:VEL + 3] = C_ne
+        for i in range(3):
+            R[i, i] = pay[0] ** 2
+    elif kind == ZARU:
+        C_be = C_eb.T
+        w_ie = np.array([0.0, 0.0, OMEGA_E])
+        y[:] = pay[0:3] - bg - C_be @ w_ie
+        for i in range(3):
+            H[i, BG + i] = 1.0
+            R[i, i] = pay[3] ** 2
+        # C_be_true w_ie = C_be w_ie + C_be [w_ie x] phi
+        Wie = np.zeros((3, 3))
+        Wie[0, 1] = -OMEGA_E
+        Wie[1, 0] = OMEGA_E
+        H[:, ATT:ATT + 3] = C_be @ Wie
+    elif kind == NHC:
+        C_be = C_eb.T
+        v_b = C_be @ v_e
+        Vx = np.zeros((3, 3))
+        Vx[0, 1] = -v_e[2]
+        Vx[0, 2] = v_e[1]
+        Vx[1, 0] = v_e[2]
+        Vx[1, 2] = -v_e[0]
+        Vx[2, 0] = -v_e[1]
+        Vx[2, 1] = v_e[0]
+        CV = C_be @ Vx
+        for i in range(2):
+            y[i] = -v_b[1 + i]
+            R[i, i] = pay[i] ** 2
+            for j in range(3):
+                H[i, VEL + j] = C_be[1 + i, j]
+                H[i, ATT + j] = CV[1 + i, j]
+    return y, H, R

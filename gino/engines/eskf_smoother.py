@@ -1,0 +1,152 @@
+"""Rauch-Tung-Striebel smoother of the ``eskf`` engine, over the filter's nodes.
+
+The forward pass (:mod:`gino.engines.eskf_kernels`) corrects its nominal state by feedback,
+so after each node the filtered error is zero and the smoother works on error states
+relative to the stored nominal.  Between node ``j`` and ``j+1`` the forward filter's
+prediction of the error is zero relative to the *predicted* nominal at ``j+1``, which
+differs from the corrected nominal there by the correction ``delta_{j+1}`` fed back.  The
+RTS recursion (:func:`gino.estimation.kalman.rts_step` with the predicted error
+``-delta_{j+1}``) is therefore::
+
+    A_j   = P_j|j Phi_j+1' P_j+1|j^-1
+    dx_j  = A_j (dx_j+1 + delta_j+1)
+    P^s_j = P_j|j + A_j (P^s_j+1 - P_j+1|j) A_j'
+
+with ``dx = 0`` and ``P^s = P`` at the last node.  Between nodes the smoothed error is
+re-propagated forward with the dominant error dynamics (attitude into velocity, biases
+and scale factors into attitude and velocity, velocity into position) and the small
+mismatch at the next node is spread linearly in time, so the smoothed trajectory is
+continuous at every node.  Nodes are at most ``node_spacing_s`` apart, so the smoother
+also fills GNSS outages.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from ..estimation.kalman import rts_step
+from ..rotation import quat_mult_kernel, quat_to_dcm_kernel, rotvec_to_quat_kernel
+from .eskf_kernels import sigma9
+from .eskf_model import ATT, BA, BG, POS, SA, SG, VEL
+
+
+@numba.njit(cache=True)
+def rts(node_Ppred, node_Ppost, node_Phi, node_delta, n_nodes, scale):
+    """Smoothed error ``dx`` (N, nx) and covariance (N, nx, nx) at the nodes.
+
+    The steps of :func:`gino.estimation.kalman.rts_step` run on the error state divided by
+    ``scale`` (nx,) (its initial sigma), so that the solves with the predicted covariance
+    see a matrix of unit diagonal order instead of one spanning 20 decades.
+    """
+    nx = node_Ppost.shape[1]
+    d = 1.0 / scale
+    D = np.outer(d, d)
+    Phi_scale = np.outer(d, scale)
+    dxs = np.zeros((n_nodes, nx))
+    Ps = np.empty((n_nodes, nx, nx))
+    Ps[n_nodes - 1] = node_Ppost[n_nodes - 1]
+    x_next = np.zeros(nx)
+    P_next = node_Ppost[n_nodes - 1] * D
+    x_f = np.zeros(nx)
+    for j in range(n_nodes - 2, -1, -1):
+        x_s, P_s, _ = rts_step(x_f, node_Ppost[j] * D, -node_delta[j + 1] * d,
+                               node_Ppred[j + 1] * D, x_next, P_next,
+                               node_Phi[j + 1] * Phi_scale)
+        dxs[j] = x_s * scale
+        Ps[j] = P_s / D
+        x_next = x_s
+        P_next = P_s
+    return dxs, Ps
+
+
+@numba.njit(cache=True)
+def _propagate_error(dx, C, f_b, w_b, dt, nx):
+    """One Euler step of the dominant error dynamics (see the module docstring)."""
+    f_e = C @ f_b
+    phi = dx[ATT:ATT + 3]
+    dv = np.empty(3)
+    dv[0] = -(f_e[1] * phi[2] - f_e[2] * phi[1])
+    dv[1] = -(f_e[2] * phi[0] - f_e[0] * phi[2])
+    dv[2] = -(f_e[0] * phi[1] - f_e[1] * phi[0])
+    dv -= C @ dx[BA:BA + 3]
+    dphi = -(C @ dx[BG:BG + 3])
+    if nx > 15:
+        dv -= C @ (f_b * dx[SA:SA + 3])
+        dphi -= C @ (w_b * dx[SG:SG + 3])
+    for i in range(3):
+        dx[POS + i] += dx[VEL + i] * dt
+        dx[VEL + i] += dv[i] * dt
+        dx[ATT + i] += dphi[i] * dt
+
+
+@numba.njit(cache=True)
+def smooth_epochs(t, dtheta, dvel, out_r, out_v, out_q, node_k, node_err, node_delta,
+                  dxs, Ps, n_nodes, sm_r, sm_v, sm_q, sm_sig, sm_err):
+    """Smoothed nominal, sigma and IMU errors at every epoch from the node solution."""
+    nx = dxs.shape[1]
+    sig_nodes = np.empty((n_nodes, 9))
+    for j in range(n_nodes):
+        sig_nodes[j] = sigma9(Ps[j], out_r[node_k[j]])
+    n_err = node_err.shape[1]
+    for j in range(n_nodes):
+        ka = node_k[j]
+        kb = node_k[j + 1] if j + 1 < n_nodes else ka
+        # forward re-propagation of the smoothed error over (ka, kb)
+        m = kb - ka
+        mismatch = np.zeros(nx)
+        traj = np.empty((max(m, 1), nx))
+        dx = dxs[j].copy()
+        err = node_err[j]
+        for k in range(ka + 1, kb):
+            dt = t[k] - t[k - 1]
+            C = quat_to_dcm_kernel(out_q[k])
+            f_b = np.empty(3)
+            w_b = np.empty(3)
+            for i in range(3):
+                w_b[i] = (dtheta[k, i] / dt - err[i]) / (1.0 + err[6 + i])
+                f_b[i] = (dvel[k, i] / dt - err[3 + i]) / (1.0 + err[9 + i])
+            _propagate_error(dx, C, f_b, w_b, dt, nx)
+            traj[k - ka - 1] = dx
+        if m > 0:
+            target = dxs[j + 1] + node_delta[j + 1]
+            if kb > ka + 1:
+                dt = t[kb] - t[kb - 1]
+                C = quat_to_dcm_kernel(out_q[kb - 1])
+                f_b = np.empty(3)
+                w_b = np.empty(3)
+                for i in range(3):
+                    w_b[i] = (dtheta[kb, i] / dt - err[i]) / (1.0 + err[6 + i])
+                    f_b[i] = (dvel[kb, i] / dt - err[3 + i]) / (1.0 + err[9 + i])
+                _propagate_error(dx, C, f_b, w_b, dt, nx)
+            else:
+                dx = dxs[j].copy()
+            mismatch = target - dx
+        span = t[kb] - t[ka]
+        for k in range(ka, max(kb, ka + 1)):
+            if k == ka:
+                e = dxs[j]
+                w = 0.0
+            else:
+                w = (t[k] - t[ka]) / span
+                e = traj[k - ka - 1] + w * mismatch
+            for i in range(3):
+                sm_r[k, i] = out_r[k, i] + e[POS + i]
+                sm_v[k, i] = out_v[k, i] + e[VEL + i]
+            dq = rotvec_to_quat_kernel(e[ATT:ATT + 3])
+            q = quat_mult_kernel(dq, out_q[k])
+            nrm = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
+            for i in range(4):
+                sm_q[k, i] = q[i] / nrm
+            jb = j + 1 if j + 1 < n_nodes else j
+            for i in range(9):
+                va = sig_nodes[j, i] ** 2
+                vb = sig_nodes[jb, i] ** 2
+                sm_sig[k, i] = math.sqrt((1.0 - w) * va + w * vb)
+            for i in range(6):
+                sm_err[k, i] = err[i] + e[BG + i]
+            if n_err > 6:
+                for i in range(6):
+                    sm_err[k, 6 + i] = err[6 + i] + (e[SG + i] if nx > 15 else 0.0)
