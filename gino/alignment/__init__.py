@@ -26,11 +26,12 @@ from ..progress import report as report_progress
 from .antennas import AntennaAttitude, antennas_alignment, three_antenna_attitude
 from .coarse import coarse_attitude, static_coarse_alignment
 from .given import DEFAULT_SD, given_alignment
+from .kinematic import kinematic_alignment, straight_stretches
 from .report import AlignmentReport
 
 __all__ = ["AlignmentReport", "AntennaAttitude", "antennas_alignment", "three_antenna_attitude",
            "DEFAULT_SD", "align", "coarse_attitude", "given_alignment",
-           "static_coarse_alignment"]
+           "kinematic_alignment", "static_coarse_alignment", "straight_stretches"]
 
 
 def align(inputs, run, progress: ProgressFn = None, should_stop: StopFn = None) -> AlignmentReport:
@@ -61,6 +62,8 @@ def align(inputs, run, progress: ProgressFn = None, should_stop: StopFn = None) 
         result = static_coarse_alignment(inputs, cfg)
     elif method == "antennas":
         result = antennas_alignment(inputs, cfg)
+    elif method == "kinematic":
+        result = kinematic_alignment(inputs, cfg)
     else:
         raise AlignmentError(f"alignment.method {method!r} is not available")
     report_progress(progress, 1.0, "alignment done")

@@ -86,3 +86,49 @@ class Circle:
         pos = self.pos_e(t) + np.einsum("nab,nb->na", Cen, off_n + noise)
         return GnssData(time_s=t, llh=ecef_to_llh(pos), sd_ned_m=sd, lever_arm_b=lever_b,
                         name=name)
+
+
+class Line:
+    """At rest until ``t_go``, then accelerating at ``accel`` along a straight road of
+    course ``heading`` and slope ``pitch`` (nose up > 0) with camber ``roll``, up to ``v_max``."""
+
+    def __init__(self, llh0=LLH_45N, heading=60 * DEG, pitch=2 * DEG, roll=1 * DEG, t_go=10.0,
+                 accel=1.5, v_max=12.0):
+        self.llh0 = np.asarray(llh0)
+        self.rpy_v = np.array([roll, pitch, heading])
+        self.d = np.array([math.cos(heading) * math.cos(pitch),
+                           math.sin(heading) * math.cos(pitch), -math.sin(pitch)])
+        self.t_go, self.a, self.v_max = t_go, accel, v_max
+        self.t_top = t_go + v_max / accel
+
+    def along(self, t):
+        t = np.asarray(t, float)
+        tau = np.clip(t - self.t_go, 0.0, self.t_top - self.t_go)
+        s = 0.5 * self.a * tau ** 2 + self.v_max * np.maximum(t - self.t_top, 0.0)
+        v = np.where(t < self.t_go, 0.0, np.where(t < self.t_top, self.a * (t - self.t_go), self.v_max))
+        a = np.where((t >= self.t_go) & (t < self.t_top), self.a, 0.0)
+        return s, v, a
+
+    def imu(self, rng, t, model_accel_bias=0.0, accel_white=0.0, gyro_white=0.0):
+        """(f_b, w_b) rates: gravity and acceleration, the Earth rate, white noise."""
+        from gino.earth import gravity_n, OMEGA_E
+        C_nb = rpy_to_dcm(self.rpy_v)
+        _, _, a = self.along(t)
+        f_n = a[:, None] * self.d - gravity_n(self.llh0[0], self.llh0[2])
+        w_n = OMEGA_E * np.array([math.cos(self.llh0[0]), 0.0, -math.sin(self.llh0[0])])
+        rate = 1.0 / np.median(np.diff(t))
+        f = f_n @ C_nb + rng.normal(size=3) * model_accel_bias
+        f = f + rng.normal(size=f.shape) * accel_white * math.sqrt(rate)
+        w = np.tile(C_nb.T @ w_n, (t.size, 1)) + rng.normal(size=(t.size, 3)) * gyro_white * math.sqrt(rate)
+        return f, w
+
+    def antenna(self, rng, t, lever_b, sd_pos=0.01, sd_vel=0.02):
+        s, v, _ = self.along(t)
+        C0 = C_en(self.llh0[0], self.llh0[1])
+        off = rpy_to_dcm(self.rpy_v) @ np.asarray(lever_b, float)
+        pos = (llh_to_ecef(self.llh0) + (s[:, None] * self.d + off) @ C0.T
+               + rng.normal(size=(t.size, 3)) * sd_pos @ C0.T)
+        vel = v[:, None] * self.d + rng.normal(size=(t.size, 3)) * sd_vel
+        return GnssData(time_s=t, llh=ecef_to_llh(pos), sd_ned_m=np.full((t.size, 3), sd_pos),
+                        vel_ned_mps=vel, sd_vel_ned_mps=np.full((t.size, 3), sd_vel),
+                        lever_arm_b=lever_b, name="ant1")
