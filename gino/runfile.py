@@ -45,7 +45,7 @@ class Key:
 
 IMU_FORMATS = ("kfgins", "csv", "imr", "auto")
 GNSS_FORMATS = ("rtklib-pos", "kfgins", "csv", "nav", "auto")
-REFERENCE_FORMATS = ("nav", "rtklib-pos", "kfgins", "csv", "sbet", "trajectory-csv", "auto")
+REFERENCE_FORMATS = ("nav", "sbet", "trajectory-csv", "auto")
 OUTPUT_FORMATS = ("csv", "pos-att", "sbet", "kml", "utm", "project")
 QUALITY_NAMES = ("fix", "float", "sbas", "dgps", "single", "ppp", "unknown")
 IMU_FIELDS = ("time", "date", "gx", "gy", "gz", "ax", "ay", "az", "temperature")
@@ -109,7 +109,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "kind": Key("str", "auto", ("increment", "rate", "auto"),
                     "increment (rad, m/s per sample) or rate (rad/s, m/s^2); auto: from the "
                     "format (kfgins: increment, csv: from the units, imr: from its header)"),
-        "frame": Key("str", "frd", ("frd", "flu", "rfu", "fru", "rdf"),
+        "frame": Key("str", "frd", ("frd", "flu", "rfu"),
                      "axes of the sensor as recorded; converted to forward-right-down"),
         "sensor_to_body_rpy_deg": Key("vec3", [0.0, 0.0, 0.0],
                                       doc="mounting: roll, pitch, yaw (ZYX) of C_bs, the "
@@ -119,6 +119,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
                      "error profile of resources/imu_grades.toml"),
         "time_offset_s": Key("float", 0.0, doc="added to the IMU time tags (gino sync)"),
         "rate_hz": Key("float", 0.0, doc="expected sample rate, checked; 0 = not checked"),
+        "unit_checks": Key("bool", True, doc="stop when the accelerometer/gyro magnitudes "
+                                             "say the units or the kind are wrong"),
         "csv": Key("table", doc="[imu.csv]: description of a delimited text file"),
         "errors": Key("table", doc="[imu.errors]: error-model overrides (grades)"),
         "calibration": Key("table", doc="[imu.calibration] (preprocess)"),
@@ -135,6 +137,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "sd_scale": Key("quality_table", {},
                         doc="multiply the file's sigmas by quality: fix, float, sbas, dgps, "
                             "single, ppp, unknown"),
+        "sd_m": Key("vec3", doc="sigma north, east, down (m) replacing the file's (needed "
+                                "for formats without sigmas, e.g. nav)"),
         "qualities": Key("strs", list(QUALITY_NAMES), QUALITY_NAMES,
                          "solution qualities to use; other epochs are dropped"),
         "csv": Key("table", doc="[gnss.csv]: description of a delimited text file"),
@@ -145,7 +149,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     "reference": {
         "file": Key("str", _REQUIRED, doc="reference trajectory to compare with"),
-        "format": Key("str", "auto", REFERENCE_FORMATS),
+        "format": Key("str", "auto", REFERENCE_FORMATS,
+                      "nav (KF-GINS/i2Nav), sbet (+ smrmsg), trajectory-csv (GINO output)"),
+        "smrmsg_file": Key("str", doc="smrmsg of an SBET reference (its sigmas)"),
         "time_offset_s": Key("float", 0.0, doc="added to the reference time tags"),
     },
     "output": {
@@ -220,6 +226,9 @@ PROCESSING_KEYS: dict[str, Key] = {
     "accel_process_sd_mps2": Key("float", positive=True,
                                  doc="random-walk sigma of a per step (position filter)"),
     "batch_block_s": Key("float", positive=True, doc="seed-batch block length"),
+    # free-inertial
+    "coning_sculling": Key("bool", True, doc="free-inertial: two-sample coning and sculling "
+                                             "corrections of the increments"),
 }
 
 
