@@ -209,7 +209,7 @@ def six_face(imu: ImuData, windows, lat_rad: float, h_m: float = 0.0,
     lat_rad, h_m : float
         Where the session took place (for local gravity and the vertical Earth rate).
     error_model : ImuErrorModel, optional
-        The grade; its gyro bias instability enters the sigma of the gyro means.
+        The grade; its bias instabilities enter the sigma of the window means.
     pulses : bool
         Output in pulses: the result is ``A = (A_pulses - b) * s``.
     max_gyro_scale_sd : float
@@ -223,14 +223,16 @@ def six_face(imu: ImuData, windows, lat_rad: float, h_m: float = 0.0,
     gyro, accel = imu.rates()
     g = local_gravity(lat_rad, h_m)
     w_up = OMEGA_E * math.sin(lat_rad)
-    instab = 0.0 if error_model is None else error_model.gyro_bias_instability_rps
+    # the in-run bias wanders between faces: its std enters every window mean
+    g_instab = 0.0 if error_model is None else error_model.gyro_bias_instability_rps
+    a_instab = 0.0 if error_model is None else error_model.accel_bias_instability_mps2
     means = {}
     for face in FACES:
         sls = [sl for w, sl in zip(labelled, window_slices(imu.time_s, labelled)) if w.label == face]
         idx = np.concatenate([np.arange(sl.start, sl.stop) for sl in sls])
         ma, sa = mean_and_sigma(accel[idx])
         mg, sg = mean_and_sigma(gyro[idx])
-        means[face] = (ma, sa, mg, np.sqrt(sg ** 2 + instab ** 2))
+        means[face] = (ma, np.sqrt(sa ** 2 + a_instab ** 2), mg, np.sqrt(sg ** 2 + g_instab ** 2))
     ab, asd, ak, aksd = (np.zeros(3) for _ in range(4))
     gb, gbsd, gk, gksd = (np.zeros(3) for _ in range(4))
     for k, axis in enumerate("xyz"):

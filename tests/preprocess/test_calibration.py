@@ -10,6 +10,7 @@ from gino.grades import load_grade
 from gino.types import ImuData, StaticWindow
 from gino.preprocess.calibration import (FACES, assign_faces, local_gravity, parse_calibration,
                                          six_face)
+from gino.preprocess.static import window_slices
 from gino.units import DEG, DEG_H
 
 LAT = 44.8 * DEG
@@ -125,3 +126,32 @@ def test_missing_face_and_bad_tables_are_reported():
     with pytest.raises(RunFileError, match=r"imu\.calibration\.gyro_matrix: expected a 3x3"):
         parse_calibration({"gyro_matrix": [[1, 0], [0, 1]]})
     assert parse_calibration(None) is None
+
+
+def _window_mean(sim, key, face, k):
+    sl = {w.label: s for w, s in zip(sim.static_windows,
+                                     window_slices(sim.imu.time_s, sim.static_windows))}[face]
+    return sim.imu_errors[key][sl, k].mean()
+
+
+@pytest.mark.parametrize("grade", ["navigation", "mems"])
+def test_simulated_six_face_session_is_recovered_within_sigma(grade):
+    from gino.simulate import simulate_six_face
+    sim = simulate_six_face(grade=grade, seed=3, hold_s=60.0, lead_s=10.0)
+    cal = six_face(sim.imu, sim.static_windows, 45.0 * DEG, 100.0, error_model=sim.error_model)
+    e = sim.imu_errors
+    # the bias wanders: the truth of a mean of two faces is the mean of the true bias there
+    acc_b = [0.5 * (_window_mean(sim, "accel_bias_mps2", a + "+", k)
+                    + _window_mean(sim, "accel_bias_mps2", a + "-", k)) for k, a in enumerate("xyz")]
+    gyr_b = [0.5 * (_window_mean(sim, "gyro_bias_rps", a + "+", k)
+                    + _window_mean(sim, "gyro_bias_rps", a + "-", k)) for k, a in enumerate("xyz")]
+    z = [(cal.accel_bias - acc_b) / cal.accel_bias_sd,
+         (1.0 / np.diag(cal.accel_matrix) - 1.0 - e["accel_scale"]) / cal.accel_scale_sd,
+         (cal.gyro_bias - gyr_b) / cal.gyro_bias_sd]
+    if grade == "navigation":
+        assert cal.stats["gyro_scale_resolved"]
+        z.append((1.0 / np.diag(cal.gyro_matrix) - 1.0 - e["gyro_scale"]) / cal.gyro_scale_sd)
+    else:
+        assert not cal.stats["gyro_scale_resolved"]
+        assert "hidden in the gyro noise" in cal.messages[0]
+    assert np.all(np.abs(np.concatenate(z)) < 3.0)
