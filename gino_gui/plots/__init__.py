@@ -25,8 +25,9 @@ class FastCurve(pg.PlotDataItem):
     None there ("no ViewBox to clip to") keeps ``clear()`` working.
     """
 
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
+    def fast(self) -> None:
+        """Switch on downsampling and clip-to-view (after ``PlotItem.addItem``, which
+        applies the plot's own, default-off, settings to every item it receives)."""
         self.setDownsampling(auto=True, method="peak")
         self.setClipToView(True)
         self.setSkipFiniteCheck(True)
@@ -63,6 +64,7 @@ def fast_curve(plot, x, y, colour, name: str | None = None, width: float = 1.0,
     kwargs.setdefault("pen", pen)
     item = FastCurve(np.asarray(x), np.asarray(y), name=name, **kwargs)
     _plot_item(plot).addItem(item)
+    item.fast()
     return item
 
 
@@ -86,7 +88,7 @@ def spans(plot, windows, colour=(255, 140, 0, 50), movable: bool = False):
         r = pg.LinearRegionItem(values=(t0, t1), movable=movable,
                                 brush=pg.mkBrush(colour))
         r.setZValue(-10)
-        _plot_item(plot).addItem(r)
+        _plot_item(plot).addItem(r, ignoreBounds=True)
         items.append(r)
     return items
 

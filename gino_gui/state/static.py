@@ -9,6 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
+# imported here, not at the first drag: gino.preprocess pulls in scipy.stats (~1 s)
+from gino.preprocess.static import (add_window, delete_window, edit_window, merge_windows,
+                                    sort_windows, windows_to_list)
+
 from .session import Session
 
 DENOISE_METHODS = ("none", "moving-average", "fir", "wavelet")
@@ -25,7 +29,6 @@ class StaticState:
         return list(self.session.static_windows)
 
     def _store(self, windows) -> None:
-        from gino.preprocess.static import sort_windows, windows_to_list
         windows = sort_windows(windows)
         self.session.static_windows = list(windows)
         self.session.section("static")["windows"] = windows_to_list(windows)
@@ -46,19 +49,15 @@ class StaticState:
         self._store(detection.windows)
 
     def add(self, start_s: float, end_s: float) -> None:
-        from gino.preprocess.static import add_window
         self._store(add_window(self.windows, start_s, end_s))
 
     def edit(self, index: int, start_s: float, end_s: float) -> None:
-        from gino.preprocess.static import edit_window
         self._store(edit_window(self.windows, index, start_s, end_s))
 
     def delete(self, index: int) -> None:
-        from gino.preprocess.static import delete_window
         self._store(delete_window(self.windows, index))
 
     def merge(self, max_gap_s: float) -> None:
-        from gino.preprocess.static import merge_windows
         self._store(merge_windows(self.windows, max_gap_s))
 
     def clear(self) -> None:

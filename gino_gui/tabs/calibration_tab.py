@@ -179,7 +179,7 @@ class CalibrationTab(Tab):
             r = pg.LinearRegionItem(values=(w.start_s, w.end_s), brush=pg.mkBrush(FACE_BRUSH))
             r.setZValue(-5)
             r.sigRegionChangeFinished.connect(lambda *_, i=i: self._dragged(i))
-            self.plot.getPlotItem().addItem(r)
+            self.plot.getPlotItem().addItem(r, ignoreBounds=True)
             label = pg.TextItem(w.label, color="k", anchor=(0.5, 1.0))
             label.setPos(0.5 * (w.start_s + w.end_s), float(np.max(accel)) * 1.05)
             self.plot.getPlotItem().addItem(label)

@@ -349,7 +349,7 @@ class StaticTab(Tab):
             r = pg.LinearRegionItem(values=(w.start_s, w.end_s), brush=pg.mkBrush(WINDOW_BRUSH))
             r.setZValue(-5)
             r.sigRegionChangeFinished.connect(lambda *_, i=i: self.region_dragged(i))
-            item.addItem(r)
+            item.addItem(r, ignoreBounds=True)
             self.regions.append(r)
         self._updating = True
         try:
