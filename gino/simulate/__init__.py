@@ -278,7 +278,7 @@ def _distance(motion, duration_s):
 def simulate_static(duration_s: float = 3600.0, *, imu_rate_hz: float = 100.0,
                     grade: str | ImuErrorModel | None = "tactical", kind: str = "increment",
                     lat_deg: float = 45.0, lon_deg: float = 9.0, h_m: float = 100.0,
-                    rpy_deg=(0.0, 0.0, 0.0), antennas: int = 0, lever_arms_m=None,
+                    rpy_deg=(0.0, 0.0, 0.0), antennas: int = 1, lever_arms_m=None,
                     gnss: GnssOptions | None = None, seed: int = 0,
                     start_time_s: float = 388800.0, gps_week: int = 2400,
                     temperature_c=(20.0, 35.0, 900.0),
@@ -302,7 +302,9 @@ def simulate_six_face(*, hold_s: float = 120.0, turn_s: float = 15.0, lead_s: fl
                       imu_rate_hz: float = 100.0,
                       grade: str | ImuErrorModel | None = "mems", kind: str = "increment",
                       lat_deg: float = 45.0, lon_deg: float = 9.0, h_m: float = 100.0,
-                      heading_deg: float = 0.0, seed: int = 0, start_time_s: float = 388800.0,
+                      heading_deg: float = 0.0, antennas: int = 1,
+                      gnss: GnssOptions | None = None, seed: int = 0,
+                      start_time_s: float = 388800.0,
                       gps_week: int = 2400, temperature_c=(25.0, 25.0, 900.0),
                       progress: ProgressFn = None) -> SimulatedRun:
     """A six-face calibration session (thesis §6.2): each body axis up, then down.
@@ -310,7 +312,9 @@ def simulate_six_face(*, hold_s: float = 120.0, turn_s: float = 15.0, lead_s: fl
     The IMU rests ``lead_s + hold_s`` on the first face (level, ``z-`` up), then ``hold_s``
     on each of ``z+``, ``x+``, ``x-``, ``y+``, ``y-``, turned between faces in ``turn_s``.
     The static windows carry the face labels (the body axis pointing up).  The default
-    temperature is constant (a lab); no GNSS.
+    temperature is constant (a lab).  ``antennas=1`` adds a GNSS antenna at the IMU
+    origin (a surveyed pillar: the position is known, the attitude is not), so that the
+    session is a complete run file; 0 leaves it out.
     """
     _check("hold_s", hold_s)
     _check("turn_s", turn_s)
@@ -320,8 +324,9 @@ def simulate_six_face(*, hold_s: float = 120.0, turn_s: float = 15.0, lead_s: fl
     windows = [(float(a), float(b), lab)
                for a, b, lab in zip(motion.hold_start, motion.hold_end, labels)]
     return _simulate(motion, kind="six-face", duration_s=duration, imu_rate_hz=imu_rate_hz,
-                     llh0=_llh0(lat_deg, lon_deg, h_m), grade=grade, imu_kind=kind, antennas=0,
-                     lever_arms_m=None, gnss_opts=None, seed=seed, start_time_s=start_time_s,
+                     llh0=_llh0(lat_deg, lon_deg, h_m), grade=grade, imu_kind=kind,
+                     antennas=antennas, lever_arms_m=((0.0, 0.0, 0.0),) * int(antennas),
+                     gnss_opts=gnss, seed=seed, start_time_s=start_time_s,
                      gps_week=gps_week, static_windows=windows, temperature_c=temperature_c,
                      quiet_until_s=duration,
                      info=dict(faces=labels, hold_s=hold_s, turn_s=turn_s, lead_s=lead_s,
