@@ -50,6 +50,10 @@ NODE_SPACING_S = 1.0
 #: Rate of ZUPT/ZARU observations inside static windows and of NHC observations (Hz).
 ZUPT_RATE_HZ = 5.0
 NHC_RATE_HZ = 2.0
+#: Static-window detection for ZUPT: a long variance window and a threshold close to the
+#: noise floor, because a smooth stop shows almost no extra variance in its last metres
+#: (the preprocessing defaults, meant for alignment, let those in).
+STATIC_DETECTION = dict(window_s=2.0, threshold_factor=2.0, margin_s=0.5)
 #: Defaults of the measurement sigmas (m/s).
 ZUPT_SD_MPS = 0.01
 NHC_SD_MPS = 0.1
@@ -119,7 +123,7 @@ def _static_windows(inputs, enabled: bool):
     windows = list(inputs.static_windows)
     if enabled:
         from ..preprocess.static import detect_static_windows, merge_windows
-        windows = merge_windows(windows + detect_static_windows(inputs.imu, margin_s=0.2))
+        windows = merge_windows(windows + detect_static_windows(inputs.imu, **STATIC_DETECTION))
     return windows
 
 

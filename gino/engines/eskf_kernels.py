@@ -30,7 +30,7 @@ from ..estimation.kalman import correct
 from ..mechanization import (increments_kernel, navigation_state_kernel, q_eb_kernel,
                              strapdown_step_kernel)
 from ..rotation import quat_mult_kernel, quat_to_dcm_kernel, rotvec_to_quat_kernel
-from .eskf_measurements import model
+from .eskf_measurements import ZARU, ZUPT, model
 from .eskf_model import ATT, BA, BG, POS, SA, SG, VEL, discretise_propagate, fill_F, fill_Qc
 
 # integer state slots
@@ -128,7 +128,8 @@ def forward_chunk(k0, k1, t, dtheta, dvel, nav, err, prev, P, Phi_chain, blk, is
 
     ``noise`` = (arw^2, vrw^2, q_bg, q_ba, 1/tau_g, 1/tau_a).  ``reject_run`` (n_types,)
     counts consecutive rejections per observation type; after ``max_reject`` in a row the
-    next one is accepted whatever its test (the filter, not the data, has lost its way).
+    next one is accepted whatever its test (the filter, not the data, has lost its way),
+    except for ZUPT and ZARU, whose rejection in a row means the vehicle is moving.
     """
     nx = P.shape[0]
     F = np.zeros((nx, nx))
@@ -179,7 +180,7 @@ def forward_chunk(k0, k1, t, dtheta, dvel, nav, err, prev, P, Phi_chain, blk, is
                 y, H, R = model(kind, m_pay[p], t[k] - m_t[p], nav[0:3], nav[3:6],
                                 nav[6:10], w_last, err[0:3], nx)
                 gate = m_gate[p]
-                if reject_run[kind] >= max_reject:
+                if reject_run[kind] >= max_reject and kind != ZUPT and kind != ZARU:
                     gate = 0.0
                 S = H @ P @ H.T + R
                 nis = y @ np.linalg.solve(S, y)

@@ -81,9 +81,10 @@ def build_schedule(parts: list[tuple[np.ndarray, int, np.ndarray, str]],
                    alpha: float | None) -> Schedule:
     """Merge ``(time_s, kind, payload, source)`` blocks into one time-sorted schedule.
 
-    ``alpha`` is the significance of the chi-square test (None: no test).  ZUPT, ZARU and
-    NHC are constraints, never tested: a rejected constraint would mean a wrong static
-    window, which the test cannot tell apart from a filter error.
+    ``alpha`` is the significance of the chi-square test (None: no test).  ZUPT and ZARU
+    are tested too: a detected static window may include the last metres of a smooth
+    stop, and a rejected ZUPT says so.  The NHC is a model, not an observation, and is
+    never tested.
     """
     parts = [p for p in parts if p[0].size]
     if not parts:
@@ -99,7 +100,7 @@ def build_schedule(parts: list[tuple[np.ndarray, int, np.ndarray, str]],
     sources = [s for p in parts for s in [p[3]] * p[0].size]
     gate = np.zeros(t.size)
     if alpha is not None:
-        tested = np.isin(kind, (GNSS_POS, GNSS_VEL, ATTITUDE))
+        tested = kind != NHC
         gate[tested] = chi2_gate(alpha, TYPE_DIMS[kind[tested]])
     order = np.argsort(t, kind="stable")
     return Schedule(t[order], kind[order], payload[order], gate[order],
