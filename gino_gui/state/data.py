@@ -11,6 +11,21 @@ IMU_FORMATS = ("auto", "kfgins", "csv", "imr")
 GNSS_FORMATS = ("auto", "rtklib-pos", "kfgins", "csv", "nav")
 REFERENCE_FORMATS = ("auto", "nav", "rtklib-pos", "kfgins", "csv", "sbet", "trajectory-csv")
 MAX_ANTENNAS = 3
+#: :func:`gino.io.detect.detect_format` answer -> run-file format, per kind of file.
+DETECTED = {
+    "imu": {"kfgins-imu": "kfgins", "imr": "imr", "csv": "csv"},
+    "gnss": {"rtklib-pos": "rtklib-pos", "kfgins-gnss": "kfgins", "kfgins-nav": "nav",
+             "csv": "csv"},
+    "reference": {"kfgins-nav": "nav", "sbet": "sbet", "trajectory-csv": "trajectory-csv",
+                  "rtklib-pos": "rtklib-pos"},
+}
+
+
+def detect(path, kind: str) -> str:
+    """The run-file format of ``path`` for a file of ``kind`` (imu, gnss, reference);
+    ``auto`` when the content says nothing the reader could not find out itself."""
+    from gino.io.detect import detect_format
+    return DETECTED[kind].get(detect_format(path), "auto")
 
 
 @dataclass
@@ -99,16 +114,23 @@ class DataState:
 
         def job(progress, should_stop):
             from gino import io as gio
+            from gino.io.checks import LoadReport
             from gino.progress import check_stop, report
             report(progress, 0.0, "reading the IMU file")
-            imu = gio.read_imu(cfg)
+            imu_report = LoadReport()
+            imu = gio.read_imu(cfg, imu_report)
             check_stop(should_stop)
             report(progress, 0.6, "reading the GNSS files")
-            gnss = list(gio.read_gnss(cfg))
+            gnss_reports: list = []
+            gnss = list(gio.read_gnss(cfg, gnss_reports))
             check_stop(should_stop)
             report(progress, 0.85, "reading the reference")
             reference = gio.read_reference(cfg)
-            reports = inspect_files(cfg)
+            reports = {r.path or f"file {i}": r.to_dict()
+                       for i, r in enumerate([imu_report, *gnss_reports])}
+            span_warnings = gio.check_spans(imu, gnss)
+            if span_warnings:
+                reports["IMU and GNSS time spans"] = {"problems": span_warnings}
             report(progress, 1.0, "data loaded")
             return Loaded(imu, gnss, reference, reports)
         return job
@@ -120,16 +142,3 @@ class DataState:
         s.result = None
         s.inputs = None
         s.changed("data")
-
-
-def inspect_files(cfg) -> dict:
-    """``gino inspect`` reports of every input file of ``cfg``: path -> dict."""
-    from gino.io import inspect_file
-    out = {}
-    entries = [(cfg.imu, "imu")] + [(g, "gnss") for g in cfg.gnss]
-    if cfg.reference is not None:
-        entries.append((cfg.reference, "reference"))
-    for table, kind in entries:
-        path = cfg.resolve(table["file"])
-        out[str(path)] = inspect_file(path, table.get("format", "auto"), kind=kind)
-    return out

@@ -192,11 +192,8 @@ class DataTab(Tab):
                      "Could not read the files of the run.")
 
     def _detected(self, path, kind: str) -> str:
-        from gino.io import detect_format
-        try:
-            return detect_format(path, kind)
-        except Exception:  # noqa: BLE001 - 'auto' lets the reader explain the problem
-            return "auto"
+        from ..state.data import detect
+        return detect(path, kind)
 
     def _imu_option(self, key: str, value: str) -> None:
         if not self._updating and self.state.imu.get(key) != value:
@@ -292,13 +289,17 @@ class DataTab(Tab):
         lines = []
         for path, rep in self.session.inspect.items():
             lines.append(path)
-            for key in ("format", "n", "t0_s", "t1_s", "rate_hz"):
-                if key in rep:
-                    lines.append(f"  {key:8s} {rep[key]}")
+            for key in ("format", "columns", "units", "n", "t0_s", "t1_s", "rate_hz",
+                        "dropped", "gps_week"):
+                if rep.get(key) not in (None, [], {}, ""):
+                    lines.append(f"  {key:9s} {rep[key]}")
             gaps = rep.get("gaps", [])
-            lines.append(f"  gaps     {len(gaps)}")
-            for gap in gaps[:10]:
-                lines.append(f"    {gap}")
+            if "n" in rep:
+                lines.append(f"  gaps      {len(gaps)}")
+            for t0, length in gaps[:10]:
+                lines.append(f"    at {t0:.3f} s, {length:.3f} s long")
+            if len(gaps) > 10:
+                lines.append(f"    ... and {len(gaps) - 10} more")
             for p in rep.get("problems", []):
                 lines.append(f"  problem: {p}")
             lines.append("")

@@ -37,3 +37,24 @@ def wait_job(qtbot, window, timeout=60000):
     with qtbot.waitSignal(window.runner.finished, timeout=timeout) as blocker:
         pass
     return blocker.args[0]
+
+
+@pytest.fixture(scope="session")
+def sim_run(tmp_path_factory):
+    """A short simulated MMV run on disk (2 min, 50 Hz, three antennas, truth reference)."""
+    from gino.simulate import simulate_mmv, write_run_files
+    sim = simulate_mmv(120.0, imu_rate_hz=50.0, static_start_s=30.0, static_end_s=20.0,
+                       seed=11)
+    return write_run_files(sim, tmp_path_factory.mktemp("simrun"), engine="eskf")
+
+
+@pytest.fixture
+def loaded(qtbot, window, sim_run):
+    """The window with the simulated run opened through File > Open (dialog replaced)."""
+    from gino_gui.dialogs import files
+    mp = pytest.MonkeyPatch()
+    mp.setattr(files, "open_file", lambda *a, **k: str(sim_run))
+    window.act_open.trigger()
+    mp.undo()
+    assert wait_job(qtbot, window) == "done"
+    return window

@@ -1,0 +1,136 @@
+"""The whole workflow as a user drives it: open, look at the data, run, results, export."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from gino.io.export import TRAJECTORY_HEADER
+from gino.runfile import load_run
+
+from .conftest import wait_job
+
+
+def test_open_run_shows_data_and_report(loaded):
+    s = loaded.session
+    assert s.imu is not None and len(s.gnss) == 3 and s.reference is not None
+    data = loaded.tab_pages["data"]
+    assert data.gnss_table.rowCount() == 3
+    assert data.gnss_table.item(1, 3).text() == "-0.900"
+    assert len(data.gyro_plot.getPlotItem().listDataItems()) == 3
+    assert len(data.track_plot.getPlotItem().listDataItems()) == 3
+    text = data.report.toPlainText()
+    assert "imu.txt" in text and "rate_hz" in text and "ant3.pos" in text
+    assert not s.dirty
+    assert loaded.windowTitle() == "run.toml — GINO"
+    assert len(loaded.session.static_windows) == 2
+
+
+def test_lever_arm_edit_goes_into_the_run(loaded):
+    data = loaded.tab_pages["data"]
+    data.gnss_table.item(0, 5).setText("-1.5")
+    assert loaded.session.run["gnss"][0]["lever_arm_m"] == [1.0, 0.0, -1.5]
+    assert loaded.session.dirty
+
+
+@pytest.mark.parametrize("engine", ["eskf", "free-inertial"])
+def test_run_an_engine_and_look_at_the_results(qtbot, loaded, engine):
+    integ = loaded.tab_pages["integration"]
+    integ.engine.setCurrentIndex(integ.engine.findData(engine))
+    assert loaded.session.run["processing"]["engine"] == engine
+    integ.run_button.click()
+    assert wait_job(qtbot, loaded) == "done"
+    result = loaded.session.result
+    assert result.engine == engine
+    assert "engine" in integ.summary.toPlainText()
+    res = loaded.tab_pages["results"]
+    assert res.info.text().startswith(engine)
+    assert len(res.att.plots[2].listDataItems()) >= 1
+    assert len(res.err_pos.plots[0].listDataItems()) >= 1
+    if engine == "eskf":
+        traj = result.trajectory
+        from gino_gui.state import results as rs
+        pos_err, _ = rs.errors(traj, loaded.session.reference)
+        assert np.sqrt(np.mean(pos_err.values[:, :2] ** 2)) < 0.2
+
+
+def test_cancel_processing_midway(qtbot, loaded, monkeypatch):
+    import threading
+
+    from gino import pipeline
+    release = threading.Event()
+    real = pipeline.process
+
+    def slow_process(cfg, progress=None, should_stop=None, inputs=None):
+        def slowed_stop():
+            release.wait(0.01)
+            return should_stop()
+        return real(cfg, progress, slowed_stop, inputs)
+
+    monkeypatch.setattr(pipeline, "process", slow_process)
+    integ = loaded.tab_pages["integration"]
+    integ.run_button.click()
+    assert loaded.runner.busy and integ.cancel_button.isEnabled()
+    assert loaded.cancel_button.isVisible()
+    with qtbot.waitSignal(loaded.runner.finished, timeout=30000) as blocker:
+        loaded.cancel_button.click()
+    assert blocker.args == ["cancelled"]
+    assert loaded.session.result is None
+    assert loaded.status_label.text() == "Cancelled"
+    assert integ.run_button.isEnabled()
+
+
+def test_outage_windows_are_drawn_and_draggable(qtbot, loaded):
+    integ = loaded.tab_pages["integration"]
+    integ.outage_start.setValue(388850.0)
+    integ.outage_len.setValue(20.0)
+    integ.add_outage()
+    assert loaded.session.run["processing"]["gnss_outages"] == [[388850.0, 388870.0]]
+    assert len(integ.outage_items) == 1
+    r = integ.outage_items[0]
+    r.setRegion((388855.0, 388880.0))
+    r.sigRegionChangeFinished.emit(r)
+    assert loaded.session.run["processing"]["gnss_outages"] == [[388855.0, 388880.0]]
+    integ.run_button.click()
+    assert wait_job(qtbot, loaded) == "done"
+    res = loaded.tab_pages["results"]
+    assert res.drift.rowCount() == 1
+    assert float(res.drift.item(0, 2).text()) > 0
+
+
+def test_export_every_format(qtbot, loaded, tmp_path):
+    integ = loaded.tab_pages["integration"]
+    integ.run_button.click()
+    assert wait_job(qtbot, loaded) == "done"
+    exp = loaded.tab_pages["export"]
+    for name, cb in exp.format_boxes.items():
+        if name != "project":
+            cb.setChecked(True)
+    exp.rate.setValue(10.0)
+    exp.export_now(out_dir=tmp_path / "out")
+    assert wait_job(qtbot, loaded) == "done"
+    names = sorted(p.name for p in (tmp_path / "out").iterdir())
+    assert "trajectory.csv" in names and any(n.endswith(".kml") for n in names)
+    assert any(n.startswith("sbet") or n.endswith(".out") for n in names)
+    with open(tmp_path / "out" / "trajectory.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    assert ",".join(rows[0]) == TRAJECTORY_HEADER
+    t = np.array([float(r[0]) for r in rows[1:]])
+    assert np.allclose(np.diff(t), 0.1, atol=1e-6)
+    assert "Written" in exp.log.toPlainText()
+
+
+def test_saved_run_file_reproduces_the_settings(qtbot, loaded, tmp_path, monkeypatch):
+    from gino_gui.dialogs import files
+    integ = loaded.tab_pages["integration"]
+    integ.engine.setCurrentIndex(integ.engine.findData("free-inertial"))
+    integ.smoother.setChecked(False)
+    dest = tmp_path / "elsewhere" / "saved.toml"
+    dest.parent.mkdir()
+    monkeypatch.setattr(files, "save_file", lambda *a, **k: str(dest))
+    loaded.act_save_run.trigger()
+    cfg = load_run(dest)
+    assert cfg.processing["engine"] == "free-inertial" and cfg.processing["smoother"] is False
+    assert cfg.resolve(cfg.imu["file"]).is_file()
+    assert not cfg.imu["file"].startswith("/")
+    assert cfg.static["windows"] == loaded.session.run["static"]["windows"]
