@@ -161,13 +161,14 @@ def wavelet_denoise(x: np.ndarray, wavelet: str = "haar", level: int = 4,
         details = [np.zeros_like(d) for d in details]
     else:
         sigma = np.median(np.abs(details[-1]), axis=0) / 0.6745
-        sigma = np.where(sigma > 0, sigma, np.finfo(float).tiny)
+        # a noise-free column (sigma = 0) gets threshold 0: it is left as it is
+        safe = np.where(sigma > 0, sigma, 1.0)
         out = []
         for d in details:
             if rule == "universal":
                 t = sigma * np.sqrt(2.0 * np.log(n))
             else:
-                dd = d.reshape(d.shape[0], -1) / sigma.reshape(1, -1)
+                dd = d.reshape(d.shape[0], -1) / safe.reshape(1, -1)
                 t = sigma * np.array([sure_threshold(c) for c in dd.T]).reshape(sigma.shape)
             out.append(pywt.threshold(d, t, mode=threshold) if np.ndim(t) == 0
                        else _threshold_columns(d, t, threshold))

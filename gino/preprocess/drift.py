@@ -5,7 +5,7 @@ attitude is constant, so the computed roll, pitch and heading drift: a linear tr
 residual gyro bias) plus a random walk (the white gyro noise).  Per axis the drift is
 fitted by a straight line (slope in deg/min with its sigma); the random-walk coefficient
 (deg/sqrt(h)) is measured on the residual of that line from the spread of its increments
-over ``rw_lag_s``.
+over ``rw_lag_s`` (a robust spread, so isolated gyro spikes do not dominate it).
 
 Two integrations, both from :mod:`gino.mechanization`:
 
@@ -112,12 +112,17 @@ class DriftResult:
 
 
 def random_walk_coefficient(t: np.ndarray, x: np.ndarray, lag_s: float) -> float:
-    """Random-walk coefficient (unit/sqrt(s)) of ``x(t)`` from its increments over ``lag_s``."""
+    """Random-walk coefficient (unit/sqrt(s)) of ``x(t)`` from its increments over ``lag_s``.
+
+    The spread of the increments is their median absolute deviation (x 1.4826), so a few
+    spikes in the gyros (steps in the angle) do not inflate it.
+    """
     step = max(1, int(round(lag_s / float(np.median(np.diff(t))))))
     if x.size <= 2 * step:
         raise InputError(f"the record is too short for a random-walk lag of {lag_s} s")
     d = x[step:] - x[:-step]
-    return float(np.std(d) / np.sqrt(step * float(np.median(np.diff(t)))))
+    spread = 1.4826 * float(np.median(np.abs(d - np.median(d))))
+    return spread / float(np.sqrt(step * float(np.median(np.diff(t)))))
 
 
 def drift_analysis(imu: ImuData, initial: InitialState, mode: str = "attitude",

@@ -164,12 +164,23 @@ def sync_course(imu: ImuData, gnss: GnssData, max_lag_s: float = 1.0,
 
 def sync_heading(imu: ImuData, time_s: np.ndarray, heading_rad: np.ndarray,
                  max_lag_s: float = 1.0) -> SyncResult:
-    """Time offset from the gyro heading rate against a heading series (three antennas)."""
+    """Time offset from the gyro heading rate against a heading series (three antennas).
+
+    Epochs with a NaN heading (no three-antenna solution) are skipped; the rate is not
+    taken across gaps longer than 1.5 nominal intervals.
+    """
     t = np.asarray(time_s, float)
-    h = np.unwrap(np.asarray(heading_rad, float))
+    h = np.asarray(heading_rad, float)
+    ok = np.isfinite(h)
+    t, h = t[ok], np.unwrap(h[ok])
     if t.size < 5:
-        raise InputError(f"time sync: the heading series has {t.size} epochs; need at least 5")
-    rate = np.gradient(h, t)
-    yaw = vertical_rate(imu, smooth_s=2.0 * float(np.median(np.diff(t))))
+        raise InputError(f"time sync: the heading series has {t.size} valid epochs; need at least 5")
+    dt = np.diff(t)
+    nominal = float(np.median(dt))
+    rate = np.full(t.shape, np.nan)
+    # central difference where both neighbours are one nominal interval away
+    both = (dt[:-1] < 1.5 * nominal) & (dt[1:] < 1.5 * nominal)
+    rate[1:-1][both] = ((h[2:] - h[:-2]) / (t[2:] - t[:-2]))[both]
+    yaw = vertical_rate(imu, smooth_s=2.0 * nominal)
     return estimate_offset(t, rate, imu.time_s, yaw, max_lag_s,
                            signal="gyro heading rate vs antenna heading rate")

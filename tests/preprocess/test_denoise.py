@@ -3,8 +3,8 @@ import pytest
 from scipy import signal
 
 from gino.errors import InputError, RunFileError
-from gino.preprocess.denoise import (denoise_imu, design_lowpass, moving_average_taps, parse_denoise,
-                                     wavelet_bands, wavelet_denoise, zero_phase_fir)
+from gino.preprocess.denoise import (denoise_array, denoise_imu, design_lowpass, moving_average_taps,
+                                     parse_denoise, wavelet_bands, wavelet_denoise, zero_phase_fir)
 
 from .helpers import static_imu
 
@@ -106,3 +106,39 @@ def test_denoise_imu_filters_only_the_named_sensors():
     np.testing.assert_array_equal(out.accel, imu.accel)
     assert out.gyro.std(axis=0).max() < 0.5 * imu.gyro.std(axis=0).min()
     assert denoise_imu(imu, {}) is imu
+
+
+def _static_angle_walk(gyro, t, lag_s):
+    from gino.preprocess.drift import random_walk_coefficient
+    ang = np.cumsum(gyro, axis=0) * (t[1] - t[0])
+    return np.mean([random_walk_coefficient(t, ang[:, k], lag_s) for k in range(3)])
+
+
+def test_on_a_simulated_static_run_denoising_cuts_short_term_attitude_noise_only():
+    from gino.simulate import simulate_static
+    sim = simulate_static(120.0, imu_rate_hz=100.0, grade="mems", kind="rate", seed=7)
+    gyro = sim.imu.gyro - sim.imu_errors["gyro_bias_rps"].mean(axis=0)
+    t = sim.imu.time_s
+    base_short = _static_angle_walk(gyro, t, 0.1)
+    base_long = _static_angle_walk(gyro, t, 10.0)
+    for table, cut in (({"method": "fir", "cutoff_hz": 2.0}, 0.7),
+                       ({"method": "wavelet", "wavelet": "db4", "level": 6, "threshold": "hard",
+                         "rule": "sure"}, 0.6)):
+        y = denoise_array(gyro, FS, parse_denoise(table, FS))
+        assert _static_angle_walk(y, t, 0.1) < cut * base_short
+        # white noise below the cut-off is untouched: the long-term random walk stays
+        np.testing.assert_allclose(_static_angle_walk(y, t, 10.0), base_long, rtol=0.05)
+
+
+def test_a_speed_bump_is_bent_by_coarse_filters_and_kept_by_fine_ones():
+    t = np.arange(0.0, 20.0, 1.0 / FS)
+    bump = (t > 10) & (t < 10.4)
+    pitch_rate = np.where(bump, 0.2 * np.sin(2 * np.pi * (t - 10) / 0.4), 0.0)
+    x = np.column_stack([pitch_rate, np.zeros_like(t)])
+
+    def worst(table):
+        return np.abs(denoise_array(x, FS, parse_denoise(table, FS)) - x).max() / 0.2
+
+    assert worst({"method": "fir", "cutoff_hz": 10.0}) < 0.25
+    assert worst({"method": "fir", "cutoff_hz": 2.0}) > 0.5
+    assert worst({"method": "wavelet", "wavelet": "haar", "level": 4, "rule": "zero"}) > 0.5

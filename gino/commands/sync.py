@@ -1,0 +1,60 @@
+"""``gino sync RUN.toml [--json]``: IMU-GNSS time offset by cross-correlation (thesis §6.4).
+
+``offset_s`` is what to add to the IMU time tags to put them on the GNSS clock, including
+any ``[imu] time_offset_s`` the run already applies; ``correlation`` is the peak
+correlation.  Writes ``[imu] time_offset_s`` as a TOML snippet.
+"""
+
+from __future__ import annotations
+
+from . import _preprocess as pp
+
+NAME = "sync"
+HELP = "estimate the IMU-GNSS time offset (gyro heading rate vs GNSS course or antenna heading)"
+
+
+def add_arguments(p):
+    pp.add_common(p, "sync.toml", "[imu] time_offset_s")
+    p.add_argument("--signal", choices=("course", "antennas"), default="course",
+                   help="GNSS course rate of one antenna, or the three-antenna heading")
+    p.add_argument("--antenna", type=int, default=1, help="antenna number for --signal course")
+    p.add_argument("--max-lag-s", type=float, default=1.0, help="largest offset searched (s)")
+    p.add_argument("--min-speed", type=float, default=3.0,
+                   help="course rate only above this speed (m/s)")
+
+
+def run(args) -> int:
+    from .. import io as gio
+    from ..errors import InputError
+    from ..preprocess import prepare_imu
+    from ..preprocess.sync import sync_course, sync_heading
+    from ..rotation import quat_to_rpy
+    from ..runfile import load_run
+
+    cfg = load_run(args.run)
+    imu = prepare_imu(gio.read_imu(cfg), cfg)
+    gnss = gio.read_gnss(cfg)
+    if args.signal == "course":
+        if not 1 <= args.antenna <= len(gnss):
+            raise InputError(f"--antenna {args.antenna}: the run has {len(gnss)} antennas")
+        res = sync_course(imu, gnss[args.antenna - 1], args.max_lag_s, args.min_speed)
+    else:
+        from ..alignment import three_antenna_attitude
+        att = three_antenna_attitude(gnss)
+        heading = quat_to_rpy(att.q_nb)[:, 2]
+        heading[~att.used] = float("nan")
+        res = sync_heading(imu, att.time_s, heading, args.max_lag_s)
+    applied = float(cfg.imu.get("time_offset_s", 0.0))
+    total = applied + res.offset_s
+    table = {"imu": {"time_offset_s": total}}
+    path = pp.write_toml(pp.out_path(args, cfg, "sync.toml"), table,
+                         f"gino sync {args.run}: correlation {res.correlation:.4f}")
+    if args.write:
+        pp.write_run_copy(cfg, args.write, table)
+    out = {"offset_s": total, "correlation": res.correlation, "sd_offset_s": res.sd_offset_s,
+           "residual_offset_s": res.offset_s, "applied_offset_s": applied, "n": res.n,
+           "signal": res.signal, "output": str(path)}
+    text = (f"time offset {total:+.4f} s (+- {res.sd_offset_s:.4f} s), correlation "
+            f"{res.correlation:.4f} over {res.n} epochs ({res.signal})\n"
+            f"add it to the IMU time tags: [imu] time_offset_s = {total:.4f}\nwritten: {path}")
+    return pp.finish(args, out, text)
