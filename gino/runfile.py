@@ -647,6 +647,7 @@ def _rebase(data: dict, old: Path, new: Path) -> dict:
     tables = [data.get("imu"), data.get("reference"), *data.get("gnss", [])]
     for t in tables:
         fix(t, "file")
+        fix(t, "smrmsg_file")
         if t is not None:
             fix(t.get("csv"), "time_tag_file")
     fix(data.get("output"), "dir")

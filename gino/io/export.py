@@ -1,0 +1,237 @@
+"""Export a trajectory in the formats surveyors use.
+
+``write_outputs`` writes ``trajectory.csv`` (the DESIGN §3 contract) always, plus any of:
+
+- ``pos-att``: the thesis' two ASCII files, ``trajectory_pos.txt`` (time, lat, lon, h, ECEF
+  x y z, velocity NED, sigmas) and ``trajectory_att.txt`` (time, roll, pitch, heading,
+  sigmas), with ``#`` header lines naming every column and its unit;
+- ``sbet``: Applanix ``sbet.out`` + ``smrmsg.out`` (:mod:`gino.io.sbet`);
+- ``kml``: ``trajectory.kml``, a track Google Earth opens;
+- ``utm``: ``trajectory_utm.csv``, easting/northing in a projected CRS (``[output] epsg``;
+  default the UTM zone of the first epoch) with the ellipsoidal height kept and the CRS in
+  the header.
+
+``project`` (HDF5) needs the whole result and is written by :func:`gino.pipeline.write_outputs`.
+Every file is written atomically.  Before writing, the trajectory is cut to ``[output]
+start_s/end_s``, resampled to ``rate_hz`` and decimated by ``decimate_m``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..earth import llh_to_ecef
+from ..errors import FileFormatError, InputError
+from ..rotation import rpy_to_quat
+from ..types import Trajectory
+from ..units import DEG
+from ._format import format_table, write_table
+from .atomic import atomic_write
+from .checks import check_time
+from .resample import prepare
+from .sbet import write_sbet
+from ._scan import T_NUMBER, T_NUMBER_OR_NAN
+from .table import scan_table
+
+TRAJECTORY_COLUMNS = ("time_s", "lat_deg", "lon_deg", "h_m", "vn_mps", "ve_mps", "vd_mps",
+                      "roll_deg", "pitch_deg", "heading_deg", "sd_n_m", "sd_e_m", "sd_d_m",
+                      "sd_vn_mps", "sd_ve_mps", "sd_vd_mps", "sd_roll_deg", "sd_pitch_deg",
+                      "sd_heading_deg")
+TRAJECTORY_HEADER = ",".join(TRAJECTORY_COLUMNS)
+_DECIMALS = [6, 10, 10, 4, 4, 4, 4, 6, 6, 6] + [6] * 9
+EXPORT_FORMATS = ("csv", "pos-att", "sbet", "kml", "utm", "project")
+
+
+def _sigma(a, n, scale=1.0):
+    return np.full((n, 3), np.nan) if a is None else a * scale
+
+
+def trajectory_table(traj: Trajectory) -> np.ndarray:
+    """(n, 19) values of ``trajectory.csv`` in display units."""
+    n = len(traj)
+    rpy = np.degrees(traj.rpy_rad)
+    return np.column_stack((traj.time_s, np.degrees(traj.llh[:, :2]), traj.llh[:, 2],
+                            traj.vel_n, rpy, _sigma(traj.sd_ned_m, n),
+                            _sigma(traj.sd_vel_ned_mps, n), _sigma(traj.sd_rpy_rad, n, 1 / DEG)))
+
+
+def write_trajectory_csv(path, traj: Trajectory) -> Path:
+    """``trajectory.csv`` with the exact DESIGN §3 header (sigmas ``nan`` when unknown)."""
+    with atomic_write(path, "wb") as f:
+        f.write((TRAJECTORY_HEADER + "\n").encode())
+        write_table(f, trajectory_table(traj), _DECIMALS, sep=",")
+    return Path(path)
+
+
+def read_trajectory_csv(path) -> Trajectory:
+    """Read a ``trajectory.csv`` written by GINO (header checked)."""
+    with open(path, "rb") as f:
+        first = f.readline().decode("utf-8", "replace").strip()
+    if first != TRAJECTORY_HEADER:
+        raise FileFormatError(f"first line is not the trajectory.csv header "
+                              f"({TRAJECTORY_HEADER[:40]}...)", str(path), 1)
+    types = [T_NUMBER] * 10 + [T_NUMBER_OR_NAN] * 9
+    tab = scan_table(path, ncols=19, types=types, delimiter=",", skip_header=1, header="no")
+    v = tab.values
+    keep = check_time(v[:, 0], tab.path, tab.line_no, what="epochs")
+    v = v[keep]
+
+    def sd(cols, scale=1.0):
+        a = v[:, cols]
+        if np.all(np.isnan(a)):
+            return None
+        if np.any(np.isnan(a)):
+            r = int(np.argwhere(np.isnan(a))[0, 0])
+            raise FileFormatError("sigmas must be all numbers or all nan", tab.path,
+                                  int(tab.line_no[keep][r]), cols[0] + 1)
+        return a * scale
+
+    return Trajectory(time_s=v[:, 0], llh=np.column_stack((v[:, 1:3] * DEG, v[:, 3])),
+                      vel_n=v[:, 4:7], q_nb=rpy_to_quat(v[:, 7:10] * DEG),
+                      sd_ned_m=sd([10, 11, 12]), sd_vel_ned_mps=sd([13, 14, 15]),
+                      sd_rpy_rad=sd([16, 17, 18], DEG), name=str(path))
+
+
+POS_COLUMNS = ("time_s", "lat_deg", "lon_deg", "h_m", "x_m", "y_m", "z_m", "vn_mps",
+               "ve_mps", "vd_mps", "sd_n_m", "sd_e_m", "sd_d_m", "sd_vn_mps", "sd_ve_mps",
+               "sd_vd_mps")
+ATT_COLUMNS = ("time_s", "roll_deg", "pitch_deg", "heading_deg", "sd_roll_deg",
+               "sd_pitch_deg", "sd_heading_deg")
+
+
+def write_pos_att(pos_path, att_path, traj: Trajectory) -> list[Path]:
+    """The thesis' ASCII position and attitude files (space separated, ``#`` headers)."""
+    table = trajectory_table(traj)
+    xyz = llh_to_ecef(traj.llh)
+    pos = np.column_stack((table[:, :4], xyz, table[:, 4:7], table[:, 10:16]))
+    att = np.column_stack((table[:, 0], table[:, 7:10], table[:, 16:19]))
+    pos_head = [
+        "# GINO position file: position and velocity of the IMU body origin",
+        "# time_s: seconds on the run clock (GPS seconds of week)",
+        "# lat_deg lon_deg h_m: WGS84 geodetic latitude, longitude (deg), ellipsoidal height (m)",
+        "# x_m y_m z_m: WGS84 ECEF (m); vn ve vd: velocity north, east, down (m/s)",
+        "# sd_*: 1-sigma of position north, east, down (m) and velocity (m/s); nan = unknown",
+        "# " + " ".join(POS_COLUMNS)]
+    att_head = [
+        "# GINO attitude file: attitude of the IMU body frame (forward-right-down) w.r.t. NED",
+        "# time_s: seconds on the run clock (GPS seconds of week)",
+        "# roll pitch heading (deg): ZYX Euler angles of C_nb, heading from north clockwise "
+        "in [0, 360)",
+        "# sd_*: 1-sigma (deg); nan = unknown",
+        "# " + " ".join(ATT_COLUMNS)]
+    with atomic_write(pos_path, "wb") as f:
+        f.write(("\n".join(pos_head) + "\n").encode())
+        write_table(f, pos, [6, 10, 10, 4, 4, 4, 4, 4, 4, 4] + [6] * 6, sep=" ")
+    with atomic_write(att_path, "wb") as f:
+        f.write(("\n".join(att_head) + "\n").encode())
+        write_table(f, att, [6, 6, 6, 6, 6, 6, 6], sep=" ")
+    return [Path(pos_path), Path(att_path)]
+
+
+def write_kml(path, traj: Trajectory, name: str = "GINO trajectory") -> Path:
+    """A KML LineString of the track (clamped to the ground: KML heights are above the
+    geoid, the trajectory's are ellipsoidal), with start and end placemarks."""
+    lonlat = np.column_stack((np.degrees(traj.llh[:, 1]), np.degrees(traj.llh[:, 0]),
+                              traj.llh[:, 2]))
+    coords = b"".join(bytes(c) for c in format_table(lonlat, [9, 9, 3], sep=","))
+    esc = name.replace("&", "&amp;").replace("<", "&lt;")
+
+    def point(label, row):
+        return (f"<Placemark><name>{label} t={traj.time_s[row]:.3f}</name><Point><coordinates>"
+                f"{lonlat[row, 0]:.9f},{lonlat[row, 1]:.9f},{lonlat[row, 2]:.3f}"
+                f"</coordinates></Point></Placemark>\n")
+
+    head = ('<?xml version="1.0" encoding="UTF-8"?>\n'
+            '<kml xmlns="http://www.opengis.net/kml/2.2">\n<Document>\n'
+            f"<name>{esc}</name>\n"
+            '<Style id="track"><LineStyle><color>ff0000ff</color><width>3</width>'
+            "</LineStyle></Style>\n"
+            f"{point('start', 0)}{point('end', len(traj) - 1)}"
+            f"<Placemark><name>{esc}</name><styleUrl>#track</styleUrl>\n"
+            "<LineString><tessellate>1</tessellate><altitudeMode>clampToGround</altitudeMode>\n"
+            "<coordinates>\n")
+    tail = "</coordinates>\n</LineString>\n</Placemark>\n</Document>\n</kml>\n"
+    with atomic_write(path, "wb") as f:
+        f.write(head.encode())
+        f.write(coords)
+        f.write(tail.encode())
+    return Path(path)
+
+
+def utm_epsg(lat_rad: float, lon_rad: float) -> int:
+    """EPSG code of the WGS84 UTM zone holding a point."""
+    lon = (np.degrees(lon_rad) + 180.0) % 360.0 - 180.0
+    zone = int((lon + 180.0) // 6.0) % 60 + 1
+    return (32600 if lat_rad >= 0 else 32700) + zone
+
+
+def write_projected(path, traj: Trajectory, epsg: int = 0) -> Path:
+    """Positions in a projected CRS (EPSG code; 0 = UTM zone of the first epoch), with the
+    WGS84 ellipsoidal height kept, attitude and sigmas; the CRS is named in the header."""
+    from pyproj import CRS, Transformer
+    from pyproj.exceptions import CRSError
+    code = int(epsg) or utm_epsg(traj.llh[0, 0], traj.llh[0, 1])
+    try:
+        crs = CRS.from_epsg(code)
+    except CRSError:
+        raise InputError(f"output.epsg: {code} is not a known EPSG code") from None
+    if not crs.is_projected:
+        raise InputError(f"output.epsg: EPSG:{code} ({crs.name}) is not a projected CRS")
+    tr = Transformer.from_crs(CRS.from_epsg(4979), crs, always_xy=True)
+    lat, lon = np.degrees(traj.llh[:, 0]), np.degrees(traj.llh[:, 1])
+    e, n = tr.transform(lon, lat)
+    table = trajectory_table(traj)
+    values = np.column_stack((table[:, 0], e, n, traj.llh[:, 2], table[:, 4:]))
+    cols = ("time_s", "easting_m", "northing_m", "h_m") + TRAJECTORY_COLUMNS[4:]
+    head = (f"# CRS: EPSG:{code} ({crs.name}); h_m: WGS84 ellipsoidal height (m); "
+            f"heading_deg from true north\n" + ",".join(cols) + "\n")
+    with atomic_write(path, "wb") as f:
+        f.write(head.encode())
+        write_table(f, values, [6, 4, 4, 4] + _DECIMALS[4:], sep=",")
+    return Path(path)
+
+
+def write_outputs(trajectory: Trajectory, out_dir, formats, rate_hz: float = 0.0,
+                  options: dict | None = None) -> list[Path]:
+    """Write ``trajectory.csv`` and the chosen formats into ``out_dir``.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+    out_dir : path-like
+        Created when missing.
+    formats : iterable of str
+        Any of ``csv``, ``pos-att``, ``sbet``, ``kml``, ``utm`` (``project`` is skipped
+        here; see the module docstring).
+    rate_hz : float
+        Output rate; 0 = every epoch.
+    options : dict, optional
+        ``[output]`` keys ``start_s``, ``end_s``, ``decimate_m``, ``epsg``.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    formats = list(formats)
+    unknown = [f for f in formats if f not in EXPORT_FORMATS]
+    if unknown:
+        raise InputError(f"output.formats: unknown format {unknown[0]!r}; expected any of "
+                         f"{', '.join(EXPORT_FORMATS)}")
+    opts = dict(options or {})
+    traj = prepare(trajectory, rate_hz, opts)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [write_trajectory_csv(out / "trajectory.csv", traj)]
+    if "pos-att" in formats:
+        paths += write_pos_att(out / "trajectory_pos.txt", out / "trajectory_att.txt", traj)
+    if "sbet" in formats:
+        paths += write_sbet(out / "sbet.out", traj, out / "smrmsg.out")
+    if "kml" in formats:
+        paths.append(write_kml(out / "trajectory.kml", traj, traj.name or "GINO trajectory"))
+    if "utm" in formats:
+        paths.append(write_projected(out / "trajectory_utm.csv", traj,
+                                     int(opts.get("epsg", 0) or 0)))
+    return paths

@@ -1,0 +1,305 @@
+"""Read a delimited text table fast, with errors that name file, line and column.
+
+:func:`scan_table` is the one text-table reader every text format goes through (KF-GINS,
+RTKLIB .pos, generic CSV).  It reads the bytes once with the compiled scanner of
+:mod:`gino.io._scan` and returns the values as a float64 array with the file line of each
+row, so later checks can name lines too.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import FileFormatError
+from . import _scan
+from ._scan import T_DATE, T_DATETIME, T_NUMBER, T_NUMBER_OR_NAN, T_TIME
+
+_TYPE_NAMES = {T_NUMBER: "a number", T_DATE: "a date yyyy/mm/dd",
+               T_TIME: "a time hh:mm:ss.sss", T_DATETIME: "a date and time",
+               T_NUMBER_OR_NAN: "a number or nan"}
+_DELIMS = {"whitespace": 0, " ": 0, "\t": 0, ",": 44, ";": 59, "|": 124}
+
+
+@dataclass(frozen=True, eq=False)
+class Table:
+    """Values of a text table.
+
+    Attributes
+    ----------
+    values : (n, k) float64
+        One row per data line.  Dates are seconds from the GPS epoch (1980-01-06) to the
+        day's midnight, times of day seconds since midnight.
+    line_no : (n,) int64
+        1-based file line of each row.
+    names : tuple of str
+        Column names from a header line, or empty.
+    path : str
+        The file, for messages.
+    """
+
+    values: np.ndarray
+    line_no: np.ndarray
+    names: tuple[str, ...]
+    path: str
+
+    def __len__(self) -> int:
+        return self.values.shape[0]
+
+    def fail(self, message: str, row: int | None = None, column: int | None = None):
+        """Raise a FileFormatError at ``row`` (index into ``values``) and 1-based column."""
+        line = None if row is None else int(self.line_no[row])
+        raise FileFormatError(message, self.path, line, column)
+
+
+def read_bytes(path) -> bytes:
+    """The file's bytes; a FileFormatError for a folder or an empty file."""
+    p = Path(path)
+    if p.is_dir():
+        raise FileFormatError("is a folder, expected a file", str(p))
+    data = p.read_bytes()
+    if not data.strip():
+        raise FileFormatError("the file is empty", str(p))
+    return data
+
+
+def split_lines(data: bytes, skip_header: int, skip_footer: int) -> tuple[int, int, int]:
+    """Byte range ``[start, stop)`` left after skipping lines, and the 1-based line of start."""
+    start = 0
+    for _ in range(skip_header):
+        k = data.find(b"\n", start)
+        if k < 0:
+            return len(data), len(data), skip_header + 1
+        start = k + 1
+    stop = len(data)
+    if skip_footer:
+        end = stop - 1 if data.endswith(b"\n") else stop
+        for _ in range(skip_footer):
+            k = data.rfind(b"\n", start, end)
+            if k < 0:
+                end = start
+                break
+            end = k
+        stop = max(start, end)
+    return start, stop, skip_header + 1
+
+
+def guess_delimiter(line: str) -> str:
+    """The separator of a data line: comma, semicolon, bar or whitespace."""
+    for d in (",", ";", "|"):
+        if d in line:
+            return d
+    return "whitespace"
+
+
+def split_fields(line: str, delimiter: str) -> list[str]:
+    if _DELIMS.get(delimiter, 1) == 0:
+        return line.split()
+    fields = [f.strip() for f in line.split(delimiter)]
+    if fields and fields[-1] == "" and len(fields) > 1:
+        fields.pop()
+    return fields
+
+
+def _looks_numeric(field: str) -> bool:
+    try:
+        float(field)
+    except ValueError:
+        return field[:4].count("/") + field[:5].count("-") >= 1 or ":" in field
+    return True
+
+
+def first_data_line(data: bytes, start: int, stop: int, comment: str | None
+                    ) -> tuple[int, int, str]:
+    """Offset, 1-based line increment and text of the first non-blank, non-comment line."""
+    pos, k = start, 0
+    while pos < stop:
+        end = data.find(b"\n", pos, stop)
+        end = stop if end < 0 else end
+        text = data[pos:end].decode("utf-8", "replace").strip()
+        if text and not (comment and text.startswith(comment)):
+            return pos, k, text
+        pos, k = end + 1, k + 1
+    return stop, k, ""
+
+
+def scan_table(path, *, ncols: int | None = None, types=None, delimiter: str = "auto",
+               comment: str | None = "#", skip_header: int = 0, skip_footer: int = 0,
+               header: str = "auto", what: str = "", data: bytes | None = None) -> Table:
+    """Parse a delimited text table.
+
+    Parameters
+    ----------
+    path : path-like
+        The file (also used in messages when ``data`` is given).
+    ncols : int, optional
+        Fields each data line must have; default: those of the first data line.
+    types : sequence of int, optional
+        Field type per column (``T_NUMBER`` default, ``T_DATE``, ``T_TIME``, ``T_DATETIME``,
+        ``T_NUMBER_OR_NAN``).
+    delimiter : {"auto", ",", ";", "|", "whitespace", "\\t"}
+    comment : str or None
+        Lines starting with it (after blanks) are skipped.
+    skip_header, skip_footer : int
+        Lines dropped at the top and at the end.
+    header : {"auto", "yes", "no"}
+        Whether the first data line holds column names; ``auto``: when it is not numeric.
+    what : str
+        Description of the expected fields for messages (``"t dtheta(3) dvel(3)"``).
+    data : bytes, optional
+        The file content when already read.
+
+    Raises
+    ------
+    FileFormatError
+        At the first malformed line, naming line, column and the offending text.
+    """
+    path = str(path)
+    if data is None:
+        data = read_bytes(path)
+    if b"\x00" in data:
+        raise FileFormatError("holds NUL bytes: this is a binary file, not text", path)
+    start, stop, line0 = split_lines(data, skip_header, skip_footer)
+    pos, skipped, text = first_data_line(data, start, stop, comment)
+    if not text:
+        raise FileFormatError("holds no data lines", path)
+    line0 += skipped
+    if delimiter == "auto":
+        delimiter = guess_delimiter(text)
+    if delimiter not in _DELIMS:
+        raise FileFormatError(f"unsupported delimiter {delimiter!r}", path)
+    fields = split_fields(text, delimiter)
+    names: tuple[str, ...] = ()
+    is_header = header == "yes" or (header == "auto" and not all(map(_looks_numeric, fields)))
+    if is_header:
+        names = tuple(fields)
+        end = data.find(b"\n", pos, stop)
+        pos = stop if end < 0 else end + 1
+        nxt, skipped, text = first_data_line(data, pos, stop, comment)
+        line0 += 1 + skipped
+        pos = nxt
+        if not text:
+            raise FileFormatError("holds a header line but no data lines", path)
+        fields = split_fields(text, delimiter)
+    if ncols is None:
+        ncols = len(types) if types is not None else len(fields)
+    types_arr = np.full(ncols, T_NUMBER, np.int64) if types is None else np.asarray(types, np.int64)
+    if types_arr.shape != (ncols,):
+        raise ValueError("types must have one entry per column")
+    buf = np.frombuffer(data, np.uint8)
+    cmt = ord(comment[0]) if comment else -1
+    bounds = _chunks(data, pos, stop)
+    args = (buf, ncols, types_arr, _DELIMS[delimiter], cmt)
+    if len(bounds) == 2:
+        parts = [_scan_part(*args, bounds[0], bounds[1], line0)]
+    else:
+        parts = _scan_parallel(args, bounds, line0)
+    for part in parts:
+        if part[1] != _scan.OK:
+            _raise_scan_error(path, data, *part[1:], ncols, types_arr, delimiter, what)
+    if len(parts) == 1:
+        out, line_no, row_pos, inexact = parts[0][0]
+    else:
+        out, line_no, row_pos, inexact = (np.concatenate([p[0][i] for p in parts])
+                                          for i in range(4))
+    n = out.shape[0]
+    values = out
+    if inexact.any():
+        _reread_exactly(data, values, row_pos, inexact, types_arr, delimiter)
+        bad = np.argwhere(~np.isfinite(values))
+        if bad.size:
+            r, c = (int(x) for x in bad[0])
+            raise FileFormatError(f"the number in column {c + 1} is out of range "
+                                  f"(overflows to infinity)", path, int(line_no[r]), c + 1)
+    return Table(values, line_no, names, path)
+
+
+_PARALLEL_BYTES = 4 << 20
+
+
+def _chunks(data: bytes, pos: int, stop: int) -> list[int]:
+    """Chunk boundaries (at line starts) for a parallel scan of ``data[pos:stop]``."""
+    import os
+    k = min(os.cpu_count() or 1, 8)
+    if k < 2 or stop - pos < _PARALLEL_BYTES:
+        return [pos, stop]
+    bounds = [pos]
+    for j in range(1, k):
+        b = data.find(b"\n", pos + (stop - pos) * j // k, stop)
+        if b < 0:
+            break
+        if b + 1 > bounds[-1]:
+            bounds.append(b + 1)
+    bounds.append(stop)
+    return bounds
+
+
+def _scan_part(buf, ncols, types, delim, cmt, a, b, line):
+    # every data row takes at least 2 * ncols bytes (a digit and a separator per field),
+    # which bounds the rows without counting lines first; untouched pages cost nothing
+    rows = (b - a) // (2 * ncols) + 1
+    out = np.empty((rows, ncols))
+    line_no = np.empty(rows, np.int64)
+    row_pos = np.empty(rows, np.int64)
+    inexact = np.zeros(rows, np.bool_)
+    n, status, eline, col, extra, offset = _scan.scan(buf, a, b, line, ncols, types, delim,
+                                                      cmt, out, line_no, row_pos, inexact)
+    return [(out[:n], line_no[:n], row_pos[:n], inexact[:n]), status, eline, col, extra,
+            offset]
+
+
+def _scan_parallel(args, bounds, line0):
+    """Scan the chunks on threads (the scanner releases the GIL), then shift the line
+    numbers of each chunk by the lines of the chunks before it."""
+    from concurrent.futures import ThreadPoolExecutor
+    buf = args[0]
+    with ThreadPoolExecutor(len(bounds) - 1) as pool:
+        parts = list(pool.map(lambda ab: _scan_part(*args, ab[0], ab[1], 0),
+                              zip(bounds[:-1], bounds[1:])))
+    shift = line0
+    for part in parts:
+        part[0][1][:] += shift
+        part[2] += shift      # on success: the first line after the chunk
+        shift = part[2]
+    return parts
+
+
+def _token(data: bytes, offset: int, delimiter: str) -> str:
+    end = offset
+    stops = b" \t\r\n" if _DELIMS[delimiter] == 0 else delimiter.encode() + b"\r\n"
+    while end < len(data) and end - offset < 40 and data[end] not in stops:
+        end += 1
+    return data[offset:end].decode("utf-8", "replace")
+
+
+def _raise_scan_error(path, data, status, line, col, extra, offset, ncols, types, delimiter,
+                      what):
+    described = f" ({what})" if what else ""
+    if status == _scan.E_NCOLS:
+        raise FileFormatError(f"expected {ncols} fields{described}, found {extra}", path, line)
+    if status == _scan.E_EMPTY:
+        raise FileFormatError(f"empty field in column {col}", path, line, col)
+    tok = _token(data, offset, delimiter)
+    expected = _TYPE_NAMES[int(types[col - 1])] if 0 < col <= len(types) else "a number"
+    low = tok.lower().lstrip("+-")
+    if low.startswith(("nan", "inf")):
+        raise FileFormatError(f"found {tok!r}: NaN and infinite values are not allowed",
+                              path, line, col)
+    if not tok:
+        raise FileFormatError(f"expected {expected} in column {col}, found a separator",
+                              path, line, col)
+    raise FileFormatError(f"expected {expected} in column {col}, found {tok!r}", path, line,
+                          col)
+
+
+def _reread_exactly(data, values, row_pos, flagged, types, delimiter):
+    """Re-read with ``float`` the rows whose numbers are outside the exact fast path."""
+    for r in np.flatnonzero(flagged):
+        end = data.find(b"\n", int(row_pos[r]))
+        text = data[int(row_pos[r]):None if end < 0 else end].decode("utf-8", "replace")
+        fields = split_fields(text, delimiter)
+        for c, t in enumerate(types):
+            if t == T_NUMBER or t == T_NUMBER_OR_NAN:
+                values[r, c] = float(fields[c])
