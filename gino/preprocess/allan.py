@@ -28,6 +28,7 @@ from scipy.optimize import nnls
 from ..errors import InputError
 from ..types import ImuData
 from ..units import DEG_H, DEG_SQRTH, MGAL, MPS_SQRTH
+from .denoise import despike
 
 FLOOR_FACTOR = np.sqrt(2.0 * np.log(2.0) / np.pi)    # 0.664: flat floor of flicker noise
 
@@ -203,9 +204,16 @@ class ImuAllan:
         return out
 
 
-def allan_imu(imu: ImuData, points_per_decade: int = 10, terms=TERMS) -> ImuAllan:
-    """Allan deviation and noise fit of every gyro and accelerometer axis of a static record."""
+def allan_imu(imu: ImuData, points_per_decade: int = 10, terms=TERMS,
+              remove_spikes: bool = True) -> ImuAllan:
+    """Allan deviation and noise fit of every gyro and accelerometer axis of a static record.
+
+    Isolated spikes are replaced first (:func:`~gino.preprocess.denoise.despike`): a few of
+    them carry more power than the white noise and would be fitted as random walk.
+    """
     gyro, accel = imu.rates()
+    if remove_spikes:
+        gyro, accel = despike(gyro)[0], despike(accel)[0]
     dt = 1.0 / imu.rate_hz
     ag = allan_deviation(gyro, dt, points_per_decade)
     aa = allan_deviation(accel, dt, points_per_decade)

@@ -29,6 +29,26 @@ WAVELET_RULES = ("universal", "sure", "zero")
 THRESHOLD_MODES = ("soft", "hard")
 
 
+# ---------------------------------------------------------------------------- spikes
+def despike(x: np.ndarray, window: int = 11, k: float = 8.0) -> tuple[np.ndarray, np.ndarray]:
+    """Replace isolated spikes by the running median.
+
+    A sample is a spike when it differs from the median of the ``window`` samples around it
+    by more than ``k`` robust standard deviations (1.4826 x the median absolute difference,
+    per column).  Returns the cleaned array and the boolean mask of replaced samples.
+    """
+    from scipy.ndimage import median_filter
+    x = np.asarray(x, dtype=np.float64)
+    if int(window) != window or window < 3 or window % 2 == 0:
+        raise InputError(f"despike window must be an odd integer >= 3, got {window}")
+    size = (int(window),) + (1,) * (x.ndim - 1)
+    med = median_filter(x, size=size, mode="nearest")
+    d = x - med
+    spread = 1.4826 * np.median(np.abs(d), axis=0)
+    bad = np.abs(d) > k * np.where(spread > 0, spread, np.inf)
+    return np.where(bad, med, x), bad
+
+
 # ------------------------------------------------------------------------------ FIR
 def moving_average_taps(n: int) -> np.ndarray:
     """Coefficients of an ``n``-sample moving average."""
@@ -191,6 +211,7 @@ class DenoiseConfig:
 
     method: str = "none"
     sensors: tuple[str, ...] = ("gyro", "accel")
+    despike: bool = False
     window_samples: int = 5
     cutoff_hz: float = 0.0
     transition_hz: float | None = None
@@ -208,12 +229,15 @@ def parse_denoise(table: dict | None, rate_hz: float | None = None) -> DenoiseCo
     """Validate an ``[imu.denoise]`` table; errors name the key (``imu.denoise.level``)."""
     t = dict(table or {})
     p = "imu.denoise"
-    check_keys(t, p, ("method", "sensors", "window_samples", "cutoff_hz", "transition_hz",
-                      "attenuation_db", "wavelet", "level", "threshold", "rule"))
+    check_keys(t, p, ("method", "sensors", "despike", "window_samples", "cutoff_hz",
+                      "transition_hz", "attenuation_db", "wavelet", "level", "threshold", "rule"))
+    if not isinstance(t.get("despike", False), bool):
+        raise RunFileError(f"{p}.despike: expected true or false, got {t['despike']!r}")
     method = get_choice(t, p, "method", DENOISE_METHODS, "none")
     cfg = DenoiseConfig(
         method=method,
         sensors=get_sensors(t, p, ("gyro", "accel")),
+        despike=t.get("despike", False),
         window_samples=get_int(t, p, "window_samples", 5, 1, 100000),
         cutoff_hz=get_float(t, p, "cutoff_hz", 0.0, 0.0, None),
         transition_hz=(None if "transition_hz" not in t
@@ -239,9 +263,12 @@ def parse_denoise(table: dict | None, rate_hz: float | None = None) -> DenoiseCo
 
 
 def denoise_array(x: np.ndarray, rate_hz: float, cfg: DenoiseConfig) -> np.ndarray:
-    """``x`` (n, k) denoised as ``cfg`` says."""
+    """``x`` (n, k) denoised as ``cfg`` says (spikes first when ``cfg.despike``)."""
+    x = np.asarray(x, dtype=np.float64)
+    if cfg.despike:
+        x = despike(x)[0]
     if cfg.method == "none":
-        return np.asarray(x, dtype=np.float64)
+        return x
     if cfg.method == "moving-average":
         return zero_phase_fir(x, moving_average_taps(cfg.window_samples))
     if cfg.method == "fir":
@@ -257,7 +284,7 @@ def denoise_imu(imu: ImuData, cfg: DenoiseConfig | dict) -> ImuData:
     """
     if isinstance(cfg, dict):
         cfg = parse_denoise(cfg, imu.rate_hz)
-    if cfg.method == "none":
+    if cfg.method == "none" and not cfg.despike:
         return imu
     fs = imu.rate_hz
     gyro = denoise_array(imu.gyro, fs, cfg) if "gyro" in cfg.sensors else imu.gyro

@@ -84,3 +84,37 @@ def test_bad_input_is_refused():
     ad = allan_deviation(np.random.default_rng(4).normal(size=1000), 0.1)
     with pytest.raises(InputError, match="terms"):
         fit_noise(ad, terms=("flicker",))
+
+
+def test_simulated_static_mems_run_gives_the_profile_within_10_percent():
+    from gino.simulate import simulate_static
+    # a day at 2 Hz (the profile's 300 s correlation time ~290 times over); spikes included
+    sim = simulate_static(86400.0, imu_rate_hz=2.0, grade="mems", kind="rate", seed=1,
+                          temperature_c=(25.0, 25.0, 900.0))
+    m = sim.error_model
+    res = allan_imu(sim.imu, terms=("white", "gauss-markov"))
+
+    def rms(values):
+        return float(np.sqrt(np.mean(np.square(values))))
+
+    for fits, white, gm, tau in ((res.gyro_fit, m.gyro_arw_rad_sqrts, m.gyro_bias_instability_rps,
+                                  m.gyro_bias_corr_time_s),
+                                 (res.accel_fit, m.accel_vrw_mps_sqrts,
+                                  m.accel_bias_instability_mps2, m.accel_bias_corr_time_s)):
+        np.testing.assert_allclose([f.white for f in fits], white, rtol=0.1)
+        np.testing.assert_allclose(rms([f.gm_sigma for f in fits]), gm, rtol=0.1)
+        np.testing.assert_allclose(rms([f.gm_corr_time_s for f in fits]), tau, rtol=0.3)
+
+
+def test_spikes_would_inflate_the_white_noise_without_despiking():
+    rng = np.random.default_rng(6)
+    n = 40000
+    x = _noise(rng, n, 0.01)
+    idx = rng.choice(n, 100, replace=False)
+    x[idx] += 60 * 0.01 * np.sqrt(FS) * rng.choice([-1.0, 1.0], idx.size)
+    imu = ImuData(np.arange(n) / FS, np.column_stack([x, x, x]), np.column_stack([x, x, x]),
+                  kind="rate")
+    clean = allan_imu(imu, terms=("white",))
+    raw = allan_imu(imu, terms=("white",), remove_spikes=False)
+    np.testing.assert_allclose(clean.gyro_fit[0].white, 0.01, rtol=0.05)
+    assert raw.gyro_fit[0].white > 1.5 * 0.01

@@ -142,3 +142,18 @@ def test_a_speed_bump_is_bent_by_coarse_filters_and_kept_by_fine_ones():
     assert worst({"method": "fir", "cutoff_hz": 10.0}) < 0.25
     assert worst({"method": "fir", "cutoff_hz": 2.0}) > 0.5
     assert worst({"method": "wavelet", "wavelet": "haar", "level": 4, "rule": "zero"}) > 0.5
+
+
+def test_despike_replaces_isolated_spikes_only():
+    from gino.preprocess.denoise import despike
+    rng = np.random.default_rng(8)
+    x = rng.normal(0.0, 1.0, (5000, 2))
+    x[[100, 2000, 4000], [0, 1, 0]] += [40.0, -35.0, 50.0]
+    y, bad = despike(x)
+    assert sorted(zip(*np.nonzero(bad))) == [(100, 0), (2000, 1), (4000, 0)]
+    assert np.abs(y).max() < 6.0
+    np.testing.assert_array_equal(y[~bad], x[~bad])
+    out = denoise_imu(static_imu(np.random.default_rng(9), n=500), {"despike": True})
+    assert out.gyro.shape == (500, 3)
+    with pytest.raises(RunFileError, match=r"imu\.denoise\.despike"):
+        parse_denoise({"despike": "yes"})
