@@ -5,7 +5,8 @@ centroid, rotated to the local NED frame, are matched to the antenna coordinates
 frame by the exact weighted least-squares rotation (:mod:`.wahba`, the roto-translation
 problem of Sansò 1973).  The antennas are not sampled at the same instants: a solution within
 ``match_tolerance_s`` of the epoch is used as it is, otherwise the antenna track is
-interpolated linearly across gaps of at most ``max_gap_s``.
+interpolated (:func:`.position.antenna_pos_e_at`: cubic Hermite with the file's velocities,
+linear without) across gaps of at most ``max_gap_s``.
 
 Accuracy: with weights ``w_j`` and the weighted centroid removed, the centroid error drops
 out of the rotation and ``theta = -sum_j G_j C_ne dp_j`` (:func:`.wahba.sensitivity`), so
@@ -39,8 +40,6 @@ from .windows import given_window
 
 #: A solution closer than this to the epoch is used without interpolation (s).
 MATCH_TOLERANCE_S = 0.005
-#: Longest gap (s) across which an antenna track is interpolated to an epoch.
-MAX_GAP_S = 0.3
 #: Significance level of the rigid-geometry residual test.
 ALPHA = 0.001
 
@@ -114,7 +113,7 @@ def _antenna_coordinates(gnss_list, antenna_v) -> np.ndarray:
 
 def three_antenna_attitude(gnss_list, time_s=None, antenna_v=None, C_bv=None,
                            match_tolerance_s: float = MATCH_TOLERANCE_S,
-                           max_gap_s: float = MAX_GAP_S, robust: bool = True,
+                           max_gap_s: float | None = None, robust: bool = True,
                            alpha: float = ALPHA) -> AntennaAttitude:
     """Attitude and position of the IMU at each epoch from three or more antennas.
 
@@ -131,7 +130,7 @@ def three_antenna_attitude(gnss_list, time_s=None, antenna_v=None, C_bv=None,
         Rotation from the vehicle frame to the IMU body frame (boresight); default identity.
     match_tolerance_s, max_gap_s : float
         Use a solution as it is within this distance of the epoch / interpolate across
-        gaps up to this long.
+        gaps up to this long (default: that of :func:`.position.antenna_pos_e_at`).
     robust : bool
         Reject epochs that fail the rigid-geometry chi-square test.
     alpha : float

@@ -1,38 +1,45 @@
 """Kinematic (in-motion) alignment for one-antenna users.
 
 On a straight stretch driven faster than ``min_speed_mps`` the vehicle's forward axis follows
-the GNSS velocity, and its attitude is constant, so two vector pairs fix it:
+the GNSS velocity.  Every IMU sample of the stretch is first referred to the body frame at its
+start with the gyros (bias taken from the last static window before it, when there is one),
+so that suspension pitch under acceleration and vibration do not blur the estimate.  Two
+vector pairs then fix the attitude at the start of the stretch:
 
-* the mean specific force of the stretch, ``f_b``, against ``f_n = a_n - g_n``, where the
-  mean acceleration ``a_n`` comes from the GNSS velocities at the ends of the stretch (so the
-  vehicle may speed up or brake): roll and pitch;
-* the body forward axis ``x_b = [1, 0, 0]`` against the direction of the mean GNSS velocity:
-  heading (and pitch, the road slope).
+* the mean specific force ``f_b0`` against ``f_n = a_n - g_n``, where the mean acceleration
+  ``a_n`` comes from the GNSS velocities at the ends of the stretch (so the vehicle may speed
+  up or brake): roll and pitch;
+* the body forward axis ``x_b = [1, 0, 0]`` (referred to the start) against the direction of
+  the GNSS velocity: heading.
 
-They are solved together as the weighted Wahba problem of :mod:`.wahba` (Davenport), with the
-sandwich covariance.  The body frame must be the vehicle's (forward-right-down): set ``[imu]
-frame`` and ``sensor_to_body_rpy_deg`` in the run file.
+They are solved as the weighted Wahba problem of :mod:`.wahba` (Davenport) in the TRIAD
+limit, the velocity pair weighted :data:`TRIAD_WEIGHT_RATIO` times less, so the velocity only
+turns the solution about the specific force (a car pitches against its velocity when it
+accelerates).  The body frame must be the vehicle's (forward-right-down): set ``[imu] frame``
+and ``sensor_to_body_rpy_deg`` in the run file.
 
-Accuracy of the two directions (1 sigma, rad):
+Accuracy (1 sigma, rad), propagated with the sandwich form of :mod:`.wahba`:
 
-* specific force: the error of the accelerometer mean (the error model, as in
-  :mod:`.coarse`) and of the GNSS mean acceleration, ``sqrt(2) sd_v / T``, divided by ``|f|``;
+* specific-force direction: the error of the accelerometer mean (the error model, as in
+  :mod:`.coarse`) and of the GNSS mean acceleration, ``sqrt(2) sd_v / T``, over ``|f|``;
 * velocity direction: ``sqrt(mean(sd_perp^2) / N + var(course) + floor^2)`` with ``sd_perp``
   the velocity sigma across the track over the speed, the scatter of the course along the
   stretch, and :data:`HEADING_FLOOR_RAD` for what the GNSS cannot see (side slip, the
-  residual yaw of the mounting).
+  residual yaw of the mounting);
+* both: ``sd_bias T / 2`` for the gyro bias left in the referral to the start.
 """
 
 from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..earth import gravity_n
-from ..errors import AlignmentError
-from ..rotation import rotation_to_rpy
+from ..errors import AlignmentError, InputError
+from ..rotation import quat_mult_kernel, rotation_to_rpy, rotvec_to_quat_kernel
 from ..units import DEG
 from .coarse import mean_error_variance
 from .position import antenna_velocity_n, antenna_velocity_sd, imu_position_at, imu_velocity_at
@@ -51,6 +58,8 @@ MAX_STRETCH_S = 10.0
 MAX_EPOCH_GAP_S = 1.5
 #: Heading sigma floor: side slip and the residual yaw of the IMU mounting (rad).
 HEADING_FLOOR_RAD = 0.3 * DEG
+#: Weight of the velocity pair relative to the specific-force pair (TRIAD limit).
+TRIAD_WEIGHT_RATIO = 1e-6
 #: Roll or pitch beyond this on a straight road means a missing mounting rotation (rad).
 IMPLAUSIBLE_TILT_RAD = 20.0 * DEG
 
@@ -85,6 +94,42 @@ def straight_stretches(time_s: np.ndarray, vel_n: np.ndarray, min_speed_mps: flo
     return out
 
 
+@numba.njit(cache=True)
+def _relative_attitude_kernel(dtheta):
+    """q_b0bk (scalar last) of each sample relative to the first, from angle increments."""
+    n = dtheta.shape[0]
+    out = np.empty((n, 4))
+    q = np.array([0.0, 0.0, 0.0, 1.0])
+    out[0] = q
+    for k in range(1, n):
+        q = quat_mult_kernel(q, rotvec_to_quat_kernel(dtheta[k]))
+        out[k] = q
+    return out
+
+
+def _gyro_bias_before(inputs, t0: float) -> tuple[np.ndarray, float]:
+    """Gyro bias from the last static window before ``t0`` and the sigma that remains.
+
+    The mean rate of the window (bias plus the Earth rate, negligible here) when there is
+    one, else zero with the error model's bias as the sigma.
+    """
+    m = inputs.error_model
+    before = inputs.imu.between(inputs.imu.time_s[0], t0)
+    windows = [w for w in inputs.static_windows if w.end_s <= t0]
+    if not windows and len(before) > 10:
+        from ..preprocess.static import detect_static_windows
+        try:
+            windows = [w for w in detect_static_windows(before) if w.duration_s >= MIN_STRETCH_S]
+        except InputError:
+            windows = []
+    if not windows:
+        return np.zeros(3), math.hypot(m.gyro_bias_rps, m.gyro_bias_instability_rps)
+    w = windows[-1]
+    rates, _ = inputs.imu.between(w.start_s, w.end_s).rates()
+    sd = math.sqrt(m.gyro_arw_rad_sqrts ** 2 / w.duration_s + m.gyro_bias_instability_rps ** 2)
+    return rates.mean(axis=0), sd
+
+
 def kinematic_alignment(inputs, cfg: dict) -> AlignmentReport:
     """``method = "kinematic"``: the attitude on the first straight stretch (module docstring).
 
@@ -107,15 +152,22 @@ def kinematic_alignment(inputs, cfg: dict) -> AlignmentReport:
             f"lower [alignment] min_speed_mps or give start_s/end_s")
     i0, i1 = stretches[0]
     i1 = int(np.searchsorted(tg, min(tg[i1], tg[i0] + MAX_STRETCH_S), side="right")) - 1
-    t0, t1 = float(tg[i0]), float(tg[i1])
-    seg = imu.between(t0, t1)
+    seg = imu.between(float(tg[i0]), float(tg[i1]))
     if len(seg) < 10:
         raise AlignmentError(f"kinematic alignment: only {len(seg)} IMU samples in the straight "
-                             f"stretch {t0:.3f} to {t1:.3f} s")
+                             f"stretch {tg[i0]:.3f} to {tg[i1]:.3f} s")
     t0, t1 = float(seg.time_s[0]), float(seg.time_s[-1])
     duration = t1 - t0
-    w_b, f_b = seg.rates()
-    f_mean = f_b.mean(axis=0)
+
+    # every sample referred to the body frame at t0 with the (bias-corrected) gyros, so the
+    # attitude changes along the stretch (suspension, vibration) do not blur the estimate
+    bias, sd_bias = _gyro_bias_before(inputs, t0)
+    dtheta, dvel = seg.increments()
+    q_rel = _relative_attitude_kernel(np.ascontiguousarray(dtheta - bias * seg.dt_s[:, None]))
+    R_rel = Rotation.from_quat(q_rel)
+    f_b0 = R_rel.apply(dvel / seg.dt_s[:, None]).mean(axis=0)
+    j = np.clip(np.searchsorted(seg.time_s, tg[i0:i1 + 1]), 0, len(seg) - 1)
+    x_b0 = R_rel[j].apply([1.0, 0.0, 0.0])
 
     v0 = np.array([np.interp(t0, tg, vel[:, c]) for c in range(3)])
     v1 = np.array([np.interp(t1, tg, vel[:, c]) for c in range(3)])
@@ -123,33 +175,37 @@ def kinematic_alignment(inputs, cfg: dict) -> AlignmentReport:
     h = float(np.interp(t0, g.time_s, g.llh[:, 2]))
     f_n = (v1 - v0) / duration - gravity_n(lat, h)
     v_seg = vel[i0:i1 + 1]
-    v_dir = v_seg.mean(axis=0)
     speed = np.hypot(v_seg[:, 0], v_seg[:, 1])
     course = np.unwrap(np.arctan2(v_seg[:, 1], v_seg[:, 0]))
+    v_hat = v_seg / np.linalg.norm(v_seg, axis=1)[:, None]
 
     m = inputs.error_model
-    var_f = mean_error_variance(f_mean, duration, m.accel_bias_mps2, m.accel_bias_instability_mps2,
+    var_f = mean_error_variance(f_b0, duration, m.accel_bias_mps2, m.accel_bias_instability_mps2,
                                 m.accel_bias_corr_time_s, m.accel_scale, m.accel_misalignment_rad,
                                 m.accel_vrw_mps_sqrts)
     sd_vel = float(np.median(sdv))
-    sd_tilt = math.sqrt(float(var_f.mean()) + 2.0 * (sd_vel / duration) ** 2) / np.linalg.norm(f_n)
+    drift = sd_bias * duration / 2.0            # mean attitude error of the gyro referral
+    sd_tilt = math.sqrt((float(var_f.mean()) + 2.0 * (sd_vel / duration) ** 2)
+                        / float(f_n @ f_n) + drift ** 2)
     perp = np.hypot(sdv[i0:i1 + 1, 0] * np.sin(course), sdv[i0:i1 + 1, 1] * np.cos(course)) / speed
     sd_dir = math.sqrt(float(np.mean(perp ** 2)) / perp.size + float(np.var(course))
-                       + HEADING_FLOOR_RAD ** 2)
+                       + HEADING_FLOOR_RAD ** 2 + drift ** 2)
 
-    s_n = np.stack([f_n / np.linalg.norm(f_n), v_dir / np.linalg.norm(v_dir)])
-    r_b = np.stack([f_mean / np.linalg.norm(f_mean), [1.0, 0.0, 0.0]])
-    w = np.array([1.0 / sd_tilt ** 2, 1.0 / sd_dir ** 2])
+    # TRIAD-like weights: the specific force fixes roll and pitch (the body may pitch against
+    # the velocity under acceleration), the velocity direction only the heading about it
+    s_n = np.stack([f_n / np.linalg.norm(f_n), v_hat.mean(axis=0)])
+    r_b = np.stack([f_b0 / np.linalg.norm(f_b0), x_b0.mean(axis=0)])
+    w = np.array([1.0, TRIAD_WEIGHT_RATIO])
     rot = solve_rotation(s_n, r_b, w)
     C_nb = rot.as_matrix()
-    # isotropic direction errors of variance 1/w_j: P = sum_j G_j G_j^T / w_j
     G = sensitivity(r_b @ C_nb.T, w)
-    P = np.einsum("jab,jcb,j->ac", G, G, 1.0 / w)
+    P = np.einsum("jab,jcb,j->ac", G, G, np.array([sd_tilt, sd_dir]) ** 2)
     rpy = rotation_to_rpy(rot)
     sd_rpy = np.sqrt(np.diag(rpy_covariance(P, rpy)))
 
     llh, sd_pos = imu_position_at(inputs.gnss, t0, C_nb)
-    vel0, sd_vel0 = imu_velocity_at(inputs.gnss, t0, C_nb, w_b[0])
+    w_b, _ = seg.rates()
+    vel0, sd_vel0 = imu_velocity_at(inputs.gnss, t0, C_nb, w_b[0] - bias)
     warnings = []
     roll, pitch = (float(a) for a in np.abs(((rpy[:2] + math.pi) % (2 * math.pi)) - math.pi))
     if max(roll, pitch) > IMPLAUSIBLE_TILT_RAD:
@@ -160,10 +216,12 @@ def kinematic_alignment(inputs, cfg: dict) -> AlignmentReport:
     if lag > 1.0:
         warnings.append(f"the first straight stretch starts {lag:.1f} s after the first IMU "
                         f"epoch: the initial state is at {t0:.3f} s")
+    v_mean = v_seg.mean(axis=0)
     return make_report(
         time_s=t0, llh=llh, vel_n=vel0, q_nb=rot.as_quat(), sd_ned_m=sd_pos,
         sd_vel_ned_mps=sd_vel0, sd_rpy_rad=sd_rpy, method="kinematic", window=(t0, t1),
         warnings=warnings,
-        details={"course_deg": float(np.degrees(np.arctan2(v_dir[1], v_dir[0])) % 360.0),
+        details={"course_deg": float(np.degrees(np.arctan2(v_mean[1], v_mean[0])) % 360.0),
                  "mean_speed_mps": float(speed.mean()), "n_gnss_epochs": int(i1 - i0 + 1),
-                 "n_imu_samples": len(seg), "stretches_found": len(stretches)})
+                 "n_imu_samples": len(seg), "stretches_found": len(stretches),
+                 "gyro_bias_deg_s": np.degrees(bias).tolist()})

@@ -8,29 +8,45 @@ from ..earth import C_en, C_ne, ecef_to_llh
 from ..errors import AlignmentError
 from ..types import GnssData
 
-#: Longest GNSS gap (s) across which an antenna position is interpolated.
+#: Longest GNSS gap (s) across which an antenna position is interpolated: with the file's
+#: velocities (cubic Hermite, exact for constant acceleration) and without (linear).
 MAX_INTERPOLATION_GAP_S = 1.5
+MAX_LINEAR_GAP_S = 0.3
 
 
 def antenna_pos_e_at(gnss: GnssData, t_s: np.ndarray,
-                     max_gap_s: float = MAX_INTERPOLATION_GAP_S) -> tuple[np.ndarray, np.ndarray]:
-    """ECEF position (m) of one antenna at ``t_s`` by linear interpolation, and a validity mask.
+                     max_gap_s: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """ECEF position (m) of one antenna at ``t_s`` by interpolation, and a validity mask.
 
-    An epoch is valid when it lies between two solutions at most ``max_gap_s`` apart (or
-    coincides with one within 1 ms).
+    With velocities in the file the track is interpolated by a cubic Hermite polynomial
+    (positions and velocities at both ends), otherwise linearly.  An epoch is valid when it
+    lies between two solutions at most ``max_gap_s`` apart (default
+    :data:`MAX_INTERPOLATION_GAP_S` or :data:`MAX_LINEAR_GAP_S`) or coincides with one within
+    1 ms.
     """
     t_s = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
     tg = gnss.time_s
     pos = gnss.pos_e()
-    i = np.clip(np.searchsorted(tg, t_s), 1, max(tg.size - 1, 1))
     if tg.size == 1:
         ok = np.abs(t_s - tg[0]) < 1e-3
         return np.broadcast_to(pos[0], (t_s.size, 3)).copy(), ok
+    hermite = gnss.vel_ned_mps is not None
+    if max_gap_s is None:
+        max_gap_s = MAX_INTERPOLATION_GAP_S if hermite else MAX_LINEAR_GAP_S
+    i = np.clip(np.searchsorted(tg, t_s), 1, tg.size - 1)
     t0, t1 = tg[i - 1], tg[i]
-    a = np.clip((t_s - t0) / (t1 - t0), 0.0, 1.0)
-    out = pos[i - 1] + a[:, None] * (pos[i] - pos[i - 1])
+    h = t1 - t0
+    a = np.clip((t_s - t0) / h, 0.0, 1.0)[:, None]
+    if hermite:
+        v_e = np.einsum("nab,nb->na", C_en(gnss.llh[:, 0], gnss.llh[:, 1]), gnss.vel_ned_mps)
+        h00, h10 = 2 * a ** 3 - 3 * a ** 2 + 1, a ** 3 - 2 * a ** 2 + a
+        h01, h11 = -2 * a ** 3 + 3 * a ** 2, a ** 3 - a ** 2
+        out = (h00 * pos[i - 1] + h10 * h[:, None] * v_e[i - 1] + h01 * pos[i]
+               + h11 * h[:, None] * v_e[i])
+    else:
+        out = pos[i - 1] + a * (pos[i] - pos[i - 1])
     inside = (t_s >= t0 - 1e-3) & (t_s <= t1 + 1e-3)
-    ok = inside & ((t1 - t0 <= max_gap_s) | (np.abs(t_s - t0) < 1e-3) | (np.abs(t_s - t1) < 1e-3))
+    ok = inside & ((h <= max_gap_s) | (np.abs(t_s - t0) < 1e-3) | (np.abs(t_s - t1) < 1e-3))
     return out, ok
 
 
