@@ -337,9 +337,9 @@ class RotationSequence:
     def __call__(self, t: np.ndarray) -> MotionSample:
         t = np.asarray(t, dtype=np.float64)
         n = t.size
-        rotvec = np.zeros((n, 3))
         rate = np.zeros((n, 3))
         seg = np.clip(np.searchsorted(self.hold_start, t, side="right") - 1, 0, None)
+        q = self.attitudes.as_quat()[seg]
         for j in range(len(self.attitudes) - 1):
             m = (seg == j) & (t > self.hold_end[j])
             if not m.any():
@@ -348,11 +348,11 @@ class RotationSequence:
             phi = (self.attitudes[j].inv() * self.attitudes[j + 1]).as_rotvec()
             angle = float(np.linalg.norm(phi))
             w, _, alpha = PulseTrain.of([(t0, t1 - t0, angle)]).evaluate(t[m])
-            rotvec[m] = alpha[:, None] * (phi / angle)
+            turn = Rotation.from_rotvec(alpha[:, None] * (phi / angle))
+            q[m] = (self.attitudes[j] * turn).as_quat()
             rate[m] = w[:, None] * (phi / angle)
-        rot = self.attitudes[seg] * Rotation.from_rotvec(rotvec)
         zeros = np.zeros((n, 3))
-        return MotionSample(zeros, zeros.copy(), rot, rate)
+        return MotionSample(zeros, zeros.copy(), Rotation.from_quat(q), rate)
 
 
 def six_face_sequence(heading_rad: float, hold_s: float, turn_s: float, lead_s: float):

@@ -125,10 +125,11 @@ def integrate(motion, n_epochs: int, dt: float, llh0, nodes: int, chunk: int = 4
     carry = np.zeros(3)          # dlat, dlon, dh at the chunk start, relative to llh0
 
     def cum(f, c):
-        inc = (f @ w) * dt
+        # einsum: several times faster than matmul on these thin non-contiguous operands
+        inc = np.einsum("nm,m->n", f, w) * dt
         ends = c + np.cumsum(inc)
         starts = np.concatenate(([c], ends[:-1]))
-        return ends, starts[:, None] + (f @ P.T) * dt
+        return ends, starts[:, None] + np.einsum("nm,im->ni", f, P) * dt
 
     for k0 in range(0, n_epochs, chunk):
         k1 = min(n_epochs, k0 + chunk)
