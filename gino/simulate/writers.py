@@ -17,6 +17,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.atomic import atomic_write
+from ..rotation import quat_to_rpy
 from ..units import DEG
 
 GNSS_FORMATS = {"rtklib-pos": ".pos", "kfgins": ".gnss.txt"}
@@ -36,7 +37,7 @@ def _grade_entries(model) -> dict:
 
 def _given_alignment(sim, sd) -> dict:
     t = sim.truth
-    rpy = t.rpy_rad[0] / DEG
+    rpy = quat_to_rpy(t.q_nb[0]) / DEG
     out = {"method": "given", "time_s": float(t.time_s[0]),
            "lat_deg": float(t.llh[0, 0] / DEG), "lon_deg": float(t.llh[0, 1] / DEG),
            "h_m": float(t.llh[0, 2]), "vel_ned_mps": [float(v) + 0.0 for v in t.vel_n[0]],
@@ -90,8 +91,9 @@ def simulation_summary(sim, truth_stride: int = 1) -> dict:
 def write_run_files(sim, folder, *, engine: str = "eskf", alignment: str = "given",
                     gnss_format: str = "rtklib-pos", truth_rate_hz: float = 0.0,
                     output_formats=("csv",), smoother: bool = True, name: str | None = None,
-                    processing: dict | None = None, given_sd: dict | None = None) -> Path:
-    """Write ``sim`` into ``folder``; returns the path of ``run.toml``.
+                    processing: dict | None = None, given_sd: dict | None = None,
+                    run_name: str = "run.toml") -> Path:
+    """Write ``sim`` into ``folder``; returns the path of the run file.
 
     Parameters
     ----------
@@ -102,6 +104,7 @@ def write_run_files(sim, folder, *, engine: str = "eskf", alignment: str = "give
     truth_rate_hz : rate of ``truth.nav``; 0 = every IMU epoch
     output_formats : ``[output] formats``
     processing : extra ``[processing]`` keys
+    run_name : file name of the run file
     """
     from ..io import kfgins, rtklib
     from ..runfile import parse_run, write_run
@@ -160,6 +163,6 @@ def write_run_files(sim, folder, *, engine: str = "eskf", alignment: str = "give
         "reference": {"file": "truth.nav", "format": "nav"},
         "output": {"dir": "out", "formats": list(output_formats)},
     }
-    path = folder / "run.toml"
+    path = folder / run_name
     write_run(parse_run(data, path), path)
     return path
