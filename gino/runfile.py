@@ -87,6 +87,10 @@ def _text_table(fields: tuple[str, ...], accel_gyro: bool) -> dict[str, Key]:
             "gyro_scale": Key("numbers", 1.0, doc="counts: rad/s (or rad) per count"),
             "gyro_offset": Key("numbers", 0.0, doc="counts: zero offset in counts"),
             "temperature_unit": Key("str", "C", ("C", "K", "F")),
+            "gyro_file": Key("str", doc="gyro samples in a second file with the same time "
+                                        "stamps and layout options (e.g. raw Xsens records)"),
+            "gyro_columns": Key("columns", _OPTIONAL, fields,
+                                "columns of gyro_file (as 'columns'): time, gx, gy, gz"),
         })
     else:
         keys.update({
@@ -399,8 +403,15 @@ def _check_text(where: str, table: str, value) -> dict:
     if out["time_format"] == "tick-ms" and "time_tag_file" not in out:
         _fail(f"{where}.time_tag_file", "required with time_format = 'tick-ms'")
     cols = out["columns"]
-    names = set(cols) if isinstance(cols, dict) else set(cols)
+    names = set(cols)
     needed = ("time", "gx", "gy", "gz", "ax", "ay", "az") if table == "imu.csv" else ("time",)
+    if ("gyro_file" in out) != ("gyro_columns" in out):
+        _fail(f"{where}.gyro_columns", "gyro_file and gyro_columns go together")
+    if "gyro_file" in out:
+        needed = ("time", "ax", "ay", "az")
+        for f in ("time", "gx", "gy", "gz"):
+            if f not in set(out["gyro_columns"]):
+                _fail(f"{where}.gyro_columns", f"no {f!r} column")
     for f in needed:
         if f not in names:
             _fail(f"{where}.columns", f"no {f!r} column")
@@ -650,6 +661,7 @@ def _rebase(data: dict, old: Path, new: Path) -> dict:
         fix(t, "smrmsg_file")
         if t is not None:
             fix(t.get("csv"), "time_tag_file")
+            fix(t.get("csv"), "gyro_file")
     fix(data.get("output"), "dir")
     return data
 

@@ -14,7 +14,7 @@ import numba
 import numpy as np
 
 #: field types
-T_NUMBER, T_DATE, T_TIME, T_DATETIME, T_NUMBER_OR_NAN = 0, 1, 2, 3, 4
+T_NUMBER, T_DATE, T_TIME, T_DATETIME, T_NUMBER_OR_NAN, T_SKIP = 0, 1, 2, 3, 4, 5
 #: status codes
 OK, E_NUMBER, E_NCOLS, E_EMPTY, E_DATE, E_TIME = 0, 1, 2, 3, 4, 5
 
@@ -201,7 +201,8 @@ def scan(buf, pos, stop, first_line, ncols, types, delim, comment, out, line_no,
     ncols : int
         Fields every data line must have.
     types : (ncols,) int64
-        Field type per column (T_NUMBER, T_DATE, T_TIME, T_DATETIME, T_NUMBER_OR_NAN).
+        Field type per column (T_NUMBER, T_DATE, T_TIME, T_DATETIME, T_NUMBER_OR_NAN,
+        T_SKIP).
     delim : int
         Field separator byte, 0 for runs of spaces/tabs.
     comment : int
@@ -269,6 +270,12 @@ def scan(buf, pos, stop, first_line, ncols, types, delim, comment, out, line_no,
                         return row, E_NUMBER, line, col + 1, 0, start
                 if st == 1:
                     lossy = True
+            elif t == T_SKIP:
+                # any text up to the separator; the value is not used
+                while pos < n and buf[pos] != 10 and not (
+                        _is_space(buf[pos]) if delim == 0 else buf[pos] == delim):
+                    pos += 1
+                v = np.nan
             elif t == T_DATE:
                 v, pos, good = _date(buf, pos, n)
                 if not good:

@@ -42,6 +42,18 @@ def week_seconds(gps_s, week: int | None = None) -> tuple[np.ndarray, int]:
     return g - week * WEEK_S, week
 
 
+def sow_from_parts(whole_s, frac_s, system: str = "gpst") -> tuple[np.ndarray, int]:
+    """Seconds of week from whole seconds since the GPS epoch (on ``system`` gpst, utc or
+    jst) plus a fraction, keeping the fraction's digits that a sum near 1e9 s would lose."""
+    whole = np.asarray(whole_s, float)
+    if system == "utc":
+        whole = gps_seconds_from_unix(whole + GPS_EPOCH_UNIX, utc=True)
+    elif system == "jst":
+        whole = gps_seconds_from_unix(whole - 9 * 3600.0 + GPS_EPOCH_UNIX, utc=True)
+    t, week = week_seconds(whole)
+    return t + np.asarray(frac_s, float), week
+
+
 def gps_datetime_text(week: int, sow: np.ndarray) -> list[str]:
     """``yyyy/mm/dd hh:mm:ss.sss`` GPST strings (RTKLIB style)."""
     import datetime as dt

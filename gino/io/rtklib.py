@@ -25,7 +25,7 @@ from ._format import format_table
 from ._scan import T_DATE, T_NUMBER, T_TIME
 from .atomic import atomic_write
 from .checks import LoadReport, check_positive, check_time
-from .gpstime import GPS_EPOCH_UNIX, gps_datetime_text, gps_seconds_from_unix, week_seconds
+from .gpstime import gps_datetime_text, sow_from_parts
 from .table import first_data_line, read_bytes, scan_table
 
 _TIME_LABELS = ("GPST", "UTC", "JST")
@@ -95,12 +95,7 @@ def read_pos(path, report: LoadReport | None = None, lever_arm_b=(0.0, 0.0, 0.0)
         whole, frac = v[:, 0] + np.floor(v[:, 1]), v[:, 1] - np.floor(v[:, 1])
     else:
         whole, frac = v[:, 0] * 604800.0 + np.floor(v[:, 1]), v[:, 1] - np.floor(v[:, 1])
-    if label == "UTC":
-        whole = gps_seconds_from_unix(whole + GPS_EPOCH_UNIX, utc=True)
-    elif label == "JST":
-        whole = gps_seconds_from_unix(whole - 9 * 3600.0 + GPS_EPOCH_UNIX, utc=True)
-    t, rep.gps_week = week_seconds(whole)
-    t = t + frac
+    t, rep.gps_week = sow_from_parts(whole, frac, label.lower())
 
     if {"latitude_d", "longitude_d"} <= col.keys():
         lat = _dms(v, col, "latitude")

@@ -15,11 +15,11 @@ import numpy as np
 
 from ..errors import FileFormatError
 from . import _scan
-from ._scan import T_DATE, T_DATETIME, T_NUMBER, T_NUMBER_OR_NAN, T_TIME
+from ._scan import T_DATE, T_DATETIME, T_NUMBER, T_NUMBER_OR_NAN, T_SKIP, T_TIME
 
 _TYPE_NAMES = {T_NUMBER: "a number", T_DATE: "a date yyyy/mm/dd",
                T_TIME: "a time hh:mm:ss.sss", T_DATETIME: "a date and time",
-               T_NUMBER_OR_NAN: "a number or nan"}
+               T_NUMBER_OR_NAN: "a number or nan", T_SKIP: "any text"}
 _DELIMS = {"whitespace": 0, " ": 0, "\t": 0, ",": 44, ";": 59, "|": 124}
 
 
@@ -208,7 +208,7 @@ def scan_table(path, *, ncols: int | None = None, types=None, delimiter: str = "
     values = out
     if inexact.any():
         _reread_exactly(data, values, row_pos, inexact, types_arr, delimiter)
-        bad = np.argwhere(~np.isfinite(values))
+        bad = np.argwhere(np.isinf(values))
         if bad.size:
             r, c = (int(x) for x in bad[0])
             raise FileFormatError(f"the number in column {c + 1} is out of range "
