@@ -29,13 +29,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 from scipy.stats import chi2
 
-from ..earth import C_en, C_ne, ecef_to_llh
+from ..earth import C_en, C_ne, ecef_to_llh, llh_to_ecef
 from ..errors import AlignmentError, InputError
 from ..rotation import rotation_to_rpy, rpy_to_dcm, skew
 from ..units import DEG
-from .position import antenna_pos_e_at, imu_velocity_at
+from .position import antenna_pos_e_at, antenna_velocity_n, imu_velocity_at
 from .report import AlignmentReport, make_report
-from .wahba import davenport_quat, rpy_covariance, sensitivity
+from .wahba import davenport_quat, mean_rotation, rpy_covariance, sensitivity
 from .windows import given_window
 
 #: A solution closer than this to the epoch is used without interpolation (s).
@@ -214,6 +214,8 @@ def three_antenna_attitude(gnss_list, time_s=None, antenna_v=None, C_bv=None,
 
 #: A heading sigma above this gets a "weak antenna geometry" warning (rad).
 WEAK_HEADING_SD_RAD = 1.0 * DEG
+#: GNSS speed below which the vehicle is taken as standing still (m/s).
+STATIC_SPEED_MPS = 0.1
 #: Baselines shorter than this get a warning (m).
 SHORT_BASELINE_M = 0.5
 
@@ -223,7 +225,10 @@ def antennas_alignment(inputs, cfg: dict) -> AlignmentReport:
 
     The state is at the first IMU epoch of the window (``[alignment] start_s/end_s``, default
     the whole record) where every antenna has a solution (interpolated) that passes the
-    rigid-geometry test.  ``antenna_b`` gives the antennas' vehicle-frame coordinates and
+    rigid-geometry test.  While the vehicle stands still from there on (GNSS speed below
+    :data:`STATIC_SPEED_MPS`), those epochs are averaged (:func:`.wahba.mean_rotation`); the
+    position sigma is not reduced, GNSS errors being correlated in time.  ``antenna_b``
+    gives the antennas' vehicle-frame coordinates and
     ``vehicle_to_body_rpy_deg`` the boresight ``C_bv`` (both default to "vehicle = body",
     coordinates = lever arms).
     """
@@ -247,14 +252,27 @@ def antennas_alignment(inputs, cfg: dict) -> AlignmentReport:
         raise AlignmentError(f"antennas alignment in [{window[0]:.3f}, {window[1]:.3f}] s: "
                              f"{reason}")
     k = int(np.argmax(att.used))
+    # while the vehicle stands still from the first usable epoch on, average those epochs
+    speed = np.linalg.norm(antenna_velocity_n(gnss[0])[:, :2], axis=1)
+    still = np.interp(att.time_s, gnss[0].time_s, speed) < STATIC_SPEED_MPS
+    run = k
+    while run + 1 < len(att) and still[run + 1] and still[k] and att.used[run + 1]:
+        run += 1
+    use = np.arange(k, run + 1)
     t = float(att.time_s[k])
-    C_nb = Rotation.from_quat(att.q_nb[k]).as_matrix()
+    C_all = Rotation.from_quat(att.q_nb[use]).as_matrix()
+    if use.size > 1:
+        C_nb, P = mean_rotation(C_all, att.cov_theta_n[use])
+    else:
+        C_nb, P = C_all[0], att.cov_theta_n[k]
+    rot = Rotation.from_matrix(C_nb)
+    sd = np.sqrt(np.diag(rpy_covariance(P, rotation_to_rpy(rot))))
+    llh = att.llh[k] if use.size == 1 else ecef_to_llh(llh_to_ecef(att.llh[use]).mean(axis=0))
     i = int(np.searchsorted(imu.time_s, t))
     w_b, _ = imu.rates()
     vel, sd_vel = imu_velocity_at(gnss, t, C_nb, w_b[min(i, len(imu) - 1)])
 
     warnings = []
-    sd = att.sd_rpy_rad[k]
     r_v = _antenna_coordinates(gnss, cfg.get("antenna_b"))
     base = np.linalg.norm(r_v[:, None] - r_v[None], axis=-1)[np.triu_indices(len(gnss), 1)]
     if sd[2] > WEAK_HEADING_SD_RAD:
@@ -271,9 +289,11 @@ def antennas_alignment(inputs, cfg: dict) -> AlignmentReport:
         warnings.append(f"the first usable antenna epoch is {lag:.1f} s after the first IMU "
                         f"epoch: the initial state is at {t:.3f} s")
     return make_report(
-        time_s=t, llh=att.llh[k], vel_n=vel, q_nb=att.q_nb[k], sd_ned_m=att.sd_ned_m[k],
-        sd_vel_ned_mps=sd_vel, sd_rpy_rad=sd, method="antennas", window=(t, t),
+        time_s=t, llh=llh, vel_n=vel, q_nb=rot.as_quat(),
+        sd_ned_m=np.median(att.sd_ned_m[use], axis=0),
+        sd_vel_ned_mps=sd_vel, sd_rpy_rad=sd, method="antennas",
+        window=(t, float(att.time_s[run])),
         warnings=warnings,
         details={"n_epochs_available": int(att.available.sum()),
                  "n_epochs_rejected": int(rejected.sum()),
-                 "baselines_m": base.tolist(), "chi2": float(att.chi2[k])})
+                 "n_epochs_averaged": int(use.size), "baselines_m": base.tolist()})

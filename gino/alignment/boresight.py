@@ -10,10 +10,9 @@ the IMU origin with attitude (a previous ``gino process`` result or a reference)
   ``cov(e_k) = S_ant,k + S_traj,k``; turns make every component observable.  The sigma is
   the formal one scaled by the a-posteriori variance factor when that exceeds 1;
 * boresight: at each epoch where every antenna has a solution, ``C_bv,k = C_bn,k C_nv,k``
-  with ``C_nv`` the three-antenna attitude (:mod:`.antennas`); the rotations are averaged
-  (Davenport on ``sum_k C_bv,k``), then refined by the information-weighted mean of the
-  small residual rotations ``delta_k`` (body frame, covariance
-  ``C_bn (P_ant + P_traj) C_nb``), with the same variance-factor scaling.
+  with ``C_nv`` the three-antenna attitude (:mod:`.antennas`); the rotations are averaged by
+  :func:`.wahba.mean_rotation` with the per-epoch covariance ``C_bn (P_ant + P_traj) C_nb``
+  (body frame), with the same variance-factor scaling.
 """
 
 from __future__ import annotations
@@ -29,7 +28,7 @@ from ..errors import AlignmentError
 from ..rotation import rotation_to_rpy
 from ..types import Trajectory
 from .antennas import three_antenna_attitude
-from .wahba import davenport_quat, euler_jacobian, rpy_covariance
+from .wahba import euler_jacobian, mean_rotation, rpy_covariance
 
 
 @dataclass(frozen=True, eq=False)
@@ -132,21 +131,12 @@ def boresight_ls(gnss_list, traj: Trajectory, antenna_v=None) -> tuple[np.ndarra
     tr = interpolate(traj, att.time_s)
     C_bn = np.swapaxes(Rotation.from_quat(tr.q_nb).as_matrix(), -1, -2)
     C_nv = Rotation.from_quat(att.q_nb).as_matrix()
-    C_k = C_bn @ C_nv
-    C0 = Rotation.from_quat(davenport_quat(C_k.sum(axis=0)))
-    delta = (Rotation.from_matrix(C_k) * C0.inv()).as_rotvec()
     P_traj = np.zeros_like(att.cov_theta_n)
     if tr.sd_rpy_rad is not None:
         E = euler_jacobian(tr.rpy_rad)
         P_traj = E @ (tr.sd_rpy_rad[:, :, None] ** 2 * np.eye(3)) @ np.swapaxes(E, -1, -2)
     P_k = C_bn @ (att.cov_theta_n + P_traj) @ np.swapaxes(C_bn, -1, -2)
-    Pinv = np.linalg.inv(P_k)
-    info = Pinv.sum(axis=0)
-    mean = np.linalg.solve(info, np.einsum("nab,nb->a", Pinv, delta))
-    r = delta - mean
-    chi2 = float(np.einsum("na,nab,nb->", r, Pinv, r))
-    cov = np.linalg.inv(info) * _variance_factor(chi2, 3 * len(att) - 3)
-    C_bv = (Rotation.from_rotvec(mean) * C0).as_matrix()
+    C_bv, cov = mean_rotation(C_bn @ C_nv, P_k)
     rpy = rotation_to_rpy(Rotation.from_matrix(C_bv))
     return C_bv, np.sqrt(np.diag(rpy_covariance(cov, rpy))), len(att)
 

@@ -50,7 +50,8 @@ def antenna_pos_e_at(gnss: GnssData, t_s: np.ndarray,
     return out, ok
 
 
-def imu_position_static(gnss_list, t0: float, t1: float, C_nb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def imu_position_static(gnss_list, t0: float, t1: float,
+                        C_nb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """IMU origin (llh) and its 1-sigma NED (m) from the antennas' solutions in ``[t0, t1]``.
 
     Each antenna's mean ECEF position over the window, moved to the IMU origin with its lever

@@ -124,3 +124,33 @@ def rpy_covariance(cov_theta_n: np.ndarray, rpy: np.ndarray) -> np.ndarray:
     """Covariance of roll, pitch, heading from that of the small rotation ``theta_n``."""
     Einv = np.linalg.inv(euler_jacobian(rpy))
     return Einv @ cov_theta_n @ np.swapaxes(Einv, -1, -2)
+
+
+def mean_rotation(C_k: np.ndarray, P_k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Information-weighted mean of rotations with small independent errors.
+
+    ``C_k = (I + [delta_k x]) C`` with ``cov(delta_k) = P_k`` (left perturbations).  The
+    chordal mean (Davenport on ``sum_k C_k``) is refined by the weighted mean of the residual
+    rotations; its covariance ``(sum P_k^-1)^-1`` is scaled by the a-posteriori variance
+    factor when the scatter exceeds the ``P_k``.
+
+    Parameters
+    ----------
+    C_k : (n, 3, 3) float64
+    P_k : (n, 3, 3) float64
+
+    Returns
+    -------
+    C : (3, 3) float64
+    P : (3, 3) float64
+    """
+    C0 = Rotation.from_quat(davenport_quat(np.sum(C_k, axis=0)))
+    delta = (Rotation.from_matrix(C_k) * C0.inv()).as_rotvec()
+    Pinv = np.linalg.inv(P_k)
+    info = Pinv.sum(axis=0)
+    mean = np.linalg.solve(info, np.einsum("nab,nb->a", Pinv, delta))
+    r = delta - mean
+    chi2 = float(np.einsum("na,nab,nb->", r, Pinv, r))
+    dof = 3 * len(C_k) - 3
+    factor = max(1.0, chi2 / dof) if dof > 0 else 1.0
+    return (Rotation.from_rotvec(mean) * C0).as_matrix(), np.linalg.inv(info) * factor

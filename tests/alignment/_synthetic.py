@@ -105,7 +105,8 @@ class Line:
         t = np.asarray(t, float)
         tau = np.clip(t - self.t_go, 0.0, self.t_top - self.t_go)
         s = 0.5 * self.a * tau ** 2 + self.v_max * np.maximum(t - self.t_top, 0.0)
-        v = np.where(t < self.t_go, 0.0, np.where(t < self.t_top, self.a * (t - self.t_go), self.v_max))
+        v = np.where(t < self.t_go, 0.0,
+                     np.where(t < self.t_top, self.a * (t - self.t_go), self.v_max))
         a = np.where((t >= self.t_go) & (t < self.t_top), self.a, 0.0)
         return s, v, a
 
@@ -119,7 +120,8 @@ class Line:
         rate = 1.0 / np.median(np.diff(t))
         f = f_n @ C_nb + rng.normal(size=3) * model_accel_bias
         f = f + rng.normal(size=f.shape) * accel_white * math.sqrt(rate)
-        w = np.tile(C_nb.T @ w_n, (t.size, 1)) + rng.normal(size=(t.size, 3)) * gyro_white * math.sqrt(rate)
+        w = (np.tile(C_nb.T @ w_n, (t.size, 1))
+             + rng.normal(size=(t.size, 3)) * gyro_white * math.sqrt(rate))
         return f, w
 
     def antenna(self, rng, t, lever_b, sd_pos=0.01, sd_vel=0.02):

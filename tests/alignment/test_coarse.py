@@ -31,11 +31,11 @@ def _monte_carlo(model, runs, duration_s=300.0, rate_hz=10.0, seed=7):
     n = int(duration_s * rate_hz)
     k_a = _gm_average_factor(duration_s, model.accel_bias_corr_time_s)
     k_g = _gm_average_factor(duration_s, model.gyro_bias_corr_time_s)
-    f = sensor_errors(rng, runs, n, rate_hz, f0,
-                      math.hypot(model.accel_bias_mps2, model.accel_bias_instability_mps2 * math.sqrt(k_a)),
+    bias_a = math.hypot(model.accel_bias_mps2, model.accel_bias_instability_mps2 * math.sqrt(k_a))
+    bias_g = math.hypot(model.gyro_bias_rps, model.gyro_bias_instability_rps * math.sqrt(k_g))
+    f = sensor_errors(rng, runs, n, rate_hz, f0, bias_a,
                       model.accel_scale, model.accel_misalignment_rad, model.accel_vrw_mps_sqrts)
-    w = sensor_errors(rng, runs, n, rate_hz, w0,
-                      math.hypot(model.gyro_bias_rps, model.gyro_bias_instability_rps * math.sqrt(k_g)),
+    w = sensor_errors(rng, runs, n, rate_hz, w0, bias_g,
                       model.gyro_scale, model.gyro_misalignment_rad, model.gyro_arw_rad_sqrts)
     return coarse_attitude(f, w, LLH_45N, duration_s, model)
 

@@ -7,7 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from gino.alignment import align, straight_stretches
-from gino.earth import ned_error
+from gino.earth import C_en, ecef_to_llh, llh_to_ecef, ned_error
 from gino.errors import AlignmentError
 from gino.grades import load_grade
 from gino.pipeline import RunInputs
@@ -47,9 +47,9 @@ def test_attitude_on_the_first_fast_straight_stretch():
     assert np.degrees(s.sd_rpy_rad[2]) < 0.5
     _, v, _ = line.along(np.array([s.time_s - 1000.0]))
     assert_allclose(s.vel_n, v[0] * line.d, atol=0.05)
-    from gino.earth import ecef_to_llh, llh_to_ecef, C_en
     s_along, _, _ = line.along(np.array([s.time_s - 1000.0]))
-    truth = ecef_to_llh(llh_to_ecef(line.llh0) + C_en(line.llh0[0], line.llh0[1]) @ (s_along[0] * line.d))
+    C0 = C_en(line.llh0[0], line.llh0[1])
+    truth = ecef_to_llh(llh_to_ecef(line.llh0) + C0 @ (s_along[0] * line.d))
     assert np.all(np.abs(ned_error(s.llh, truth)) < 0.05)
     assert not rep.warnings or all("after the first IMU epoch" in w for w in rep.warnings)
 
