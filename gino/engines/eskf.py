@@ -44,7 +44,7 @@ from .eskf_smoother import rts, smooth_epochs
 NAME = "eskf"
 
 #: Covariance propagation block (s): the error dynamics are linearised once per block.
-BLOCK_S = 0.1
+BLOCK_S = 0.2
 #: Longest interval between two smoother nodes (s).
 NODE_SPACING_S = 1.0
 #: Rate of ZUPT/ZARU observations inside static windows and of NHC observations (Hz).

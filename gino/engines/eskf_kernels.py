@@ -76,10 +76,15 @@ def sigma9(P, r_e):
     C = C_ne_kernel(lat, lon)
     out = np.empty(9)
     for b in range(3):
-        blk = np.ascontiguousarray(P[3 * b:3 * b + 3, 3 * b:3 * b + 3])
-        M = C @ blk @ C.T
+        o = 3 * b
         for i in range(3):
-            out[3 * b + i] = math.sqrt(max(M[i, i], 0.0))
+            acc = 0.0
+            for j in range(3):
+                row = 0.0
+                for m in range(3):
+                    row += P[o + j, o + m] * C[i, m]
+                acc += C[i, j] * row
+            out[o + i] = math.sqrt(max(acc, 0.0))
     return out
 
 
@@ -214,10 +219,10 @@ def forward_chunk(k0, k1, t, dtheta, dvel, nav, err, prev, P, Phi_chain, blk, is
         out_sig[k, :] = sig_now
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def ecef_to_navigation(r_e, v_e, q_eb, llh, vel_n, q_nb):
     """Geodetic position, NED velocity and ``q_nb`` of every epoch, in place."""
-    for k in range(r_e.shape[0]):
+    for k in numba.prange(r_e.shape[0]):
         llh[k], vel_n[k], q_nb[k] = navigation_state_kernel(r_e[k], v_e[k], q_eb[k], 0.0)
 
 

@@ -181,7 +181,7 @@ def discretise_propagate(F, Qc, T, P, Phi, work_a, work_b):
     ``P(T) = sum_k T^k/k! P^(k)`` with ``P^(1) = F P + P F' + Qc`` and
     ``P^(k+1) = F P^(k) + (F P^(k))'``: the Taylor series of the solution of
     ``dP/dt = F P + P F' + Qc``, i.e. ``Phi P Phi' + Qd`` of van Loan, summed until every
-    term is below 1e-17 of its scale ``sqrt(P_ii P_jj)`` (``P`` in place, ``Phi`` output).
+    term is below 1e-15 of its scale ``sqrt(P_ii P_jj)`` (``P`` in place, ``Phi`` output).
     ``work_a``/``work_b`` are (nx, nx) scratch arrays.
     """
     nx = P.shape[0]
@@ -206,7 +206,7 @@ def discretise_propagate(F, Qc, T, P, Phi, work_a, work_b):
                 rel = abs(t) * scale[j] / scale[i]
                 if rel > big:
                     big = rel
-        if big < 1e-17:
+        if big < 1e-15:
             break
     # covariance: term 1 includes Qc
     _sparse_mult(rows, cols, vals, P, work_b)
@@ -231,5 +231,5 @@ def discretise_propagate(F, Qc, T, P, Phi, work_a, work_b):
                 rel = abs(t) / (scale[i] * scale[j])
                 if rel > big:
                     big = rel
-        if big < 1e-17:
+        if big < 1e-15:
             break

@@ -63,23 +63,47 @@ def rts(node_Ppred, node_Ppost, node_Phi, node_delta, n_nodes, scale):
 
 
 @numba.njit(cache=True)
-def _propagate_error(dx, C, f_b, w_b, dt, nx):
-    """One Euler step of the dominant error dynamics (see the module docstring)."""
-    f_e = C @ f_b
-    phi = dx[ATT:ATT + 3]
-    dv = np.empty(3)
-    dv[0] = -(f_e[1] * phi[2] - f_e[2] * phi[1])
-    dv[1] = -(f_e[2] * phi[0] - f_e[0] * phi[2])
-    dv[2] = -(f_e[0] * phi[1] - f_e[1] * phi[0])
-    dv -= C @ dx[BA:BA + 3]
-    dphi = -(C @ dx[BG:BG + 3])
+def _propagate_error(dx, q_eb, dtheta, dvel, err, dt, nx):
+    """One Euler step of the dominant error dynamics (see the module docstring), in place.
+
+    ``dtheta``/``dvel`` are the raw increments of the step and ``err`` the nominal IMU
+    errors; written out in scalars because this runs at every IMU epoch.
+    """
+    C = quat_to_dcm_kernel(q_eb)
+    f0 = (dvel[0] / dt - err[3]) / (1.0 + err[9])
+    f1 = (dvel[1] / dt - err[4]) / (1.0 + err[10])
+    f2 = (dvel[2] / dt - err[5]) / (1.0 + err[11])
+    fe0 = C[0, 0] * f0 + C[0, 1] * f1 + C[0, 2] * f2
+    fe1 = C[1, 0] * f0 + C[1, 1] * f1 + C[1, 2] * f2
+    fe2 = C[2, 0] * f0 + C[2, 1] * f1 + C[2, 2] * f2
+    p0, p1, p2 = dx[ATT], dx[ATT + 1], dx[ATT + 2]
+    # body-frame drivers: accel bias (+ scale x f), gyro bias (+ scale x w)
+    a0, a1, a2 = dx[BA], dx[BA + 1], dx[BA + 2]
+    g0, g1, g2 = dx[BG], dx[BG + 1], dx[BG + 2]
     if nx > 15:
-        dv -= C @ (f_b * dx[SA:SA + 3])
-        dphi -= C @ (w_b * dx[SG:SG + 3])
+        w0 = (dtheta[0] / dt - err[0]) / (1.0 + err[6])
+        w1 = (dtheta[1] / dt - err[1]) / (1.0 + err[7])
+        w2 = (dtheta[2] / dt - err[2]) / (1.0 + err[8])
+        a0 += f0 * dx[SA]
+        a1 += f1 * dx[SA + 1]
+        a2 += f2 * dx[SA + 2]
+        g0 += w0 * dx[SG]
+        g1 += w1 * dx[SG + 1]
+        g2 += w2 * dx[SG + 2]
+    dv0 = -(fe1 * p2 - fe2 * p1) - (C[0, 0] * a0 + C[0, 1] * a1 + C[0, 2] * a2)
+    dv1 = -(fe2 * p0 - fe0 * p2) - (C[1, 0] * a0 + C[1, 1] * a1 + C[1, 2] * a2)
+    dv2 = -(fe0 * p1 - fe1 * p0) - (C[2, 0] * a0 + C[2, 1] * a1 + C[2, 2] * a2)
+    dp0 = -(C[0, 0] * g0 + C[0, 1] * g1 + C[0, 2] * g2)
+    dp1 = -(C[1, 0] * g0 + C[1, 1] * g1 + C[1, 2] * g2)
+    dp2 = -(C[2, 0] * g0 + C[2, 1] * g1 + C[2, 2] * g2)
     for i in range(3):
         dx[POS + i] += dx[VEL + i] * dt
-        dx[VEL + i] += dv[i] * dt
-        dx[ATT + i] += dphi[i] * dt
+    dx[VEL] += dv0 * dt
+    dx[VEL + 1] += dv1 * dt
+    dx[VEL + 2] += dv2 * dt
+    dx[ATT] += dp0 * dt
+    dx[ATT + 1] += dp1 * dt
+    dx[ATT + 2] += dp2 * dt
 
 
 @numba.njit(cache=True)
@@ -101,37 +125,23 @@ def smooth_epochs(t, dtheta, dvel, out_r, out_v, out_q, node_k, node_err, node_d
         dx = dxs[j].copy()
         err = node_err[j]
         for k in range(ka + 1, kb):
-            dt = t[k] - t[k - 1]
-            C = quat_to_dcm_kernel(out_q[k])
-            f_b = np.empty(3)
-            w_b = np.empty(3)
-            for i in range(3):
-                w_b[i] = (dtheta[k, i] / dt - err[i]) / (1.0 + err[6 + i])
-                f_b[i] = (dvel[k, i] / dt - err[3 + i]) / (1.0 + err[9 + i])
-            _propagate_error(dx, C, f_b, w_b, dt, nx)
+            _propagate_error(dx, out_q[k - 1], dtheta[k], dvel[k], err, t[k] - t[k - 1], nx)
             traj[k - ka - 1] = dx
         if m > 0:
-            target = dxs[j + 1] + node_delta[j + 1]
             if kb > ka + 1:
-                dt = t[kb] - t[kb - 1]
-                C = quat_to_dcm_kernel(out_q[kb - 1])
-                f_b = np.empty(3)
-                w_b = np.empty(3)
-                for i in range(3):
-                    w_b[i] = (dtheta[kb, i] / dt - err[i]) / (1.0 + err[6 + i])
-                    f_b[i] = (dvel[kb, i] / dt - err[3 + i]) / (1.0 + err[9 + i])
-                _propagate_error(dx, C, f_b, w_b, dt, nx)
-            else:
-                dx = dxs[j].copy()
-            mismatch = target - dx
+                _propagate_error(dx, out_q[kb - 1], dtheta[kb], dvel[kb], err,
+                                 t[kb] - t[kb - 1], nx)
+            mismatch = dxs[j + 1] + node_delta[j + 1] - dx
         span = t[kb] - t[ka]
+        e = np.empty(nx)
         for k in range(ka, max(kb, ka + 1)):
+            w = 0.0
             if k == ka:
-                e = dxs[j]
-                w = 0.0
+                e[:] = dxs[j]
             else:
                 w = (t[k] - t[ka]) / span
-                e = traj[k - ka - 1] + w * mismatch
+                for i in range(nx):
+                    e[i] = traj[k - ka - 1, i] + w * mismatch[i]
             for i in range(3):
                 sm_r[k, i] = out_r[k, i] + e[POS + i]
                 sm_v[k, i] = out_v[k, i] + e[VEL + i]

@@ -1,0 +1,264 @@
+"""Observations and frames of the seed engines: from :class:`RunInputs` to arrays, and back.
+
+The inertial frame ``i`` coincides with ECEF at the first processed IMU epoch ``t0``
+(thesis §2.2), so ``C_eb(t) = C_ei(t - t0) C_ib(t)``.  Attitude errors are small rotations
+in the body frame (``C_true = C_hat exp([theta x])``); the alignment and the three-antenna
+attitude give theirs in NED (``C_hat = (I + [theta_n x]) C_true``), hence
+``cov(theta_b) = C_bn cov(theta_n) C_nb``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..alignment.wahba import euler_jacobian, rpy_covariance
+from ..earth import OMEGA_E, C_en, C_ne, ecef_to_llh, llh_to_ecef
+from ..errors import InputError
+from ..rotation import quat_to_rpy, skew
+from ..types import InitialState, Trajectory
+
+#: An undetermined initial angle (sigma inf) enters the filters with this sigma (rad).
+MAX_INITIAL_ANGLE_SD_RAD = 0.5
+
+
+@dataclass(frozen=True, eq=False)
+class Epochs:
+    """IMU epochs and the measured rates of the interval after each.
+
+    Attributes
+    ----------
+    time_s : (N,) epochs ``t_k``
+    dt_s : (N,) ``t_{k+1} - t_k`` (the last repeats the one before)
+    omega_m : (N, 3) body rate (rad/s) of ``(t_k, t_{k+1}]``, sample ``k + 1``
+    dv_b : (N, 3) velocity increment (m/s) of ``(t_k, t_{k+1}]``
+    has_next : (N,) False at the last epoch (no sample after it)
+    t0 : float, the epoch where the inertial frame coincides with ECEF
+    """
+
+    time_s: np.ndarray
+    dt_s: np.ndarray
+    omega_m: np.ndarray
+    dv_b: np.ndarray
+    has_next: np.ndarray
+    t0: float
+
+
+def epochs_from_imu(imu, start_s: float) -> Epochs:
+    """The epochs from the IMU sample nearest ``start_s`` onwards."""
+    i0 = int(np.clip(np.searchsorted(imu.time_s, start_s - 1e-9), 0, len(imu) - 2))
+    t = np.ascontiguousarray(imu.time_s[i0:])
+    d_theta, d_vel = imu.increments()
+    dt = np.empty_like(t)
+    dt[:-1] = np.diff(t)
+    dt[-1] = dt[-2]
+    omega = np.zeros((t.size, 3))
+    dv = np.zeros((t.size, 3))
+    omega[:-1] = d_theta[i0 + 1:] / dt[:-1, None]
+    dv[:-1] = d_vel[i0 + 1:]
+    has_next = np.ones(t.size, bool)
+    has_next[-1] = False
+    return Epochs(t, dt, omega, dv, has_next, float(t[0]))
+
+
+def rot_ei(t_rel) -> Rotation:
+    """``C_ei`` at ``t_rel`` seconds after ``t0``."""
+    t = np.asarray(t_rel, dtype=np.float64)
+    return Rotation.from_rotvec(np.multiply.outer(-OMEGA_E * t, [0.0, 0.0, 1.0]))
+
+
+def theta_n_to_b(cov_theta_n, C_nb):
+    """Body-frame attitude-error covariance from the NED one."""
+    return np.swapaxes(C_nb, -1, -2) @ cov_theta_n @ C_nb
+
+
+def initial_attitude(initial: InitialState) -> tuple[np.ndarray, np.ndarray]:
+    """``q_ib`` (= ``q_eb`` at ``t0``) and the body-frame error covariance (3, 3)."""
+    rot_nb = Rotation.from_quat(initial.q_nb)
+    rot_en = Rotation.from_matrix(C_en(initial.llh[0], initial.llh[1]))
+    sd = np.minimum(np.nan_to_num(initial.sd_rpy_rad, nan=MAX_INITIAL_ANGLE_SD_RAD,
+                                  posinf=MAX_INITIAL_ANGLE_SD_RAD), MAX_INITIAL_ANGLE_SD_RAD)
+    sd = np.maximum(sd, 1e-6)
+    E = euler_jacobian(initial.rpy_rad)
+    cov_n = E @ np.diag(sd ** 2) @ E.T
+    return (rot_en * rot_nb).as_quat(), theta_n_to_b(cov_n, rot_nb.as_matrix())
+
+
+def initial_position(initial: InitialState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """ECEF position, velocity and their covariance (6, 6) at ``t0``."""
+    Cen = C_en(initial.llh[0], initial.llh[1])
+    x = llh_to_ecef(initial.llh)
+    v = Cen @ initial.vel_n
+    P = np.zeros((6, 6))
+    P[:3, :3] = Cen @ np.diag(np.maximum(initial.sd_ned_m, 1e-3) ** 2) @ Cen.T
+    P[3:, 3:] = Cen @ np.diag(np.maximum(initial.sd_vel_ned_mps, 1e-4) ** 2) @ Cen.T
+    return x, v, P
+
+
+# ----------------------------------------------------------------------------- attitude
+@dataclass(frozen=True, eq=False)
+class AttitudeObs:
+    """Three-antenna attitudes as measurements of the attitude filter.
+
+    ``k`` (J,) epoch index, ``tau`` (J,) seconds after it, ``time_s`` (J,),
+    ``q_ib`` (J, 4) measured attitude, ``R`` (J, 3, 3) body-frame error covariance.
+    """
+
+    k: np.ndarray
+    tau: np.ndarray
+    time_s: np.ndarray
+    q_ib: np.ndarray
+    R: np.ndarray
+
+    @staticmethod
+    def empty() -> "AttitudeObs":
+        return AttitudeObs(np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros((0, 4)),
+                           np.zeros((0, 3, 3)))
+
+
+def _epoch_index(ep: Epochs, t_obs: np.ndarray):
+    k = np.searchsorted(ep.time_s, t_obs, side="right") - 1
+    ok = (k >= 0) & (k < ep.time_s.size)
+    ok &= (t_obs - ep.time_s[np.clip(k, 0, None)]) <= ep.dt_s[np.clip(k, 0, None)] + 1e-9
+    ok &= ~((k == ep.time_s.size - 1) & (t_obs > ep.time_s[-1] + 1e-9))
+    return np.clip(k, 0, None), ok
+
+
+def attitude_obs(ep: Epochs, time_s, q_nb, llh, cov_theta_n, sd_floor_rad: float = 0.0
+                 ) -> AttitudeObs:
+    """Pack per-epoch NED attitudes (``q_nb``, ``cov_theta_n``) as measurements."""
+    time_s = np.asarray(time_s, dtype=np.float64)
+    k, ok = _epoch_index(ep, time_s)
+    ok &= np.all(np.isfinite(q_nb), axis=1)
+    if not ok.any():
+        return AttitudeObs.empty()
+    time_s, k = time_s[ok], k[ok]
+    rot_nb = Rotation.from_quat(np.asarray(q_nb)[ok])
+    llh = np.asarray(llh)[ok]
+    rot_en = Rotation.from_matrix(C_en(llh[:, 0], llh[:, 1]))
+    rot_ib = rot_ei(time_s - ep.t0).inv() * rot_en * rot_nb
+    R = theta_n_to_b(np.asarray(cov_theta_n)[ok], rot_nb.as_matrix())
+    R = R + sd_floor_rad ** 2 * np.eye(3)
+    return AttitudeObs(k.astype(np.int64), time_s - ep.time_s[k], time_s,
+                       np.ascontiguousarray(rot_ib.as_quat()), np.ascontiguousarray(R))
+
+
+def antenna_attitude_obs(inputs, ep: Epochs, processing: dict) -> AttitudeObs:
+    """The three-antenna attitude measurements of a run, when it has three antennas."""
+    if len(inputs.gnss) < 3 or not processing.get("use_antenna_attitude", True):
+        return AttitudeObs.empty()
+    from ..alignment.antennas import three_antenna_attitude
+
+    # the antennas are not sampled at the same instants: let the attitude interpolate
+    # the other antennas across one solution interval
+    gap = 1.1 * max(float(np.median(np.diff(g.time_s))) if len(g) > 1 else 0.0
+                    for g in inputs.gnss)
+    att = three_antenna_attitude(inputs.gnss, max_gap_s=max(gap, 0.3)).select_used()
+    if len(att) == 0:
+        return AttitudeObs.empty()
+    cov = att.cov_theta_n
+    if "attitude_sd_deg" in processing:
+        cov = np.broadcast_to(np.radians(processing["attitude_sd_deg"]) ** 2 * np.eye(3),
+                              cov.shape)
+    return attitude_obs(ep, att.time_s, att.q_nb, att.llh, cov)
+
+
+# ----------------------------------------------------------------------------- position
+@dataclass(frozen=True, eq=False)
+class GnssObs:
+    """GNSS antenna positions reduced to the IMU origin, sorted by epoch.
+
+    ``k`` (J,) epoch index, ``tau`` (J,) seconds after it, ``time_s`` (J,), ``antenna``
+    (J,) index into ``names``, ``z`` (J, 3) ECEF position minus the rotated lever arm,
+    ``R`` (J, 3, 3) its ECEF covariance (GNSS sigma plus the lever arm's attitude part).
+    """
+
+    k: np.ndarray
+    tau: np.ndarray
+    time_s: np.ndarray
+    antenna: np.ndarray
+    z: np.ndarray
+    R: np.ndarray
+    names: tuple[str, ...]
+
+
+def attitude_at(ep: Epochs, q_ib, omega, k, tau) -> Rotation:
+    """``C_eb`` at ``t_k + tau`` from the attitude and rate of epoch ``k``."""
+    rot_ib = Rotation.from_quat(q_ib[k]) * Rotation.from_rotvec(omega[k] * tau[:, None])
+    return rot_ei(ep.time_s[k] + tau - ep.t0) * rot_ib
+
+
+def gnss_obs(gnss, ep: Epochs, q_ib, omega, cov_theta_b) -> GnssObs:
+    """Pack every antenna's positions with the attitude ``q_ib``, ``omega`` (N, ...)."""
+    parts = []
+    for j, g in enumerate(gnss):
+        k, ok = _epoch_index(ep, g.time_s)
+        if not ok.any():
+            continue
+        k = k[ok]
+        t = g.time_s[ok]
+        tau = t - ep.time_s[k]
+        rot_eb = attitude_at(ep, q_ib, omega, k, tau)
+        C_eb = rot_eb.as_matrix()
+        lever_e = C_eb @ g.lever_arm_b
+        llh = g.llh[ok]
+        Cen = C_en(llh[:, 0], llh[:, 1])
+        R = Cen @ (g.sd_ned_m[ok, :, None] ** 2 * np.eye(3)) @ np.swapaxes(Cen, 1, 2)
+        L = C_eb @ skew(g.lever_arm_b)
+        R = R + L @ cov_theta_b[k] @ np.swapaxes(L, 1, 2)
+        parts.append((k, tau, t, np.full(k.size, j), g.pos_e()[ok] - lever_e, R))
+    names = tuple(g.name for g in gnss)
+    if not parts:
+        return GnssObs(np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(0, np.int64),
+                       np.zeros((0, 3)), np.zeros((0, 3, 3)), names)
+    cols = [np.concatenate(c) for c in zip(*parts)]
+    order = np.lexsort((cols[3], cols[0]))
+    k, tau, t, ant, z, R = (np.ascontiguousarray(c[order]) for c in cols)
+    return GnssObs(k.astype(np.int64), tau, t, ant.astype(np.int64), z, R, names)
+
+
+def specific_force(ep: Epochs, q_ib, omega, cov_theta_b, white_var):
+    """``a_m = C_eb f_b`` (N, 3) at mid-interval, its covariance and ``C_eb`` (N, 3, 3).
+
+    The covariance holds the accelerometer white noise ``white_var`` (N,) and the
+    attitude error:
+    ``[a x] cov(theta_e) [a x]'`` with ``cov(theta_e) = C_eb cov(theta_b) C_be``.
+    """
+    half = 0.5 * ep.dt_s
+    rot_eb = (rot_ei(ep.time_s + half - ep.t0) * Rotation.from_quat(q_ib)
+              * Rotation.from_rotvec(omega * half[:, None]))
+    a_m = rot_eb.apply(ep.dv_b / ep.dt_s[:, None])
+    C = rot_eb.as_matrix()
+    cov_e = C @ cov_theta_b @ np.swapaxes(C, 1, 2)
+    A = skew(a_m)
+    R = A @ cov_e @ np.swapaxes(A, 1, 2)
+    R += np.asarray(white_var)[:, None, None] * np.eye(3)
+    return np.ascontiguousarray(a_m), np.ascontiguousarray(R), np.ascontiguousarray(C)
+
+
+# ----------------------------------------------------------------------------- output
+def trajectory(ep: Epochs, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_vel_e,
+               name: str) -> Trajectory:
+    """A :class:`Trajectory` (IMU origin, NED) from the ECEF states and covariances."""
+    if not np.all(np.isfinite(pos_e)):
+        raise InputError("the seed engine diverged (non-finite position); check the "
+                         "initial state and the IMU error model")
+    llh = ecef_to_llh(pos_e)
+    Cne = C_ne(llh[:, 0], llh[:, 1])
+    rot_nb = (Rotation.from_matrix(Cne) * rot_ei(ep.time_s - ep.t0)
+              * Rotation.from_quat(q_ib))
+    C_nb = rot_nb.as_matrix()
+    vel_n = np.einsum("nab,nb->na", Cne, vel_e)
+
+    def ned_sd(cov):
+        return np.sqrt(np.maximum(np.einsum("nab,nbc,nac->na", Cne, cov, Cne), 0.0))
+
+    cov_n = C_nb @ cov_theta_b @ np.swapaxes(C_nb, 1, 2)
+    q_nb = rot_nb.as_quat()
+    rpy_cov = rpy_covariance(cov_n, quat_to_rpy(q_nb))
+    sd_rpy = np.sqrt(np.maximum(np.diagonal(rpy_cov, axis1=1, axis2=2), 0.0))
+    return Trajectory(time_s=ep.time_s, llh=llh, vel_n=vel_n, q_nb=q_nb,
+                      sd_ned_m=ned_sd(cov_pos_e), sd_vel_ned_mps=ned_sd(cov_vel_e),
+                      sd_rpy_rad=sd_rpy, name=name)

@@ -1,0 +1,122 @@
+"""Engine ``seed-kalman``: the thesis' decoupled attitude and position Kalman filters (§4.4).
+
+1. The attitude filter (state ``[q, omega, gyro bias]``, eqs. 15-18) runs over the gyro
+   rates, with the three-antenna attitude as a measurement when the run has three
+   antennas; a Rauch-Tung-Striebel pass smooths it (``[processing] smoother``).
+2. ``C_eb`` of every epoch rotates the specific force to ECEF: ``a_m = C_eb f_b`` with a
+   covariance from the accelerometer noise and the attitude covariance (eq. 20).
+3. The position filter (state ``[x, v, a, b]`` in ECEF, eqs. 19-21) runs over ``a_m``
+   and the GNSS positions (lever arms through ``C_eb``), then its smoother.
+
+The recursive slippage test (§4.5) screens each epoch's antenna attitude and GNSS
+positions; identified components are rejected and listed in the result.  See
+:mod:`.seed_model` for the equations and the handling of the quaternion's unit norm.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..progress import check_stop, report
+from ..result import Result
+from ..types import InitialState
+from .seed_filters import attitude_forward, attitude_smooth, position_forward, position_smooth
+from .seed_inputs import (Epochs, antenna_attitude_obs, epochs_from_imu, gnss_obs,
+                          initial_attitude, initial_position, specific_force)
+from .seed_model import N_ATT, N_POS, gyro_design
+from .seed_params import (SeedParams, accel_error_sd, accel_variance, gyro_variance,
+                          seed_params)
+from .seed_result import (BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs,
+                          build_result, solution_trajectory)
+
+NAME = "seed-kalman"
+
+
+def attitude_prior(initial: InitialState, p: SeedParams):
+    """Initial nominal ``q_ib``, ``omega`` and error covariance (9, 9)."""
+    q0, cov_theta = initial_attitude(initial)
+    P0 = np.zeros((N_ATT, N_ATT))
+    P0[0:3, 0:3] = cov_theta
+    P0[3:6, 3:6] = np.eye(3) * 1e-2
+    P0[6:9, 6:9] = np.eye(3) * max(p.sd_gyro_bias, 1e-9) ** 2
+    return q0, P0
+
+
+def position_prior(initial: InitialState, a0, sd_b: float):
+    x0, v0, Pxv = initial_position(initial)
+    s0 = np.concatenate([x0, v0, a0, np.zeros(3)])
+    P0 = np.zeros((N_POS, N_POS))
+    P0[0:6, 0:6] = Pxv
+    P0[6:9, 6:9] = np.eye(3)
+    P0[9:12, 9:12] = np.eye(3) * sd_b ** 2
+    return s0, P0
+
+
+def tilt_variance(cov_theta) -> float:
+    """Typical variance (rad^2) of the roll/pitch error of an attitude solution."""
+    return float(np.median(cov_theta[:, 0, 0] + cov_theta[:, 1, 1])) / 2.0
+
+
+def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, smoother: bool):
+    """Attitude filter (and smoother): the solution, the forward covariance, the tests."""
+    q0, P0 = attitude_prior(initial, p)
+    R_gyro = np.eye(3) * gyro_variance(p, float(np.median(ep.dt_s)))
+    q, w, b, P, innov, sd, acc, stat = attitude_forward(
+        ep.time_s, ep.dt_s, ep.omega_m, ep.has_next, q0, ep.omega_m[0], P0, R_gyro,
+        gyro_design(), p.q_omega, p.sd_gyro_bias, p.tau_gyro_bias, att_obs.k, att_obs.tau,
+        att_obs.q_ib, att_obs.R, p.critical)
+    forward = AttitudeSolution(q, w, b, P[:, 0:3, 0:3].copy())
+    tested = TestedObs(att_obs.time_s, np.zeros(att_obs.k.size, np.int64), innov, sd, acc,
+                       stat, ("attitude",), BODY_AXES)
+    if not smoother:
+        return forward, forward, tested
+    q_s, w_s, b_s = attitude_smooth(ep.dt_s, q, w, b, P, p.q_omega, p.sd_gyro_bias,
+                                    p.tau_gyro_bias)
+    return AttitudeSolution(q_s, w_s, b_s, P[:, 0:3, 0:3].copy()), forward, tested
+
+
+def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att, smoother):
+    """Position filter (and smoother) driven by the attitude solution ``att``."""
+    a_m, R_am, C_eb = specific_force(ep, att.q_ib, att.omega, att.cov_theta,
+                                     accel_variance(p, ep.dt_s))
+    obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
+    sd_b = accel_error_sd(p, tilt_variance(att.cov_theta))
+    s0, P0 = position_prior(initial, a_m[0], sd_b)
+    s, P, innov, sd, acc, stat = position_forward(
+        ep.time_s, ep.dt_s, a_m, R_am, C_eb, ep.has_next, s0, P0, p.q_accel, sd_b,
+        p.tau_accel_error, obs.k, obs.tau, obs.z, obs.R, p.critical)
+    tested = TestedObs(obs.time_s, obs.antenna, innov, sd, acc, stat, obs.names, NED)
+    forward = PositionSolution(s.copy() if smoother else s, P[:, 0:3, 0:3].copy(),
+                               P[:, 3:6, 3:6].copy())
+    if not smoother:
+        return forward, forward, tested
+    position_smooth(ep.dt_s, s, P, p.q_accel, sd_b, p.tau_accel_error)
+    return PositionSolution(s, P[:, 0:3, 0:3].copy(), P[:, 3:6, 3:6].copy()), forward, tested
+
+
+def run(inputs, initial: InitialState, processing: dict, progress=None,
+        should_stop=None) -> Result:
+    """Process a run with the decoupled Kalman filters (and smoothers)."""
+    t_start = time.perf_counter()
+    smoother = bool(processing.get("smoother", True))
+    ep = epochs_from_imu(inputs.imu, initial.time_s)
+    p = seed_params(inputs.error_model, processing, float(np.median(ep.dt_s)))
+    report(progress, 0.0, "attitude filter")
+    att_obs = antenna_attitude_obs(inputs, ep, processing)
+    att, att_fwd, att_tested = kalman_attitude(ep, initial, p, att_obs, smoother)
+    check_stop(should_stop)
+    report(progress, 0.4, "position filter")
+    pos, pos_fwd, gnss_tested = kalman_position(ep, initial, p, inputs.gnss, att, smoother)
+    check_stop(should_stop)
+    report(progress, 0.9, "result")
+    forward = None
+    if smoother:
+        # the forward-only solution: forward position driven by the smoothed attitude
+        # is what a surveyor compares with; its attitude sigma is the forward one
+        forward = solution_trajectory(ep, att_fwd, pos_fwd, NAME + " forward")
+    summary = {"smoother": smoother, "n_antenna_attitudes": int(att_obs.k.size),
+               "engine_time_s": round(time.perf_counter() - t_start, 3)}
+    return build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested], "slippage",
+                        forward, summary)

@@ -1,0 +1,293 @@
+"""State and measurement equations of the thesis' decoupled filters (§4.4), compiled.
+
+Both seed engines (``seed-kalman`` and ``seed-batch``) use these equations; they differ
+only in how they solve them.  Epoch ``k`` is the IMU time ``t_k``; the rates held in the
+state at epoch ``k`` are those of the interval ``(t_k, t_{k+1}]``, measured by IMU sample
+``k + 1`` (an increment over that interval), so the closed-form step from ``k`` to
+``k + 1`` uses exactly the measured interval.
+
+Attitude filter (eqs. 15-18), error state ``[theta (3), d_omega (3), d_bias_g (3)]``
+    The quaternion ``q_ib`` is kept as a unit nominal and its error as the small body-frame
+    rotation ``theta``: ``q_true = q_hat * exp(theta)`` (multiplicative error).  The
+    unit norm is therefore exact at every epoch and the covariance lives in the 3-D tangent
+    space; after each update the nominal is corrected and the error reset.  The
+    transition is the closed-form solution of (8): ``q_{k+1} = q_k * exp(omega_k dt)``,
+    linearised at the current ``omega``: ``theta_{k+1} = R(omega dt)' theta_k +
+    dt d_omega_k``; ``omega_{k+1} = omega_k`` (15) with a random-walk noise; the gyro bias
+    (an extension of the thesis' state, §5) is first-order Gauss-Markov.  Measurements:
+    gyro ``omega_m = omega + bias`` (17), and the three-antenna attitude (18).
+
+Position filter (eqs. 19-21), state ``[x (3), v (3), a (3), b (3)]`` in ECEF
+    The closed-form Coriolis solution over ``dt`` with the specific force ``a`` held
+    constant and the normal gravity ``d`` term; ``a_{k+1} = a_k`` with a random-walk noise;
+    ``b`` is the slowly varying error of the accelerometers in the body frame (bias, scale
+    factor, and the part of the tilt error times g that the attitude filter leaves),
+    first-order Gauss-Markov, an extension of the thesis' state.  Measurements:
+    ``a_m = a + C_eb b`` (20) and the GNSS antenna position ``x + C_eb l`` (21).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from ..earth import GM, OMEGA_E, gravity_ecef_kernel
+from ..rotation import quat_mult_kernel, quat_to_dcm_kernel, rotvec_to_quat_kernel
+
+N_ATT = 9
+N_POS = 12
+#: regularising noise of the deterministic parts of the transitions (per step), so that
+#: the process covariance is invertible for the batch solution
+EPS_THETA_RAD = 1e-7
+EPS_POS_M = 1e-6
+EPS_VEL_MPS = 1e-6
+
+
+# ----------------------------------------------------------------------------- attitude
+@numba.njit(cache=True)
+def quat_log_kernel(q):
+    """Rotation vector (3,) of a scalar-last unit quaternion (shortest rotation)."""
+    x, y, z, w = q[0], q[1], q[2], q[3]
+    if w < 0.0:
+        x, y, z, w = -x, -y, -z, -w
+    s = math.sqrt(x * x + y * y + z * z)
+    out = np.empty(3)
+    if s < 1e-12:
+        k = 2.0 / w
+    else:
+        k = 2.0 * math.atan2(s, w) / s
+    out[0], out[1], out[2] = k * x, k * y, k * z
+    return out
+
+
+@numba.njit(cache=True)
+def quat_conj_kernel(q):
+    out = q.copy()
+    out[0:3] = -q[0:3]
+    return out
+
+
+@numba.njit(cache=True)
+def rotation_residual(q_ref, q):
+    """Small body-frame rotation ``theta`` with ``q = q_ref * exp(theta)``."""
+    return quat_log_kernel(quat_mult_kernel(quat_conj_kernel(q_ref), q))
+
+
+@numba.njit(cache=True)
+def attitude_step(q, omega, dt):
+    """Closed-form quaternion step for a constant body rate: ``q * exp(omega dt)``."""
+    dq = rotvec_to_quat_kernel(omega * dt)
+    out = quat_mult_kernel(q, dq)
+    return out / math.sqrt(np.sum(out * out))
+
+
+@numba.njit(cache=True)
+def attitude_transition(omega, dt, phi_g):
+    """Error transition ``F`` (9, 9) over ``dt`` at the rate ``omega``."""
+    F = np.zeros((N_ATT, N_ATT))
+    # R(omega dt)' maps the error at k into the body frame at k + 1
+    R = quat_to_dcm_kernel(rotvec_to_quat_kernel(omega * dt))
+    for i in range(3):
+        for j in range(3):
+            F[i, j] = R[j, i]
+        F[i, 3 + i] = dt
+        F[3 + i, 3 + i] = 1.0
+        F[6 + i, 6 + i] = phi_g
+    return F
+
+
+@numba.njit(cache=True)
+def attitude_noise(dt, sd_omega_step, sd_bias_g, phi_g):
+    """Process covariance ``Q`` (9, 9) of one attitude step."""
+    Q = np.zeros((N_ATT, N_ATT))
+    qw = sd_omega_step * sd_omega_step
+    qb = sd_bias_g * sd_bias_g * (1.0 - phi_g * phi_g)
+    for i in range(3):
+        Q[i, i] = EPS_THETA_RAD * EPS_THETA_RAD
+        Q[3 + i, 3 + i] = qw
+        Q[6 + i, 6 + i] = qb
+    return Q
+
+
+@numba.njit(cache=True)
+def attitude_predicted_error(q_k, w_k, b_k, q_next, w_next, b_next, dt, phi_g):
+    """Error of the nominal at ``k + 1`` w.r.t. the propagated nominal of ``k``.
+
+    ``c = f(nominal_k) - nominal_{k+1}`` in error coordinates: the state equation reads
+    ``delta_{k+1} - F delta_k = c``.
+    """
+    c = np.empty(N_ATT)
+    c[0:3] = rotation_residual(q_next, attitude_step(q_k, w_k, dt))
+    c[3:6] = w_k - w_next
+    c[6:9] = phi_g * b_k - b_next
+    return c
+
+
+def gyro_design() -> np.ndarray:
+    """``H`` (3, 9) of the gyro measurement ``omega_m = omega + bias``."""
+    H = np.zeros((3, N_ATT))
+    H[:, 3:6] = np.eye(3)
+    H[:, 6:9] = np.eye(3)
+    return H
+
+
+@numba.njit(cache=True)
+def antenna_attitude_design(omega, tau):
+    """``H`` (3, 9) of an attitude measured ``tau`` seconds after epoch ``k``."""
+    F = attitude_transition(omega, tau, 1.0)
+    H = np.zeros((3, N_ATT))
+    H[:, 0:6] = F[0:3, 0:6]
+    return H
+
+
+# ----------------------------------------------------------------------------- position
+@numba.njit(cache=True)
+def coriolis_coefficients(dt):
+    """Coefficients of the closed-form solution of ``x'' + 2 Omega_e x' = f`` over ``dt``.
+
+    Returns ``(A, B)``: ``[x; v]_{k+1} = A [x; v]_k + B f`` with ``A`` (6, 6), ``B`` (6, 3),
+    the thesis' Phi_1..Phi_4 written without cancellation for small ``omega_e dt``.
+    """
+    w2 = 2.0 * OMEGA_E
+    u = w2 * dt
+    phi1 = math.sin(u) / w2
+    phi2 = -2.0 * math.sin(0.5 * u) ** 2 / w2          # (cos u - 1) / (2 w)
+    phi3 = math.sin(u)
+    phi4 = math.cos(u)
+    # (dt - phi1) / (2 w) and -phi2 / (2 w) by their series (both ~dt^3, ~dt^2)
+    u2 = u * u
+    g1 = dt * dt * u * (1.0 / 6.0 - u2 / 120.0 + u2 * u2 / 5040.0)
+    g2 = -phi2 / w2
+    A = np.eye(6)
+    B = np.zeros((6, 3))
+    A[0, 3], A[0, 4] = phi1, -phi2
+    A[1, 3], A[1, 4] = phi2, phi1
+    A[2, 5] = dt
+    A[3, 3], A[3, 4] = phi4, phi3
+    A[4, 3], A[4, 4] = -phi3, phi4
+    B[0, 0], B[0, 1] = g2, g1
+    B[1, 0], B[1, 1] = -g1, g2
+    B[2, 2] = 0.5 * dt * dt
+    B[3, 0], B[3, 1] = phi1, -phi2
+    B[4, 0], B[4, 1] = phi2, phi1
+    B[5, 2] = dt
+    return A, B
+
+
+@numba.njit(cache=True)
+def gravity_e(x):
+    g = np.empty(3)
+    g[0], g[1], g[2] = gravity_ecef_kernel(x[0], x[1], x[2])
+    return g
+
+
+@numba.njit(cache=True)
+def gravity_gradient(x):
+    """Approximate gradient (3, 3) of normal gravity (point mass plus centrifugal)."""
+    r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2]
+    r = math.sqrt(r2)
+    k = GM / (r2 * r)
+    G = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            G[i, j] = k * (3.0 * x[i] * x[j] / r2 - (1.0 if i == j else 0.0))
+    G[0, 0] += OMEGA_E * OMEGA_E
+    G[1, 1] += OMEGA_E * OMEGA_E
+    return G
+
+
+#: Distance (m) over which normal gravity is used linearly from its last evaluation; the
+#: neglected second-order term is below 1e-9 m/s^2.
+GRAVITY_REFRESH_M = 50.0
+
+
+@numba.njit(cache=True)
+def gravity_cache(x, cache):
+    """Normal gravity at ``x`` from ``cache`` (4, 3) = [x_ref, g_ref, grad rows...].
+
+    ``cache[0]`` is the reference point, ``cache[1]`` gravity there and ``cache[2:5]`` its
+    gradient; re-evaluated when ``x`` is farther than :data:`GRAVITY_REFRESH_M`.
+    Returns ``(g, refreshed)``.
+    """
+    d = x - cache[0]
+    refreshed = False
+    if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > GRAVITY_REFRESH_M ** 2 or cache[0, 0] == 0.0:
+        cache[0] = x
+        cache[1] = gravity_e(x)
+        cache[2:5] = gravity_gradient(x)
+        d[:] = 0.0
+        refreshed = True
+    g = cache[1] + cache[2:5] @ d
+    return g, refreshed
+
+
+def new_gravity_cache() -> np.ndarray:
+    return np.zeros((5, 3))
+
+
+@numba.njit(cache=True)
+def position_step(s, A, B, g, phi_b):
+    """Closed-form position step (19) of ``[x, v, a, b]`` with the Coriolis coefficients
+    ``A, B`` (:func:`coriolis_coefficients`) and the gravity ``g`` at ``x``."""
+    out = np.empty(N_POS)
+    f = s[6:9] + g
+    for i in range(6):
+        t = 0.0
+        for j in range(6):
+            t += A[i, j] * s[j]
+        for j in range(3):
+            t += B[i, j] * f[j]
+        out[i] = t
+    out[6:9] = s[6:9]
+    out[9:12] = phi_b * s[9:12]
+    return out
+
+
+@numba.njit(cache=True)
+def position_transition(A, B, grad, phi_b):
+    """Jacobian ``F`` (12, 12) of :func:`position_step` with the gravity gradient."""
+    F = np.zeros((N_POS, N_POS))
+    F[0:6, 0:6] = A
+    F[0:6, 6:9] = B
+    F[0:6, 0:3] += B @ grad
+    for i in range(3):
+        F[6 + i, 6 + i] = 1.0
+        F[9 + i, 9 + i] = phi_b
+    return F
+
+
+@numba.njit(cache=True)
+def position_noise(sd_accel_step, sd_b, phi_b):
+    """Process covariance ``Q`` (12, 12) of one position step."""
+    Q = np.zeros((N_POS, N_POS))
+    qb = sd_b * sd_b * (1.0 - phi_b * phi_b)
+    for i in range(3):
+        Q[i, i] = EPS_POS_M * EPS_POS_M
+        Q[3 + i, 3 + i] = EPS_VEL_MPS * EPS_VEL_MPS
+        Q[6 + i, 6 + i] = sd_accel_step * sd_accel_step
+        Q[9 + i, 9 + i] = qb
+    return Q
+
+
+@numba.njit(cache=True)
+def accel_design(C_eb):
+    """``H`` (3, 12) of the specific-force measurement ``a_m = a + C_eb b`` (20)."""
+    H = np.zeros((3, N_POS))
+    for i in range(3):
+        H[i, 6 + i] = 1.0
+    H[:, 9:12] = C_eb
+    return H
+
+
+@numba.njit(cache=True)
+def gnss_design(tau):
+    """``H`` (3, 12) of a position ``tau`` seconds after epoch ``k``:
+    ``x + tau v + tau^2 / 2 (a + g)`` (the gravity part goes to the prediction)."""
+    H = np.zeros((3, N_POS))
+    for i in range(3):
+        H[i, i] = 1.0
+        H[i, 3 + i] = tau
+        H[i, 6 + i] = 0.5 * tau * tau
+    return H

@@ -1,0 +1,94 @@
+"""Noise parameters of the seed engines from the IMU error model and ``[processing]``."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..estimation.outliers import critical_value
+from ..types import ImuErrorModel
+
+#: Default vehicle dynamics: white angular acceleration (rad/s^2/sqrt(Hz)) and white jerk
+#: (m/s^3/sqrt(Hz)) densities, large enough for speed bumps and kerbs, so that the rate
+#: states follow the gyros and accelerometers and the filters never lag the motion.
+ANGULAR_ACCEL_DENSITY = 3.0
+JERK_DENSITY = 10.0
+#: Correlation time (s) of the slow error of the accelerometers, shorter than that of the
+#: bias alone because it also holds the tilt error times g (the attitude filter's memory).
+ACCEL_ERROR_TAU_S = 1000.0
+GRAVITY_MPS2 = 9.81
+#: Default significance level of the outlier tests (per component).
+DEFAULT_ALPHA = 0.001
+
+
+@dataclass(frozen=True)
+class SeedParams:
+    """Noise of the seed models, SI units.
+
+    Attributes
+    ----------
+    q_omega : float, density of the omega random walk (rad^2/s^3)
+    q_accel : float, density of the specific-force random walk (m^2/s^5)
+    sd_gyro_bias, tau_gyro_bias : gyro bias Gauss-Markov sigma (rad/s) and time (s)
+    gyro_noise_density : white gyro noise (rad/sqrt(s)) and
+    gyro_quantization : angle quantum (rad)
+    accel_noise_density, accel_quantization : the same for the accelerometers
+    sd_accel_bias, tau_accel_bias : accelerometer bias sigma (m/s^2) and time (s)
+    accel_scale : accelerometer scale-factor sigma
+    tau_accel_error : correlation time of the slow accelerometer error (s)
+    critical : critical |w| of the slippage test / data snooping (0 = no test)
+    """
+
+    q_omega: float
+    q_accel: float
+    sd_gyro_bias: float
+    tau_gyro_bias: float
+    gyro_noise_density: float
+    gyro_quantization: float
+    accel_noise_density: float
+    accel_quantization: float
+    sd_accel_bias: float
+    tau_accel_bias: float
+    accel_scale: float
+    tau_accel_error: float
+    critical: float
+
+
+def seed_params(model: ImuErrorModel, processing: dict, dt_s: float) -> SeedParams:
+    """Parameters for a run sampled every ``dt_s`` seconds."""
+    sd_w = processing.get("omega_process_sd_rps")
+    sd_a = processing.get("accel_process_sd_mps2")
+    q_omega = sd_w ** 2 / dt_s if sd_w else ANGULAR_ACCEL_DENSITY ** 2
+    q_accel = sd_a ** 2 / dt_s if sd_a else JERK_DENSITY ** 2
+    test = processing.get("outlier_test", "slippage")
+    alpha = processing.get("outlier_alpha") or DEFAULT_ALPHA
+    critical = 0.0 if test == "none" else critical_value(alpha)
+    return SeedParams(
+        q_omega=q_omega, q_accel=q_accel,
+        sd_gyro_bias=math.hypot(model.gyro_bias_rps, model.gyro_bias_instability_rps),
+        tau_gyro_bias=model.gyro_bias_corr_time_s,
+        gyro_noise_density=model.gyro_arw_rad_sqrts,
+        gyro_quantization=model.gyro_quantization_rad,
+        accel_noise_density=model.accel_vrw_mps_sqrts,
+        accel_quantization=model.accel_quantization_mps,
+        sd_accel_bias=math.hypot(model.accel_bias_mps2, model.accel_bias_instability_mps2),
+        tau_accel_bias=model.accel_bias_corr_time_s, accel_scale=model.accel_scale,
+        tau_accel_error=min(ACCEL_ERROR_TAU_S, model.accel_bias_corr_time_s),
+        critical=critical)
+
+
+def gyro_variance(p: SeedParams, dt_s: float) -> float:
+    """Variance of one gyro rate sample (rad^2/s^2): white noise plus quantisation."""
+    return p.gyro_noise_density ** 2 / dt_s + p.gyro_quantization ** 2 / (12.0 * dt_s ** 2)
+
+
+def accel_variance(p: SeedParams, dt_s):
+    """Variance of one specific-force sample (m^2/s^4)."""
+    return p.accel_noise_density ** 2 / dt_s + p.accel_quantization ** 2 / (12.0 * dt_s ** 2)
+
+
+def accel_error_sd(p: SeedParams, tilt_var: float) -> float:
+    """Sigma (m/s^2) of the slow accelerometer error ``b``: bias, scale factor times g,
+    and g times the tilt error of the attitude solution (variance ``tilt_var``, rad^2)."""
+    return math.sqrt(p.sd_accel_bias ** 2 + (p.accel_scale * GRAVITY_MPS2) ** 2
+                     + GRAVITY_MPS2 ** 2 * tilt_var)

@@ -1,0 +1,101 @@
+"""Solutions of the seed engines and their :class:`gino.result.Result`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..result import InnovationSeries, Outlier, Result
+from ..types import InitialState, Trajectory
+from .seed_inputs import Epochs, trajectory
+
+NED = ("N", "E", "D")
+BODY_AXES = ("x", "y", "z")
+
+
+@dataclass(frozen=True, eq=False)
+class AttitudeSolution:
+    """``q_ib`` (N, 4), ``omega`` (N, 3) rad/s, ``gyro_bias`` (N, 3) rad/s and the
+    body-frame attitude-error covariance ``cov_theta`` (N, 3, 3)."""
+
+    q_ib: np.ndarray
+    omega: np.ndarray
+    gyro_bias: np.ndarray
+    cov_theta: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class PositionSolution:
+    """ECEF ``state`` (N, 12) ``[x, v, a, b]`` and the covariances of position and
+    velocity (N, 3, 3)."""
+
+    state: np.ndarray
+    cov_pos: np.ndarray
+    cov_vel: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class TestedObs:
+    """Per observation (J,) of one kind: time, source index, value/sd/accepted/statistic
+    (J, 3); ``sources`` names the source indices, ``components`` the three columns."""
+
+    time_s: np.ndarray
+    source: np.ndarray
+    value: np.ndarray
+    sd: np.ndarray
+    accepted: np.ndarray
+    statistic: np.ndarray
+    sources: tuple[str, ...]
+    components: tuple[str, ...]
+
+    def series(self) -> dict:
+        out = {}
+        for i, name in enumerate(self.sources):
+            sel = self.source == i
+            if sel.any():
+                out[name] = InnovationSeries(
+                    time_s=self.time_s[sel], value=self.value[sel], sd=self.sd[sel],
+                    accepted=self.accepted[sel].all(axis=1), components=self.components)
+        return out
+
+    def outliers(self, test: str) -> list[Outlier]:
+        rows, cols = np.nonzero(~self.accepted)
+        return [Outlier(float(self.time_s[r]), self.sources[self.source[r]],
+                        self.components[c], float(self.statistic[r, c]), test)
+                for r, c in zip(rows, cols)]
+
+
+def solution_trajectory(ep: Epochs, att: AttitudeSolution, pos: PositionSolution,
+                        name: str) -> Trajectory:
+    return trajectory(ep, att.q_ib, att.cov_theta, pos.state[:, 0:3], pos.state[:, 3:6],
+                      pos.cov_pos, pos.cov_vel, name)
+
+
+def build_result(engine: str, ep: Epochs, initial: InitialState, att: AttitudeSolution,
+                 pos: PositionSolution, tested: list[TestedObs], test: str,
+                 forward: Trajectory | None, summary: dict) -> Result:
+    """The :class:`Result` of a seed engine."""
+    traj = solution_trajectory(ep, att, pos, engine)
+    innovations, outliers = {}, []
+    for t in tested:
+        innovations.update(t.series())
+        outliers.extend(t.outliers(test))
+    outliers.sort(key=lambda o: o.time_s)
+    summary = dict(summary)
+    summary.update(
+        n_epochs=int(ep.time_s.size),
+        n_outliers_by_source={s: sum(o.source == s for o in outliers)
+                              for s in sorted({o.source for o in outliers})},
+        median_sd_horizontal_m=float(np.median(np.hypot(traj.sd_ned_m[:, 0],
+                                                         traj.sd_ned_m[:, 1]))),
+        median_sd_heading_deg=float(np.degrees(np.median(traj.sd_rpy_rad[:, 2]))),
+    )
+    series = {"gyro_bias_rps": att.gyro_bias, "omega_ib_b_rps": att.omega,
+              "accel_error_e_mps2": pos.state[:, 9:12]}
+    if forward is not None:
+        from ..earth import ned_error
+        series["separation_ned_m"] = ned_error(forward.llh, traj.llh)
+    return Result(engine=engine, trajectory=traj, initial=initial, forward=forward,
+                  outliers=tuple(outliers), innovations=innovations, series=series,
+                  summary=summary)
