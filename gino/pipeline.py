@@ -97,6 +97,7 @@ def load_inputs(run, progress: ProgressFn = None) -> RunInputs:
     imu_raw = gio.read_imu(run)
     report(progress, 0.4, "reading GNSS")
     gnss_all = tuple(gio.read_gnss(run))
+    gio.check_spans(imu_raw, gnss_all)
     reference = gio.read_reference(run)
     report(progress, 0.6, "preprocessing IMU")
     imu = prepare_imu(imu_raw, run)
@@ -151,6 +152,9 @@ def write_outputs(result: Result, run, out_dir=None) -> list[Path]:
     out = Path(out_dir) if out_dir is not None else run.resolve(run.output.get("dir", "out"))
     paths = export(result.trajectory, out, run.output.get("formats", ["csv"]),
                    rate_hz=float(run.output.get("rate_hz", 0.0)), options=run.output)
+    if "project" in run.output.get("formats", ()):
+        from .project import save_project
+        paths.append(save_project(out / "project.h5", run, result=result))
     with atomic_write(out / "summary.json") as f:
         json.dump(result.summary, f, indent=2, default=_json_default)
     return [*paths, out / "summary.json"]
