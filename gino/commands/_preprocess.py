@@ -13,10 +13,17 @@ import numpy as np
 from ..errors import InputError
 
 
-def add_common(p, default_out: str, what: str) -> None:
-    p.add_argument("run", help="run file (TOML)")
+def add_common(p, default_out: str, what: str, imu_only: bool = False) -> None:
+    if imu_only:
+        p.add_argument("run", nargs="?", help="run file (TOML); or give --imu / --xyz instead")
+        p.add_argument("--imu", metavar="FILE", help="a KF-GINS IMU file, without a run file")
+        p.add_argument("--xyz", nargs=2, metavar=("ACCEL", "GYRO"),
+                       help="two raw text files of 't x y z' rows (accelerometer, gyro), as "
+                            "recorded, e.g. ADC counts")
+    else:
+        p.add_argument("run", help="run file (TOML)")
     p.add_argument("--out", metavar="FILE",
-                   help=f"where to write {what} (default: {default_out} next to the run file)")
+                   help=f"where to write {what} (default: {default_out} next to the input)")
     p.add_argument("--write", metavar="OUT.toml",
                    help="also write a copy of the run file that holds the result")
     p.add_argument("--json", action="store_true",
@@ -24,7 +31,46 @@ def add_common(p, default_out: str, what: str) -> None:
 
 
 def out_path(args, cfg, default_name: str) -> Path:
-    return Path(args.out) if args.out else cfg.resolve(default_name)
+    if args.out:
+        return Path(args.out)
+    if cfg is not None:
+        return cfg.resolve(default_name)
+    source = getattr(args, "imu", None) or args.xyz[0]
+    return Path(source).resolve().parent / default_name
+
+
+def load_source(args):
+    """``(RunConfig or None, raw ImuData)`` from a run file, ``--imu`` or ``--xyz``."""
+    from ..runfile import load_run
+    given = [x for x in (args.run, args.imu, args.xyz) if x]
+    if len(given) != 1:
+        raise InputError("give exactly one input: a run file, --imu FILE or --xyz ACCEL GYRO")
+    if args.run:
+        cfg = load_run(args.run)
+        return cfg, read_raw_imu(cfg)
+    if args.imu:
+        from ..io.detect import detect_format
+        found = detect_format(args.imu)
+        if found == "kfgins-imu":
+            from ..io.kfgins import read_imu
+            return None, read_imu(args.imu)
+        raise InputError(f"--imu {args.imu}: not a KF-GINS IMU file (detected: {found}); "
+                         "describe it in a run file instead")
+    return None, read_xyz(*args.xyz)
+
+
+def read_xyz(accel_path, gyro_path):
+    """Raw rate ImuData from two 't x y z' text files with the same time column."""
+    from ..errors import FileFormatError
+    from ..io.table import scan_table
+    from ..types import ImuData
+    tables = [scan_table(p, ncols=4, what="t x y z") for p in (accel_path, gyro_path)]
+    a, g = (t.values for t in tables)
+    if a.shape != g.shape or not np.array_equal(a[:, 0], g[:, 0]):
+        raise FileFormatError(f"the time column differs from that of {accel_path} "
+                              "(accelerometer and gyro files must have the same epochs)",
+                              str(gyro_path))
+    return ImuData(a[:, 0], g[:, 1:4], a[:, 1:4], kind="rate", source=str(accel_path))
 
 
 def read_raw_imu(cfg):
@@ -33,11 +79,15 @@ def read_raw_imu(cfg):
     return gio.read_imu(cfg)
 
 
+def given_windows(cfg):
+    return () if cfg is None else cfg.data.get("static", {}).get("windows", ())
+
+
 def static_windows(cfg, imu, **options):
     """``[static] windows`` of the run, or detected ones when there are none."""
     from ..preprocess.static import detect_static_windows
     from ..types import StaticWindow
-    given = cfg.data.get("static", {}).get("windows", ())
+    given = given_windows(cfg)
     if given:
         return [StaticWindow(float(a), float(b), "given") for a, b in given]
     return detect_static_windows(imu, **options)
@@ -106,7 +156,7 @@ def finish(args, result: dict, text: str) -> int:
 
 def site_lat_h(cfg, lat_deg, h_m):
     """Latitude (rad) and height of the session: the option, else ``[alignment]``."""
-    al = cfg.alignment
+    al = {} if cfg is None else cfg.alignment
     lat = lat_deg if lat_deg is not None else al.get("lat_deg")
     h = h_m if h_m is not None else al.get("h_m", 0.0)
     if lat is None:

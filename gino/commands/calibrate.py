@@ -13,7 +13,7 @@ HELP = "estimate bias/scale (six-face) or bias/scale/misalignment (multi-positio
 
 
 def add_arguments(p):
-    pp.add_common(p, "calibration.toml", "the [imu.calibration] table")
+    pp.add_common(p, "calibration.toml", "the [imu.calibration] table", imu_only=True)
     p.add_argument("--method", choices=("six-face", "multi-position"), default="six-face")
     p.add_argument("--lat-deg", type=float, help="latitude of the session (default [alignment])")
     p.add_argument("--h-m", type=float, help="height of the session (default [alignment] or 0)")
@@ -33,15 +33,14 @@ def run(args) -> int:
     from ..grades import error_model
     from ..preprocess.calibration import local_gravity, six_face
     from ..preprocess.multipos import multi_position
-    from ..runfile import load_run
     from ..units import G0
 
-    cfg = load_run(args.run)
-    imu = pp.read_raw_imu(cfg)
+    cfg, imu = pp.load_source(args)
     windows = pp.static_windows(cfg, imu)
     if args.method == "six-face":
         lat, h = pp.site_lat_h(cfg, args.lat_deg, args.h_m)
-        cal = six_face(imu, windows, lat, h, error_model=error_model(cfg.imu), pulses=args.pulses)
+        model = None if cfg is None else error_model(cfg.imu)
+        cal = six_face(imu, windows, lat, h, error_model=model, pulses=args.pulses)
         stats = {"faces": cal.stats["faces"], "gravity_mps2": cal.stats["gravity_mps2"],
                  "gyro_scale_resolved": cal.stats["gyro_scale_resolved"]}
         lines = [f"six-face calibration, local gravity {cal.stats['gravity_mps2']:.5f} m/s^2"]
@@ -53,7 +52,7 @@ def run(args) -> int:
         else:
             g = G0
         scale = None if args.nominal_scale == "auto" else float(args.nominal_scale)
-        res = multi_position(imu, windows if cfg.data.get("static", {}).get("windows") else None,
+        res = multi_position(imu, windows if pp.given_windows(cfg) else None,
                              gravity_mps2=g, nominal_offset=args.nominal_offset,
                              nominal_scale=scale, calibrate_gyro=not args.no_gyro)
         cal = res.calibration
@@ -67,8 +66,8 @@ def run(args) -> int:
                          f"{stats['gyro_direction_rms_after_deg']:.3f} deg after")
     table = cal.to_table()
     path = pp.write_toml(pp.out_path(args, cfg, "calibration.toml"), pp.nest("imu.calibration", table),
-                         f"gino calibrate --method {args.method} {args.run}")
-    if args.write:
+                         f"gino calibrate --method {args.method}")
+    if args.write and cfg is not None:
         pp.write_run_copy(cfg, args.write, pp.nest("imu.calibration", table))
     lines += [f"note: {m}" for m in cal.messages]
     lines += [f"  {k} = {v}" for k, v in table.items()]

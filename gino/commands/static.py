@@ -13,7 +13,7 @@ HELP = "detect static windows from gyro and accelerometer variance"
 
 
 def add_arguments(p):
-    pp.add_common(p, "static.toml", "the [static] windows")
+    pp.add_common(p, "static.toml", "the [static] windows", imu_only=True)
     p.add_argument("--window-s", type=float, default=1.0, help="variance window (s)")
     p.add_argument("--min-duration-s", type=float, default=2.0, help="shortest window kept (s)")
     p.add_argument("--factor", type=float, default=10.0,
@@ -25,16 +25,13 @@ def add_arguments(p):
 
 def run(args) -> int:
     from ..preprocess.static import detect_static, merge_windows, windows_to_list
-    from ..runfile import load_run
-
-    cfg = load_run(args.run)
-    imu = pp.read_raw_imu(cfg)
+    cfg, imu = pp.load_source(args)
     det = detect_static(imu, window_s=args.window_s, min_duration_s=args.min_duration_s,
                         threshold_factor=args.factor, margin_s=args.margin_s)
     windows = merge_windows(det.windows, args.merge_gap_s) if args.merge_gap_s > 0 else det.windows
     table = {"static": {"windows": windows_to_list(windows)}}
-    path = pp.write_toml(pp.out_path(args, cfg, "static.toml"), table, f"gino static {args.run}")
-    if args.write:
+    path = pp.write_toml(pp.out_path(args, cfg, "static.toml"), table, "gino static")
+    if args.write and cfg is not None:
         pp.write_run_copy(cfg, args.write, table)
     total = sum(w.duration_s for w in windows)
     lines = [f"{len(windows)} static windows, {total:.1f} s in all"]

@@ -110,6 +110,14 @@ def estimate_offset(t_ref: np.ndarray, ref: np.ndarray, t_imu: np.ndarray, imu_s
     return SyncResult(float(offset), peak, sd, n, lags, rho, signal)
 
 
+def _sample_centres(imu: ImuData) -> np.ndarray:
+    """Epochs the samples stand for: an increment covers ``(t[k-1], t[k]]``, so its mean
+    rate belongs to the middle of that interval (5 ms early at 100 Hz)."""
+    if imu.kind == "increment":
+        return imu.time_s - 0.5 * imu.dt_s
+    return imu.time_s
+
+
 def vertical_rate(imu: ImuData, smooth_s: float = 0.0) -> np.ndarray:
     """Gyro rate about the local down direction (rad/s, clockwise seen from above).
 
@@ -129,8 +137,8 @@ def vertical_rate(imu: ImuData, smooth_s: float = 0.0) -> np.ndarray:
     return rate
 
 
-def course_rate(gnss: GnssData, min_speed_mps: float = 3.0) -> tuple[np.ndarray, np.ndarray]:
-    """GNSS epochs and course rate (rad/s, clockwise), NaN where slower than ``min_speed``.
+def course_rate(gnss: GnssData, min_speed_mps: float = 3.0):
+    """GNSS epochs, course rate (rad/s, clockwise; NaN below ``min_speed``) and speed (m/s).
 
     Uses the file's velocities when present, else central differences of the positions.
     """
@@ -147,19 +155,44 @@ def course_rate(gnss: GnssData, min_speed_mps: float = 3.0) -> tuple[np.ndarray,
     rate = np.full(t.shape, np.nan)
     ok = speed2 >= min_speed_mps ** 2
     rate[ok] = (v[ok, 0] * a[ok, 1] - v[ok, 1] * a[ok, 0]) / speed2[ok]
-    return t, rate
+    return t, rate, np.sqrt(speed2)
 
 
 def sync_course(imu: ImuData, gnss: GnssData, max_lag_s: float = 1.0,
-                min_speed_mps: float = 3.0) -> SyncResult:
-    """Time offset from the gyro heading rate against one antenna's course rate."""
-    t, rate = course_rate(gnss, min_speed_mps)
+                min_speed_mps: float = 3.0, lever_arm: bool = True) -> SyncResult:
+    """Time offset from the gyro heading rate against one antenna's course rate.
+
+    An antenna away from the IMU moves sideways by ``(w x lever)_y = w_z l_x - w_x l_z``
+    in the body frame (forward-right-down) as the vehicle yaws and rolls, so its course
+    leads or lags the IMU's by ``(w x lever)_y / speed``; a forward lever of 0.3 m at
+    12 m/s looks like a 25 ms offset.  With ``lever_arm`` the course rate is corrected by
+    the derivative of that angle (gyros taken at the first estimate of the offset), and
+    the offset estimated again.
+    """
+    t, rate, speed = course_rate(gnss, min_speed_mps)
     dt_gnss = float(np.median(np.diff(t)))
     # the course rate is a central difference over two GNSS intervals (a 2-interval boxcar of
     # the true rate): smooth the gyros alike
-    yaw = vertical_rate(imu, smooth_s=2.0 * dt_gnss)
-    return estimate_offset(t, rate, imu.time_s, yaw, max_lag_s,
-                           signal=f"gyro heading rate vs course rate of {gnss.name}")
+    n = int(round(2.0 * dt_gnss * imu.rate_hz))
+    gyro, _ = imu.rates()
+    if n > 1:
+        gyro = zero_phase_fir(gyro, moving_average_taps(n))
+    yaw = vertical_rate(imu)
+    if n > 1:
+        yaw = zero_phase_fir(yaw, moving_average_taps(n))
+    signal = f"gyro heading rate vs course rate of {gnss.name}"
+    t_imu = _sample_centres(imu)
+    res = estimate_offset(t, rate, t_imu, yaw, max_lag_s, signal=signal)
+    lever = gnss.lever_arm_b
+    if not lever_arm or not np.any(lever[[0, 2]]):
+        return res
+    w = np.column_stack([np.interp(t - res.offset_s, t_imu, gyro[:, k]) for k in (0, 2)])
+    side = w[:, 1] * lever[0] - w[:, 0] * lever[2]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        angle = np.where(speed >= min_speed_mps, side / speed, np.nan)
+    corrected = rate - np.gradient(angle, t)
+    return estimate_offset(t, corrected, t_imu, yaw, max_lag_s,
+                           signal=signal + " (lever arm compensated)")
 
 
 def sync_heading(imu: ImuData, time_s: np.ndarray, heading_rad: np.ndarray,
@@ -182,5 +215,5 @@ def sync_heading(imu: ImuData, time_s: np.ndarray, heading_rad: np.ndarray,
     both = (dt[:-1] < 1.5 * nominal) & (dt[1:] < 1.5 * nominal)
     rate[1:-1][both] = ((h[2:] - h[:-2]) / (t[2:] - t[:-2]))[both]
     yaw = vertical_rate(imu, smooth_s=2.0 * nominal)
-    return estimate_offset(t, rate, imu.time_s, yaw, max_lag_s,
+    return estimate_offset(t, rate, _sample_centres(imu), yaw, max_lag_s,
                            signal="gyro heading rate vs antenna heading rate")

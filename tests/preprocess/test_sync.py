@@ -72,3 +72,12 @@ def test_too_little_overlap_is_refused():
     shifted = GnssData(gnss.time_s + 1000.0, gnss.llh, gnss.sd_ned_m, vel_ned_mps=gnss.vel_ned_mps)
     with pytest.raises(InputError, match="overlap the IMU"):
         sync_course(imu, shifted)
+
+
+def test_drive_0708_offset_is_between_minus_150_ms_and_zero(drive_0708):
+    imu, gnss = drive_0708
+    # the sensor's z axis points up: the vertical comes from the mean specific force
+    res = sync_course(imu, gnss)
+    assert -0.15 < res.offset_s < 0.0
+    assert res.correlation > 0.99
+    assert res.sd_offset_s < 0.02
