@@ -2,7 +2,7 @@
 
 On a straight stretch driven faster than ``min_speed_mps`` the vehicle's forward axis follows
 the GNSS velocity.  Every IMU sample of the stretch is first referred to the body frame at its
-start with the gyros (bias taken from the last static window before it, when there is one),
+start with the gyros (bias taken from the longest static window before it, when there is one),
 so that suspension pitch under acceleration and vibration do not blur the estimate.  Two
 vector pairs then fix the attitude at the start of the stretch:
 
@@ -108,10 +108,11 @@ def _relative_attitude_kernel(dtheta):
 
 
 def _gyro_bias_before(inputs, t0: float) -> tuple[np.ndarray, float]:
-    """Gyro bias from the last static window before ``t0`` and the sigma that remains.
+    """Gyro bias from the longest static window before ``t0`` and the sigma that remains.
 
-    The mean rate of the window (bias plus the Earth rate, negligible here) when there is
-    one, else zero with the error model's bias as the sigma.
+    The median rate of the window (bias plus the Earth rate, negligible here; the median
+    because a window found by the variance test may end with slow motion under engine
+    vibration) when there is one, else zero with the error model's bias as the sigma.
     """
     m = inputs.error_model
     before = inputs.imu.between(inputs.imu.time_s[0], t0)
@@ -124,10 +125,10 @@ def _gyro_bias_before(inputs, t0: float) -> tuple[np.ndarray, float]:
             windows = []
     if not windows:
         return np.zeros(3), math.hypot(m.gyro_bias_rps, m.gyro_bias_instability_rps)
-    w = windows[-1]
+    w = max(windows, key=lambda win: win.duration_s)
     rates, _ = inputs.imu.between(w.start_s, w.end_s).rates()
     sd = math.sqrt(m.gyro_arw_rad_sqrts ** 2 / w.duration_s + m.gyro_bias_instability_rps ** 2)
-    return rates.mean(axis=0), sd
+    return np.median(rates, axis=0), sd
 
 
 def kinematic_alignment(inputs, cfg: dict) -> AlignmentReport:
