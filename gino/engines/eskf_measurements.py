@@ -40,8 +40,8 @@ PAYLOAD = 9
 
 #: Default factors on the file's GNSS sigma by RTKLIB quality flag: the receiver's own
 #: sigmas are optimistic for float and code solutions.
-GNSS_SD_SCALE = {Q_FIX: 1.0, Q_FLOAT: 3.0, Q_SBAS: 3.0, Q_DGPS: 3.0, Q_SINGLE: 5.0,
-                 Q_PPP: 2.0, Q_UNKNOWN: 1.0}
+GNSS_SD_SCALE = {Q_FIX: 1.0, Q_FLOAT: 2.0, Q_SBAS: 2.0, Q_DGPS: 2.0, Q_SINGLE: 3.0,
+                 Q_PPP: 1.5, Q_UNKNOWN: 1.0}
 QUALITY_NAMES = {"fix": Q_FIX, "float": Q_FLOAT, "sbas": Q_SBAS, "dgps": Q_DGPS,
                  "single": Q_SINGLE, "ppp": Q_PPP, "unknown": Q_UNKNOWN}
 
