@@ -1,0 +1,150 @@
+"""Property tests: every reader returns correct data or raises a gino.errors exception,
+whatever the bytes (garbage, truncation, shuffled columns)."""
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+
+from gino.errors import GinoError
+from gino.io import export, imr, kfgins, rtklib, sbet, text
+from gino.io.detect import detect_format
+from gino.runfile import parse_run
+
+from io_testdata import gnss, static_imu, trajectory
+
+SETTINGS = settings(max_examples=40, deadline=None,
+                    suppress_health_check=[HealthCheck.function_scoped_fixture])
+CSV_CFG = {"columns": ["time", "ax", "ay", "az", "gx", "gy", "gz"], "delimiter": ","}
+
+
+def _readers():
+    return {
+        "kfgins-imu": kfgins.read_imu,
+        "kfgins-gnss": kfgins.read_gnss,
+        "kfgins-nav": kfgins.read_nav,
+        "rtklib-pos": rtklib.read_pos,
+        "imr": imr.read_imr,
+        "sbet": sbet.read_sbet,
+        "trajectory-csv": export.read_trajectory_csv,
+        "csv-imu": lambda p: text.read_imu_csv(p, CSV_CFG),
+        "detect": detect_format,
+    }
+
+
+def _valid_files(folder):
+    """One valid file per reader."""
+    imu, g, tr = static_imu(n=60), gnss(n=20, vel=True), trajectory(n=30)
+    kfgins.write_imu(folder / "kfgins-imu", imu)
+    kfgins.write_gnss(folder / "kfgins-gnss", g)
+    kfgins.write_nav(folder / "kfgins-nav", tr)
+    rtklib.write_pos(folder / "rtklib-pos", g, week=2300)
+    imr.write_imr(folder / "imr", imu)
+    sbet.write_sbet(folder / "sbet", tr)
+    export.write_trajectory_csv(folder / "trajectory-csv", tr)
+    rates = np.column_stack((imu.time_s, *imu.rates()[::-1]))
+    np.savetxt(folder / "csv-imu", rates, delimiter=",", fmt="%.9g")
+    return {k: (folder / ("kfgins-imu" if k == "detect" else k)).read_bytes()
+            for k in _readers()}
+
+
+@pytest.fixture(scope="module")
+def valid(tmp_path_factory):
+    return _valid_files(tmp_path_factory.mktemp("valid"))
+
+
+def _call(reader, path):
+    try:
+        reader(path)
+    except GinoError:
+        pass
+
+
+@SETTINGS
+@given(data=st.binary(max_size=2000), which=st.sampled_from(sorted(_readers())))
+def test_garbage_bytes(tmp_path, data, which):
+    p = tmp_path / "garbage"
+    p.write_bytes(data)
+    _call(_readers()[which], p)
+
+
+@SETTINGS
+@given(data=st.text(alphabet=" \t\n,;%#.-+eE0123456789:/naNxGPST", max_size=600),
+       which=st.sampled_from(sorted(_readers())))
+def test_garbage_text_that_looks_numeric(tmp_path, data, which):
+    p = tmp_path / "text"
+    p.write_text(data)
+    _call(_readers()[which], p)
+
+
+@SETTINGS
+@given(cut=st.floats(0.0, 1.0), which=st.sampled_from(sorted(_readers())))
+def test_truncated_files(tmp_path, valid, cut, which):
+    data = valid[which]
+    p = tmp_path / "cut"
+    p.write_bytes(data[:int(len(data) * cut)])
+    _call(_readers()[which], p)
+
+
+@SETTINGS
+@given(pos=st.floats(0.0, 1.0), byte=st.integers(0, 255),
+       which=st.sampled_from(sorted(_readers())))
+def test_one_corrupted_byte(tmp_path, valid, pos, byte, which):
+    data = bytearray(valid[which])
+    data[min(int(len(data) * pos), len(data) - 1)] = byte
+    p = tmp_path / "bad"
+    p.write_bytes(bytes(data))
+    _call(_readers()[which], p)
+
+
+@SETTINGS
+@given(order=st.permutations(["time", "ax", "ay", "az", "gx", "gy", "gz", "-"]),
+       delim=st.sampled_from([",", ";", "whitespace"]), header=st.booleans())
+def test_random_column_orders(tmp_path, order, delim, header):
+    imu = static_imu(n=30).as_kind("rate")
+    cols = {"time": imu.time_s, "-": np.full(len(imu), 7.0)}
+    for i, a in enumerate("xyz"):
+        cols["g" + a], cols["a" + a] = imu.gyro[:, i], imu.accel[:, i]
+    sep = " " if delim == "whitespace" else delim
+    lines = [sep.join(order)] if header else []
+    lines += [sep.join(repr(float(cols[c][k])) for c in order) for k in range(len(imu))]
+    p = tmp_path / "imu.csv"
+    p.write_text("\n".join(lines) + "\n")
+    spec = {c: order.index(c) + 1 for c in order if c != "-"}
+    if header:
+        spec = {c: c for c in spec}
+    back = text.read_imu_csv(p, {"columns": spec, "delimiter": delim})
+    assert np.array_equal(back.time_s, imu.time_s)
+    assert np.array_equal(back.gyro, imu.gyro) and np.array_equal(back.accel, imu.accel)
+
+
+@SETTINGS
+@given(values=st.lists(st.floats(-1e6, 1e6, allow_nan=False, allow_subnormal=False),
+                       min_size=12, max_size=12),
+       fmt=st.sampled_from(["%r", "%.3f", "%.12e", "%.17g", "%g"]))
+def test_numbers_read_exactly_as_python_float(tmp_path, values, fmt):
+    rows = [[100.0 + k] + values[k * 6:(k + 1) * 6] for k in range(2)]
+    text_ = "".join(" ".join(fmt % v if fmt != "%r" else repr(v) for v in r) + "\n" for r in rows)
+    p = tmp_path / "imu.txt"
+    p.write_text(text_)
+    imu = kfgins.read_imu(p)
+    ref = np.array([[float(x) for x in line.split()] for line in text_.splitlines()])
+    assert np.array_equal(imu.gyro, ref[:, 1:4]) and np.array_equal(imu.accel, ref[:, 4:7])
+
+
+@SETTINGS
+@given(data=st.text(max_size=400))
+def test_run_file_garbage(data):
+    try:
+        parse_run(data)
+    except GinoError:
+        pass
+
+
+def test_valid_files_read(valid, tmp_path):
+    for which, data in valid.items():
+        p = tmp_path / which
+        p.write_bytes(data)
+        _readers()[which](p)
+    assert_allclose(kfgins.read_imu(tmp_path / "kfgins-imu").time_s[0], 456300.0)
