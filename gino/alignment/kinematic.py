@@ -58,6 +58,8 @@ MAX_STRETCH_S = 10.0
 MAX_EPOCH_GAP_S = 1.5
 #: Heading sigma floor: side slip and the residual yaw of the IMU mounting (rad).
 HEADING_FLOOR_RAD = 0.3 * DEG
+#: Trimmed from both ends of a detected static window before its gyro mean is taken (s).
+BIAS_WINDOW_MARGIN_S = 1.0
 #: Weight of the velocity pair relative to the specific-force pair (TRIAD limit).
 TRIAD_WEIGHT_RATIO = 1e-6
 #: Roll or pitch beyond this on a straight road means a missing mounting rotation (rad).
@@ -110,9 +112,10 @@ def _relative_attitude_kernel(dtheta):
 def _gyro_bias_before(inputs, t0: float) -> tuple[np.ndarray, float]:
     """Gyro bias from the longest static window before ``t0`` and the sigma that remains.
 
-    The median rate of the window (bias plus the Earth rate, negligible here; the median
-    because a window found by the variance test may end with slow motion under engine
-    vibration) when there is one, else zero with the error model's bias as the sigma.
+    The mean rate of the window (bias plus the Earth rate, negligible here) when there is
+    one, else zero with the error model's bias as the sigma.  Detected windows lose
+    :data:`BIAS_WINDOW_MARGIN_S` at both ends: the variance test may let the first second of
+    motion in under engine vibration.
     """
     m = inputs.error_model
     before = inputs.imu.between(inputs.imu.time_s[0], t0)
@@ -120,7 +123,8 @@ def _gyro_bias_before(inputs, t0: float) -> tuple[np.ndarray, float]:
     if not windows and len(before) > 10:
         from ..preprocess.static import detect_static_windows
         try:
-            windows = [w for w in detect_static_windows(before) if w.duration_s >= MIN_STRETCH_S]
+            windows = [w for w in detect_static_windows(before, margin_s=BIAS_WINDOW_MARGIN_S)
+                       if w.duration_s >= MIN_STRETCH_S]
         except InputError:
             windows = []
     if not windows:
@@ -128,7 +132,7 @@ def _gyro_bias_before(inputs, t0: float) -> tuple[np.ndarray, float]:
     w = max(windows, key=lambda win: win.duration_s)
     rates, _ = inputs.imu.between(w.start_s, w.end_s).rates()
     sd = math.sqrt(m.gyro_arw_rad_sqrts ** 2 / w.duration_s + m.gyro_bias_instability_rps ** 2)
-    return np.median(rates, axis=0), sd
+    return rates.mean(axis=0), sd
 
 
 def kinematic_alignment(inputs, cfg: dict) -> AlignmentReport:
