@@ -4,15 +4,18 @@ The nominal navigation state (ECEF position, velocity, attitude) is advanced at 
 rate by the closed-form ECEF mechanization of :mod:`gino.mechanization`; a Kalman filter
 estimates its errors together with the gyro and accelerometer biases (first-order
 Gauss-Markov, or random walk when the correlation time is infinite) and, with
-``[processing] states = 21``, their scale factors.  Observations: GNSS position of each
-antenna with its lever arm (sigma from the file, scaled by the quality flag), GNSS velocity
-(``gnss_velocity = true``), antenna attitude or heading (``use_antenna_attitude``, from
-:func:`gino.alignment.antenna_attitude` when the run has two or three antennas), zero
-velocity and zero angular rate in static windows (``zupt = true``), the non-holonomic
-constraint of a land vehicle (``nhc = true``).  Position, velocity and attitude
-observations pass a chi-square test on their innovation (``outlier_test = "chi2"``,
-significance ``outlier_alpha`` or the threshold ``gating_chi2``); rejected ones are
-reported as :class:`gino.result.Outlier`.
+``[processing] states = 21``, their scale factors.
+
+Observations: the GNSS position of each antenna with its lever arm (sigma from the file,
+scaled by quality with ``[[gnss]] sd_scale``); GNSS velocity (``gnss_velocity = true``);
+with three or more antennas and ``use_antenna_attitude`` (default), the per-epoch attitude
+and IMU position of :func:`gino.alignment.three_antenna_attitude` instead of the separate
+antenna positions (two antennas give heading through their two lever-armed positions);
+zero velocity and zero angular rate in static windows (``zupt = true``: the run file's
+``[static] windows`` and the detected ones); the non-holonomic constraint of a land
+vehicle (``nhc = true``).  Every observation but the NHC passes a chi-square test on its
+innovation (``outlier_test = "chi2"``, significance ``outlier_alpha`` or the threshold
+``gating_chi2``); rejected ones are reported as :class:`gino.result.Outlier`.
 
 With ``smoother = true`` (default) a Rauch-Tung-Striebel pass over the filter's nodes
 (observation epochs, at most one second apart) gives the smoothed trajectory and sigma;
@@ -101,12 +104,6 @@ def _options(processing: dict) -> dict:
     alpha = processing.get("outlier_alpha", OUTLIER_ALPHA)
     if not 0.0 < alpha < 1.0:
         raise RunFileError(f"processing.outlier_alpha: must be in (0, 1), got {alpha}")
-    scale = dict(meas.GNSS_SD_SCALE)
-    for name, value in dict(processing.get("gnss_sd_scale", {})).items():
-        if name not in meas.QUALITY_NAMES or not value > 0:
-            raise RunFileError(f"processing.gnss_sd_scale: expected positive factors for "
-                               f"{', '.join(meas.QUALITY_NAMES)}; got {name} = {value!r}")
-        scale[meas.QUALITY_NAMES[name]] = float(value)
     return dict(states=states, smoother=bool(processing.get("smoother", True)),
                 zupt=bool(processing.get("zupt", False)),
                 nhc=bool(processing.get("nhc", False)),
@@ -115,8 +112,7 @@ def _options(processing: dict) -> dict:
                 alpha=None if test == "none" else alpha,
                 gating=processing.get("gating_chi2"),
                 gnss_velocity=bool(processing.get("gnss_velocity", False)),
-                antenna_attitude=bool(processing.get("use_antenna_attitude", True)),
-                sd_scale=scale)
+                antenna_attitude=bool(processing.get("use_antenna_attitude", True)))
 
 
 def _static_windows(inputs, enabled: bool):
@@ -132,8 +128,8 @@ def _gnss_parts(inputs, opts):
     if opts["antenna_attitude"] and len(inputs.gnss) >= 3:
         from ..alignment import three_antenna_attitude
         att = three_antenna_attitude(inputs.gnss)
-        return meas.antenna_parts(inputs.gnss, opts["sd_scale"], att)
-    return meas.gnss_parts(inputs.gnss, opts["sd_scale"], opts["gnss_velocity"])
+        return meas.antenna_parts(inputs.gnss, att)
+    return meas.gnss_parts(inputs.gnss, opts["gnss_velocity"])
 
 
 def schedule_for(inputs, opts, t0: float, t1: float) -> meas.Schedule:

@@ -28,7 +28,6 @@ from scipy.stats import chi2
 
 from ..earth import OMEGA_E, C_ne_kernel, ecef_to_llh_kernel
 from ..rotation import quat_to_dcm_kernel, rotvec_to_quat_kernel
-from ..types import Q_DGPS, Q_FIX, Q_FLOAT, Q_PPP, Q_SBAS, Q_SINGLE, Q_UNKNOWN
 from .eskf_model import ATT, BG, POS, VEL
 
 GNSS_POS, GNSS_VEL, ATTITUDE, ZUPT, ZARU, NHC = range(6)
@@ -37,14 +36,8 @@ TYPE_DIMS = np.array([3, 3, 3, 3, 3, 2], np.int64)
 COMPONENTS = (("N", "E", "D"), ("vN", "vE", "vD"), ("N", "E", "D"),
               ("vN", "vE", "vD"), ("wx", "wy", "wz"), ("vy", "vz"))
 PAYLOAD = 9
-
-#: Default factors on the file's GNSS sigma by RTKLIB quality flag: the receiver's own
-#: sigmas are optimistic for float and code solutions.
-GNSS_SD_SCALE = {Q_FIX: 1.0, Q_FLOAT: 2.0, Q_SBAS: 2.0, Q_DGPS: 2.0, Q_SINGLE: 3.0,
-                 Q_PPP: 1.5, Q_UNKNOWN: 1.0}
-QUALITY_NAMES = {"fix": Q_FIX, "float": Q_FLOAT, "sbas": Q_SBAS, "dgps": Q_DGPS,
-                 "single": Q_SINGLE, "ppp": Q_PPP, "unknown": Q_UNKNOWN}
-
+#: Velocity sigma when a file gives velocities without sigmas (m/s).
+GNSS_VEL_SD_MPS = 0.05
 
 @dataclass(frozen=True, eq=False)
 class Schedule:
@@ -107,20 +100,21 @@ def build_schedule(parts: list[tuple[np.ndarray, int, np.ndarray, str]],
                     tuple(sources[i] for i in order))
 
 
-def gnss_parts(gnss, sd_scale: dict, use_velocity: bool):
-    """Schedule blocks of the position (and velocity) of each antenna."""
+def gnss_parts(gnss, use_velocity: bool):
+    """Schedule blocks of the position (and velocity) of each antenna.
+
+    The sigmas are the file's, scaled by quality when the run file says so (``[[gnss]]
+    sd_scale``, applied by the reader).
+    """
     from ..earth import llh_to_ecef
     parts = []
     for g in gnss:
-        factor = np.ones(len(g))
-        for q, s in sd_scale.items():
-            factor[g.quality == q] = s
         lever = np.broadcast_to(g.lever_arm_b, (len(g), 3))
-        pay = np.column_stack([llh_to_ecef(g.llh), g.sd_ned_m * factor[:, None], lever])
+        pay = np.column_stack([llh_to_ecef(g.llh), g.sd_ned_m, lever])
         parts.append((g.time_s, GNSS_POS, pay, g.name))
         if use_velocity and g.vel_ned_mps is not None:
             sd = (g.sd_vel_ned_mps if g.sd_vel_ned_mps is not None
-                  else np.full((len(g), 3), 0.05)) * factor[:, None]
+                  else np.full((len(g), 3), GNSS_VEL_SD_MPS))
             ok = np.all(np.isfinite(g.vel_ned_mps), axis=1)
             pay = np.column_stack([g.vel_ned_mps, sd, lever])[ok]
             parts.append((g.time_s[ok], GNSS_VEL, pay, g.name + "_vel"))
@@ -170,7 +164,7 @@ def nhc_parts(imu_time, windows, rate_hz: float, sd: float):
     return [(t, NHC, np.full((t.size, 2), sd), "nhc")]
 
 
-def antenna_parts(gnss, sd_scale: dict, attitude):
+def antenna_parts(gnss, attitude):
     """Blocks of the three-antenna solution: IMU position and attitude per epoch.
 
     ``attitude`` is a :class:`gino.alignment.AntennaAttitude`.  At its used epochs the
@@ -192,7 +186,7 @@ def antenna_parts(gnss, sd_scale: dict, attitude):
     for g in gnss:
         keep = ~np.isin(g.time_s, att.time_s)
         if keep.any():
-            parts += gnss_parts([g.select(keep)], sd_scale, False)
+            parts += gnss_parts([g.select(keep)], False)
     return parts
 
 

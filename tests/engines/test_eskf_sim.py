@@ -187,5 +187,3 @@ def test_bad_options_are_refused():
         eskf.run(_inputs(sim), _initial(sim), {"states": 18})
     with pytest.raises(Exception, match="outlier_test"):
         eskf.run(_inputs(sim), _initial(sim), {"outlier_test": "w-test"})
-    with pytest.raises(Exception, match="gnss_sd_scale"):
-        eskf.run(_inputs(sim), _initial(sim), {"gnss_sd_scale": {"fixed": 2.0}})

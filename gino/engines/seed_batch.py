@@ -1,0 +1,163 @@
+"""Engine ``seed-batch``: the thesis' batch ("geodetic") least-squares solution (§4.2).
+
+The state equations and observations of the decoupled attitude and position models
+(:mod:`.seed_model`, the same as ``seed-kalman``) for *all* epochs form one least-squares
+problem per model.  Its normal matrix is block tridiagonal; it is assembled without ever
+forming a dense matrix, factored by a block Cholesky decomposition, and the covariance
+blocks inside the band (each epoch's covariance and its cross-covariance with the next
+epoch, which a Kalman filter does not give) come from the Erisman-Tinney/Takahashi
+recursion (:mod:`gino.estimation.banded`).  Memory is ``2 N n^2`` floats for ``N`` epochs
+of ``n`` states: 5 h at 100 Hz needs about 4 GB for the position model.
+
+The attitude model is non-linear: Gauss-Newton iterations correct a nominal attitude
+(the gyros integrated and put back onto each antenna attitude) until the largest
+correction is below :data:`GN_TOLERANCE_RAD`.  The position model is linear apart from
+gravity, linearised with its gradient: two iterations.
+
+Reliability (§4.5): data snooping -- Baarda's w-test of the antenna attitudes and of the
+GNSS positions (per NED component) with the residual covariance from the in-band blocks;
+the worst component of each observation above the critical value is rejected and the
+solution re-adjusted, up to :data:`MAX_SNOOPING_ROUNDS` times.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from ..estimation import banded
+from ..progress import check_stop, report
+from ..result import Result
+from ..types import InitialState
+from .seed_inputs import (Epochs, antenna_attitude_obs, epochs_from_imu, gnss_obs,
+                          specific_force)
+from .seed_kalman import attitude_prior, position_prior, tilt_variance
+from .seed_model import N_ATT, N_POS, gyro_design
+from .seed_normals import (apply_attitude, attitude_nominal, attitude_normals,
+                           attitude_residuals, gnss_residuals, masked_weights,
+                           position_nominal, position_normals, snoop)
+from .seed_params import SeedParams, accel_error_sd, accel_variance, gyro_variance, seed_params
+from .seed_result import BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs, build_result
+
+NAME = "seed-batch"
+GN_TOLERANCE_RAD = 1e-9
+MAX_GN_ITERATIONS = 8
+POSITION_TOLERANCE_M = 1e-4
+MAX_POSITION_ITERATIONS = 3
+MAX_SNOOPING_ROUNDS = 3
+
+
+def _solve(diag, lower, rhs):
+    scale = banded.factor(diag, lower)
+    return banded.solve(diag, lower, scale, rhs), scale
+
+
+def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should_stop=None):
+    """Attitude by Gauss-Newton on the banded normal equations, with data snooping."""
+    n_ep = ep.time_s.size
+    q0, P0 = attitude_prior(initial, p)
+    R_gyro_inv = np.eye(3) / gyro_variance(p, float(np.median(ep.dt_s)))
+    q = attitude_nominal(ep.dt_s, ep.omega_m, q0, obs.k, obs.tau, obs.q_ib)
+    w = ep.omega_m.copy()
+    b = np.zeros((n_ep, 3))
+    diag = np.empty((n_ep, N_ATT, N_ATT))
+    lower = np.empty((n_ep - 1, N_ATT, N_ATT))
+    rhs = np.empty((n_ep, N_ATT))
+    keep = np.ones((obs.k.size, 3), bool)
+    P0_inv = np.linalg.inv(P0)
+    iterations = 0
+    w_stat = np.zeros((obs.k.size, 3))
+    for _round in range(MAX_SNOOPING_ROUNDS + 1):
+        obs_W = masked_weights(obs.R, keep)
+        for _ in range(MAX_GN_ITERATIONS):
+            attitude_normals(diag, lower, rhs, ep.dt_s, ep.omega_m, ep.has_next, q, w, b,
+                             q0, ep.omega_m[0], P0_inv, R_gyro_inv, gyro_design(), p.q_omega,
+                             p.sd_gyro_bias, p.tau_gyro_bias, obs.k, obs.tau, obs.q_ib, obs_W)
+            delta, scale = _solve(diag, lower, rhs)
+            iterations += 1
+            check_stop(should_stop)
+            if apply_attitude(q, w, b, delta) < GN_TOLERANCE_RAD:
+                break
+        banded.inband_covariance(diag, lower, scale)
+        e, Q_e = attitude_residuals(q, w, diag, obs.k, obs.tau, obs.q_ib, obs.R)
+        if p.critical <= 0 or obs.k.size == 0:
+            break
+        w_stat, new = snoop(e, obs.R, Q_e, keep, p.critical)
+        if new == 0:
+            break
+    sd = np.sqrt(np.maximum(np.diagonal(Q_e, axis1=1, axis2=2), 0.0)) if obs.k.size else e
+    tested = TestedObs(obs.time_s, np.zeros(obs.k.size, np.int64), e, sd, keep, w_stat,
+                       ("attitude",), BODY_AXES)
+    return AttitudeSolution(q, w, b, diag[:, 0:3, 0:3].copy()), tested, iterations
+
+
+def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
+                   should_stop=None):
+    """Position by least squares on the banded normal equations, with data snooping."""
+    n_ep = ep.time_s.size
+    a_m, R_am, C_eb = specific_force(ep, att.q_ib, att.omega, att.cov_theta,
+                                     accel_variance(p, ep.dt_s))
+    R_am_inv = np.ascontiguousarray(np.linalg.inv(R_am))
+    del R_am
+    obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
+    sd_b = accel_error_sd(p, tilt_variance(att.cov_theta))
+    prior, P0 = position_prior(initial, a_m[0], sd_b)
+    P0_inv = np.linalg.inv(P0)
+    s = position_nominal(ep.time_s, ep.dt_s, a_m, prior, obs.k, obs.tau, obs.z)
+    diag = np.empty((n_ep, N_POS, N_POS))
+    lower = np.empty((n_ep - 1, N_POS, N_POS))
+    rhs = np.empty((n_ep, N_POS))
+    keep = np.ones((obs.k.size, 3), bool)
+    w_stat = np.zeros((obs.k.size, 3))
+    iterations = 0
+    for _round in range(MAX_SNOOPING_ROUNDS + 1):
+        for _ in range(MAX_POSITION_ITERATIONS):
+            position_normals(diag, lower, rhs, ep.dt_s, a_m, R_am_inv, C_eb, ep.has_next, s,
+                             prior, P0_inv, p.q_accel, sd_b, p.tau_accel_error, obs.k,
+                             obs.tau, obs.z, obs.R, keep)
+            delta, scale = _solve(diag, lower, rhs)
+            s += delta
+            iterations += 1
+            check_stop(should_stop)
+            if np.max(np.abs(delta[:, 0:3])) < POSITION_TOLERANCE_M:
+                break
+        banded.inband_covariance(diag, lower, scale)
+        e, Q_e, R_n = gnss_residuals(s, diag, obs.k, obs.tau, obs.z, obs.R)
+        if p.critical <= 0 or obs.k.size == 0:
+            break
+        w_stat, new = snoop(e, R_n, Q_e, keep, p.critical)
+        if new == 0:
+            break
+    sd = np.sqrt(np.maximum(np.diagonal(Q_e, axis1=1, axis2=2), 0.0))
+    tested = TestedObs(obs.time_s, obs.antenna, e, sd, keep, w_stat, obs.names, NED)
+    sol = PositionSolution(s, diag[:, 0:3, 0:3].copy(), diag[:, 3:6, 3:6].copy())
+    return sol, tested, iterations, lower
+
+
+def run(inputs, initial: InitialState, processing: dict, progress=None,
+        should_stop=None) -> Result:
+    """Process a run with the batch least-squares solution."""
+    t_start = time.perf_counter()
+    ep = epochs_from_imu(inputs.imu, initial.time_s)
+    p = seed_params(inputs.error_model, processing, float(np.median(ep.dt_s)))
+    report(progress, 0.0, "batch attitude")
+    att_obs = antenna_attitude_obs(inputs, ep, processing)
+    att, att_tested, it_att = batch_attitude(ep, initial, p, att_obs, should_stop)
+    report(progress, 0.45, "batch position")
+    pos, gnss_tested, it_pos, cross = batch_position(ep, initial, p, inputs.gnss, att,
+                                                     should_stop)
+    report(progress, 0.9, "result")
+    # correlation of each epoch's position with the next one's (in-band blocks)
+    sd_x = np.sqrt(np.diagonal(pos.cov_pos, axis1=1, axis2=2))
+    corr_next = np.diagonal(cross[:, 0:3, 0:3], axis1=1, axis2=2) / (sd_x[1:] * sd_x[:-1])
+    summary = {"n_antenna_attitudes": int(att_obs.k.size), "attitude_iterations": it_att,
+               "position_iterations": it_pos,
+               "median_position_correlation_next": float(np.median(corr_next)),
+               "engine_time_s": round(time.perf_counter() - t_start, 3)}
+    del cross
+    result = build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested], "w-test",
+                          None, summary)
+    corr = np.vstack([corr_next, corr_next[-1:]])
+    return replace(result, series={**result.series, "position_corr_next": corr})

@@ -1,0 +1,271 @@
+"""Normal equations of the seed models for the batch solution (thesis §4.2), compiled.
+
+Every state equation and every observation of the run is linearised about a nominal
+trajectory and accumulated into the block-tridiagonal normal matrix of
+:mod:`gino.estimation.banded`; the unknowns are the corrections ``delta_k`` to the
+nominal (error coordinates of :mod:`.seed_model`), so the numbers stay small and the
+factorisation accurate.  The attitude part is non-linear and solved by Gauss-Newton
+iterations; the position part is linear apart from gravity, whose gradient is part of
+the linearisation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from ..earth import C_ne_kernel, ecef_to_llh_kernel
+from ..estimation.banded import add_observation, add_transition
+from ..estimation.dense import sandwich
+from ..estimation.outliers import w_statistics
+from ..rotation import quat_mult_kernel, rotvec_to_quat_kernel
+from .seed_model import (N_ATT, N_POS, accel_design, antenna_attitude_design,
+                         attitude_noise, attitude_predicted_error, attitude_step,
+                         attitude_transition, coriolis_coefficients, gnss_design,
+                         gravity_cache, position_noise, position_step, position_transition,
+                         rotation_residual)
+
+
+@numba.njit(cache=True)
+def _diag_inverse(Q):
+    W = np.zeros_like(Q)
+    for i in range(Q.shape[0]):
+        W[i, i] = 1.0 / Q[i, i]
+    return W
+
+
+@numba.njit(cache=True)
+def _masked_weight(R, keep):
+    """Weight of the kept components of an observation with covariance ``R``: the inverse
+    of the kept block, zero rows and columns for the rejected ones."""
+    m = R.shape[0]
+    W = np.zeros((m, m))
+    idx = np.flatnonzero(keep)
+    if idx.size == 0:
+        return W
+    Rs = np.empty((idx.size, idx.size))
+    for a in range(idx.size):
+        for c in range(idx.size):
+            Rs[a, c] = R[idx[a], idx[c]]
+    Ws = np.linalg.inv(Rs)
+    for a in range(idx.size):
+        for c in range(idx.size):
+            W[idx[a], idx[c]] = Ws[a, c]
+    return W
+
+
+# ----------------------------------------------------------------------------- attitude
+@numba.njit(cache=True)
+def attitude_nominal(dt, omega_m, q0, obs_k, obs_tau, obs_q):
+    """A first nominal attitude: the gyros integrated from ``q0``, put back onto each
+    measured antenna attitude (so that it never drifts far from the solution)."""
+    n_ep = dt.size
+    q = np.empty((n_ep, 4))
+    q[0] = q0
+    j = 0
+    for k in range(n_ep):
+        if k > 0:
+            q[k] = attitude_step(q[k - 1], omega_m[k - 1], dt[k - 1])
+        while j < obs_k.size and obs_k[j] == k:
+            q[k] = attitude_step(obs_q[j], omega_m[k], -obs_tau[j])
+            j += 1
+    return q
+
+
+@numba.njit(cache=True)
+def attitude_normals(diag, lower, rhs, dt, omega_m, has_next, q, w, b, prior_q, prior_w,
+                     P0_inv, R_gyro_inv, H_gyro, q_omega, sd_bg, tau_g, obs_k, obs_tau, obs_q,
+                     obs_W):
+    """Accumulate the attitude normal equations about the nominal ``q, w, b`` (in place)."""
+    n_ep = dt.size
+    diag[:] = 0.0
+    lower[:] = 0.0
+    rhs[:] = 0.0
+    r0 = np.zeros(N_ATT)
+    r0[0:3] = rotation_residual(q[0], prior_q)
+    r0[3:6] = prior_w - w[0]
+    r0[6:9] = -b[0]
+    add_observation(diag, rhs, 0, np.eye(N_ATT), P0_inv, r0)
+    for k in range(n_ep - 1):
+        h = dt[k]
+        phi = math.exp(-h / tau_g)
+        F = attitude_transition(w[k], h, phi)
+        W = _diag_inverse(attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi))
+        c = attitude_predicted_error(q[k], w[k], b[k], q[k + 1], w[k + 1], b[k + 1], h, phi)
+        add_transition(diag, lower, rhs, k, F, W, c)
+    for k in range(n_ep):
+        if has_next[k]:
+            add_observation(diag, rhs, k, H_gyro, R_gyro_inv, omega_m[k] - w[k] - b[k])
+    for j in range(obs_k.size):
+        k = obs_k[j]
+        z = rotation_residual(attitude_step(q[k], w[k], obs_tau[j]), obs_q[j])
+        add_observation(diag, rhs, k, antenna_attitude_design(w[k], obs_tau[j]), obs_W[j], z)
+
+
+@numba.njit(cache=True)
+def apply_attitude(q, w, b, delta):
+    """Correct the nominal by ``delta`` (N, 9) in place; returns max |theta| (rad)."""
+    worst = 0.0
+    for k in range(q.shape[0]):
+        q_new = quat_mult_kernel(q[k], rotvec_to_quat_kernel(delta[k, 0:3]))
+        q[k] = q_new / math.sqrt(np.sum(q_new * q_new))
+        w[k] += delta[k, 3:6]
+        b[k] += delta[k, 6:9]
+        for i in range(3):
+            worst = max(worst, abs(delta[k, i]))
+    return worst
+
+
+@numba.njit(cache=True)
+def attitude_residuals(q, w, cov, obs_k, obs_tau, obs_q, obs_R):
+    """Residuals (J, 3) of the antenna attitudes and their covariance ``R - H S H'``."""
+    n_obs = obs_k.size
+    e = np.empty((n_obs, 3))
+    Q_e = np.empty((n_obs, 3, 3))
+    for j in range(n_obs):
+        k = obs_k[j]
+        H = antenna_attitude_design(w[k], obs_tau[j])
+        e[j] = rotation_residual(attitude_step(q[k], w[k], obs_tau[j]), obs_q[j])
+        Q_e[j] = obs_R[j] - sandwich(H, cov[k])
+    return e, Q_e
+
+
+# ----------------------------------------------------------------------------- position
+@numba.njit(cache=True)
+def position_nominal(t, dt, a_m, s0, obs_k, obs_tau, obs_z):
+    """A first nominal ``[x, v, a, b]``: the GNSS positions interpolated linearly (the
+    closed-form propagation of ``a_m`` before the first and after the last one)."""
+    n_ep = t.size
+    s = np.zeros((n_ep, N_POS))
+    s[:, 6:9] = a_m
+    cache = np.zeros((5, 3))
+    n_obs = obs_k.size
+    if n_obs < 2:
+        s[0] = s0
+        for k in range(1, n_ep):
+            A, B = coriolis_coefficients(dt[k - 1])
+            g, _ = gravity_cache(s[k - 1, 0:3], cache)
+            s[k] = position_step(s[k - 1], A, B, g, 1.0)
+            s[k, 6:9] = a_m[k]
+        return s
+    t_obs = t[obs_k] + obs_tau
+    for i in range(3):
+        s[:, i] = np.interp(t, t_obs, obs_z[:, i])
+    for k in range(n_ep - 1):
+        s[k, 3:6] = (s[k + 1, 0:3] - s[k, 0:3]) / dt[k]
+    s[n_ep - 1, 3:6] = s[n_ep - 2, 3:6]
+    return s
+
+
+@numba.njit(cache=True)
+def _gnss_ned(s_k, g_k, z, R, tau):
+    """NED design, residual and weight of one GNSS observation at the state ``s_k``."""
+    lat, lon, _ = ecef_to_llh_kernel(s_k[0], s_k[1], s_k[2])
+    Cne = C_ne_kernel(lat, lon)
+    He = gnss_design(tau)
+    pred = He @ s_k + 0.5 * tau * tau * g_k
+    Rn = Cne @ R @ Cne.T
+    return Cne @ He, Cne @ (z - pred), Rn
+
+
+@numba.njit(cache=True)
+def position_normals(diag, lower, rhs, dt, a_m, R_am_inv, C_eb, has_next, s, prior, P0_inv,
+                     q_accel, sd_b, tau_b, obs_k, obs_tau, obs_z, obs_R, obs_keep):
+    """Accumulate the position normal equations about the nominal ``s`` (in place)."""
+    n_ep = dt.size
+    diag[:] = 0.0
+    lower[:] = 0.0
+    rhs[:] = 0.0
+    add_observation(diag, rhs, 0, np.eye(N_POS), P0_inv, prior - s[0])
+    cache = np.zeros((5, 3))
+    h_prev = -1.0
+    A = np.eye(6)
+    B = np.zeros((6, 3))
+    W = np.eye(N_POS)
+    phi = 1.0
+    for k in range(n_ep - 1):
+        h = dt[k]
+        g, refreshed = gravity_cache(s[k, 0:3], cache)
+        if h != h_prev:
+            h_prev = h
+            phi = math.exp(-h / tau_b)
+            A, B = coriolis_coefficients(h)
+            W = _diag_inverse(position_noise(math.sqrt(q_accel * h), sd_b, phi))
+        F = position_transition(A, B, cache[2:5], phi)
+        c = position_step(s[k], A, B, g, phi) - s[k + 1]
+        add_transition(diag, lower, rhs, k, F, W, c)
+    for k in range(n_ep):
+        if has_next[k]:
+            H = accel_design(C_eb[k])
+            add_observation(diag, rhs, k, H, R_am_inv[k], a_m[k] - H @ s[k])
+    for j in range(obs_k.size):
+        k = obs_k[j]
+        g, _ = gravity_cache(s[k, 0:3], cache)
+        Hn, en, Rn = _gnss_ned(s[k], g, obs_z[j], obs_R[j], obs_tau[j])
+        add_observation(diag, rhs, k, Hn, _masked_weight(Rn, obs_keep[j]), en)
+
+
+@numba.njit(cache=True)
+def gnss_residuals(s, cov, obs_k, obs_tau, obs_z, obs_R):
+    """NED residuals (J, 3), their covariance ``R - H S H'`` and ``R`` (J, 3, 3)."""
+    n_obs = obs_k.size
+    e = np.empty((n_obs, 3))
+    Q_e = np.empty((n_obs, 3, 3))
+    R_n = np.empty((n_obs, 3, 3))
+    cache = np.zeros((5, 3))
+    for j in range(n_obs):
+        k = obs_k[j]
+        g, _ = gravity_cache(s[k, 0:3], cache)
+        Hn, en, Rn = _gnss_ned(s[k], g, obs_z[j], obs_R[j], obs_tau[j])
+        e[j] = en
+        R_n[j] = Rn
+        Q_e[j] = Rn - sandwich(Hn, cov[k])
+    return e, Q_e, R_n
+
+
+# ----------------------------------------------------------------------------- snooping
+@numba.njit(cache=True)
+def snoop(e, R, Q_e, keep, critical):
+    """One round of data snooping over the observations (J, 3 components each).
+
+    Baarda's w-test of every kept component; in each observation whose largest ``|w|``
+    exceeds ``critical`` that component is rejected (``keep`` updated in place).
+    Returns the w values (J, 3) and the number of new rejections.
+    """
+    n_obs = e.shape[0]
+    w_all = np.zeros((n_obs, 3))
+    new = 0
+    for j in range(n_obs):
+        idx = np.flatnonzero(keep[j])
+        if idx.size == 0:
+            continue
+        w = w_statistics(e[j][idx], _sub(R[j], idx), _sub(Q_e[j], idx))
+        worst, i_worst = critical, -1
+        for a in range(idx.size):
+            w_all[j, idx[a]] = w[a]
+            if abs(w[a]) > worst:
+                worst, i_worst = abs(w[a]), idx[a]
+        if i_worst >= 0:
+            keep[j, i_worst] = False
+            new += 1
+    return w_all, new
+
+
+@numba.njit(cache=True)
+def _sub(M, idx):
+    out = np.empty((idx.size, idx.size))
+    for a in range(idx.size):
+        for c in range(idx.size):
+            out[a, c] = M[idx[a], idx[c]]
+    return out
+
+
+@numba.njit(cache=True)
+def masked_weights(R, keep):
+    """Weights (J, 3, 3) of observations with covariance ``R`` and kept components."""
+    W = np.empty_like(R)
+    for j in range(R.shape[0]):
+        W[j] = _masked_weight(R[j], keep[j])
+    return W
