@@ -60,17 +60,12 @@ def load_source(args):
 
 
 def read_xyz(accel_path, gyro_path):
-    """Raw rate ImuData from two 't x y z' text files with the same time column."""
-    from ..errors import FileFormatError
-    from ..io.table import scan_table
-    from ..types import ImuData
-    tables = [scan_table(p, ncols=4, what="t x y z") for p in (accel_path, gyro_path)]
-    a, g = (t.values for t in tables)
-    if a.shape != g.shape or not np.array_equal(a[:, 0], g[:, 0]):
-        raise FileFormatError(f"the time column differs from that of {accel_path} "
-                              "(accelerometer and gyro files must have the same epochs)",
-                              str(gyro_path))
-    return ImuData(a[:, 0], g[:, 1:4], a[:, 1:4], kind="rate", source=str(accel_path))
+    """Raw-count rate ImuData from two 't x y z' text files with the same epochs."""
+    from ..io.text import read_imu_csv
+    return read_imu_csv(accel_path, {"columns": ["time", "ax", "ay", "az"],
+                                     "gyro_file": str(gyro_path),
+                                     "gyro_columns": ["time", "gx", "gy", "gz"],
+                                     "accel_unit": "counts", "gyro_unit": "counts"}, kind="rate")
 
 
 def read_raw_imu(cfg):

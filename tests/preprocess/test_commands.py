@@ -137,3 +137,16 @@ def test_bad_inputs_exit_with_code_2(tmp_path, capsys):
     assert "exactly one input" in capsys.readouterr().err
     (tmp_path / "junk.txt").write_text("hello\n")
     assert main(["static", "--imu", str(tmp_path / "junk.txt")]) == 2
+
+
+def test_sync_json_contract_on_drive_0708(shared_data, tmp_path, capsys):
+    folder = shared_data / "rtklibexplorer_gnss_imu" / "drive_0708"
+    write_run({"imu": {"file": str(folder / "DERIVED_imu_1934_gpst_si.csv"), "format": "csv",
+                       "csv": {"columns": ["time", "ax", "ay", "az", "gx", "gy", "gz"],
+                               "time_format": "unix-gpst"}},
+               "gnss": [{"file": str(folder / "gnss_1934_sf.pos"), "format": "rtklib-pos"}]},
+              tmp_path / "drive.toml")
+    assert main(["sync", str(tmp_path / "drive.toml"), "--json"]) == 0
+    res = _json_line(capsys)
+    assert -0.15 < res["offset_s"] < 0.0
+    assert res["correlation"] > 0.99
