@@ -39,7 +39,7 @@ import numpy as np
 from .earth import OMEGA_E, C_en, ecef_to_llh_kernel, gravity_ecef_kernel, llh_to_ecef
 from .errors import InputError
 from .progress import ProgressFn, StopFn, check_stop, report
-from .rotation import quat_mult_kernel, quat_to_dcm_kernel, rotvec_to_quat_kernel
+from .rotation import quat_mult_kernel, rotvec_to_quat_kernel
 from .types import ImuData, InitialState, Trajectory
 
 _TWO_W = 2.0 * OMEGA_E
@@ -176,6 +176,21 @@ def _cross(a, b):
 
 
 @numba.njit(cache=True)
+def rotate_kernel(q, v):
+    """``C(q) @ v`` for a scalar-last unit quaternion, without forming the DCM."""
+    x, y, z, w = q[0], q[1], q[2], q[3]
+    # v + 2 w (u x v) + 2 u x (u x v), u = (x, y, z)
+    tx = 2.0 * (y * v[2] - z * v[1])
+    ty = 2.0 * (z * v[0] - x * v[2])
+    tz = 2.0 * (x * v[1] - y * v[0])
+    out = np.empty(3)
+    out[0] = v[0] + w * tx + y * tz - z * ty
+    out[1] = v[1] + w * ty + z * tx - x * tz
+    out[2] = v[2] + w * tz + x * ty - y * tx
+    return out
+
+
+@numba.njit(cache=True)
 def _normalise(q):
     n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
     return q / n
@@ -216,7 +231,7 @@ def increments_kernel(dtheta, dvel, dtheta_prev, dvel_prev, compensate):
                 + (_cross(dtheta_prev, dvel) + _cross(dvel_prev, dtheta)) / 12.0)
     else:
         dphi = dtheta.copy()
-        dv_b = quat_to_dcm_kernel(rotvec_to_quat_kernel(0.5 * dtheta)) @ dvel
+        dv_b = rotate_kernel(rotvec_to_quat_kernel(0.5 * dtheta), dvel)
     return dphi, dv_b
 
 
@@ -237,7 +252,7 @@ def strapdown_step_kernel(pos_e, vel_e, q_ib, t_rel, dphi, dv_b, dt):
     (pos_e, vel_e, q_ib) at ``t_rel + dt``, new arrays; ``C_eb = C_ei(t_rel + dt) C_ib``
     (:func:`q_eb_kernel`).
     """
-    dv_i = quat_to_dcm_kernel(q_ib) @ dv_b
+    dv_i = rotate_kernel(q_ib, dv_b)
     q_new = _normalise(quat_mult_kernel(q_ib, rotvec_to_quat_kernel(dphi)))
     wt = OMEGA_E * (t_rel + 0.5 * dt)
     c, s = math.cos(wt), math.sin(wt)
@@ -265,7 +280,7 @@ def navigation_state_kernel(pos_e, vel_e, q_ib, t_rel):
     q_nb = quat_mult_kernel(_conj(q_en), q_eb_kernel(q_ib, t_rel))
     if q_nb[3] < 0.0:
         q_nb = -q_nb
-    vel_n = quat_to_dcm_kernel(q_en).T @ vel_e
+    vel_n = rotate_kernel(_conj(q_en), vel_e)
     llh = np.empty(3)
     llh[0], llh[1], llh[2] = lat, lon, h
     return llh, vel_n, q_nb
