@@ -42,9 +42,9 @@ from .seed_params import SeedParams, accel_error_sd, accel_variance, gyro_varian
 from .seed_result import BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs, build_result
 
 NAME = "seed-batch"
-GN_TOLERANCE_RAD = 1e-9
+GN_TOLERANCE_RAD = 1e-7
 MAX_GN_ITERATIONS = 8
-POSITION_TOLERANCE_M = 1e-4
+POSITION_TOLERANCE_M = 1e-3
 MAX_POSITION_ITERATIONS = 3
 MAX_SNOOPING_ROUNDS = 3
 

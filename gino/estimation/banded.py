@@ -24,72 +24,31 @@ import numba
 import numpy as np
 
 from ..errors import ProcessingError
+from .dense import chol_lower as _chol_lower
+from .dense import matmul, matvec
+from .dense import lower_solve as _lower_solve
+from .dense import upper_solve as _upper_solve
 
 
 @numba.njit(cache=True)
 def add_transition(diag, lower, rhs, k, F, W, r):
     """Add the state equation ``x_{k+1} - F x_k = r`` with weight ``W = Q^-1``."""
-    WF = W @ F
-    diag[k] += F.T @ WF
+    WF = matmul(W, F)
+    Ft = np.ascontiguousarray(F.T)
+    diag[k] += matmul(Ft, WF)
     diag[k + 1] += W
     lower[k] -= WF
-    Wr = W @ r
-    rhs[k] -= F.T @ Wr
+    Wr = matvec(W, r)
+    rhs[k] -= matvec(Ft, Wr)
     rhs[k + 1] += Wr
 
 
 @numba.njit(cache=True)
 def add_observation(diag, rhs, k, H, W, z):
     """Add the observation ``z = H x_k`` with weight ``W = R^-1``."""
-    HtW = H.T @ W
-    diag[k] += HtW @ H
-    rhs[k] += HtW @ z
-
-
-@numba.njit(cache=True)
-def _chol_lower(A, out):
-    """Cholesky factor of the SPD block ``A`` into ``out``; False if not positive."""
-    n = A.shape[0]
-    for j in range(n):
-        s = A[j, j]
-        for m in range(j):
-            s -= out[j, m] * out[j, m]
-        if not s > 0.0:
-            return False
-        d = math.sqrt(s)
-        out[j, j] = d
-        for i in range(j + 1, n):
-            t = A[i, j]
-            for m in range(j):
-                t -= out[i, m] * out[j, m]
-            out[i, j] = t / d
-        for i in range(j):
-            out[i, j] = 0.0
-    return True
-
-
-@numba.njit(cache=True)
-def _lower_solve(G, B):
-    """``G^-1 B`` for lower-triangular ``G``, in place on ``B`` (n, m)."""
-    n = G.shape[0]
-    for c in range(B.shape[1]):
-        for i in range(n):
-            t = B[i, c]
-            for m in range(i):
-                t -= G[i, m] * B[m, c]
-            B[i, c] = t / G[i, i]
-
-
-@numba.njit(cache=True)
-def _upper_solve(G, B):
-    """``G'^-1 B`` for lower-triangular ``G``, in place on ``B`` (n, m)."""
-    n = G.shape[0]
-    for c in range(B.shape[1]):
-        for i in range(n - 1, -1, -1):
-            t = B[i, c]
-            for m in range(i + 1, n):
-                t -= G[m, i] * B[m, c]
-            B[i, c] = t / G[i, i]
+    HtW = matmul(np.ascontiguousarray(H.T), W)
+    diag[k] += matmul(HtW, H)
+    rhs[k] += matvec(HtW, z)
 
 
 @numba.njit(cache=True)

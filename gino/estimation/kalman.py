@@ -7,14 +7,16 @@ The functions work on one epoch of a linear(ised) state-space model
 
 and are numba-compiled so that the engines' per-epoch loops call them directly; they are
 equally callable from Python.  Every function returns new arrays and leaves its inputs
-untouched.  The updates use the Joseph form so that covariances stay symmetric and
-positive definite over hundreds of thousands of epochs.
+untouched.  Products skip the zeros of the (sparse) transition and design matrices and
+the covariances are kept exactly symmetric.
 """
 
 from __future__ import annotations
 
 import numba
 import numpy as np
+
+from .dense import matmul, matvec, sandwich, spd_solve
 
 
 @numba.njit(cache=True)
@@ -26,12 +28,12 @@ def symmetrise(P):
 @numba.njit(cache=True)
 def predict(x, P, F, Q, d):
     """Time update: ``F x + d`` and ``F P F' + Q``."""
-    return F @ x + d, symmetrise(F @ P @ F.T + Q)
+    return matvec(F, x) + d, sandwich(F, P) + Q
 
 
 @numba.njit(cache=True)
 def correct(x, P, z, H, R):
-    """Measurement update (Joseph form).
+    """Measurement update ``P - P H' S^-1 H P``, kept symmetric.
 
     Returns
     -------
@@ -39,13 +41,22 @@ def correct(x, P, z, H, R):
     v : (m,) innovation ``z - H x``
     S : (m, m) innovation covariance ``H P H' + R``
     """
-    v = z - H @ x
-    PHt = P @ H.T
-    S = symmetrise(H @ PHt + R)
-    K = np.linalg.solve(S, PHt.T).T
-    IKH = np.eye(P.shape[0]) - K @ H
-    P_new = symmetrise(IKH @ P @ IKH.T + K @ R @ K.T)
-    return x + K @ v, P_new, v, S
+    v = z - matvec(H, x)
+    HP = matmul(H, P)                      # = (P H')'
+    S = matmul(H, np.ascontiguousarray(HP.T)) + R
+    S = symmetrise(S)
+    Kt = spd_solve(S, HP)                  # K' = S^-1 H P
+    n = P.shape[0]
+    x_new = x + matvec(np.ascontiguousarray(Kt.T), v)
+    P_new = np.empty((n, n))
+    for i in range(n):
+        for j in range(i + 1):
+            t = P[i, j]
+            for a in range(v.size):
+                t -= HP[a, i] * Kt[a, j]
+            P_new[i, j] = t
+            P_new[j, i] = t
+    return x_new, P_new, v, S
 
 
 @numba.njit(cache=True)
@@ -64,11 +75,12 @@ def rts_step(x_f, P_f, x_p_next, P_p_next, x_s_next, P_s_next, F_next):
     x_s, P_s : smoothed state and covariance at k
     C_s : (n, n) smoothed cross-covariance ``cov(x_{k+1}, x_k)``
     """
-    # J = P_f F' P_p^-1, through a solve with the symmetric P_p
-    J = np.linalg.solve(P_p_next, F_next @ P_f).T
-    x_s = x_f + J @ (x_s_next - x_p_next)
-    P_s = symmetrise(P_f + J @ (P_s_next - P_p_next) @ J.T)
-    return x_s, P_s, P_s_next @ J.T
+    # J' = P_p^-1 F P_f, through a Cholesky solve with the symmetric P_p
+    Jt = spd_solve(P_p_next, matmul(F_next, P_f))
+    J = np.ascontiguousarray(Jt.T)
+    x_s = x_f + matvec(J, x_s_next - x_p_next)
+    P_s = P_f + sandwich(J, P_s_next - P_p_next)
+    return x_s, P_s, matmul(P_s_next, Jt)
 
 
 def rts_smooth(x_f, P_f, x_p, P_p, F):

@@ -1,0 +1,123 @@
+"""Small dense kernels for the compiled per-epoch loops.
+
+numba's ``@`` and ``np.linalg`` go through BLAS/LAPACK with an allocation and a call for
+every product, which dominates for the 3x3 to 12x12 matrices of the engines.  These loops
+are cheaper and skip the zeros of sparse transition matrices.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def chol_lower(A, out):
+    """Cholesky factor of the SPD block ``A`` into ``out``; False if not positive."""
+    n = A.shape[0]
+    for j in range(n):
+        s = A[j, j]
+        for m in range(j):
+            s -= out[j, m] * out[j, m]
+        if not s > 0.0:
+            return False
+        d = math.sqrt(s)
+        out[j, j] = d
+        for i in range(j + 1, n):
+            t = A[i, j]
+            for m in range(j):
+                t -= out[i, m] * out[j, m]
+            out[i, j] = t / d
+        for i in range(j):
+            out[i, j] = 0.0
+    return True
+
+
+@numba.njit(cache=True)
+def lower_solve(G, B):
+    """``G^-1 B`` for lower-triangular ``G``, in place on ``B`` (n, m)."""
+    n = G.shape[0]
+    for c in range(B.shape[1]):
+        for i in range(n):
+            t = B[i, c]
+            for m in range(i):
+                t -= G[i, m] * B[m, c]
+            B[i, c] = t / G[i, i]
+
+
+@numba.njit(cache=True)
+def upper_solve(G, B):
+    """``G'^-1 B`` for lower-triangular ``G``, in place on ``B`` (n, m)."""
+    n = G.shape[0]
+    for c in range(B.shape[1]):
+        for i in range(n - 1, -1, -1):
+            t = B[i, c]
+            for m in range(i + 1, n):
+                t -= G[m, i] * B[m, c]
+            B[i, c] = t / G[i, i]
+
+
+@numba.njit(cache=True)
+def sandwich(F, P):
+    """``F P F'`` (symmetric), skipping the zeros of ``F`` (n, m)."""
+    n, m = F.shape
+    FP = np.zeros((n, m))
+    for i in range(n):
+        for a in range(m):
+            f = F[i, a]
+            if f != 0.0:
+                for j in range(m):
+                    FP[i, j] += f * P[a, j]
+    out = np.zeros((n, n))
+    for i in range(n):
+        for j in range(i + 1):
+            t = 0.0
+            for a in range(m):
+                f = F[j, a]
+                if f != 0.0:
+                    t += FP[i, a] * f
+            out[i, j] = t
+            out[j, i] = t
+    return out
+
+
+@numba.njit(cache=True)
+def matmul(A, B):
+    """``A B``, skipping the zeros of ``A``."""
+    n, m = A.shape
+    out = np.zeros((n, B.shape[1]))
+    for i in range(n):
+        for a in range(m):
+            f = A[i, a]
+            if f != 0.0:
+                for j in range(B.shape[1]):
+                    out[i, j] += f * B[a, j]
+    return out
+
+
+@numba.njit(cache=True)
+def matvec(A, x):
+    """``A x``."""
+    n, m = A.shape
+    out = np.zeros(n)
+    for i in range(n):
+        t = 0.0
+        for a in range(m):
+            t += A[i, a] * x[a]
+        out[i] = t
+    return out
+
+
+@numba.njit(cache=True)
+def spd_solve(A, B):
+    """``A^-1 B`` for symmetric positive definite ``A`` (n, n) and ``B`` (n, m)."""
+    n = A.shape[0]
+    G = np.empty((n, n))
+    if not chol_lower(A, G):
+        return np.linalg.solve(A, B)
+    X = B.copy()
+    lower_solve(G, X)
+    upper_solve(G, X)
+    return X
