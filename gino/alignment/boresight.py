@@ -8,11 +8,12 @@ the IMU origin with attitude (a previous ``gino process`` result or a reference)
 
 * lever arm of antenna ``j``: ``d_k = C_ne (p_jk - p_imu,k) = C_nb,k l_j + e_k`` with
   ``cov(e_k) = S_ant,k + S_traj,k``; turns make every component observable.  The sigma is
-  the formal one scaled by the a-posteriori variance factor when that exceeds 1;
+  the formal one scaled by the a-posteriori variance factor when that exceeds 1 and by the
+  time correlation of the residuals (:func:`.wahba.ar1_inflation`);
 * boresight: at each epoch where every antenna has a solution, ``C_bv,k = C_bn,k C_nv,k``
   with ``C_nv`` the three-antenna attitude (:mod:`.antennas`); the rotations are averaged by
   :func:`.wahba.mean_rotation` with the per-epoch covariance ``C_bn (P_ant + P_traj) C_nb``
-  (body frame), with the same variance-factor scaling.
+  (body frame), with the same scalings.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from ..errors import AlignmentError
 from ..rotation import rotation_to_rpy
 from ..types import Trajectory
 from .antennas import three_antenna_attitude
-from .wahba import euler_jacobian, mean_rotation, rpy_covariance
+from .wahba import ar1_inflation, euler_jacobian, mean_rotation, rpy_covariance
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,7 +116,7 @@ def lever_arm_ls(gnss, traj: Trajectory) -> tuple[np.ndarray, np.ndarray, int, f
     lever = np.linalg.solve(N, u)
     e = d - C_nb @ lever
     chi2 = float(np.sum(e * e * Winv))
-    cov = np.linalg.inv(N) * _variance_factor(chi2, 3 * len(g) - 3)
+    cov = np.linalg.inv(N) * _variance_factor(chi2, 3 * len(g) - 3) * ar1_inflation(e)
     return lever, np.sqrt(np.diag(cov)), len(g), float(np.sqrt(np.mean(e * e)))
 
 

@@ -126,13 +126,32 @@ def rpy_covariance(cov_theta_n: np.ndarray, rpy: np.ndarray) -> np.ndarray:
     return Einv @ cov_theta_n @ np.swapaxes(Einv, -1, -2)
 
 
+def ar1_inflation(residuals: np.ndarray) -> float:
+    """Variance inflation of a mean of time-correlated residuals (>= 1).
+
+    GNSS errors are correlated from epoch to epoch, so ``n`` epochs carry fewer than ``n``
+    independent errors.  With the lag-one autocorrelation ``rho`` of the residual series
+    (largest over the components) an AR(1) process has ``n (1 - rho) / (1 + rho)``
+    effectively independent samples; the variance of the mean grows by ``(1 + rho) / (1 - rho)``.
+    """
+    r = np.asarray(residuals, dtype=np.float64).reshape(len(residuals), -1)
+    if r.shape[0] < 3:
+        return 1.0
+    r = r - r.mean(axis=0)
+    den = np.sum(r * r, axis=0)
+    rho = np.sum(r[1:] * r[:-1], axis=0) / np.where(den > 0, den, 1.0)
+    rho = float(np.clip(np.max(rho), 0.0, 0.99))
+    return (1.0 + rho) / (1.0 - rho)
+
+
 def mean_rotation(C_k: np.ndarray, P_k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Information-weighted mean of rotations with small independent errors.
 
     ``C_k = (I + [delta_k x]) C`` with ``cov(delta_k) = P_k`` (left perturbations).  The
     chordal mean (Davenport on ``sum_k C_k``) is refined by the weighted mean of the residual
     rotations; its covariance ``(sum P_k^-1)^-1`` is scaled by the a-posteriori variance
-    factor when the scatter exceeds the ``P_k``.
+    factor when the scatter exceeds the ``P_k``, and by :func:`ar1_inflation` of the residual
+    series (``C_k`` in time order).
 
     Parameters
     ----------
@@ -153,4 +172,5 @@ def mean_rotation(C_k: np.ndarray, P_k: np.ndarray) -> tuple[np.ndarray, np.ndar
     chi2 = float(np.einsum("na,nab,nb->", r, Pinv, r))
     dof = 3 * len(C_k) - 3
     factor = max(1.0, chi2 / dof) if dof > 0 else 1.0
+    factor *= ar1_inflation(r)
     return (Rotation.from_rotvec(mean) * C0).as_matrix(), np.linalg.inv(info) * factor
