@@ -53,7 +53,7 @@ def align(inputs, run, progress: ProgressFn = None, should_stop: StopFn = None) 
         see); the message says why and what to use instead.
     """
     cfg = run.alignment
-    method = cfg.get("method", "given")
+    method = cfg.get("method", "static-coarse")   # the run-file default
     check_stop(should_stop)
     report_progress(progress, 0.0, f"alignment: {method}")
     if method == "given":
