@@ -173,19 +173,21 @@ def sync_course(imu: ImuData, gnss: GnssData, max_lag_s: float = 1.0,
     dt_gnss = float(np.median(np.diff(t)))
     # the course rate is a central difference over two GNSS intervals (a 2-interval boxcar of
     # the true rate): smooth the gyros alike
-    n = int(round(2.0 * dt_gnss * imu.rate_hz))
-    gyro, _ = imu.rates()
-    if n > 1:
-        gyro = zero_phase_fir(gyro, moving_average_taps(n))
-    yaw = vertical_rate(imu)
-    if n > 1:
-        yaw = zero_phase_fir(yaw, moving_average_taps(n))
+    yaw = vertical_rate(imu, smooth_s=2.0 * dt_gnss)
     signal = f"gyro heading rate vs course rate of {gnss.name}"
     t_imu = _sample_centres(imu)
     res = estimate_offset(t, rate, t_imu, yaw, max_lag_s, signal=signal)
     lever = gnss.lever_arm_b
     if not lever_arm or not np.any(lever[[0, 2]]):
         return res
+    # a reported velocity holds the lever term of about its epoch (receivers smooth it over
+    # roughly an interval): one-interval mean of the gyros, the central difference below
+    # smooths it as it smooths the course; velocities differenced from positions are
+    # already a two-interval mean, so smooth the gyros alike
+    gyro, _ = imu.rates()
+    n = int(round((1.0 if gnss.vel_ned_mps is not None else 2.0) * dt_gnss * imu.rate_hz))
+    if n > 1:
+        gyro = zero_phase_fir(gyro, moving_average_taps(n))
     w = np.column_stack([np.interp(t - res.offset_s, t_imu, gyro[:, k]) for k in (0, 2)])
     side = w[:, 1] * lever[0] - w[:, 0] * lever[2]
     with np.errstate(invalid="ignore", divide="ignore"):
