@@ -178,19 +178,30 @@ def _time(buf, i, n, pow10):
     return h * 3600.0 + m * 60.0 + s, i, True
 
 
-@numba.njit(cache=True, nogil=True)
-def count_lines(buf, pos, stop):
-    """Number of newline bytes in ``buf[pos:stop]``."""
-    k = 0
-    for i in range(pos, stop):
-        if buf[i] == 10:
-            k += 1
-    return k
+@numba.njit(cache=True)
+def row_lines(buf, pos, stop, first_line, comment, rows):
+    """1-based line of each of the first ``rows`` data rows of ``buf[pos:stop]`` (lines
+    that are neither blank nor comments)."""
+    out = np.empty(rows, np.int64)
+    line = first_line
+    r = 0
+    while pos < stop and r < rows:
+        i = pos
+        while i < stop and _is_space(buf[i]):
+            i += 1
+        if i < stop and buf[i] != 10 and buf[i] != comment:
+            out[r] = line
+            r += 1
+        while i < stop and buf[i] != 10:
+            i += 1
+        pos = i + 1
+        line += 1
+    return out[:r]
 
 
 @numba.njit(cache=True, nogil=True)
-def scan(buf, pos, stop, first_line, ncols, types, delim, comment, out, line_no,
-         row_pos, inexact):
+def scan(buf, pos, stop, first_line, ncols, types, delim, comment, out, lossy_row,
+         lossy_pos):
     """Parse lines of ``buf[pos:stop]`` into ``out``.
 
     Parameters
@@ -207,19 +218,27 @@ def scan(buf, pos, stop, first_line, ncols, types, delim, comment, out, line_no,
         Field separator byte, 0 for runs of spaces/tabs.
     comment : int
         Lines whose first non-blank byte is this are skipped (-1 = none).
-    out : (rows, ncols) float64, line_no, row_pos : (rows,) int64, inexact : (rows,) bool
-        Outputs: values, 1-based line number and byte offset of each row, and rows to re-read.
+    out : (rows, ncols) float64
+        The values.
+    lossy_row, lossy_pos : (rows,) int64
+        Rows to re-read exactly (numbers outside the fast path) and their byte offsets;
+        only the first ``n_lossy`` are written.
 
     Returns
     -------
-    (rows, status, line, column, extra, offset)
+    (rows, status, line, column, extra, offset, n_lossy, gapped)
         ``status`` is OK or an error code; ``line``/``column`` (1-based) locate the error,
-        ``extra`` is the number of fields found (E_NCOLS), ``offset`` the error's byte.
+        ``extra`` is the number of fields found (E_NCOLS), ``offset`` the error's byte;
+        on success ``line`` is the line after the last one.  ``gapped`` is True when blank
+        or comment lines lie between data rows (row ``k`` is then not on line
+        ``first_line + k``).
     """
     pow10 = _POW10
     n = stop
     row = 0
     line = first_line
+    n_lossy = 0
+    gapped = False
     while pos < n:
         while pos < n and _is_space(buf[pos]):
             pos += 1
@@ -229,15 +248,17 @@ def scan(buf, pos, stop, first_line, ncols, types, delim, comment, out, line_no,
         if c == 10:
             pos += 1
             line += 1
+            gapped = True
             continue
         if c == comment:
             while pos < n and buf[pos] != 10:
                 pos += 1
             pos += 1
             line += 1
+            gapped = True
             continue
         if row >= out.shape[0]:
-            return row, E_NCOLS, line, 0, -1, pos  # more rows than newlines: impossible
+            return row, E_NCOLS, line, 0, -1, pos, n_lossy, gapped
         line_start = pos
         col = 0
         lossy = False
@@ -246,7 +267,7 @@ def scan(buf, pos, stop, first_line, ncols, types, delim, comment, out, line_no,
             if pos >= n or buf[pos] == 10:
                 break
             if delim != 0 and buf[pos] == delim:
-                return row, E_EMPTY, line, col + 1, 0, pos
+                return row, E_EMPTY, line, col + 1, 0, pos, n_lossy, gapped
             if col >= ncols:
                 # count the surplus fields for the message
                 extra = col
@@ -258,7 +279,7 @@ def scan(buf, pos, stop, first_line, ncols, types, delim, comment, out, line_no,
                     while pos < n and buf[pos] != 10 and (
                             _is_space(buf[pos]) or (delim != 0 and buf[pos] == delim)):
                         pos += 1
-                return row, E_NCOLS, line, col + 1, extra, line_start
+                return row, E_NCOLS, line, col + 1, extra, line_start, n_lossy, gapped
             t = types[col]
             start = pos
             if t == T_NUMBER or t == T_NUMBER_OR_NAN:
@@ -267,7 +288,7 @@ def scan(buf, pos, stop, first_line, ncols, types, delim, comment, out, line_no,
                     if t == T_NUMBER_OR_NAN and _is_nan(buf, start, n):
                         v, pos = np.nan, start + 3
                     else:
-                        return row, E_NUMBER, line, col + 1, 0, start
+                        return row, E_NUMBER, line, col + 1, 0, start, n_lossy, gapped
                 if st == 1:
                     lossy = True
             elif t == T_SKIP:
@@ -279,18 +300,18 @@ def scan(buf, pos, stop, first_line, ncols, types, delim, comment, out, line_no,
             elif t == T_DATE:
                 v, pos, good = _date(buf, pos, n)
                 if not good:
-                    return row, E_DATE, line, col + 1, 0, start
+                    return row, E_DATE, line, col + 1, 0, start, n_lossy, gapped
             elif t == T_TIME:
                 v, pos, good = _time(buf, pos, n, pow10)
                 if not good:
-                    return row, E_TIME, line, col + 1, 0, start
+                    return row, E_TIME, line, col + 1, 0, start, n_lossy, gapped
             else:
                 v, pos, good = _date(buf, pos, n)
                 if not good or pos >= n or (buf[pos] != 84 and buf[pos] != 32):
-                    return row, E_DATE, line, col + 1, 0, start
+                    return row, E_DATE, line, col + 1, 0, start, n_lossy, gapped
                 s, pos, good = _time(buf, pos + 1, n, pow10)
                 if not good:
-                    return row, E_TIME, line, col + 1, 0, start
+                    return row, E_TIME, line, col + 1, 0, start, n_lossy, gapped
                 v += s
                 if pos < n and buf[pos] == 90:
                     pos += 1
@@ -299,25 +320,27 @@ def scan(buf, pos, stop, first_line, ncols, types, delim, comment, out, line_no,
                 c = buf[pos]
                 if not (c == 10 or _is_space(c) or (delim != 0 and c == delim)):
                     return row, (E_NUMBER if t == T_NUMBER or t == T_NUMBER_OR_NAN else
-                                 (E_TIME if t == T_TIME else E_DATE)), line, col + 1, 0, start
+                                 (E_TIME if t == T_TIME else E_DATE)), line, col + 1, 0, start, \
+                        n_lossy, gapped
             out[row, col] = v
             col += 1
             while pos < n and _is_space(buf[pos]):
                 pos += 1
             if delim != 0 and pos < n and buf[pos] != 10:
                 if buf[pos] != delim:
-                    return row, E_NUMBER, line, col, 0, start
+                    return row, E_NUMBER, line, col, 0, start, n_lossy, gapped
                 pos += 1
                 while pos < n and _is_space(buf[pos]):
                     pos += 1
                 if pos >= n or buf[pos] == 10:
                     break  # a trailing separator is tolerated
         if col != ncols:
-            return row, E_NCOLS, line, col + 1, col, line_start
-        line_no[row] = line
-        row_pos[row] = line_start
-        inexact[row] = lossy
+            return row, E_NCOLS, line, col + 1, col, line_start, n_lossy, gapped
+        if lossy:
+            lossy_row[n_lossy] = row
+            lossy_pos[n_lossy] = line_start
+            n_lossy += 1
         row += 1
         pos += 1
         line += 1
-    return row, OK, line, 0, 0, pos
+    return row, OK, line, 0, 0, pos, n_lossy, gapped

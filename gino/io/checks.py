@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 
+import numba
 import numpy as np
 
 from ..errors import FileFormatError, InputError
@@ -158,13 +159,31 @@ def check_positive(values: np.ndarray, path: str, line_no=None, names=(), column
             f"the epoch completely", path, _line(line_no, r), col)
 
 
-def repeated_samples(values: np.ndarray) -> np.ndarray:
-    """Mask of rows identical to the previous row (all columns)."""
-    v = np.asarray(values)
-    rep = np.zeros(v.shape[0], bool)
-    if v.shape[0] > 1:
-        rep[1:] = np.all(v[1:] == v[:-1], axis=1)
-    return rep
+@numba.njit(cache=True, nogil=True)
+def _repeats(values, first_col):
+    n, k = values.shape
+    count = 0
+    first = -1
+    for r in range(1, n):
+        same = True
+        for c in range(first_col, k):
+            if values[r, c] != values[r - 1, c]:
+                same = False
+                break
+        if same:
+            count += 1
+            if first < 0:
+                first = r
+    return count, first
+
+
+def repeated_samples(values: np.ndarray, first_col: int = 0) -> tuple[int, int]:
+    """Number of rows identical to the previous row in columns ``first_col:`` and the
+    index of the first (-1 when none)."""
+    v = np.ascontiguousarray(values, dtype=np.float64)
+    if v.ndim != 2 or v.shape[0] < 2:
+        return 0, -1
+    return _repeats(v, first_col)
 
 
 # ----------------------------------------------------------------------------- IMU units

@@ -48,24 +48,31 @@ def read_imu(path, report: LoadReport | None = None) -> ImuData:
     tab = scan_table(path, ncols=7, delimiter="whitespace", header="no",
                      what="t dtheta_x dtheta_y dtheta_z dvel_x dvel_y dvel_z")
     return imu_from_table(tab.values[:, 0], tab.values[:, 1:4], tab.values[:, 4:7],
-                          "increment", tab.path, tab.line_no, rep)
+                          "increment", tab.path, tab.line_no, rep, table=tab.values)
 
 
 def imu_from_table(t, gyro, accel, kind, path, line_no, report: LoadReport,
-                   temperature=None) -> ImuData:
-    """ImuData from columns already in SI, after the time checks."""
+                   temperature=None, table=None) -> ImuData:
+    """ImuData from columns already in SI, after the time checks.
+
+    ``table``, when given, is the (n, 7) array ``t gyro accel`` the columns are views of
+    (saves a copy in the repeated-sample check).
+    """
     keep = check_time(t, path, line_no, report, what="IMU epochs")
     if not keep.all():
         t, gyro, accel = t[keep], gyro[keep], accel[keep]
         temperature = None if temperature is None else temperature[keep]
         line_no = line_no[keep]
+        table = None
     if t.size < 2:
         raise FileFormatError(f"holds {t.size} IMU epoch(s); at least 2 are needed", path)
-    rep = repeated_samples(np.column_stack((gyro, accel)))
-    k = int(rep.sum())
+    if table is None:
+        k, first = repeated_samples(np.column_stack((gyro, accel)))
+    else:
+        k, first = repeated_samples(table, 1)
     if k > 0.01 * t.size:
         report.warn(f"{k} samples ({100 * k / t.size:.0f} %) repeat the previous sample "
-                    f"exactly (first on line {int(line_no[np.argmax(rep)])}): the sensor "
+                    f"exactly (first on line {int(line_no[first])}): the sensor "
                     f"updates more slowly than it is logged")
     return ImuData(time_s=t, gyro=gyro, accel=accel, kind=kind, temperature_c=temperature,
                    source=str(path))

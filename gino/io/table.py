@@ -8,7 +8,9 @@ row, so later checks can name lines too.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -32,21 +34,29 @@ class Table:
     values : (n, k) float64
         One row per data line.  Dates are seconds from the GPS epoch (1980-01-06) to the
         day's midnight, times of day seconds since midnight.
-    line_no : (n,) int64
-        1-based file line of each row.
     names : tuple of str
         Column names from a header line, or empty.
     path : str
         The file, for messages.
+    line_no : (n,) int64
+        1-based file line of each row (computed when first asked for).
     """
 
     values: np.ndarray
-    line_no: np.ndarray
     names: tuple[str, ...]
     path: str
+    _lines: tuple = ()
 
     def __len__(self) -> int:
         return self.values.shape[0]
+
+    @cached_property
+    def line_no(self) -> np.ndarray:
+        first, gapped, data, pos, stop, comment = self._lines
+        n = len(self)
+        if not gapped:
+            return first + np.arange(n, dtype=np.int64)
+        return _scan.row_lines(np.frombuffer(data, np.uint8), pos, stop, first, comment, n)
 
     def fail(self, message: str, row: int | None = None, column: int | None = None):
         """Raise a FileFormatError at ``row`` (index into ``values``) and 1-based column."""
@@ -103,11 +113,15 @@ def split_fields(line: str, delimiter: str) -> list[str]:
     return fields
 
 
-def _looks_numeric(field: str) -> bool:
+_DATE_OR_TIME = re.compile(r"^(\d{4}[/-]\d|\d{1,2}:\d)")
+
+
+def looks_numeric(field: str) -> bool:
+    """A number, a date (``yyyy/mm/...``) or a time (``hh:mm...``)."""
     try:
         float(field)
     except ValueError:
-        return field[:4].count("/") + field[:5].count("-") >= 1 or ":" in field
+        return bool(_DATE_OR_TIME.match(field))
     return True
 
 
@@ -172,7 +186,8 @@ def scan_table(path, *, ncols: int | None = None, types=None, delimiter: str = "
         raise FileFormatError(f"unsupported delimiter {delimiter!r}", path)
     fields = split_fields(text, delimiter)
     names: tuple[str, ...] = ()
-    is_header = header == "yes" or (header == "auto" and not all(map(_looks_numeric, fields)))
+    # a header line has no numeric field (a data line may hold a text column)
+    is_header = header == "yes" or (header == "auto" and not any(map(looks_numeric, fields)))
     if is_header:
         names = tuple(fields)
         end = data.find(b"\n", pos, stop)
@@ -198,22 +213,22 @@ def scan_table(path, *, ncols: int | None = None, types=None, delimiter: str = "
         parts = _scan_parallel(args, bounds, line0)
     for part in parts:
         if part[1] != _scan.OK:
-            _raise_scan_error(path, data, *part[1:], ncols, types_arr, delimiter, what)
-    if len(parts) == 1:
-        out, line_no, row_pos, inexact = parts[0][0]
-    else:
-        out, line_no, row_pos, inexact = (np.concatenate([p[0][i] for p in parts])
-                                          for i in range(4))
-    n = out.shape[0]
-    values = out
-    if inexact.any():
-        _reread_exactly(data, values, row_pos, inexact, types_arr, delimiter)
-        bad = np.argwhere(np.isinf(values))
+            _raise_scan_error(path, data, *part[1:6], ncols, types_arr, delimiter, what)
+    values = parts[0][0] if len(parts) == 1 else np.concatenate([p[0] for p in parts])
+    gapped = any(p[7] for p in parts)
+    table = Table(values, names, path, (line0, gapped, data, pos, stop, cmt))
+    if any(len(p[6][0]) for p in parts):
+        first_rows = np.cumsum([0] + [len(p[0]) for p in parts[:-1]])
+        rows = np.concatenate([p[6][0] + k for p, k in zip(parts, first_rows)])
+        offsets = np.concatenate([p[6][1] for p in parts])
+        _reread_exactly(data, values, rows, offsets, types_arr, delimiter)
+        bad = np.argwhere(np.isinf(values[rows]))
         if bad.size:
-            r, c = (int(x) for x in bad[0])
+            r, c = int(rows[bad[0, 0]]), int(bad[0, 1])
             raise FileFormatError(f"the number in column {c + 1} is out of range "
-                                  f"(overflows to infinity)", path, int(line_no[r]), c + 1)
-    return Table(values, line_no, names, path)
+                                  f"(overflows to infinity)", path, int(table.line_no[r]),
+                                  c + 1)
+    return table
 
 
 _PARALLEL_BYTES = 4 << 20
@@ -241,26 +256,23 @@ def _scan_part(buf, ncols, types, delim, cmt, a, b, line):
     # which bounds the rows without counting lines first; untouched pages cost nothing
     rows = (b - a) // (2 * ncols) + 1
     out = np.empty((rows, ncols))
-    line_no = np.empty(rows, np.int64)
-    row_pos = np.empty(rows, np.int64)
-    inexact = np.zeros(rows, np.bool_)
-    n, status, eline, col, extra, offset = _scan.scan(buf, a, b, line, ncols, types, delim,
-                                                      cmt, out, line_no, row_pos, inexact)
-    return [(out[:n], line_no[:n], row_pos[:n], inexact[:n]), status, eline, col, extra,
-            offset]
+    lossy_row = np.empty(rows, np.int64)
+    lossy_pos = np.empty(rows, np.int64)
+    n, status, eline, col, extra, offset, n_lossy, gapped = _scan.scan(
+        buf, a, b, line, ncols, types, delim, cmt, out, lossy_row, lossy_pos)
+    lossy = (lossy_row[:n_lossy].copy(), lossy_pos[:n_lossy].copy())
+    return [out[:n], status, eline, col, extra, offset, lossy, gapped]
 
 
 def _scan_parallel(args, bounds, line0):
     """Scan the chunks on threads (the scanner releases the GIL), then shift the line
     numbers of each chunk by the lines of the chunks before it."""
     from concurrent.futures import ThreadPoolExecutor
-    buf = args[0]
     with ThreadPoolExecutor(len(bounds) - 1) as pool:
         parts = list(pool.map(lambda ab: _scan_part(*args, ab[0], ab[1], 0),
                               zip(bounds[:-1], bounds[1:])))
     shift = line0
     for part in parts:
-        part[0][1][:] += shift
         part[2] += shift      # on success: the first line after the chunk
         shift = part[2]
     return parts
@@ -294,11 +306,11 @@ def _raise_scan_error(path, data, status, line, col, extra, offset, ncols, types
                           col)
 
 
-def _reread_exactly(data, values, row_pos, flagged, types, delimiter):
+def _reread_exactly(data, values, rows, offsets, types, delimiter):
     """Re-read with ``float`` the rows whose numbers are outside the exact fast path."""
-    for r in np.flatnonzero(flagged):
-        end = data.find(b"\n", int(row_pos[r]))
-        text = data[int(row_pos[r]):None if end < 0 else end].decode("utf-8", "replace")
+    for r, start in zip(rows.tolist(), offsets.tolist()):
+        end = data.find(b"\n", start)
+        text = data[start:None if end < 0 else end].decode("utf-8", "replace")
         fields = split_fields(text, delimiter)
         for c, t in enumerate(types):
             if t == T_NUMBER or t == T_NUMBER_OR_NAN:

@@ -26,7 +26,8 @@ from ..units import DEG, G0
 from ._scan import T_DATE, T_DATETIME, T_NUMBER, T_SKIP, T_TIME
 from .checks import LoadReport, check_positive, check_time
 from .gpstime import GPS_EPOCH_UNIX, gps_seconds_from_unix, sow_from_parts, week_seconds
-from .table import first_data_line, read_bytes, scan_table, split_fields, split_lines
+from .table import (first_data_line, looks_numeric, read_bytes, scan_table, split_fields,
+                    split_lines)
 
 _ACCEL = {"m/s^2": (1.0, "rate"), "g": (G0, "rate"), "m/s": (1.0, "increment")}
 _GYRO = {"rad/s": (1.0, "rate"), "deg/s": (DEG, "rate"), "rad": (1.0, "increment"),
@@ -56,7 +57,7 @@ def _layout(path: str, data: bytes, cfg: dict) -> tuple[dict[str, int], int, str
         delim = guess_delimiter(text)
     fields = split_fields(text, delim)
     names: tuple[str, ...] = ()
-    numeric = [_is_number(f) for f in fields]
+    numeric = [looks_numeric(f) for f in fields]
     if not any(numeric):
         names = tuple(fields)
         end = data.find(b"\n", pos, stop)
@@ -87,14 +88,6 @@ def _layout(path: str, data: bytes, cfg: dict) -> tuple[dict[str, int], int, str
                                           f"columns of the first data line", path)
                 index[name] = col - 1
     return index, ncols, delim, names
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return "/" in text or ":" in text or (text[:4].isdigit() and text[4:5] == "-")
-    return True
 
 
 def _scan(path, cfg: dict, report: LoadReport):
