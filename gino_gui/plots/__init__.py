@@ -6,9 +6,13 @@ clip-to-view so a redraw draws a few thousand points whatever the record length.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt
+from PySide6.QtGui import QImage, QPainter
+from PySide6.QtSvg import QSvgGenerator
 
 pg.setConfigOptions(antialias=False, background="w", foreground="k")
 
@@ -43,6 +47,7 @@ def plot_widget(title: str = "", left: str = "", bottom: str = "time (s)",
     w = pg.PlotWidget(title=title)
     w.setMinimumHeight(120)
     item = w.getPlotItem()
+    plain_axes(item)
     item.showGrid(x=True, y=True, alpha=0.25)
     if left:
         item.setLabel("left", left)
@@ -51,6 +56,12 @@ def plot_widget(title: str = "", left: str = "", bottom: str = "time (s)",
     if legend:
         item.addLegend(offset=(5, 5))
     return w
+
+
+def plain_axes(item) -> None:
+    """Axis numbers as they are: a label "north (m) (x0.001)" puzzles a surveyor."""
+    for side in ("left", "bottom"):
+        item.getAxis(side).enableAutoSIPrefix(False)
 
 
 def fast_curve(plot, x, y, colour, name: str | None = None, width: float = 1.0,
@@ -68,17 +79,45 @@ def fast_curve(plot, x, y, colour, name: str | None = None, width: float = 1.0,
     return item
 
 
+#: A σ band is drawn from at most this many points (its edges are smooth).
+BAND_POINTS = 4000
+
+
 def sigma_band(plot, x, centre, sd, colour, k: float = 1.0) -> pg.FillBetweenItem:
-    """A translucent band centre ± k·sd behind the curve."""
-    lo = fast_curve(plot, x, centre - k * sd, colour, width=0)
-    hi = fast_curve(plot, x, centre + k * sd, colour, width=0)
-    lo.setPen(None)
-    hi.setPen(None)
+    """A translucent band centre ± k·sd behind the curve.
+
+    The edges are thinned to :data:`BAND_POINTS` and not clipped to the view: a clipped
+    edge keeps the range of the moment it was made, which for linked axes is wrong.
+    """
+    x = np.asarray(x)
+    step = max(1, int(np.ceil(x.size / BAND_POINTS)))
+    sl = slice(None, None, step)
+    lo = pg.PlotCurveItem(x[sl], (centre - k * sd)[sl])
+    hi = pg.PlotCurveItem(x[sl], (centre + k * sd)[sl])
     brush = pg.mkColor(colour)
     brush.setAlpha(50)
     band = pg.FillBetweenItem(lo, hi, brush=brush)
+    band.setZValue(-1)
     _plot_item(plot).addItem(band)
     return band
+
+
+def scatter(plot, x, y, colour, name: str | None = None, size: float = 3.0,
+            max_points: int = 20000) -> pg.ScatterPlotItem:
+    """Markers without lines, thinned to ``max_points`` (residuals, samples in windows)."""
+    x = np.asarray(x)
+    step = max(1, int(np.ceil(x.size / max_points)))
+    item = pg.ScatterPlotItem(x[::step], np.asarray(y)[::step], size=size, pen=None,
+                              brush=pg.mkBrush(colour), name=name)
+    _plot_item(plot).addItem(item)
+    return item
+
+
+def log_axes(plot) -> None:
+    """Log-log axes with plain tick labels (no SI prefix in the axis title)."""
+    item = _plot_item(plot)
+    item.setLogMode(x=True, y=True)
+    plain_axes(item)
 
 
 def spans(plot, windows, colour=(255, 140, 0, 50), movable: bool = False):
@@ -102,33 +141,67 @@ def _plot_item(plot):
 
 
 class LinkedCursor:
-    """A vertical line on several plots that follows the mouse on any of them."""
+    """A vertical line on every plot of a scene that follows the mouse on any of them
+    (the plots of one GraphicsLayoutWidget share the time axis)."""
 
-    def __init__(self, plots):
+    def __init__(self, scene, plot_items):
+        self.plots = list(plot_items)
         self.lines = []
-        self.plots = list(plots)
         for p in self.plots:
-            line = pg.InfiniteLine(angle=90, movable=False,
-                                   pen=pg.mkPen((80, 80, 80), style=Qt.PenStyle.DashLine))
+            line = pg.InfiniteLine(angle=90, movable=False, pen=pg.mkPen((90, 90, 90)))
             line.setVisible(False)
-            _plot_item(p).addItem(line, ignoreBounds=True)
+            p.addItem(line, ignoreBounds=True)
             self.lines.append(line)
-            p.scene().sigMouseMoved.connect(lambda pos, p=p: self._moved(p, pos))
+        scene.sigMouseMoved.connect(self._moved)
 
-    def _moved(self, plot, pos) -> None:
-        vb = _plot_item(plot).getViewBox()
-        if plot.sceneBoundingRect().contains(pos):
-            self.set_x(vb.mapSceneToView(pos).x())
+    def _moved(self, pos) -> None:
+        for p in self.plots:
+            if p.sceneBoundingRect().contains(pos):
+                self.set_x(p.vb.mapSceneToView(pos).x())
+                return
 
     def set_x(self, x: float) -> None:
         for line in self.lines:
             line.setVisible(True)
             line.setPos(x)
 
-    def readd(self) -> None:
-        """Put the lines back after the plots were cleared."""
-        for p, line in zip(self.plots, self.lines):
-            _plot_item(p).addItem(line, ignoreBounds=True)
+
+def save_image(view, path, kind: str) -> Path:
+    """Save what ``view`` (a pyqtgraph GraphicsView) shows as PNG (2x) or SVG, atomically.
+
+    SVG goes through Qt's QSvgGenerator: pyqtgraph 0.14's SVG exporter cannot parse the
+    paths Qt 6.12 writes.  Scatter markers are drawn as vector paths for SVG (their pixmap
+    cache would embed one bitmap per marker: 130 MB for a 6000-point track).
+    """
+    from gino.io.atomic import atomic_path
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        if kind == "svg":
+            scatters = [i for i in view.scene().items() if isinstance(i, pg.ScatterPlotItem)
+                        and i.opts["useCache"]]
+            gen = QSvgGenerator()
+            gen.setFileName(str(tmp))
+            gen.setSize(view.size())
+            gen.setViewBox(view.rect())
+            gen.setTitle(path.stem)
+            for item in scatters:
+                item.opts["useCache"] = False
+            painter = QPainter(gen)
+            try:
+                view.render(painter)
+            finally:
+                painter.end()
+                for item in scatters:
+                    item.opts["useCache"] = True
+        else:
+            image = QImage(view.size() * 2, QImage.Format.Format_ARGB32)
+            image.fill(Qt.GlobalColor.white)
+            painter = QPainter(image)
+            view.render(painter, image.rect(), view.rect())
+            painter.end()
+            if not image.save(str(tmp), "PNG"):
+                raise OSError(f"could not write the image {path}")
+    return path
 
 
 def link_x(plots) -> None:

@@ -27,13 +27,21 @@ class CalibrationSession:
 
 
 def read_session(path):
-    """The IMU record of a calibration session: a run file (its ``[imu]``) or an IMU file."""
+    """The IMU record of a calibration session: a run file (its ``[imu]``) or a KF-GINS
+    IMU file."""
     from gino import io as gio
+    from gino.errors import InputError
+    from gino.io.detect import detect_format
     p = Path(path)
     if p.suffix.lower() == ".toml":
         from gino.runfile import load_run
         return gio.read_imu(load_run(p))
-    return gio.read_imu_file(p)
+    found = detect_format(p)
+    if found != "kfgins-imu":
+        raise InputError(f"{p.name} is not a KF-GINS IMU file (detected: {found}); open the "
+                         f"session's run file instead, which says how to read it")
+    from gino.io.kfgins import read_imu
+    return read_imu(p)
 
 
 class CalibrationState:

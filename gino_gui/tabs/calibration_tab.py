@@ -9,7 +9,7 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import (QComboBox, QDoubleSpinBox, QFormLayout, QHBoxLayout,
-                               QHeaderView, QLabel, QLineEdit, QPushButton, QSplitter,
+                               QHeaderView, QLabel, QLineEdit, QPlainTextEdit, QPushButton, QSplitter,
                                QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
 
 from .. import plots
@@ -76,8 +76,10 @@ class CalibrationTab(Tab):
         self.res_table.setHorizontalHeaderLabels(["sensor", "axis", "quantity", "value", "1σ"])
         self.res_table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.Stretch)
         self.res_table.verticalHeader().setVisible(False)
-        self.messages = QLabel("")
-        self.messages.setWordWrap(True)
+        self.messages = QPlainTextEdit()
+        self.messages.setReadOnly(True)
+        self.messages.setMaximumHeight(90)
+        self.messages.setPlaceholderText("What the calibration says about itself appears here.")
         left = QWidget()
         lv = QVBoxLayout(left)
         lv.setContentsMargins(0, 0, 0, 0)
@@ -97,7 +99,7 @@ class CalibrationTab(Tab):
         split = QSplitter()
         split.addWidget(left)
         split.addWidget(right)
-        split.setStretchFactor(1, 2)
+        split.setSizes([500, 900])
         QVBoxLayout(self).addWidget(split)
         self.refresh("all")
 
@@ -124,7 +126,7 @@ class CalibrationTab(Tab):
     @message.guarded("Could not apply the calibration.")
     def apply_to_run(self) -> None:
         self.state.apply_to_run()
-        self.messages.setText(self.messages.text() + "\nStored in [imu.calibration] of the run.")
+        self.messages.appendPlainText("Stored in [imu.calibration] of the run.")
 
     def _method(self, m: str) -> None:
         if not self._updating:
@@ -206,15 +208,15 @@ class CalibrationTab(Tab):
         res = cal.result
         if res is None:
             self.res_table.setRowCount(0)
-            self.messages.setText("")
+            self.messages.setPlainText("")
             return
         rows = result_rows(res)
         self.res_table.setRowCount(len(rows))
         for i, (sensor, axis, what, value, sd) in enumerate(rows):
-            for j, v in enumerate((sensor, axis, what, f"{value:.6g}",
+            for j, v in enumerate((sensor, axis, what, f"{value:.4g}",
                                    "not estimated" if sd is None else f"{sd:.3g}")):
                 self.res_table.setItem(i, j, QTableWidgetItem(v))
-        self.messages.setText("\n".join(res.messages))
+        self.messages.setPlainText("\n".join(res.messages))
         after = self.session.extras.get("calibration_applied_preview")
         if after is not None and cal.imu is not None:
             from gino.preprocess.calibration import local_gravity

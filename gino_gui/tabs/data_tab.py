@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from PySide6.QtWidgets import (QComboBox, QDoubleSpinBox, QFormLayout, QGroupBox, QHBoxLayout,
                                QHeaderView, QLabel, QLineEdit, QPlainTextEdit, QPushButton,
                                QSplitter, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
 from PySide6.QtCore import Qt
+from PySide6.QtGui import QFontDatabase
 
 from .. import plots
 from ..dialogs import files, message
@@ -109,6 +112,8 @@ class DataTab(Tab):
 
         self.report = QPlainTextEdit()
         self.report.setReadOnly(True)
+        self.report.setFont(QFontDatabase.systemFont(QFontDatabase.SystemFont.FixedFont))
+        self.report.setLineWrapMode(QPlainTextEdit.LineWrapMode.NoWrap)
         self.report.setPlaceholderText("What GINO understood of each file (format, rate, span, "
                                        "gaps, problems) appears here once the files are read.")
         left = QWidget()
@@ -245,7 +250,8 @@ class DataTab(Tab):
             self.gnss_table.setRowCount(len(ants))
             for i, a in enumerate(ants):
                 self.gnss_table.setItem(i, 0, QTableWidgetItem(a.get("name", f"ant{i + 1}")))
-                fi = QTableWidgetItem(a.get("file", ""))
+                fi = QTableWidgetItem(Path(a.get("file", "")).name)
+                fi.setToolTip(a.get("file", ""))
                 fi.setFlags(fi.flags() & ~Qt.ItemFlag.ItemIsEditable)
                 self.gnss_table.setItem(i, 1, fi)
                 combo = QComboBox()

@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pyqtgraph as pg
-import pyqtgraph.exporters as pge
 from PySide6.QtWidgets import (QHBoxLayout, QHeaderView, QLabel, QPushButton, QTableWidget,
                                QTableWidgetItem, QTabWidget, QVBoxLayout, QWidget)
 
@@ -27,6 +26,7 @@ class _Stack(pg.GraphicsLayoutWidget):
         self.plots = []
         for i, t in enumerate(titles):
             p = self.addPlot(row=i, col=0, title=t)
+            plots.plain_axes(p)
             p.showGrid(x=True, y=True, alpha=0.25)
             p.addLegend(offset=(5, 5))
             if self.plots:
@@ -51,32 +51,7 @@ class _Stack(pg.GraphicsLayoutWidget):
         self._cursor()
 
     def _cursor(self):
-        self.cursor = _SceneCursor(self)
-
-
-class _SceneCursor:
-    """A vertical line on every plot of a stack, following the mouse."""
-
-    def __init__(self, stack: _Stack):
-        self.lines = []
-        for p in stack.plots:
-            line = pg.InfiniteLine(angle=90, movable=False, pen=pg.mkPen((90, 90, 90)))
-            p.addItem(line, ignoreBounds=True)
-            line.setVisible(False)
-            self.lines.append(line)
-        self.stack = stack
-        stack.scene().sigMouseMoved.connect(self._moved)
-
-    def _moved(self, pos):
-        for p in self.stack.plots:
-            if p.sceneBoundingRect().contains(pos):
-                self.set_x(p.vb.mapSceneToView(pos).x())
-                return
-
-    def set_x(self, x):
-        for line in self.lines:
-            line.setVisible(True)
-            line.setPos(x)
+        self.cursor = plots.LinkedCursor(self.scene(), self.plots)
 
 
 class ResultsTab(Tab):
@@ -94,14 +69,12 @@ class ResultsTab(Tab):
         self.track = pg.GraphicsLayoutWidget()
         self.track_plot = self.track.addPlot(title="Track (E/N) coloured by horizontal σ")
         self.track_plot.setAspectLocked(True)
+        plots.plain_axes(self.track_plot)
         self.track_plot.showGrid(x=True, y=True, alpha=0.25)
         self.track_plot.setLabel("bottom", "east (m)")
         self.track_plot.setLabel("left", "north (m)")
         self.innov = pg.GraphicsLayoutWidget()
-        self.innov_plot = self.innov.addPlot(title="Normalised innovations (outliers in red)")
-        self.innov_plot.showGrid(x=True, y=True, alpha=0.25)
-        self.innov_plot.addLegend(offset=(5, 5))
-        self.innov_plot.setLabel("bottom", "time (s)")
+        self.innov_plots: list = []
         self.drift = QTableWidget(0, 7)
         self.drift.setHorizontalHeaderLabels(["outage start (s)", "end (s)", "max horiz (m)",
                                               "max vert (m)", "max roll (°)", "max pitch (°)",
@@ -135,11 +108,9 @@ class ResultsTab(Tab):
         lay.addWidget(self.views)
         self.refresh("all")
 
-    def current_scene(self):
+    def current_view(self) -> pg.GraphicsView:
         w = self.views.currentWidget()
-        if not isinstance(w, pg.GraphicsView):
-            w = self.err_pos
-        return w.scene()
+        return w if isinstance(w, pg.GraphicsView) else self.err_pos
 
     @message.guarded("Could not save the plot.")
     def export_plot(self, kind: str, path: str | None = None) -> Path | None:
@@ -149,11 +120,7 @@ class ResultsTab(Tab):
                                    "PNG images (*.png)" if kind == "png" else "SVG (*.svg)")
         if not path:
             return None
-        exporter = (pge.ImageExporter if kind == "png" else pge.SVGExporter)(self.current_scene())
-        if kind == "png":
-            exporter.parameters()["width"] = 1600
-        exporter.export(str(path))
-        return Path(path)
+        return plots.save_image(self.current_view(), path, kind)
 
     def refresh(self, topic: str) -> None:
         if topic not in ("all", "result", "data"):
@@ -162,7 +129,8 @@ class ResultsTab(Tab):
         for s in (self.att, self.pos, self.vel, self.err_pos, self.err_att):
             s.clear_plots()
         self.track_plot.clear()
-        self.innov_plot.clear()
+        self.innov.clear()
+        self.innov_plots = []
         self.drift.setRowCount(0)
         if result is None:
             self.info.setText("Run the integration to see results.")
@@ -195,22 +163,34 @@ class ResultsTab(Tab):
                                      f"{hi:.3f} m (yellow)")
 
     def _innovations(self, result) -> None:
-        for k, (name, inn) in enumerate(sorted(result.innovations.items())):
+        """One plot per measurement type: normalised innovations per component, rejected
+        observations as red crosses."""
+        series = sorted(result.innovations.items())
+        for row, (name, inn) in enumerate(series):
+            p = self.innov.addPlot(row=row, col=0, title=f"{name}: innovation / predicted σ")
+            plots.plain_axes(p)
+            p.showGrid(x=True, y=True, alpha=0.25)
+            p.addLegend(offset=(5, 5))
+            if self.innov_plots:
+                p.setXLink(self.innov_plots[0])
+            self.innov_plots.append(p)
             z = inn.normalised
-            c = plots.ANTENNA_COLOURS[k % 3]
-            for j in range(z.shape[1]):
-                plots.fast_curve(self.innov_plot, inn.time_s, z[:, j], c,
-                                 f"{name} {inn.components[j]}" if j == 0 or z.shape[1] == 1
-                                 else None)
+            for j, comp in enumerate(inn.components):
+                plots.scatter(p, inn.time_s, z[:, j], plots.AXIS_COLOURS[j % 3], comp)
             bad = ~np.asarray(inn.accepted, bool)
             if bad.any():
-                self.innov_plot.plot(np.repeat(inn.time_s[bad], z.shape[1]),
-                                     z[bad].ravel(), pen=None, symbol="x", symbolSize=9,
-                                     symbolBrush="r", symbolPen="r")
-        if result.outliers and not result.innovations:
-            t = [o.time_s for o in result.outliers]
-            self.innov_plot.plot(t, [o.statistic for o in result.outliers], pen=None,
-                                 symbol="x", symbolPen="r", name="outliers")
+                p.plot(np.repeat(inn.time_s[bad], z.shape[1]), z[bad].ravel(), pen=None,
+                       symbol="x", symbolSize=10, symbolPen="r", symbolBrush="r",
+                       name="rejected")
+        if self.innov_plots:
+            self.innov_plots[-1].setLabel("bottom", "time (s)")
+        others = [o for o in result.outliers if o.source not in result.innovations]
+        if others:
+            p = self.innov.addPlot(row=len(series), col=0, title="Other outliers (test value)")
+            plots.plain_axes(p)
+            p.plot([o.time_s for o in others], [o.statistic for o in others], pen=None,
+                   symbol="x", symbolPen="r", symbolSize=10)
+            self.innov_plots.append(p)
 
     def _reference(self, traj, outages) -> None:
         ref = self.session.reference

@@ -7,7 +7,8 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import (QCheckBox, QComboBox, QDoubleSpinBox, QFormLayout, QHBoxLayout,
-                               QHeaderView, QLabel, QPushButton, QSpinBox, QSplitter,
+                               QHeaderView, QLabel, QPlainTextEdit, QPushButton, QSpinBox,
+                               QSplitter,
                                QTableWidget, QTableWidgetItem, QTabWidget, QVBoxLayout, QWidget)
 
 from gino.units import DEG
@@ -43,7 +44,7 @@ class StaticTab(Tab):
         top.addWidget(self.record)
         top.addWidget(self.record_accel)
         top.addWidget(self.pages)
-        top.setStretchFactor(2, 2)
+        top.setSizes([230, 190, 440])
         QVBoxLayout(self).addWidget(top)
         self.refresh("all")
 
@@ -134,8 +135,9 @@ class StaticTab(Tab):
         self.dn_status = QLabel("")
         f.addRow(self.dn_status)
         self.dn_time = plots.plot_widget("Before (grey) / after (colour), x axis", "deg/s")
-        self.dn_psd = plots.plot_widget("Power spectral density, x axis", "PSD", "frequency (Hz)")
-        self.dn_psd.getPlotItem().setLogMode(x=True, y=True)
+        self.dn_psd = plots.plot_widget("Power spectral density, x axis", "PSD (SI²/Hz)",
+                                        "frequency (Hz)")
+        plots.log_axes(self.dn_psd)
         h = QHBoxLayout(w)
         left = QWidget()
         left.setLayout(f)
@@ -170,8 +172,8 @@ class StaticTab(Tab):
         f.addRow(fit)
         f.addRow(use)
         f.addRow(drop)
-        self.bias_info = QLabel("")
-        self.bias_info.setWordWrap(True)
+        self.bias_info = QPlainTextEdit()
+        self.bias_info.setReadOnly(True)
         f.addRow(self.bias_info)
         self.bias_plot = plots.plot_widget("Gyro rate in the windows and fitted bias", "deg/h")
         self.bias_res = plots.plot_widget("Residuals", "deg/h")
@@ -191,8 +193,8 @@ class StaticTab(Tab):
         compute.clicked.connect(lambda *_: self.allan())
         use = QPushButton("Use the fitted terms as the IMU error model")
         use.clicked.connect(lambda *_: self.use_allan())
-        self.allan_info = QLabel("")
-        self.allan_info.setWordWrap(True)
+        self.allan_info = QPlainTextEdit()
+        self.allan_info.setReadOnly(True)
         f = QFormLayout()
         f.addRow("Data", self.allan_window)
         f.addRow(compute)
@@ -201,7 +203,7 @@ class StaticTab(Tab):
         self.allan_gyro = plots.plot_widget("Gyro Allan deviation", "σ(τ) (deg/h)", "τ (s)")
         self.allan_accel = plots.plot_widget("Accel Allan deviation", "σ(τ) (m/s²)", "τ (s)")
         for p in (self.allan_gyro, self.allan_accel):
-            p.getPlotItem().setLogMode(x=True, y=True)
+            plots.log_axes(p)
         h = QHBoxLayout(w)
         left = QWidget()
         left.setLayout(f)
@@ -300,7 +302,7 @@ class StaticTab(Tab):
             message.show_info(self, "Fit the bias first.")
             return
         self.state.apply_bias(fit)
-        self.bias_info.setText(self.bias_info.text() + "\nStored in [imu.bias].")
+        self.bias_info.appendPlainText("Stored in [imu.bias].")
 
     @message.guarded("Could not compute the Allan deviation.")
     def allan(self) -> None:
@@ -312,7 +314,7 @@ class StaticTab(Tab):
     def use_allan(self) -> None:
         errors = self.state.allan_to_error_model()
         if errors:
-            self.allan_info.setText(self.allan_info.text() + "\nStored in [imu.errors].")
+            self.allan_info.appendPlainText("Stored in [imu.errors].")
 
     # -- view ------------------------------------------------------------------------------
     def refresh(self, topic: str) -> None:
@@ -413,27 +415,23 @@ class StaticTab(Tab):
             polys = getattr(model, name)
             for k in range(3):
                 c = plots.AXIS_COLOURS[k]
-                plots.fast_curve(self.bias_plot, x, data[:, k] * scale, c, f"{name} {'xyz'[k]}",
-                                 pen=None, symbol="o", symbolSize=2, symbolPen=None,
-                                 symbolBrush=c)
+                plots.scatter(self.bias_plot, x, data[:, k] * scale, c, f"{name} {'xyz'[k]}")
                 order = np.argsort(x)
-                plots.fast_curve(self.bias_plot, x[order], bias[order, k] * scale, "k",
-                                 width=2)
-                plots.fast_curve(self.bias_res, x, (data[:, k] - bias[:, k]) * scale, c,
-                                 f"{name} {'xyz'[k]}", pen=None, symbol="o", symbolSize=2,
-                                 symbolPen=None, symbolBrush=c)
+                plots.fast_curve(self.bias_plot, x[order], bias[order, k] * scale, c, width=3)
+                plots.scatter(self.bias_res, x, (data[:, k] - bias[:, k]) * scale, c,
+                              f"{name} {'xyz'[k]}")
                 lines.append(f"{name} {'xyz'[k]}: degree {polys[k].degree}, residual σ "
                              f"{polys[k].sigma0 * scale:.3g} {unit}")
             self.bias_plot.getPlotItem().setLabel("left", unit)
             self.bias_res.getPlotItem().setLabel("left", unit)
-        self.bias_info.setText("\n".join(lines + list(model.notes)))
+        self.bias_info.setPlainText("\n".join(lines + list(model.notes)))
 
     def _show_allan(self) -> None:
         plots.clear(self.allan_gyro)
         plots.clear(self.allan_accel)
         a = self.session.extras.get("allan")
         if a is None:
-            self.allan_info.setText("")
+            self.allan_info.setPlainText("")
             return
         for plot, ad, fits, scale in ((self.allan_gyro, a.gyro, a.gyro_fit, 3600 / DEG),
                                       (self.allan_accel, a.accel, a.accel_fit, 1.0)):
@@ -443,5 +441,5 @@ class StaticTab(Tab):
                                  symbolSize=4, symbolBrush=c, symbolPen=None)
                 plots.fast_curve(plot, tau, fit * scale, c, width=1,
                                  style=Qt.PenStyle.DashLine)
-        self.allan_info.setText("Fitted (worst axis):\n" + "\n".join(
+        self.allan_info.setPlainText("Fitted (worst axis):\n" + "\n".join(
             f"{k} = {v:.4g}" for k, v in a.errors_table().items()))

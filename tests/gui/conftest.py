@@ -58,3 +58,12 @@ def loaded(qtbot, window, sim_run):
     mp.undo()
     assert wait_job(qtbot, window) == "done"
     return window
+
+
+@pytest.fixture(scope="session")
+def six_face_run(tmp_path_factory):
+    """A short simulated six-face calibration session on disk (run file + IMU file)."""
+    from gino.simulate import simulate_six_face, write_run_files
+    sim = simulate_six_face(hold_s=20.0, turn_s=5.0, lead_s=5.0, imu_rate_hz=50.0,
+                            grade="navigation", seed=5)
+    return write_run_files(sim, tmp_path_factory.mktemp("sixface"), engine="eskf")

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from gino.errors import InputError
 from gino_gui.state.calibration import FACES, result_rows
 
 from .conftest import wait_job
@@ -30,7 +31,7 @@ def test_six_face_session_gives_bias_and_scale(qtbot, window, tab):
     assert rows[("accel", "x", "bias (mGal)")][0] == pytest.approx(0.02 / 1e-5, rel=0.02)
     assert rows[("accel", "y", "scale (ppm)")][0] == pytest.approx(-2e-3 / 1e-6, rel=0.02)
     assert tab.res_table.rowCount() == 12
-    assert "gyro scale factor not estimated" in tab.messages.text()
+    assert "gyro scale factor not estimated" in tab.messages.toPlainText()
     assert len(tab.resid.getPlotItem().listDataItems()) >= 2
     tab.apply_to_run()
     table = window.session.run["imu"]["calibration"]
@@ -56,3 +57,26 @@ def test_dragging_a_calibration_window(qtbot, window, tab):
     assert (w.start_s, w.end_s) == pytest.approx((2.0, 10.0))
     assert w.label == "x+"
     assert np.isfinite(w.duration_s)
+
+
+def test_open_a_simulated_session_through_the_dialog(qtbot, window, six_face_run, monkeypatch):
+    from gino_gui.dialogs import files
+    tab = window.tab_pages["calibration"]
+    monkeypatch.setattr(files, "open_file", lambda *a, **k: str(six_face_run))
+    tab.open_session()
+    assert wait_job(qtbot, window) == "done"
+    assert tab.path.text().endswith("run.toml")
+    tab.detect()
+    assert wait_job(qtbot, window) == "done"
+    assert sorted(w.label for w in tab.state.cal.windows)[:6] == sorted(FACES)
+    tab.calibrate()
+    assert wait_job(qtbot, window) == "done"
+    assert tab.res_table.rowCount() == 12
+
+
+def test_an_imu_file_of_another_format_is_refused_with_advice(tmp_path):
+    from gino_gui.state.calibration import read_session
+    f = tmp_path / "session.pos"
+    f.write_text("% GPST lat lon\n", encoding="utf-8")
+    with pytest.raises(InputError, match="open the session's run file"):
+        read_session(f)

@@ -77,7 +77,7 @@ def test_bias_fit_in_the_windows_and_use_it(qtbot, window, tab):
     tab.bias_degree.setValue(1)
     tab.fit_bias()
     assert wait_job(qtbot, window) == "done"
-    assert "gyro x: degree" in tab.bias_info.text()
+    assert "gyro x: degree" in tab.bias_info.toPlainText()
     tab.use_bias()
     table = window.session.run["imu"]["bias"]
     assert table["variable"] == "time" and len(table["gyro_coeffs_deg_h"]) == 3

@@ -134,3 +134,16 @@ def test_saved_run_file_reproduces_the_settings(qtbot, loaded, tmp_path, monkeyp
     assert cfg.resolve(cfg.imu["file"]).is_file()
     assert not cfg.imu["file"].startswith("/")
     assert cfg.static["windows"] == loaded.session.run["static"]["windows"]
+
+
+def test_results_cursor_is_linked_and_plots_export(qtbot, loaded, tmp_path):
+    loaded.tab_pages["integration"].run()
+    assert wait_job(qtbot, loaded) == "done"
+    res = loaded.tab_pages["results"]
+    res.att.cursor.set_x(388850.0)
+    assert all(line.isVisible() and line.value() == 388850.0 for line in res.att.cursor.lines)
+    png = res.export_plot("png", str(tmp_path / "att.png"))
+    assert png.stat().st_size > 5000
+    res.views.setCurrentIndex(5)
+    svg = res.export_plot("svg", str(tmp_path / "track.svg"))
+    assert svg.read_text(encoding="utf-8").lstrip().startswith("<?xml")

@@ -1,0 +1,99 @@
+"""A screenshot of every tab after a short session, for people to look at.
+
+Written to ``$GINO_SCREENSHOTS`` when set, else to ``docs/screenshots/`` of the repository.
+"""
+
+import os
+from pathlib import Path
+
+from .conftest import wait_job
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _folder() -> Path:
+    folder = Path(os.environ.get("GINO_SCREENSHOTS") or ROOT / "docs" / "screenshots")
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+def _shot(window, name, folder, shots):
+    path = folder / f"{name}.png"
+    assert window.grab().save(str(path))
+    shots.append(path)
+
+
+def test_screenshot_of_every_tab(qtbot, loaded, six_face_run, monkeypatch):
+    from gino_gui.dialogs import files
+    w = loaded
+    w.resize(1400, 900)
+    folder, shots = _folder(), []
+    tabs = w.tab_pages
+
+    _shot(w, "01_data", folder, shots)
+
+    cal = tabs["calibration"]
+    w.tabs.setCurrentWidget(cal)
+    monkeypatch.setattr(files, "open_file", lambda *a, **k: str(six_face_run))
+    cal.open_session()
+    wait_job(qtbot, w)
+    cal.detect()
+    wait_job(qtbot, w)
+    cal.calibrate()
+    wait_job(qtbot, w)
+    _shot(w, "02_calibration", folder, shots)
+
+    st = tabs["static"]
+    w.tabs.setCurrentWidget(st)
+    st.detect()
+    wait_job(qtbot, w)
+    _shot(w, "03_static_windows", folder, shots)
+    st.pages.setCurrentIndex(1)
+    st.dn_method.setCurrentText("fir")
+    st.dn_cutoff.setValue(2.0)
+    st.record.getPlotItem().setXRange(388850, 388880, padding=0)
+    st.preview()
+    wait_job(qtbot, w)
+    _shot(w, "04_denoising", folder, shots)
+    st.record.getPlotItem().autoRange()
+    st.pages.setCurrentIndex(2)
+    st.bias_degree.setValue(2)
+    st.fit_bias()
+    wait_job(qtbot, w)
+    _shot(w, "05_bias", folder, shots)
+    st.pages.setCurrentIndex(3)
+    st.allan_window.setCurrentIndex(1)
+    st.allan()
+    wait_job(qtbot, w)
+    _shot(w, "06_allan", folder, shots)
+
+    al = tabs["alignment"]
+    w.tabs.setCurrentWidget(al)
+    al.align()
+    wait_job(qtbot, w)
+    _shot(w, "07_alignment", folder, shots)
+
+    integ = tabs["integration"]
+    w.tabs.setCurrentWidget(integ)
+    integ.outage_start.setValue(388860.0)
+    integ.outage_len.setValue(20.0)
+    integ.add_outage()
+    integ.run()
+    wait_job(qtbot, w)
+    _shot(w, "08_integration", folder, shots)
+
+    res = tabs["results"]
+    w.tabs.setCurrentWidget(res)
+    for i, name in enumerate(("09_results_attitude", "10_results_position",
+                              "11_results_velocity", "12_results_position_error",
+                              "13_results_attitude_error", "14_results_track",
+                              "15_results_innovations")):
+        res.views.setCurrentIndex(i)
+        _shot(w, name, folder, shots)
+
+    exp = tabs["export"]
+    w.tabs.setCurrentWidget(exp)
+    for name in ("pos-att", "sbet", "kml", "utm"):
+        exp.format_boxes[name].setChecked(True)
+    _shot(w, "16_export", folder, shots)
+    assert all(p.stat().st_size > 10000 for p in shots)
