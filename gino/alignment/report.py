@@ -69,6 +69,20 @@ class AlignmentReport:
         out["details"] = dict(self.details)
         return out
 
+    def as_given(self) -> dict:
+        """The ``[alignment]`` table (``method = "given"``) that reproduces this state; zero
+        or undetermined sigmas are left out (the run file needs them > 0)."""
+        d = self.to_dict()
+        table = {"method": "given", "time_s": d["time_s"]}
+        for k in ("lat_deg", "lon_deg", "h_m", "roll_deg", "pitch_deg", "heading_deg"):
+            table[k] = d[k]
+        table["vel_ned_mps"] = [d["vn_mps"], d["ve_mps"], d["vd_mps"]]
+        for k in ("sd_n_m", "sd_e_m", "sd_d_m", "sd_vn_mps", "sd_ve_mps", "sd_vd_mps",
+                  "sd_roll_deg", "sd_pitch_deg", "sd_heading_deg"):
+            if d[k] is not None and d[k] > 0:
+                table[k] = d[k]
+        return table
+
 
 def make_report(time_s: float, llh, vel_n, q_nb, sd_ned_m, sd_vel_ned_mps, sd_rpy_rad,
                 method: str, window=None, warnings=(), details=None) -> AlignmentReport:

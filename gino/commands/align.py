@@ -18,20 +18,6 @@ def add_arguments(p):
                         "(method = 'given'), so later runs start from it")
 
 
-def given_table(rep) -> dict:
-    """The ``[alignment]`` table (method ``given``) that reproduces an alignment report."""
-    d = rep.to_dict()
-    table = {"method": "given", "time_s": d["time_s"]}
-    for k in ("lat_deg", "lon_deg", "h_m", "roll_deg", "pitch_deg", "heading_deg"):
-        table[k] = d[k]
-    table["vel_ned_mps"] = [d["vn_mps"], d["ve_mps"], d["vd_mps"]]
-    for k in ("sd_n_m", "sd_e_m", "sd_d_m", "sd_vn_mps", "sd_ve_mps", "sd_vd_mps",
-              "sd_roll_deg", "sd_pitch_deg", "sd_heading_deg"):
-        if d[k] is not None and d[k] > 0:
-            table[k] = d[k]
-    return table
-
-
 def format_report(rep) -> str:
     d = rep.to_dict()
 
@@ -64,7 +50,7 @@ def run(args) -> int:
     rep = align(load_inputs(cfg), cfg)
     if args.write:
         # relative paths are kept as written, so OUT.toml belongs next to RUN.toml
-        write_run({**cfg.data, "alignment": given_table(rep)}, args.write)
+        write_run({**cfg.data, "alignment": rep.as_given()}, args.write)
     if args.json:
         print(json.dumps(rep.to_dict(), allow_nan=False))
     else:

@@ -73,3 +73,13 @@ def test_report_dict_has_the_design_keys_and_is_json():
     assert_allclose([d["roll_deg"], d["pitch_deg"], d["heading_deg"]], [1.5, -2.0, 350.0],
                     atol=1e-9)
     json.loads(json.dumps(d, allow_nan=False))
+
+
+def test_as_given_round_trips_through_align():
+    rep = align(_inputs(), _run({**STATE, "sd_heading_deg": 0.3}))
+    table = rep.as_given()
+    assert table["method"] == "given" and table["sd_heading_deg"] == pytest.approx(0.3)
+    again = align(_inputs(), SimpleNamespace(alignment=table, processing={}))
+    assert_allclose(again.initial.q_nb, rep.initial.q_nb, atol=1e-12)
+    assert_allclose(again.initial.llh, rep.initial.llh, atol=1e-12)
+    assert again.initial.time_s == rep.initial.time_s
