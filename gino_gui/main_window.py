@@ -221,6 +221,8 @@ class MainWindow(QMainWindow):
         self.session.project_path = path.resolve()
         self.session.dirty = False
         self.session.changed("all", dirty=False)
+        if 0 <= loaded.current_tab < self.tabs.count():
+            self.tabs.setCurrentIndex(loaded.current_tab)
         self._remember(path)
 
     def save_project(self) -> bool:
@@ -241,7 +243,7 @@ class MainWindow(QMainWindow):
 
     def _save_project_to(self, path: Path) -> bool:
         try:
-            save_project(self.session, path)
+            save_project(self.session, path, self.tabs.currentIndex())
         except Exception as exc:  # noqa: BLE001 - shown, nothing lost
             import traceback
             message.show_error(self, "Could not save the project.", exc, traceback.format_exc())

@@ -136,7 +136,10 @@ class ResultsTab(Tab):
             self.info.setText("Run the integration to see results.")
             return
         traj = result.trajectory
-        outages = [] if self.session.inputs is None else list(self.session.inputs.gnss_outages)
+        if self.session.inputs is not None:
+            outages = list(self.session.inputs.gnss_outages)
+        else:
+            outages = list(self.session.extras.get("gnss_outages", []))
         self.info.setText(f"{result.engine}: {len(traj)} epochs, {len(result.outliers)} "
                           f"outliers; {len(outages)} simulated outages")
         self.att.show_series(rs.attitude(traj), outages)
