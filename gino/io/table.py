@@ -64,15 +64,25 @@ class Table:
         raise FileFormatError(message, self.path, line, column)
 
 
-def read_bytes(path) -> bytes:
-    """The file's bytes; a FileFormatError for a folder or an empty file."""
+def read_bytes(path):
+    """The file's content as a read-only buffer (memory-mapped when large, which saves a
+    copy of the whole file); a FileFormatError for a folder or an empty file."""
+    import mmap
     p = Path(path)
     if p.is_dir():
         raise FileFormatError("is a folder, expected a file", str(p))
-    data = p.read_bytes()
-    if not data.strip():
+    size = p.stat().st_size
+    if size >= _MMAP_BYTES:
+        with open(p, "rb") as f:
+            data = mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ)
+    else:
+        data = p.read_bytes()
+    if size == 0 or not first_data_line(data, 0, len(data), None)[2]:
         raise FileFormatError("the file is empty", str(p))
     return data
+
+
+_MMAP_BYTES = 1 << 20
 
 
 def split_lines(data: bytes, skip_header: int, skip_footer: int) -> tuple[int, int, int]:
@@ -85,7 +95,7 @@ def split_lines(data: bytes, skip_header: int, skip_footer: int) -> tuple[int, i
         start = k + 1
     stop = len(data)
     if skip_footer:
-        end = stop - 1 if data.endswith(b"\n") else stop
+        end = stop - 1 if data[stop - 1:stop] == b"\n" else stop
         for _ in range(skip_footer):
             k = data.rfind(b"\n", start, end)
             if k < 0:
@@ -173,7 +183,7 @@ def scan_table(path, *, ncols: int | None = None, types=None, delimiter: str = "
     path = str(path)
     if data is None:
         data = read_bytes(path)
-    if b"\x00" in data:
+    if data.find(b"\x00") >= 0:
         raise FileFormatError("holds NUL bytes: this is a binary file, not text", path)
     start, stop, line0 = split_lines(data, skip_header, skip_footer)
     pos, skipped, text = first_data_line(data, start, stop, comment)
