@@ -5,6 +5,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from gino.alignment import align, straight_stretches
+from gino.errors import AlignmentError
 from gino.pipeline import load_inputs
 from gino.runfile import parse_run
 
@@ -13,20 +14,32 @@ from gino.runfile import parse_run
 SENSOR_TO_BODY_RPY_DEG = [-179.364, 6.760, 185.388]
 
 
-@pytest.fixture(scope="module")
-def drive(shared_data):
-    folder = shared_data / "rtklibexplorer_gnss_imu" / "drive_0708"
-    run = parse_run({
+def _run_dict(folder, alignment):
+    return {
         "imu": {"file": str(folder / "DERIVED_imu_1934_gpst_si.csv"), "format": "csv",
                 "kind": "rate", "grade": "mems", "sensor_to_body_rpy_deg": SENSOR_TO_BODY_RPY_DEG,
                 "csv": {"columns": ["time", "ax", "ay", "az", "gx", "gy", "gz"],
                         "delimiter": ",", "time_format": "unix-gpst"}},
         "gnss": [{"file": str(folder / "gnss_1934_sf.pos"), "format": "rtklib-pos",
                   "lever_arm_m": [0.0, -0.05, 0.0]}],
-        "alignment": {"method": "kinematic"},
-    })
+        "alignment": alignment,
+    }
+
+
+@pytest.fixture(scope="module")
+def drive(shared_data):
+    folder = shared_data / "rtklibexplorer_gnss_imu" / "drive_0708"
+    run = parse_run(_run_dict(folder, {"method": "kinematic"}))
     inputs = load_inputs(run)
     return inputs, align(inputs, run)
+
+
+def test_static_start_of_the_mems_drive_refuses_heading(drive, shared_data):
+    inputs, _ = drive
+    run = parse_run(_run_dict(shared_data / "rtklibexplorer_gnss_imu" / "drive_0708",
+                              {"method": "static-coarse"}))
+    with pytest.raises(AlignmentError, match="cannot determine the heading.*kinematic"):
+        align(inputs, run)
 
 
 def _course_deg(g, t):
