@@ -90,3 +90,26 @@ def test_inspect_text_names_units_mistake(tmp_path, capsys):
     assert main(["inspect", str(tmp_path / "imu.txt")]) == 0
     out = capsys.readouterr().out
     assert "format:  kfgins-imu" in out and "specific force in g, given as increments" in out
+
+
+def test_export_command_from_trajectory_csv_and_sbet(tmp_path, capsys):
+    tr = trajectory()
+    export.write_outputs(tr, tmp_path / "run", ["csv", "sbet"])
+    code = main(["export", str(tmp_path / "run" / "trajectory.csv"), "--out",
+                 str(tmp_path / "a"), "--formats", "kml", "utm", "--rate", "2",
+                 "--start", str(tr.time_s[0] + 3), "--json"])
+    assert code == 0
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert {p.split("/")[-1] for p in out["outputs"]} == {"trajectory.csv", "trajectory.kml",
+                                                          "trajectory_utm.csv"}
+    t = np.loadtxt(tmp_path / "a" / "trajectory.csv", delimiter=",", skiprows=1)[:, 0]
+    assert t[0] == pytest.approx(tr.time_s[0] + 3) and np.allclose(np.diff(t), 0.5)
+    assert main(["export", str(tmp_path / "run" / "sbet.out"), "--out", str(tmp_path / "b")]) == 0
+    back = export.read_trajectory_csv(tmp_path / "b" / "trajectory.csv")
+    assert_allclose(back.sd_ned_m, tr.sd_ned_m, atol=1e-6)
+
+
+def test_export_command_refuses_a_gnss_file(tmp_path, capsys):
+    rtklib.write_pos(tmp_path / "a.pos", gnss())
+    assert main(["export", str(tmp_path / "a.pos"), "--out", str(tmp_path / "o")]) == 2
+    assert "holds no trajectory GINO can export (detected: rtklib-pos)" in capsys.readouterr().err

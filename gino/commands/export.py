@@ -1,0 +1,81 @@
+"""``gino export SOURCE --out DIR [--formats ...] [--rate HZ] [--start S] [--end S]
+[--decimate-m M] [--epsg CODE]``: re-export a trajectory.
+
+SOURCE is a GINO ``trajectory.csv``, an SBET (its ``smrmsg`` next to it is used when
+found), a KF-GINS ``.nav`` file or a GINO project (``.h5``, its result trajectory).
+The formats are those of ``[output] formats``; ``trajectory.csv`` is always written.
+With ``--json`` the last line lists the files written.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+NAME = "export"
+HELP = "re-export a trajectory (csv, pos-att, sbet, kml, utm) with rate, range and decimation"
+
+
+def add_arguments(p):
+    from ..io.export import EXPORT_FORMATS
+    p.add_argument("source", help="trajectory.csv, SBET, .nav or project .h5")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--formats", nargs="+", default=["csv"],
+                   choices=[f for f in EXPORT_FORMATS if f != "project"],
+                   help="formats to write (trajectory.csv always)")
+    p.add_argument("--rate", type=float, default=0.0, help="output rate in Hz (0: as is)")
+    p.add_argument("--start", type=float, help="first epoch (s)")
+    p.add_argument("--end", type=float, help="last epoch (s)")
+    p.add_argument("--decimate-m", type=float, default=0.0,
+                   help="keep one epoch every this many metres travelled")
+    p.add_argument("--epsg", type=int, default=0,
+                   help="projected CRS for 'utm' (default: UTM zone of the first epoch)")
+    p.add_argument("--json", action="store_true", help="print the files written as JSON")
+
+
+def load_trajectory(source):
+    """The trajectory held by a file GINO writes or reads."""
+    from ..errors import FileFormatError
+    from ..io.detect import detect_format
+    path = Path(source)
+    if path.suffix.lower() in (".h5", ".hdf5"):
+        from ..project import load_project
+        project = load_project(path)
+        if project.result is None:
+            raise FileFormatError("the project holds no result to export", str(path))
+        return project.result.trajectory
+    fmt = detect_format(path)
+    if fmt == "trajectory-csv":
+        from ..io.export import read_trajectory_csv
+        return read_trajectory_csv(path)
+    if fmt == "sbet":
+        from ..io.sbet import read_sbet
+        msg = path.with_name(path.name.replace("sbet", "smrmsg"))
+        return read_sbet(path, msg if msg != path and msg.exists() else None)
+    if fmt == "kfgins-nav":
+        from ..io.kfgins import read_nav
+        return read_nav(path)
+    raise FileFormatError(f"holds no trajectory GINO can export (detected: {fmt}); give a "
+                          f"trajectory.csv, an SBET, a .nav or a project", str(path))
+
+
+def run(args) -> int:
+    from ..errors import InputError
+    from ..io.export import write_outputs
+    if args.rate < 0 or args.decimate_m < 0:
+        raise InputError("--rate and --decimate-m must be >= 0")
+    traj = load_trajectory(args.source)
+    options = {"decimate_m": args.decimate_m, "epsg": args.epsg}
+    if args.start is not None:
+        options["start_s"] = args.start
+    if args.end is not None:
+        options["end_s"] = args.end
+    paths = write_outputs(traj, args.out, args.formats, rate_hz=args.rate, options=options)
+    if args.json:
+        print(json.dumps({"outputs": [str(p) for p in paths], "epochs_in": len(traj)}))
+    else:
+        for p in paths:
+            print(p)
+    sys.stdout.flush()
+    return 0
