@@ -56,6 +56,8 @@ def test_process_free_inertial_end_to_end_matches_the_truth(ideal_run, capsys):
     dh = (values[:, 9] - np.degrees(truth.rpy_rad[:, 2]) + 180.0) % 360.0 - 180.0
     assert np.abs(dh).max() < 0.001
     assert np.all((values[:, 9] >= 0) & (values[:, 9] < 360))
+    sd = values[:, 10:19]
+    assert np.all(np.isfinite(sd)) and np.all(sd[-1] >= sd[0])
 
 
 def test_bad_run_file_exits_2_with_one_line(tmp_path, capsys):
