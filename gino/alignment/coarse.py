@@ -213,7 +213,8 @@ def heading_refusal(llh: np.ndarray, sd_gyro_rps: np.ndarray, duration_s: float,
                     heading_sd_rad: float) -> str:
     """The one-line reason why the static heading is refused."""
     horizontal = OMEGA_E * abs(math.cos(float(llh[0])))
-    sd_h = "above 90" if not math.isfinite(heading_sd_rad) else f"{heading_sd_rad / DEG:.0f}"
+    sd_h = ("above 90" if not math.isfinite(heading_sd_rad) or heading_sd_rad > 90 * DEG
+            else f"{heading_sd_rad / DEG:.0f}")
     return (f"static-coarse alignment cannot determine the heading: the gyro error "
             f"({float(np.max(sd_gyro_rps)) / DEG_H:.3g} deg/h over the {duration_s:.0f} s window, "
             f"bias included) hides the horizontal Earth rate ({horizontal / DEG_H:.3g} deg/h at "
