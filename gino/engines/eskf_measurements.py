@@ -12,7 +12,7 @@ Payloads
 ``ATTITUDE``   rotation vector of C_nb (3, rad), covariance of the small NED attitude
                error (rad^2: xx, yy, zz, xy, xz, yz), from three or more antennas
 ``ZUPT``       sd (m/s): the IMU is at rest, velocity NED = 0
-``ZARU``       mean measured angular rate over the preceding interval (3, rad/s), sd (rad/s):
+``ZARU``       mean measured angular rate over the preceding interval (3, rad/s), sd (3):
                at rest the gyros see only the Earth rate
 ``NHC``        sd lateral, sd vertical (m/s): no sideways or vertical body velocity
 """
@@ -126,11 +126,15 @@ def static_parts(imu_time, gyro_rate, windows, rate_hz: float, zupt_sd: float,
     """ZUPT and zero-angular-rate blocks at ``rate_hz`` inside each static window.
 
     The ZARU value at an epoch is the mean gyro rate since the previous epoch of the same
-    window, its sd the angle random walk over that interval.
+    window; its sd per axis is the standard error of that mean from the scatter of the
+    samples themselves (what the sensor does at rest, engine vibration included), never
+    below the white noise of the error model.
     """
     t_all, zaru_t, zaru_pay = [], [], []
-    csum = np.vstack([np.zeros((1, 3)), np.cumsum(gyro_rate * np.gradient(imu_time)[:, None],
-                                                  axis=0)])
+    dt_s = np.gradient(imu_time)
+    zero = np.zeros((1, 3))
+    s1 = np.vstack([zero, np.cumsum(gyro_rate, axis=0)])
+    s2 = np.vstack([zero, np.cumsum(gyro_rate ** 2, axis=0)])
     step = 1.0 / rate_hz
     for w in windows:
         tz = np.arange(w.start_s + step, w.end_s + 1e-9, step)
@@ -139,12 +143,15 @@ def static_parts(imu_time, gyro_rate, windows, rate_hz: float, zupt_sd: float,
         t_all.append(tz)
         edges = np.concatenate(([tz[0] - step], tz))
         idx = np.clip(np.searchsorted(imu_time, edges), 0, imu_time.size - 1)
-        dt = imu_time[idx[1:]] - imu_time[idx[:-1]]
-        ok = dt > 0
-        mean = (csum[idx[1:] + 1] - csum[idx[:-1] + 1])[ok] / dt[ok, None]
+        a, b = idx[:-1] + 1, idx[1:] + 1          # samples a .. b-1 cover the interval
+        n = (b - a).astype(float)
+        ok = n >= 3
+        mean = (s1[b] - s1[a])[ok] / n[ok, None]
+        var = np.maximum((s2[b] - s2[a])[ok] / n[ok, None] - mean ** 2, 0.0)
+        sem = np.sqrt(var / (n[ok, None] - 1.0))
+        white = max(arw_rad_sqrts, 1e-12) / np.sqrt(n[ok] * np.median(dt_s))
         zaru_t.append(tz[ok])
-        sd = max(arw_rad_sqrts, 1e-9) / np.sqrt(dt[ok])
-        zaru_pay.append(np.column_stack([mean, sd]))
+        zaru_pay.append(np.column_stack([mean, np.maximum(sem, white[:, None])]))
     if not t_all:
         return []
     tz = np.concatenate(t_all)
@@ -273,7 +280,7 @@ def model(kind, pay, tau, r_e, v_e, q_eb, w_b, bg, nx):
         y[:] = pay[0:3] - bg - C_be @ w_ie
         for i in range(3):
             H[i, BG + i] = 1.0
-            R[i, i] = pay[3] ** 2
+            R[i, i] = pay[3 + i] ** 2
         # C_be_true w_ie = C_be w_ie + C_be [w_ie x] phi
         Wie = np.zeros((3, 3))
         Wie[0, 1] = -OMEGA_E

@@ -79,7 +79,7 @@ PAYLOADS = {
     meas.GNSS_VEL: lambda r: np.r_[3.0, 1.0, -0.2, 0.05, 0.05, 0.1, 0.3, -0.4, -1.2],
     meas.ATTITUDE: None,   # built from the nominal attitude (the model is small-angle)
     meas.ZUPT: lambda r: np.r_[0.01, np.zeros(8)],
-    meas.ZARU: lambda r: np.r_[1e-3, -2e-3, 5e-4, 1e-4, np.zeros(5)],
+    meas.ZARU: lambda r: np.r_[1e-3, -2e-3, 5e-4, 1e-4, 2e-4, 1e-4, np.zeros(3)],
     meas.NHC: lambda r: np.r_[0.1, 0.1, np.zeros(7)],
 }
 
@@ -133,7 +133,7 @@ def test_zaru_innovation_is_the_gyro_bias_at_rest():
     C_be = Rotation.from_quat(q).as_matrix().T
     w_ie_b = C_be @ np.array([0.0, 0.0, 7.292115e-5])
     bias = np.array([2e-5, -1e-5, 3e-5])
-    pay = np.r_[w_ie_b + bias, 1e-5, np.zeros(5)]
+    pay = np.r_[w_ie_b + bias, 1e-5, 1e-5, 1e-5, np.zeros(3)]
     y, H, _ = meas.model(meas.ZARU, pay, 0.0, r, np.zeros(3), q, np.zeros(3), np.zeros(3), 15)
     assert_allclose(y, bias, atol=1e-15)
     assert_allclose(H[:, BG:BG + 3], np.eye(3))
