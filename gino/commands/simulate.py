@@ -25,6 +25,9 @@ def add_arguments(p):
                    help="GNSS antennas, 1-3 (mmv default 3, static and six-face 1)")
     p.add_argument("--gnss-rate", type=float, default=1.0, help="GNSS rate (Hz)")
     p.add_argument("--gnss-format", choices=("rtklib-pos", "kfgins"), default="rtklib-pos")
+    p.add_argument("--imu-format", choices=("kfgins", "imr"), default="kfgins",
+                   help="imu.txt (KF-GINS text) or imu.imr (NovAtel IMR: integer pulse counts "
+                        "scaled by the grade's quanta)")
     p.add_argument("--ideal-gnss", action="store_true",
                    help="error-free GNSS (no noise, float, dropouts)")
     p.add_argument("--height-jumps", type=float, default=0.0,
@@ -75,7 +78,8 @@ def run(args) -> int:
                                 antennas=1 if args.antennas is None else args.antennas,
                                 **common)
     path = write_run_files(sim, args.out, engine=args.engine, alignment=args.alignment,
-                           gnss_format=args.gnss_format, truth_rate_hz=args.truth_rate)
+                           gnss_format=args.gnss_format, truth_rate_hz=args.truth_rate,
+                           imu_format=args.imu_format)
     summary = {"run": str(path), "kind": sim.kind, "n_imu": len(sim.imu),
                "antennas": [len(g) for g in sim.gnss], "grade": sim.error_model.name,
                "static_windows": len(sim.static_windows),

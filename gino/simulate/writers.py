@@ -1,6 +1,6 @@
 """Write a :class:`~gino.simulate.SimulatedRun` as the files a survey produces.
 
-``imu.txt`` (KF-GINS increments), one GNSS file per antenna (RTKLIB ``.pos`` or KF-GINS
+``imu.txt`` (KF-GINS increments) or ``imu.imr`` (NovAtel IMR), one GNSS file per antenna (RTKLIB ``.pos`` or KF-GINS
 text), ``truth.nav`` (KF-GINS navigation format, the reference), ``simulation.json``
 (seed, scenario, true sensor errors, injected GNSS faults) and ``run.toml`` (DESIGN §3,
 validated by :mod:`gino.runfile`).  The file writers are those of :mod:`gino.io`, so every
@@ -21,6 +21,7 @@ from ..rotation import quat_to_rpy
 from ..units import DEG
 
 GNSS_FORMATS = {"rtklib-pos": ".pos", "kfgins": ".gnss.txt"}
+IMU_FORMATS = {"kfgins": "imu.txt", "imr": "imu.imr"}
 ALIGNMENTS = ("given", "antennas", "static-coarse")
 
 
@@ -92,7 +93,7 @@ def write_run_files(sim, folder, *, engine: str = "eskf", alignment: str = "give
                     gnss_format: str = "rtklib-pos", truth_rate_hz: float = 0.0,
                     output_formats=("csv",), smoother: bool = True, name: str | None = None,
                     processing: dict | None = None, given_sd: dict | None = None,
-                    run_name: str = "run.toml") -> Path:
+                    run_name: str = "run.toml", imu_format: str = "kfgins") -> Path:
     """Write ``sim`` into ``folder``; returns the path of the run file.
 
     Parameters
@@ -105,6 +106,8 @@ def write_run_files(sim, folder, *, engine: str = "eskf", alignment: str = "give
     output_formats : ``[output] formats``
     processing : extra ``[processing]`` keys
     run_name : file name of the run file
+    imu_format : ``kfgins`` (text increments) or ``imr`` (NovAtel binary; when the grade
+        quantises, its scale factors are the quanta, so the integers are the pulse counts)
     """
     from ..io import kfgins, rtklib
     from ..runfile import parse_run, write_run
@@ -119,9 +122,21 @@ def write_run_files(sim, folder, *, engine: str = "eskf", alignment: str = "give
     if not sim.gnss:
         raise InputError("a run file needs one to three GNSS antennas; simulate with "
                          "antennas >= 1")
+    if imu_format not in IMU_FORMATS:
+        raise InputError(f"imu_format must be one of {', '.join(IMU_FORMATS)}, got "
+                         f"{imu_format!r}")
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    kfgins.write_imu(folder / "imu.txt", sim.imu)
+    imu_file = IMU_FORMATS[imu_format]
+    if imu_format == "kfgins":
+        kfgins.write_imu(folder / imu_file, sim.imu)
+    else:
+        from ..io.imr import write_imr
+        scales = {}
+        if sim.pulses is not None:
+            scales = dict(gyro_scale=sim.pulses["gyro_quantum_rad"] / DEG,
+                          accel_scale=sim.pulses["accel_quantum_mps"])
+        write_imr(folder / imu_file, sim.imu, imu_name="gino.simulate", **scales)
     stride = 1
     if truth_rate_hz > 0:
         stride = max(1, int(round(sim.imu.rate_hz / truth_rate_hz)))
@@ -153,7 +168,7 @@ def write_run_files(sim, folder, *, engine: str = "eskf", alignment: str = "give
                         f"{sim.error_model.name} at {sim.info.get('imu_rate_hz')} Hz, "
                         f"{len(sim.gnss)} antenna(s)"
                         + (f", {scen.get('distance_m', 0) / 1000:.1f} km" if scen else "")),
-        "imu": {"file": "imu.txt", "format": "kfgins", "kind": "increment", "frame": "frd",
+        "imu": {"file": imu_file, "format": imu_format, "kind": "increment", "frame": "frd",
                 "rate_hz": float(sim.info.get("imu_rate_hz", sim.imu.rate_hz)),
                 **_grade_entries(sim.error_model)},
         "gnss": gnss_tables,
