@@ -54,7 +54,12 @@ class DataState:
         return self.session.run.setdefault("gnss", [])
 
     def set_imu_file(self, path, fmt: str = "auto", csv: dict | None = None) -> None:
+        """Use ``path`` as the IMU file; what described the previous file (its kind and
+        expected rate) is reset, the reader finds them from the new one."""
         imu = self.imu
+        if imu.get("file") != str(Path(path).resolve()):
+            imu["kind"] = "auto"
+            imu["rate_hz"] = 0.0
         imu["file"] = str(Path(path).resolve())
         imu["format"] = fmt
         if csv is not None:

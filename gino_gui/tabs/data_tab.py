@@ -147,7 +147,13 @@ class DataTab(Tab):
         if not path:
             return
         self.window_.settings.last_dir = files.folder_of(path)
-        self.state.set_imu_file(path, self._detected(path, "imu"))
+        fmt = self._detected(path, "imu")
+        csv = None
+        if fmt == "csv":
+            csv = self._map_columns(path, "imu", None)
+            if csv is None:
+                return
+        self.state.set_imu_file(path, fmt, csv)
         self.load()
 
     @message.guarded("Could not add that antenna file.")
@@ -156,7 +162,13 @@ class DataTab(Tab):
         if not path:
             return
         self.window_.settings.last_dir = files.folder_of(path)
-        self.state.add_antenna(path, self._detected(path, "gnss"))
+        fmt = self._detected(path, "gnss")
+        csv = None
+        if fmt == "csv":
+            csv = self._map_columns(path, "gnss", None)
+            if csv is None:
+                return
+        self.state.add_antenna(path, fmt, csv=csv)
         self.load()
 
     def remove_antenna(self) -> None:
@@ -176,15 +188,20 @@ class DataTab(Tab):
 
     @message.guarded("Could not edit the column map.")
     def edit_imu_columns(self) -> None:
-        from ..dialogs.column_mapping import ColumnMappingDialog
         path = self.state.imu.get("file")
         if not path:
             message.show_info(self, "Choose the IMU file first.")
             return
-        dlg = ColumnMappingDialog(path, "imu", self.state.imu.get("csv"), self)
-        if files.exec_dialog(dlg):
-            self.state.set_imu_file(path, "csv", dlg.table())
+        csv = self._map_columns(path, "imu", self.state.imu.get("csv"))
+        if csv is not None:
+            self.state.set_imu_file(path, "csv", csv)
             self.load()
+
+    def _map_columns(self, path, kind: str, table) -> dict | None:
+        """The text description the user confirms in the mapping dialog, or None."""
+        from ..dialogs.column_mapping import ColumnMappingDialog
+        dlg = ColumnMappingDialog(path, kind, table, self)
+        return dlg.table() if files.exec_dialog(dlg) else None
 
     @message.guarded("Could not read the files of the run.")
     def load(self) -> None:
