@@ -16,8 +16,9 @@ gravity, linearised with its gradient: two iterations.
 
 Reliability (§4.5): data snooping -- Baarda's w-test of the antenna attitudes and of the
 GNSS positions (per NED component) with the residual covariance from the in-band blocks;
-the worst component of each observation above the critical value is rejected and the
-solution re-adjusted, up to :data:`MAX_SNOOPING_ROUNDS` times.
+the worst observation above the critical value within :data:`SNOOPING_WINDOW_S` is
+rejected (its worst component) and the solution re-adjusted, up to
+:data:`MAX_SNOOPING_ROUNDS` times.
 """
 
 from __future__ import annotations
@@ -46,7 +47,9 @@ GN_TOLERANCE_RAD = 1e-7
 MAX_GN_ITERATIONS = 8
 POSITION_TOLERANCE_M = 1e-3
 MAX_POSITION_ITERATIONS = 3
-MAX_SNOOPING_ROUNDS = 3
+MAX_SNOOPING_ROUNDS = 10
+#: Observations of one source closer than this (s) are snooped one at a time.
+SNOOPING_WINDOW_S = 1.5
 
 
 def _solve(diag, lower, rhs):
@@ -84,7 +87,8 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
         e, Q_e = attitude_residuals(q, w, diag, obs.k, obs.tau, obs.q_ib, obs.R)
         if p.critical <= 0 or obs.k.size == 0:
             break
-        w_stat, new = snoop(e, obs.R, Q_e, keep, p.critical)
+        w_stat, new = snoop(obs.time_s, np.zeros(obs.k.size, np.int64), e, obs.R, Q_e, keep,
+                            p.critical, SNOOPING_WINDOW_S)
         if new == 0:
             break
     sd = np.sqrt(np.maximum(np.diagonal(Q_e, axis1=1, axis2=2), 0.0)) if obs.k.size else e
@@ -127,7 +131,8 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
         e, Q_e, R_n = gnss_residuals(s, diag, obs.k, obs.tau, obs.z, obs.R)
         if p.critical <= 0 or obs.k.size == 0:
             break
-        w_stat, new = snoop(e, R_n, Q_e, keep, p.critical)
+        w_stat, new = snoop(obs.time_s, obs.antenna, e, R_n, Q_e, keep, p.critical,
+                            SNOOPING_WINDOW_S)
         if new == 0:
             break
     sd = np.sqrt(np.maximum(np.diagonal(Q_e, axis1=1, axis2=2), 0.0))

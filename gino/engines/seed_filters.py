@@ -189,6 +189,36 @@ class _PositionStep:
         return g
 
 
+#: Epochs in a row that a lone antenna's component may be rejected before the prediction,
+#: not the antenna, is taken to be wrong.
+MAX_REJECTED_STREAK = 5
+
+
+@numba.njit(cache=True)
+def _state_anomaly(keep, streak):
+    """Undo rejections that point at the predicted state rather than at an antenna.
+
+    When a component (N, E or D) is rejected in *every* antenna of an epoch, the antennas
+    agree with each other and the prediction is what slipped (an unmodelled error of the
+    inertial part); the observations are then kept so that they pull the state back.
+    With a single antenna this is decided after :data:`MAX_REJECTED_STREAK` epochs.
+    """
+    n_ant = keep.size // 3
+    for c in range(3):
+        rejected = True
+        for a in range(n_ant):
+            if keep[3 * a + c]:
+                rejected = False
+        if not rejected:
+            streak[c] = 0
+            continue
+        streak[c] += 1
+        if n_ant >= 2 or streak[c] > MAX_REJECTED_STREAK:
+            for a in range(n_ant):
+                keep[3 * a + c] = True
+            streak[c] = 0
+
+
 @numba.njit(cache=True)
 def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, tau_b,
                      obs_k, obs_tau, obs_z, obs_R, critical):
@@ -209,6 +239,7 @@ def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, ta
     s, P = s0.copy(), P0.copy()
     j = 0
     step = _PositionStep(q_accel, sd_b, tau_b)
+    streak = np.zeros(3, np.int64)
     for k in range(n_ep):
         if k > 0:
             g = step.update(s[0:3], dt[k - 1])
@@ -224,6 +255,7 @@ def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, ta
             S = sandwich(H, P) + R
             if critical > 0.0:
                 keep, wstat = slippage_test(v, S, critical)
+                _state_anomaly(keep, streak)
             else:
                 keep, wstat = np.ones(v.size, np.bool_), np.zeros(v.size)
             for jj in range(j, j1):

@@ -34,6 +34,7 @@ import numba
 import numpy as np
 
 from ..earth import GM, OMEGA_E, gravity_ecef_kernel
+from ..mechanization import coriolis_transition_kernel as coriolis_coefficients
 from ..rotation import quat_mult_kernel, quat_to_dcm_kernel, rotvec_to_quat_kernel
 
 N_ATT = 9
@@ -144,39 +145,6 @@ def antenna_attitude_design(omega, tau):
 
 # ----------------------------------------------------------------------------- position
 @numba.njit(cache=True)
-def coriolis_coefficients(dt):
-    """Coefficients of the closed-form solution of ``x'' + 2 Omega_e x' = f`` over ``dt``.
-
-    Returns ``(A, B)``: ``[x; v]_{k+1} = A [x; v]_k + B f`` with ``A`` (6, 6), ``B`` (6, 3),
-    the thesis' Phi_1..Phi_4 written without cancellation for small ``omega_e dt``.
-    """
-    w2 = 2.0 * OMEGA_E
-    u = w2 * dt
-    phi1 = math.sin(u) / w2
-    phi2 = -2.0 * math.sin(0.5 * u) ** 2 / w2          # (cos u - 1) / (2 w)
-    phi3 = math.sin(u)
-    phi4 = math.cos(u)
-    # (dt - phi1) / (2 w) and -phi2 / (2 w) by their series (both ~dt^3, ~dt^2)
-    u2 = u * u
-    g1 = dt * dt * u * (1.0 / 6.0 - u2 / 120.0 + u2 * u2 / 5040.0)
-    g2 = -phi2 / w2
-    A = np.eye(6)
-    B = np.zeros((6, 3))
-    A[0, 3], A[0, 4] = phi1, -phi2
-    A[1, 3], A[1, 4] = phi2, phi1
-    A[2, 5] = dt
-    A[3, 3], A[3, 4] = phi4, phi3
-    A[4, 3], A[4, 4] = -phi3, phi4
-    B[0, 0], B[0, 1] = g2, g1
-    B[1, 0], B[1, 1] = -g1, g2
-    B[2, 2] = 0.5 * dt * dt
-    B[3, 0], B[3, 1] = phi1, -phi2
-    B[4, 0], B[4, 1] = phi2, phi1
-    B[5, 2] = dt
-    return A, B
-
-
-@numba.njit(cache=True)
 def gravity_e(x):
     g = np.empty(3)
     g[0], g[1], g[2] = gravity_ecef_kernel(x[0], x[1], x[2])
@@ -229,8 +197,9 @@ def new_gravity_cache() -> np.ndarray:
 
 @numba.njit(cache=True)
 def position_step(s, A, B, g, phi_b):
-    """Closed-form position step (19) of ``[x, v, a, b]`` with the Coriolis coefficients
-    ``A, B`` (:func:`coriolis_coefficients`) and the gravity ``g`` at ``x``."""
+    """Closed-form position step (19) of ``[x, v, a, b]`` with the Coriolis transition
+    ``A, B`` (:func:`gino.mechanization.coriolis_transition_kernel`) and the gravity ``g``
+    at ``x``."""
     out = np.empty(N_POS)
     f = s[6:9] + g
     for i in range(6):

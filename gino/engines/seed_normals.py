@@ -226,29 +226,65 @@ def gnss_residuals(s, cov, obs_k, obs_tau, obs_z, obs_R):
 
 
 # ----------------------------------------------------------------------------- snooping
+#: Observations of different sources closer than this (s) compete in one snooping round.
+SAME_EPOCH_S = 1.0
+
+
 @numba.njit(cache=True)
-def snoop(e, R, Q_e, keep, critical):
+def snoop(t_obs, source, e, R, Q_e, keep, critical, window_s):
     """One round of data snooping over the observations (J, 3 components each).
 
-    Baarda's w-test of every kept component; in each observation whose largest ``|w|``
-    exceeds ``critical`` that component is rejected (``keep`` updated in place).
-    Returns the w values (J, 3) and the number of new rejections.
+    Baarda's w-test of every kept component.  An outlier also raises the residuals of its
+    neighbours through the solution, so -- as in classic one-at-a-time snooping, but for
+    all independent parts of a long run at once -- an observation is rejected (its worst
+    component, if above ``critical``) only when its ``|w|`` is the largest among the
+    observations of the same source within ``window_s`` seconds and of every source
+    within :data:`SAME_EPOCH_S`.  Components rejected in an earlier round whose residual
+    is now within the critical value of its prediction are taken back (the outlier that
+    masked them is gone).  ``keep`` is updated in place.
+    Returns the w values (J, 3) and the number of changes.
     """
     n_obs = e.shape[0]
     w_all = np.zeros((n_obs, 3))
+    worst = np.zeros(n_obs)
+    comp = np.full(n_obs, -1)
     new = 0
+    for j in range(n_obs):
+        for c in range(3):
+            if not keep[j, c]:
+                # a rejected component is predicted, not adjusted: var R + H S H'
+                w_pred = e[j, c] / math.sqrt(max(2.0 * R[j, c, c] - Q_e[j, c, c], 1e-300))
+                w_all[j, c] = w_pred
+                if abs(w_pred) < critical:
+                    keep[j, c] = True
+                    new += 1
     for j in range(n_obs):
         idx = np.flatnonzero(keep[j])
         if idx.size == 0:
             continue
         w = w_statistics(e[j][idx], _sub(R[j], idx), _sub(Q_e[j], idx))
-        worst, i_worst = critical, -1
         for a in range(idx.size):
-            w_all[j, idx[a]] = w[a]
-            if abs(w[a]) > worst:
-                worst, i_worst = abs(w[a]), idx[a]
-        if i_worst >= 0:
-            keep[j, i_worst] = False
+            if w_all[j, idx[a]] == 0.0:
+                w_all[j, idx[a]] = w[a]
+            if abs(w[a]) > worst[j]:
+                worst[j], comp[j] = abs(w[a]), idx[a]
+    lo = 0
+    hi = 0
+    for j in range(n_obs):
+        if worst[j] <= critical:
+            continue
+        while t_obs[lo] < t_obs[j] - window_s:
+            lo += 1
+        while hi < n_obs - 1 and t_obs[hi + 1] <= t_obs[j] + window_s:
+            hi += 1
+        is_max = True
+        for i in range(lo, hi + 1):
+            near = source[i] == source[j] or abs(t_obs[i] - t_obs[j]) <= SAME_EPOCH_S
+            if near and (worst[i] > worst[j] or (worst[i] == worst[j] and i < j)):
+                is_max = False
+                break
+        if is_max:
+            keep[j, comp[j]] = False
             new += 1
     return w_all, new
 
