@@ -154,6 +154,16 @@ def course_rate(gnss: GnssData, min_speed_mps: float = 3.0):
     speed2 = v[:, 0] ** 2 + v[:, 1] ** 2
     rate = np.full(t.shape, np.nan)
     ok = speed2 >= min_speed_mps ** 2
+    # no differences across data gaps: both neighbours must be one nominal interval away
+    d = np.diff(t)
+    regular = d < 1.5 * float(np.median(d))
+    centred = np.zeros(t.shape, bool)
+    centred[1:-1] = regular[:-1] & regular[1:]
+    ok &= centred
+    if gnss.vel_ned_mps is None:
+        # the velocities differenced from positions must be centred too
+        ok[1:-1] &= centred[:-2] & centred[2:]
+        ok[[0, -1]] = False
     rate[ok] = (v[ok, 0] * a[ok, 1] - v[ok, 1] * a[ok, 0]) / speed2[ok]
     return t, rate, np.sqrt(speed2)
 
@@ -163,7 +173,8 @@ def sync_course(imu: ImuData, gnss: GnssData, max_lag_s: float = 1.0,
     """Time offset from the gyro heading rate against one antenna's course rate.
 
     An antenna away from the IMU moves sideways by ``(w x lever)_y = w_z l_x - w_x l_z``
-    in the body frame (forward-right-down) as the vehicle yaws and rolls, so its course
+    in the body frame (forward-right-down, as the readers deliver it and as the lever arm
+    is given) as the vehicle yaws and rolls, so its course
     leads or lags the IMU's by ``(w x lever)_y / speed``; a forward lever of 0.3 m at
     12 m/s looks like a 25 ms offset.  With ``lever_arm`` the course rate is corrected by
     the derivative of that angle (gyros taken at the first estimate of the offset), and

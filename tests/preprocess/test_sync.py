@@ -81,3 +81,12 @@ def test_drive_0708_offset_is_between_minus_150_ms_and_zero(drive_0708):
     assert -0.15 < res.offset_s < 0.0
     assert res.correlation > 0.99
     assert res.sd_offset_s < 0.02
+
+
+def test_gnss_gaps_are_not_differenced_across():
+    imu, gnss, *_ = _drive(np.random.default_rng(6), 0.02)
+    keep = np.ones(len(gnss), bool)
+    for start in (100, 400, 800):
+        keep[start:start + 12] = False          # 3 s dropouts in the middle of turns
+    res = sync_course(imu, gnss.select(keep))
+    assert abs(res.offset_s - 0.02) < 0.002 and res.correlation > 0.99
