@@ -167,15 +167,6 @@ def _conj(q):
 
 
 @numba.njit(cache=True)
-def _cross(a, b):
-    out = np.empty(3)
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
-    return out
-
-
-@numba.njit(cache=True)
 def rotate_kernel(q, v):
     """``C(q) @ v`` for a scalar-last unit quaternion, without forming the DCM."""
     x, y, z, w = q[0], q[1], q[2], q[3]
@@ -188,12 +179,6 @@ def rotate_kernel(q, v):
     out[1] = v[1] + w * ty + z * tx - x * tz
     out[2] = v[2] + w * tz + x * ty - y * tx
     return out
-
-
-@numba.njit(cache=True)
-def _normalise(q):
-    n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
-    return q / n
 
 
 @numba.njit(cache=True)
@@ -225,13 +210,29 @@ def increments_kernel(dtheta, dvel, dtheta_prev, dvel_prev, compensate):
     (dphi, dv_b) : rotation vector ``b(k-1) -> b(k)`` (rad) and the velocity increment
         resolved in ``b(k-1)`` (m/s)
     """
+    dphi = np.empty(3)
+    dv_b = np.empty(3)
+    a0, a1, a2 = dtheta[0], dtheta[1], dtheta[2]
+    v0, v1, v2 = dvel[0], dvel[1], dvel[2]
     if compensate:
-        dphi = dtheta + _cross(dtheta_prev, dtheta) / 12.0
-        dv_b = (dvel + 0.5 * _cross(dtheta, dvel)
-                + (_cross(dtheta_prev, dvel) + _cross(dvel_prev, dtheta)) / 12.0)
+        p0, p1, p2 = dtheta_prev[0], dtheta_prev[1], dtheta_prev[2]
+        u0, u1, u2 = dvel_prev[0], dvel_prev[1], dvel_prev[2]
+        k = 1.0 / 12.0
+        # coning: dtheta_prev x dtheta / 12
+        dphi[0] = a0 + k * (p1 * a2 - p2 * a1)
+        dphi[1] = a1 + k * (p2 * a0 - p0 * a2)
+        dphi[2] = a2 + k * (p0 * a1 - p1 * a0)
+        # rotation dtheta x dvel / 2, sculling (dtheta_prev x dvel + dvel_prev x dtheta) / 12
+        dv_b[0] = (v0 + 0.5 * (a1 * v2 - a2 * v1)
+                   + k * ((p1 * v2 - p2 * v1) + (u1 * a2 - u2 * a1)))
+        dv_b[1] = (v1 + 0.5 * (a2 * v0 - a0 * v2)
+                   + k * ((p2 * v0 - p0 * v2) + (u2 * a0 - u0 * a2)))
+        dv_b[2] = (v2 + 0.5 * (a0 * v1 - a1 * v0)
+                   + k * ((p0 * v1 - p1 * v0) + (u0 * a1 - u1 * a0)))
     else:
-        dphi = dtheta.copy()
-        dv_b = rotate_kernel(rotvec_to_quat_kernel(0.5 * dtheta), dvel)
+        dphi[0], dphi[1], dphi[2] = a0, a1, a2
+        half = rotvec_to_quat_kernel(0.5 * dtheta)
+        dv_b[:] = rotate_kernel(half, dvel)
     return dphi, dv_b
 
 
@@ -253,19 +254,20 @@ def strapdown_step_kernel(pos_e, vel_e, q_ib, t_rel, dphi, dv_b, dt):
     (:func:`q_eb_kernel`).
     """
     dv_i = rotate_kernel(q_ib, dv_b)
-    q_new = _normalise(quat_mult_kernel(q_ib, rotvec_to_quat_kernel(dphi)))
+    q_new = quat_mult_kernel(q_ib, rotvec_to_quat_kernel(dphi))
+    norm = math.sqrt(q_new[0] ** 2 + q_new[1] ** 2 + q_new[2] ** 2 + q_new[3] ** 2)
+    for i in range(4):
+        q_new[i] /= norm
     wt = OMEGA_E * (t_rel + 0.5 * dt)
     c, s = math.cos(wt), math.sin(wt)
-    acc = np.empty(3)
-    acc[0] = (c * dv_i[0] + s * dv_i[1]) / dt
-    acc[1] = (-s * dv_i[0] + c * dv_i[1]) / dt
-    acc[2] = dv_i[2] / dt
-    mid = pos_e + 0.5 * dt * vel_e
-    gx, gy, gz = gravity_ecef_kernel(mid[0], mid[1], mid[2])
-    acc[0] += gx
-    acc[1] += gy
-    acc[2] += gz
-    pos, vel = coriolis_step_kernel(pos_e, vel_e, acc, dt)
+    h = 0.5 * dt
+    gx, gy, gz = gravity_ecef_kernel(pos_e[0] + h * vel_e[0], pos_e[1] + h * vel_e[1],
+                                     pos_e[2] + h * vel_e[2])
+    # f_e = C_ei(t_mid) dv_i / dt, plus gravity: reuse dv_i for the acceleration
+    ax = (c * dv_i[0] + s * dv_i[1]) / dt + gx
+    ay = (-s * dv_i[0] + c * dv_i[1]) / dt + gy
+    dv_i[0], dv_i[1], dv_i[2] = ax, ay, dv_i[2] / dt + gz
+    pos, vel = coriolis_step_kernel(pos_e, vel_e, dv_i, dt)
     return pos, vel, q_new
 
 
@@ -276,11 +278,12 @@ def navigation_state_kernel(pos_e, vel_e, q_ib, t_rel):
     Returns ``(llh (3,), vel_n (3,), q_nb (4,))``.
     """
     lat, lon, h = ecef_to_llh_kernel(pos_e[0], pos_e[1], pos_e[2])
-    q_en = q_en_kernel(lat, lon)
-    q_nb = quat_mult_kernel(_conj(q_en), q_eb_kernel(q_ib, t_rel))
+    q_ne = _conj(q_en_kernel(lat, lon))
+    q_nb = quat_mult_kernel(q_ne, q_eb_kernel(q_ib, t_rel))
     if q_nb[3] < 0.0:
-        q_nb = -q_nb
-    vel_n = rotate_kernel(_conj(q_en), vel_e)
+        for i in range(4):
+            q_nb[i] = -q_nb[i]
+    vel_n = rotate_kernel(q_ne, vel_e)
     llh = np.empty(3)
     llh[0], llh[1], llh[2] = lat, lon, h
     return llh, vel_n, q_nb
