@@ -135,9 +135,7 @@ def _time(tab, index, cfg, folder, report) -> np.ndarray:
         t, report.gps_week = sow_from_parts(whole, frac, system)
         return t
     # tick-ms
-    tag = Path(cfg["time_tag_file"])
-    if not tag.is_absolute() and folder is not None:
-        tag = Path(folder) / tag
+    tag = _beside(cfg["time_tag_file"], folder)
     start_unix, span_s = read_time_tag(tag)
     ticks = col
     if ticks.size < 2 or ticks[-1] <= ticks[0]:
@@ -170,6 +168,21 @@ def read_time_tag(path) -> tuple[float, float]:
     return seconds + frac, float(pairs[-1, 0]) / 1000.0
 
 
+def _read(path, cfg, folder, report, fmt):
+    """Defaults filled, the report, the table, the column index and the times."""
+    cfg = _opts(cfg)
+    rep = report if report is not None else LoadReport()
+    rep.format = fmt
+    tab, index = _scan(path, cfg, rep)
+    return cfg, rep, tab, index, _time(tab, index, cfg, folder, rep)
+
+
+def _beside(name, folder) -> Path:
+    """``name`` as a path, relative names taken in ``folder`` (the run file's)."""
+    p = Path(name)
+    return p if p.is_absolute() or folder is None else Path(folder) / p
+
+
 def _xyz(v, index, names) -> np.ndarray:
     return v[:, [index[n] for n in names]]
 
@@ -178,17 +191,11 @@ def read_imu_csv(path, cfg: dict, kind: str = "auto", folder=None,
                  report: LoadReport | None = None) -> ImuData:
     """Read an IMU text file described by ``cfg`` (an ``[imu.csv]`` table)."""
     from .kfgins import imu_from_table
-    cfg = _opts(cfg)
-    rep = report if report is not None else LoadReport()
-    rep.format = "csv-imu"
-    tab, index = _scan(path, cfg, rep)
+    cfg, rep, tab, index, t = _read(path, cfg, folder, report, "csv-imu")
     v = tab.values
-    t = _time(tab, index, cfg, folder, rep)
     accel = _xyz(v, index, ("ax", "ay", "az"))
     if "gyro_file" in cfg:
-        gpath = Path(cfg["gyro_file"])
-        if not gpath.is_absolute() and folder is not None:
-            gpath = Path(folder) / gpath
+        gpath = _beside(cfg["gyro_file"], folder)
         if not gpath.exists():
             raise FileFormatError("gyro file not found (imu.csv.gyro_file)", str(gpath))
         gtab, gindex = _scan(gpath, {**cfg, "columns": cfg["gyro_columns"]}, LoadReport())
@@ -237,12 +244,8 @@ def read_gnss_csv(path, cfg: dict, folder=None, report: LoadReport | None = None
                   lever_arm_b=(0.0, 0.0, 0.0), name: str = "ant1") -> GnssData:
     """Read a GNSS text file described by ``cfg`` (a ``[gnss.csv]`` table)."""
     from ..earth import ecef_to_llh
-    cfg = _opts(cfg)
-    rep = report if report is not None else LoadReport()
-    rep.format = "csv-gnss"
-    tab, index = _scan(path, cfg, rep)
+    cfg, rep, tab, index, t = _read(path, cfg, folder, report, "csv-gnss")
     v = tab.values
-    t = _time(tab, index, cfg, folder, rep)
     if {"lat", "lon", "h"} <= index.keys():
         f = DEG if cfg["angle_unit"] == "deg" else 1.0
         llh = np.column_stack((v[:, index["lat"]] * f, v[:, index["lon"]] * f,
