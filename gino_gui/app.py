@@ -12,20 +12,27 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def open_window(path=None):
+    """The main window, shown, with ``path`` being opened (its data load on a worker)."""
+    from .main_window import MainWindow
+    win = MainWindow()
+    win.show()
+    if path:
+        win.open_path(path)
+    return win
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     from PySide6.QtWidgets import QApplication
 
-    from .main_window import MainWindow
-
     app = QApplication.instance() or QApplication(sys.argv[:1])
     app.setApplicationName("GINO")
     app.setOrganizationName("GINO")
-    win = MainWindow()
-    win.show()
-    if args.file:
-        win.open_path(args.file)
-    return app.exec()
+    win = open_window(args.file)
+    code = app.exec()
+    win.deleteLater()
+    return code
 
 
 if __name__ == "__main__":

@@ -135,11 +135,12 @@ class MainWindow(QMainWindow):
         self.runner.finished.connect(self._job_finished)
 
     # -- jobs ------------------------------------------------------------------------------
-    def run_job(self, title: str, job, on_done, sentence: str) -> bool:
+    def run_job(self, title: str, job, on_done, sentence: str, on_failed=None) -> bool:
         """Run ``job(progress, should_stop)`` on a worker thread.
 
-        ``on_done(value)`` runs on the GUI thread; a failure shows ``sentence`` and the
-        reason; a cancel says so in the status bar.  Returns False if another job runs.
+        ``on_done(value)`` runs on the GUI thread; a failure calls ``on_failed()`` (to undo
+        what the job was meant to change) and shows ``sentence`` and the reason; a cancel
+        says so in the status bar.  Returns False if another job runs.
         """
         def done(value):
             try:
@@ -149,6 +150,8 @@ class MainWindow(QMainWindow):
                 message.show_error(self, sentence, exc, traceback.format_exc())
 
         def failed(exc, trace):
+            if on_failed is not None:
+                on_failed()
             message.show_error(self, sentence, exc, trace)
 
         if not self.runner.start(title, job, done, failed):
@@ -206,6 +209,7 @@ class MainWindow(QMainWindow):
         from gino.runfile import load_run
         cfg = load_run(path)
         self.session.replace_run(cfg.data, path)
+        self.data_state.last_read = {}
         self.session.changed("all", dirty=False)
         self._remember(path)
         self.run_job("Loading data", self.data_state.load_all_job(),
@@ -218,6 +222,7 @@ class MainWindow(QMainWindow):
 
     def _project_loaded(self, loaded, path: Path) -> None:
         loaded.apply(self.session)
+        self.data_state.last_read = self.data_state.snapshot()
         self.session.project_path = path.resolve()
         self.session.dirty = False
         self.session.changed("all", dirty=False)

@@ -43,6 +43,8 @@ class DataState:
 
     def __init__(self, session: Session):
         self.session = session
+        #: the file tables as they were when the files were last read successfully
+        self.last_read: dict = {}
 
     # -- run-file edits --------------------------------------------------------------------
     @property
@@ -107,6 +109,22 @@ class DataState:
             self.session.run["reference"] = {"file": str(Path(path).resolve()), "format": fmt}
         self.session.changed("data-settings")
 
+    def snapshot(self) -> dict:
+        """The file tables of the run, to :meth:`restore` when reading the new files fails."""
+        import copy
+        return {k: copy.deepcopy(self.session.run[k]) for k in ("imu", "gnss", "reference")
+                if k in self.session.run}
+
+    def restore(self, snap: dict) -> None:
+        """Put the file tables back as they were when the files were last read."""
+        import copy
+        for k in ("imu", "gnss", "reference"):
+            if k in snap:
+                self.session.run[k] = copy.deepcopy(snap[k])
+            else:
+                self.session.run.pop(k, None)
+        self.session.changed("data-settings")
+
     @property
     def complete(self) -> bool:
         """True when the run names an IMU file and at least one antenna."""
@@ -141,6 +159,7 @@ class DataState:
         return job
 
     def apply_loaded(self, loaded: Loaded) -> None:
+        self.last_read = self.snapshot()
         s = self.session
         s.imu, s.gnss, s.reference = loaded.imu, loaded.gnss, loaded.reference
         s.inspect = loaded.inspect

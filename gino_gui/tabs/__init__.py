@@ -22,9 +22,10 @@ class Tab(QWidget):
     def session(self):
         return self.window_.session
 
-    def run_job(self, title: str, job, on_done, sentence: str) -> bool:
-        """Run ``job`` on a worker; ``on_done(value)`` on success, an error box otherwise."""
-        return self.window_.run_job(title, job, on_done, sentence)
+    def run_job(self, title: str, job, on_done, sentence: str, on_failed=None) -> bool:
+        """Run ``job`` on a worker; ``on_done(value)`` on success; on failure
+        ``on_failed()`` and an error box."""
+        return self.window_.run_job(title, job, on_done, sentence, on_failed)
 
     def refresh(self, topic: str) -> None:
         raise NotImplementedError

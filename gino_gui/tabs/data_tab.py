@@ -210,8 +210,11 @@ class DataTab(Tab):
             self.window_.statusBar().showMessage(
                 "Add the IMU file and at least one GNSS antenna file to read the run.", 6000)
             return
+        # a file that cannot be read must not replace one that could: undo the change
+        back = self.state.last_read or None
         self.run_job("Reading data", self.state.load_all_job(), self.state.apply_loaded,
-                     "Could not read the files of the run.")
+                     "Could not read the files of the run.",
+                     None if back is None else (lambda: self.state.restore(back)))
 
     def _detected(self, path, kind: str) -> str:
         from ..state.data import detect

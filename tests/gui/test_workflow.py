@@ -33,7 +33,7 @@ def test_lever_arm_edit_goes_into_the_run(loaded):
     assert loaded.session.dirty
 
 
-@pytest.mark.parametrize("engine", ["eskf", "free-inertial"])
+@pytest.mark.parametrize("engine", ["eskf", "seed-kalman", "seed-batch", "free-inertial"])
 def test_run_an_engine_and_look_at_the_results(qtbot, loaded, engine):
     integ = loaded.tab_pages["integration"]
     integ.engine.setCurrentIndex(integ.engine.findData(engine))
@@ -147,3 +147,36 @@ def test_results_cursor_is_linked_and_plots_export(qtbot, loaded, tmp_path):
     res.views.setCurrentIndex(5)
     svg = res.export_plot("svg", str(tmp_path / "track.svg"))
     assert svg.read_text(encoding="utf-8").lstrip().startswith("<?xml")
+
+
+def test_a_bad_imu_file_keeps_what_was_loaded(qtbot, loaded, tmp_path, gui_env, monkeypatch):
+    from gino_gui.dialogs import files, message
+    monkeypatch.setattr(message, "RAISE", False)
+    before_file = loaded.session.run["imu"]["file"]
+    before_imu = loaded.session.imu
+    bad = tmp_path / "broken_imu.txt"
+    bad.write_text("388800.00 1e-5 2e-5 3e-5 1e-3 2e-3 -0.196\n"
+                   "388800.02 1e-5 2e-5 3e-5 1e-3 2e-3\n" * 3, encoding="utf-8")
+    monkeypatch.setattr(files, "open_file", lambda *a, **k: str(bad))
+    loaded.tab_pages["data"].choose_imu()
+    assert wait_job(qtbot, loaded) == "failed"
+    assert gui_env and gui_env[-1].text() == "Could not read the files of the run."
+    assert "broken_imu.txt" in gui_env[-1].informativeText()
+    assert loaded.session.imu is before_imu
+    assert loaded.session.run["imu"]["file"] == before_file
+    assert loaded.tab_pages["data"].imu_file.text() == before_file
+
+
+def test_a_binary_file_is_refused_before_anything_changes(loaded, tmp_path, gui_env,
+                                                          monkeypatch):
+    from gino_gui.dialogs import files, message
+    monkeypatch.setattr(message, "RAISE", False)
+    bad = tmp_path / "photo.jpg"
+    bad.write_bytes(bytes(range(256)) * 10 + b"\x00")
+    monkeypatch.setattr(files, "open_file", lambda *a, **k: str(bad))
+    before = dict(loaded.session.run["reference"])
+    loaded.tab_pages["data"].choose_reference()
+    assert gui_env[-1].text() == "Could not use that reference file."
+    assert "binary file" in gui_env[-1].informativeText()
+    assert loaded.session.run["reference"] == before
+    assert loaded.session.reference is not None
