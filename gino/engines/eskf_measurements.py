@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
-from scipy.stats import chi2
+from scipy.special import chdtri
 
 from ..earth import OMEGA_E, C_ne_kernel, ecef_to_llh_kernel
 from ..rotation import quat_to_dcm_kernel, rotvec_to_quat_kernel
@@ -67,7 +67,7 @@ class Schedule:
 
 def chi2_gate(alpha: float, dims) -> np.ndarray:
     """Chi-square thresholds at significance ``alpha`` for innovation sizes ``dims``."""
-    return chi2.isf(alpha, np.asarray(dims))
+    return chdtri(np.asarray(dims, dtype=float), alpha)
 
 
 def build_schedule(parts: list[tuple[np.ndarray, int, np.ndarray, str]],

@@ -107,56 +107,66 @@ def _propagate_error(dx, q_eb, dtheta, dvel, err, dt, nx):
 
 
 @numba.njit(cache=True)
+def _smooth_interval(j, t, dtheta, dvel, out_r, out_v, out_q, node_k, node_err, node_delta,
+                     dxs, sig_nodes, n_nodes, sm_r, sm_v, sm_q, sm_sig, sm_err):
+    """Smoothed state at the epochs from node ``j`` up to (not including) node ``j + 1``."""
+    nx = dxs.shape[1]
+    n_err = node_err.shape[1]
+    jb = min(j + 1, n_nodes - 1)
+    ka = node_k[j]
+    kb = node_k[jb]
+    m = kb - ka
+    mismatch = np.zeros(nx)
+    traj = np.empty((max(m, 1), nx))
+    dx = dxs[j].copy()
+    err = node_err[j]
+    # forward re-propagation of the smoothed error over (ka, kb)
+    for k in range(ka + 1, kb):
+        _propagate_error(dx, out_q[k - 1], dtheta[k], dvel[k], err, t[k] - t[k - 1], nx)
+        traj[k - ka - 1] = dx
+    if m > 0:
+        if kb > ka + 1:
+            _propagate_error(dx, out_q[kb - 1], dtheta[kb], dvel[kb], err, t[kb] - t[kb - 1],
+                             nx)
+        mismatch = dxs[jb] + node_delta[jb] - dx
+    span = t[kb] - t[ka]
+    e = np.empty(nx)
+    for k in range(ka, max(kb, ka + 1)):
+        w = 0.0
+        if k == ka:
+            e[:] = dxs[j]
+        else:
+            w = (t[k] - t[ka]) / span
+            for i in range(nx):
+                e[i] = traj[k - ka - 1, i] + w * mismatch[i]
+        for i in range(3):
+            sm_r[k, i] = out_r[k, i] + e[POS + i]
+            sm_v[k, i] = out_v[k, i] + e[VEL + i]
+        q = quat_mult_kernel(rotvec_to_quat_kernel(e[ATT:ATT + 3]), out_q[k])
+        nrm = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
+        for i in range(4):
+            sm_q[k, i] = q[i] / nrm
+        for i in range(9):
+            va = sig_nodes[j, i] ** 2
+            vb = sig_nodes[jb, i] ** 2
+            sm_sig[k, i] = math.sqrt((1.0 - w) * va + w * vb)
+        for i in range(6):
+            sm_err[k, i] = err[i] + e[BG + i]
+        if n_err > 6:
+            for i in range(6):
+                sm_err[k, 6 + i] = err[6 + i] + (e[SG + i] if nx > 15 else 0.0)
+
+
+@numba.njit(cache=True, parallel=True)
 def smooth_epochs(t, dtheta, dvel, out_r, out_v, out_q, node_k, node_err, node_delta,
                   dxs, Ps, n_nodes, sm_r, sm_v, sm_q, sm_sig, sm_err):
-    """Smoothed nominal, sigma and IMU errors at every epoch from the node solution."""
-    nx = dxs.shape[1]
+    """Smoothed nominal, sigma and IMU errors at every epoch from the node solution.
+
+    Each node interval writes its own epochs, so the intervals run in parallel.
+    """
     sig_nodes = np.empty((n_nodes, 9))
-    for j in range(n_nodes):
+    for j in numba.prange(n_nodes):
         sig_nodes[j] = sigma9(Ps[j], out_r[node_k[j]])
-    n_err = node_err.shape[1]
-    for j in range(n_nodes):
-        ka = node_k[j]
-        kb = node_k[j + 1] if j + 1 < n_nodes else ka
-        # forward re-propagation of the smoothed error over (ka, kb)
-        m = kb - ka
-        mismatch = np.zeros(nx)
-        traj = np.empty((max(m, 1), nx))
-        dx = dxs[j].copy()
-        err = node_err[j]
-        for k in range(ka + 1, kb):
-            _propagate_error(dx, out_q[k - 1], dtheta[k], dvel[k], err, t[k] - t[k - 1], nx)
-            traj[k - ka - 1] = dx
-        if m > 0:
-            if kb > ka + 1:
-                _propagate_error(dx, out_q[kb - 1], dtheta[kb], dvel[kb], err,
-                                 t[kb] - t[kb - 1], nx)
-            mismatch = dxs[j + 1] + node_delta[j + 1] - dx
-        span = t[kb] - t[ka]
-        e = np.empty(nx)
-        for k in range(ka, max(kb, ka + 1)):
-            w = 0.0
-            if k == ka:
-                e[:] = dxs[j]
-            else:
-                w = (t[k] - t[ka]) / span
-                for i in range(nx):
-                    e[i] = traj[k - ka - 1, i] + w * mismatch[i]
-            for i in range(3):
-                sm_r[k, i] = out_r[k, i] + e[POS + i]
-                sm_v[k, i] = out_v[k, i] + e[VEL + i]
-            dq = rotvec_to_quat_kernel(e[ATT:ATT + 3])
-            q = quat_mult_kernel(dq, out_q[k])
-            nrm = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
-            for i in range(4):
-                sm_q[k, i] = q[i] / nrm
-            jb = j + 1 if j + 1 < n_nodes else j
-            for i in range(9):
-                va = sig_nodes[j, i] ** 2
-                vb = sig_nodes[jb, i] ** 2
-                sm_sig[k, i] = math.sqrt((1.0 - w) * va + w * vb)
-            for i in range(6):
-                sm_err[k, i] = err[i] + e[BG + i]
-            if n_err > 6:
-                for i in range(6):
-                    sm_err[k, 6 + i] = err[6 + i] + (e[SG + i] if nx > 15 else 0.0)
+    for j in numba.prange(n_nodes):
+        _smooth_interval(j, t, dtheta, dvel, out_r, out_v, out_q, node_k, node_err,
+                         node_delta, dxs, sig_nodes, n_nodes, sm_r, sm_v, sm_q, sm_sig, sm_err)
