@@ -147,3 +147,14 @@ def test_initial_ecef_round_trips_the_navigation_state():
     assert_allclose(llh[2], init.llh[2], atol=1e-8)
     assert_allclose(vel_n, init.vel_n, atol=1e-14)
     assert_allclose(np.sign(q_nb[3]) * q_nb, np.sign(init.q_nb[3]) * init.q_nb, atol=1e-14)
+
+
+def test_progress_is_reported_and_a_stop_request_cancels(ideal_mmv):
+    from gino.errors import Cancelled
+
+    seen = []
+    mechanize(ideal_mmv.imu, _initial(ideal_mmv.truth), block=10_000,
+              progress=lambda f, msg: seen.append(f))
+    assert seen == sorted(seen) and seen[-1] == 1.0 and len(seen) >= 6
+    with pytest.raises(Cancelled):
+        mechanize(ideal_mmv.imu, _initial(ideal_mmv.truth), should_stop=lambda: True)
