@@ -103,20 +103,37 @@ def test_export_every_format(qtbot, loaded, tmp_path):
     integ.run_button.click()
     assert wait_job(qtbot, loaded) == "done"
     exp = loaded.tab_pages["export"]
-    for name, cb in exp.format_boxes.items():
-        if name != "project":
-            cb.setChecked(True)
+    for cb in exp.format_boxes.values():
+        cb.setChecked(True)
+    assert loaded.session.run["output"]["formats"] == ["csv", "pos-att", "sbet", "kml", "utm",
+                                                       "project"]
     exp.rate.setValue(10.0)
+    exp.epsg.setValue(32632)
+    exp.use_range.setChecked(True)
+    exp.start.setValue(388810.0)
+    exp.end.setValue(388910.0)
     exp.export_now(out_dir=tmp_path / "out")
     assert wait_job(qtbot, loaded) == "done"
-    names = sorted(p.name for p in (tmp_path / "out").iterdir())
-    assert "trajectory.csv" in names and any(n.endswith(".kml") for n in names)
-    assert any(n.startswith("sbet") or n.endswith(".out") for n in names)
+    out = tmp_path / "out"
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["project.h5", "sbet.out", "smrmsg.out", "summary.json", "trajectory.csv",
+                     "trajectory.kml", "trajectory_att.txt", "trajectory_pos.txt",
+                     "trajectory_utm.csv"]
+    n = 1001
+    assert (out / "sbet.out").stat().st_size == 136 * n
+    assert (out / "smrmsg.out").stat().st_size == 80 * n
+    assert "<kml" in (out / "trajectory.kml").read_text(encoding="utf-8")
+    assert "32632" in (out / "trajectory_utm.csv").read_text(encoding="utf-8")[:2000]
+    from gino.project import load_project
+    assert len(load_project(out / "project.h5").result.trajectory) == len(
+        loaded.session.result.trajectory)
     with open(tmp_path / "out" / "trajectory.csv", newline="") as f:
         rows = list(csv.reader(f))
     assert ",".join(rows[0]) == TRAJECTORY_HEADER
     t = np.array([float(r[0]) for r in rows[1:]])
     assert np.allclose(np.diff(t), 0.1, atol=1e-6)
+    assert t[0] == pytest.approx(388810.0) and t[-1] == pytest.approx(388910.0)
+    assert len(t) == n
     assert "Written" in exp.log.toPlainText()
 
 
