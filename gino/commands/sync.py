@@ -24,6 +24,8 @@ def add_arguments(p):
 
 
 def run(args) -> int:
+    import numpy as np
+
     from .. import io as gio
     from ..errors import InputError
     from ..preprocess import prepare_imu
@@ -41,8 +43,8 @@ def run(args) -> int:
     else:
         from ..alignment import three_antenna_attitude
         att = three_antenna_attitude(gnss)
-        heading = quat_to_rpy(att.q_nb)[:, 2]
-        heading[~att.used] = float("nan")
+        heading = np.full(att.time_s.shape, np.nan)
+        heading[att.used] = quat_to_rpy(att.q_nb[att.used])[:, 2]
         res = sync_heading(imu, att.time_s, heading, args.max_lag_s)
     applied = float(cfg.imu.get("time_offset_s", 0.0))
     total = applied + res.offset_s

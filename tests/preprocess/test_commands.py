@@ -150,3 +150,14 @@ def test_sync_json_contract_on_drive_0708(shared_data, tmp_path, capsys):
     res = _json_line(capsys)
     assert -0.15 < res["offset_s"] < 0.0
     assert res["correlation"] > 0.99
+
+
+def test_sync_on_the_three_antenna_heading_of_the_sample_run(tmp_path, capsys):
+    from pathlib import Path
+    run = Path(__file__).resolve().parents[2] / "sample_data" / "sample_run.toml"
+    assert main(["sync", str(run), "--signal", "antennas", "--out", str(tmp_path / "s.toml"),
+                 "--json"]) == 0
+    res = _json_line(capsys)
+    # the sample run has no offset; 1 Hz antennas give a sigma of ~7 ms
+    assert abs(res["offset_s"]) < 3 * res["sd_offset_s"] < 0.03
+    assert res["correlation"] > 0.99 and "antenna heading" in res["signal"]
