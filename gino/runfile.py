@@ -166,6 +166,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
                        "see epsg), project (HDF5)"),
         "rate_hz": Key("float", 0.0, doc="output rate; 0 = every epoch"),
         "epsg": Key("int", 0, doc="projected CRS for 'utm'; 0 = the UTM zone of the start"),
+        "crs": Key("str", doc="projected CRS for 'utm' as text (EPSG:xxxx, WKT or PROJ); "
+                              "overrides epsg"),
         "decimate_m": Key("float", 0.0, doc="keep an epoch every this many metres; 0 = off"),
         "start_s": Key("float", doc="first output epoch"),
         "end_s": Key("float", doc="last output epoch"),
@@ -229,7 +231,6 @@ PROCESSING_KEYS: dict[str, Key] = {
                                 doc="random-walk sigma of omega per step (attitude filter)"),
     "accel_process_sd_mps2": Key("float", positive=True,
                                  doc="random-walk sigma of a per step (position filter)"),
-    "batch_block_s": Key("float", positive=True, doc="seed-batch block length"),
     # free-inertial
     "coning_sculling": Key("bool", True, doc="free-inertial: two-sample coning and sculling "
                                              "corrections of the increments"),

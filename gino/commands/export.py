@@ -1,5 +1,5 @@
 """``gino export SOURCE --out DIR [--formats ...] [--rate HZ] [--start S] [--end S]
-[--decimate-m M] [--epsg CODE]``: re-export a trajectory.
+[--decimate-m M] [--epsg CODE | --crs TEXT]``: re-export a trajectory.
 
 SOURCE is a GINO ``trajectory.csv``, an SBET (its ``smrmsg`` next to it is used when
 found), a KF-GINS ``.nav`` file or a GINO project (``.h5``, its result trajectory).
@@ -31,6 +31,7 @@ def add_arguments(p):
                    help="keep one epoch every this many metres travelled")
     p.add_argument("--epsg", type=int, default=0,
                    help="projected CRS for 'utm' (default: UTM zone of the first epoch)")
+    p.add_argument("--crs", help="projected CRS as text (EPSG:xxxx, WKT, PROJ); overrides --epsg")
     p.add_argument("--json", action="store_true", help="print the files written as JSON")
 
 
@@ -66,7 +67,7 @@ def run(args) -> int:
     if args.rate < 0 or args.decimate_m < 0:
         raise InputError("--rate and --decimate-m must be >= 0")
     traj = load_trajectory(args.source)
-    options = {"decimate_m": args.decimate_m, "epsg": args.epsg}
+    options = {"decimate_m": args.decimate_m, "epsg": args.epsg, "crs": args.crs}
     if args.start is not None:
         options["start_s"] = args.start
     if args.end is not None:

@@ -167,25 +167,29 @@ def utm_epsg(lat_rad: float, lon_rad: float) -> int:
     return (32600 if lat_rad >= 0 else 32700) + zone
 
 
-def write_projected(path, traj: Trajectory, epsg: int = 0) -> Path:
-    """Positions in a projected CRS (EPSG code; 0 = UTM zone of the first epoch), with the
-    WGS84 ellipsoidal height kept, attitude and sigmas; the CRS is named in the header."""
+def write_projected(path, traj: Trajectory, epsg: int = 0, crs_text: str | None = None) -> Path:
+    """Positions in a projected CRS (EPSG code, 0 = UTM zone of the first epoch, or a CRS
+    text that overrides it), with the WGS84 ellipsoidal height kept, attitude and sigmas;
+    the CRS is named in the header."""
     from pyproj import CRS, Transformer
     from pyproj.exceptions import CRSError
     code = int(epsg) or utm_epsg(traj.llh[0, 0], traj.llh[0, 1])
+    key, given = ("output.crs", crs_text) if crs_text else ("output.epsg", f"EPSG:{code}")
     try:
-        crs = CRS.from_epsg(code)
+        crs = CRS.from_user_input(given)
     except CRSError:
-        raise InputError(f"output.epsg: {code} is not a known EPSG code") from None
+        raise InputError(f"{key}: {given!r} is not a CRS pyproj knows") from None
     if not crs.is_projected:
-        raise InputError(f"output.epsg: EPSG:{code} ({crs.name}) is not a projected CRS")
+        raise InputError(f"{key}: {given} ({crs.name}) is not a projected CRS")
+    auth = crs.to_authority()
+    label = f"{auth[0]}:{auth[1]}" if auth else crs.to_proj4() or given
     tr = Transformer.from_crs(CRS.from_epsg(4979), crs, always_xy=True)
     lat, lon = np.degrees(traj.llh[:, 0]), np.degrees(traj.llh[:, 1])
     e, n = tr.transform(lon, lat)
     table = trajectory_table(traj)
     values = np.column_stack((table[:, 0], e, n, traj.llh[:, 2], table[:, 4:]))
     cols = ("time_s", "easting_m", "northing_m", "h_m") + TRAJECTORY_COLUMNS[4:]
-    head = (f"# CRS: EPSG:{code} ({crs.name}); h_m: WGS84 ellipsoidal height (m); "
+    head = (f"# CRS: {label} ({crs.name}); h_m: WGS84 ellipsoidal height (m); "
             f"heading_deg from true north\n" + ",".join(cols) + "\n")
     with atomic_write(path, "wb") as f:
         f.write(head.encode())
@@ -208,7 +212,7 @@ def write_outputs(trajectory: Trajectory, out_dir, formats, rate_hz: float = 0.0
     rate_hz : float
         Output rate; 0 = every epoch.
     options : dict, optional
-        ``[output]`` keys ``start_s``, ``end_s``, ``decimate_m``, ``epsg``.
+        ``[output]`` keys ``start_s``, ``end_s``, ``decimate_m``, ``epsg``, ``crs``.
 
     Returns
     -------
@@ -233,5 +237,5 @@ def write_outputs(trajectory: Trajectory, out_dir, formats, rate_hz: float = 0.0
         paths.append(write_kml(out / "trajectory.kml", traj, traj.name or "GINO trajectory"))
     if "utm" in formats:
         paths.append(write_projected(out / "trajectory_utm.csv", traj,
-                                     int(opts.get("epsg", 0) or 0)))
+                                     int(opts.get("epsg", 0) or 0), opts.get("crs")))
     return paths

@@ -119,6 +119,10 @@ def test_other_epsg_and_bad_epsg(tmp_path):
     assert "EPSG:3035" in (tmp_path / "trajectory_utm.csv").read_text().splitlines()[0]
     with pytest.raises(InputError, match="EPSG:4326 .* is not a projected CRS"):
         export.write_outputs(tr, tmp_path, ["utm"], options={"epsg": 4326})
+    export.write_outputs(tr, tmp_path, ["utm"], options={"crs": "EPSG:25832"})
+    assert "EPSG:25832" in (tmp_path / "trajectory_utm.csv").read_text().splitlines()[0]
+    with pytest.raises(InputError, match="output.crs: 'nonsense' is not a CRS"):
+        export.write_outputs(tr, tmp_path, ["utm"], options={"crs": "nonsense"})
 
 
 def test_resample_to_whole_multiples_and_slerp():
