@@ -79,7 +79,7 @@ class Calibration:
         """JSON-ready summary (display units)."""
         out = {"antennas": [
             {"name": n, "lever_arm_m": la.tolist(), "sd_lever_arm_m": sd.tolist(),
-             "n_epochs": int(k), "rms_residual_m": float(r)}
+             "n_epochs": int(k), "rms_residual_m": None if np.isnan(r) else float(r)}
             for n, la, sd, k, r in zip(self.names, self.lever_arm_b, self.sd_lever_arm_m,
                                        self.n_epochs, self.rms_residual_m)]}
         if self.C_bv is not None:
@@ -171,22 +171,27 @@ def calibrate(gnss_list, traj: Trajectory, antenna_v=None) -> Calibration:
                        C_bv=C_bv, sd_boresight_rpy_rad=sd_bore, n_attitude_epochs=n_att)
 
 
-def calibrated_run_data(run_data: dict, cal: Calibration) -> dict:
+def calibrated_run_data(run_data: dict, cal: Calibration, lever_arms: bool = True) -> dict:
     """A copy of a validated run-file dict with the calibration written in.
 
-    Every ``[[gnss]] lever_arm_m`` gets its estimate (rounded to 0.1 mm); when the run's
-    ``[alignment]`` gives ``antenna_b`` (vehicle-frame coordinates), its
-    ``vehicle_to_body_rpy_deg`` gets the boresight.  Without ``antenna_b`` the calibrated
-    lever arms already carry the boresight: the antenna frame *is* the body frame.
+    With ``lever_arms`` every ``[[gnss]] lever_arm_m`` gets its estimate (rounded to 0.1 mm).
+    The boresight goes into ``[alignment] vehicle_to_body_rpy_deg`` when the method is
+    ``antennas`` and either ``antenna_b`` (vehicle-frame coordinates) is given or the lever
+    arms are not rewritten (then ``antenna_b`` keeps the old lever arms).  Otherwise the
+    calibrated lever arms already carry the boresight: the antenna frame *is* the body frame.
     """
     data = copy.deepcopy(run_data)
     if len(data.get("gnss", [])) != len(cal.names):
         raise AlignmentError(f"the run has {len(data.get('gnss', []))} antennas, the "
                              f"calibration {len(cal.names)}")
-    for table, lever in zip(data["gnss"], cal.lever_arm_b):
-        table["lever_arm_m"] = [round(float(x), 4) for x in lever]
+    old = [list(t.get("lever_arm_m", [0.0, 0.0, 0.0])) for t in data["gnss"]]
+    if lever_arms:
+        for table, lever in zip(data["gnss"], cal.lever_arm_b):
+            table["lever_arm_m"] = [round(float(x), 4) for x in lever]
     align_cfg = data.get("alignment", {})
-    if cal.C_bv is not None and "antenna_b" in align_cfg:
+    if (cal.C_bv is not None and align_cfg.get("method") == "antennas"
+            and ("antenna_b" in align_cfg or not lever_arms)):
+        align_cfg.setdefault("antenna_b", old)
         align_cfg["vehicle_to_body_rpy_deg"] = [round(float(x), 5)
                                                 for x in np.degrees(cal.boresight_rpy_rad)]
     return data

@@ -97,7 +97,7 @@ def straight_stretches(time_s: np.ndarray, vel_n: np.ndarray, min_speed_mps: flo
 
 
 @numba.njit(cache=True)
-def _relative_attitude_kernel(dtheta):
+def relative_attitude_kernel(dtheta):
     """q_b0bk (scalar last) of each sample relative to the first, from angle increments."""
     n = dtheta.shape[0]
     out = np.empty((n, 4))
@@ -168,7 +168,7 @@ def kinematic_alignment(inputs, cfg: dict) -> AlignmentReport:
     # attitude changes along the stretch (suspension, vibration) do not blur the estimate
     bias, sd_bias = _gyro_bias_before(inputs, t0)
     dtheta, dvel = seg.increments()
-    q_rel = _relative_attitude_kernel(np.ascontiguousarray(dtheta - bias * seg.dt_s[:, None]))
+    q_rel = relative_attitude_kernel(np.ascontiguousarray(dtheta - bias * seg.dt_s[:, None]))
     R_rel = Rotation.from_quat(q_rel)
     f_b0 = R_rel.apply(dvel / seg.dt_s[:, None]).mean(axis=0)
     j = np.clip(np.searchsorted(seg.time_s, tg[i0:i1 + 1]), 0, len(seg) - 1)

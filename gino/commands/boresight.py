@@ -2,7 +2,9 @@
 
 Lever arms of every antenna and, with three antennas, the vehicle-to-IMU rotation, estimated
 by least squares from the run's GNSS and a trajectory of the IMU (``[reference]`` of the run
-or ``--trajectory``, e.g. the ``trajectory.csv`` of a previous ``gino process``).
+or ``--trajectory``, e.g. the ``trajectory.csv`` of a previous ``gino process``).  Without a
+trajectory, three antennas give the rotation from the IMU's own specific force
+(:mod:`gino.alignment.boresight_imu`) and the lever arms keep their centroid.
 """
 
 from __future__ import annotations
@@ -24,19 +26,23 @@ def add_arguments(p):
     p.add_argument("--format", default="auto",
                    help="format of --trajectory (trajectory-csv, nav, sbet, ...; default auto)")
     p.add_argument("--write", metavar="OUT.toml",
-                   help="write a copy of the run file with the calibrated lever arms (and "
-                        "vehicle_to_body_rpy_deg when [alignment] gives antenna_b)")
+                   help="write a copy of the run file with the calibrated lever arms (from a "
+                        "trajectory) and the boresight (vehicle_to_body_rpy_deg, method "
+                        "'antennas')")
     p.add_argument("--json", action="store_true",
                    help="print the calibration as one JSON object on the last line")
 
 
 def format_calibration(d: dict) -> str:
     lines = []
+    source = ("a trajectory of the IMU" if d["source"] == "trajectory"
+              else "the IMU specific force and three antennas (no trajectory)")
+    lines.append(f"from      {source}")
     for a in d["antennas"]:
         la, sd = a["lever_arm_m"], a["sd_lever_arm_m"]
+        rms = "" if a["rms_residual_m"] is None else f", rms {a['rms_residual_m']:.4f} m"
         lines.append(f"{a['name']:8s} lever arm {la[0]:8.4f} {la[1]:8.4f} {la[2]:8.4f} m  "
-                     f"sd {sd[0]:.4f} {sd[1]:.4f} {sd[2]:.4f} m  ({a['n_epochs']} epochs, "
-                     f"rms {a['rms_residual_m']:.4f} m)")
+                     f"sd {sd[0]:.4f} {sd[1]:.4f} {sd[2]:.4f} m  ({a['n_epochs']} epochs{rms})")
     if "vehicle_to_body_rpy_deg" in d:
         r, s = d["vehicle_to_body_rpy_deg"], d["sd_vehicle_to_body_rpy_deg"]
         lines.append(f"boresight roll {r[0]:.4f} pitch {r[1]:.4f} yaw {r[2]:.4f} deg  "
@@ -48,6 +54,7 @@ def run(args) -> int:
     from pathlib import Path
 
     from ..alignment.boresight import calibrate, calibrated_run_data
+    from ..alignment.boresight_imu import calibrate_from_imu
     from ..pipeline import load_inputs
     from ..runfile import load_run, write_run
 
@@ -57,13 +64,19 @@ def run(args) -> int:
         work = cfg.updated({"reference": {"file": str(Path(args.trajectory).resolve()),
                                           "format": args.format}})
     inputs = load_inputs(work)
-    if inputs.reference is None:
-        raise InputError(f"{args.run}: boresight calibration needs a trajectory of the IMU: "
-                         f"give --trajectory FILE or a [reference] table")
-    cal = calibrate(inputs.gnss, inputs.reference, cfg.alignment.get("antenna_b"))
+    antenna_v = cfg.alignment.get("antenna_b")
+    if inputs.reference is not None:
+        cal, source = calibrate(inputs.gnss, inputs.reference, antenna_v), "trajectory"
+    elif len(inputs.gnss) >= 3:
+        cal, source = calibrate_from_imu(inputs, antenna_v), "imu"
+    else:
+        raise InputError(f"{args.run}: with fewer than three antennas the calibration needs a "
+                         f"trajectory of the IMU: give --trajectory FILE or a [reference] table")
     if args.write:
-        write_run(calibrated_run_data(cfg.data, cal), args.write)
-    d = cal.to_dict()
+        # without a trajectory the lever arms' translation is not observed: keep them
+        write_run(calibrated_run_data(cfg.data, cal, lever_arms=source == "trajectory"),
+                  args.write)
+    d = {**cal.to_dict(), "source": source}
     if args.json:
         print(json.dumps(d, allow_nan=False))
     else:

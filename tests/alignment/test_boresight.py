@@ -68,3 +68,32 @@ def test_calibration_is_written_into_a_valid_run():
     assert_allclose(again.alignment["vehicle_to_body_rpy_deg"],
                     np.degrees(cal.boresight_rpy_rad), atol=1e-5)
     assert run.data["gnss"][0]["lever_arm_m"] == [0.0, 0.0, 0.0]    # the input is untouched
+
+
+def test_boresight_from_the_imu_without_a_trajectory():
+    from gino.alignment.boresight_imu import calibrate_from_imu
+    from gino.pipeline import RunInputs
+    from gino.simulate import simulate_mmv
+    sim = simulate_mmv(300.0, grade="tactical", antennas=3, seed=3, static_start_s=40.0,
+                       static_end_s=20.0)
+    lev = np.array([g.lever_arm_b for g in sim.gnss])
+    c = lev.mean(axis=0)
+    C_bv = rpy_to_dcm(np.array([0.5, -0.7, 2.0]) * DEG)
+    antenna_v = (lev - c) @ C_bv + c                  # surveyed in a frame turned by C_bv^T
+    cal = calibrate_from_imu(RunInputs(imu=sim.imu, gnss=sim.gnss,
+                                       error_model=sim.error_model), antenna_v)
+    theta = Rotation.from_matrix(cal.C_bv @ C_bv.T).as_rotvec()
+    sd = cal.sd_boresight_rpy_rad
+    # gravity fixes the tilt well; the yaw rests on the few accelerations of the run
+    assert np.all(np.abs(theta) < 3 * sd.max()) and np.all(np.abs(theta[:2]) < 0.3 * DEG)
+    assert sd[0] < 2.0 * DEG and sd[1] < 2.0 * DEG and sd[2] > sd[0]
+    assert_allclose(cal.lever_arm_b.mean(axis=0), c, atol=1e-9)    # the centroid is kept
+    run = parse_run({"imu": {"file": "imu.txt"}, "gnss": [{"file": f"a{j}.pos",
+                                                           "lever_arm_m": lev[j].tolist()}
+                                                          for j in range(3)],
+                     "alignment": {"method": "antennas"}})
+    data = calibrated_run_data(run.data, cal, lever_arms=False)
+    again = parse_run(data)
+    assert_allclose(again.alignment["antenna_b"], lev)
+    assert_allclose([g["lever_arm_m"] for g in again.gnss], lev)
+    assert len(again.alignment["vehicle_to_body_rpy_deg"]) == 3

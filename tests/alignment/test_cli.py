@@ -7,7 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from gino.cli import main
-from gino.runfile import load_run
+from gino.runfile import load_run, write_run
 from gino.simulate import simulate_mmv, simulate_static, write_run_files
 
 KEYS = ("time_s", "lat_deg", "lon_deg", "h_m", "roll_deg", "pitch_deg", "heading_deg",
@@ -81,3 +81,16 @@ def test_boresight_recovers_the_simulated_lever_arms(mmv_run, capsys):
     assert np.all(np.abs(d["vehicle_to_body_rpy_deg"]) < 4 * sd_bore + 0.05)
     cfg = load_run(out)
     assert_allclose([g["lever_arm_m"] for g in cfg.gnss], est, atol=1e-4)
+
+
+def test_boresight_without_a_trajectory_keeps_the_lever_arms(mmv_run, capsys):
+    sim, run = mmv_run
+    noref = run.parent / "noref.toml"
+    write_run({k: v for k, v in load_run(run).data.items() if k != "reference"}, noref)
+    out = run.parent / "bore.toml"
+    assert main(["boresight", str(noref), "--json", "--write", str(out)]) == 0
+    d = _json_last_line(capsys)
+    assert d["source"] == "imu" and len(d["vehicle_to_body_rpy_deg"]) == 3
+    cfg = load_run(out)
+    assert_allclose([g["lever_arm_m"] for g in cfg.gnss], [g.lever_arm_b for g in sim.gnss])
+    assert "vehicle_to_body_rpy_deg" in cfg.alignment
