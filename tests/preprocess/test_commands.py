@@ -49,7 +49,9 @@ def test_sync_recovers_a_shift_of_the_imu_tags(mmv_run, tmp_path, capsys):
     write_run(data, tmp_path / "run.toml")
     assert main(["sync", str(tmp_path / "run.toml"), "--json"]) == 0
     res = _json_line(capsys)
-    assert abs(res["offset_s"] - shift) < 0.002
+    # the simulated antenna sees the vehicle's vibration through its lever arm: ~2 ms sigma
+    assert res["sd_offset_s"] < 0.003
+    assert abs(res["offset_s"] - shift) < 3 * res["sd_offset_s"]
     assert res["correlation"] > 0.99
     snippet = tomllib.loads((tmp_path / "sync.toml").read_text())
     assert snippet["imu"]["time_offset_s"] == pytest.approx(res["offset_s"])
@@ -59,8 +61,8 @@ def test_sync_recovers_a_shift_of_the_imu_tags(mmv_run, tmp_path, capsys):
     assert main(["sync", str(tmp_path / "run2.toml"), "--json", "--write",
                  str(tmp_path / "run3.toml")]) == 0
     res2 = _json_line(capsys)
-    assert abs(res2["offset_s"] - shift) < 0.002
-    assert abs(res2["residual_offset_s"] - (shift - 0.04)) < 0.002
+    assert res2["offset_s"] == pytest.approx(res["offset_s"], abs=2e-4)
+    assert res2["residual_offset_s"] == pytest.approx(res["offset_s"] - 0.04, abs=2e-4)
     assert load_run(tmp_path / "run3.toml").imu["time_offset_s"] == pytest.approx(res2["offset_s"])
 
 
