@@ -8,7 +8,7 @@ from numpy.testing import assert_allclose
 from scipy.spatial.transform import Rotation
 
 from gino.alignment import align, three_antenna_attitude
-from gino.earth import ned_error
+from gino.earth import ecef_to_llh, ned_error
 from gino.errors import AlignmentError
 from gino.pipeline import RunInputs
 from gino.rotation import rpy_to_dcm, wrap_pi
@@ -68,14 +68,9 @@ def test_interpolated_antennas_keep_a_conservative_sigma():
 def test_position_is_the_imu_origin_with_its_sigma():
     car, ants = _antennas(offsets=(0.0, 0.0, 0.0))
     att = three_antenna_attitude(ants).select_used()
-    err = ned_error(att.llh, ecef_to_llh_of(car, att.time_s))
+    err = ned_error(att.llh, ecef_to_llh(car.pos_e(att.time_s)))
     ratio = np.sqrt(np.mean((err / att.sd_ned_m) ** 2, axis=0))
     assert np.all((ratio > 0.8) & (ratio < 1.2)), ratio
-
-
-def ecef_to_llh_of(car, t):
-    from gino.earth import ecef_to_llh
-    return ecef_to_llh(car.pos_e(t))
 
 
 def test_only_epochs_with_every_antenna_are_used():

@@ -14,7 +14,7 @@ from gino.earth import OMEGA_E
 from gino.errors import AlignmentError
 from gino.grades import load_grade
 from gino.pipeline import RunInputs
-from gino.rotation import quat_to_rpy, rpy_to_dcm, wrap_pi
+from gino.rotation import quat_to_rpy, wrap_pi
 from gino.types import ImuData, ImuErrorModel, StaticWindow
 from gino.units import DEG, DEG_H, MGAL
 
