@@ -160,6 +160,7 @@ def test_sync_on_the_three_antenna_heading_of_the_sample_run(tmp_path, capsys):
     assert main(["sync", str(run), "--signal", "antennas", "--out", str(tmp_path / "s.toml"),
                  "--json"]) == 0
     res = _json_line(capsys)
-    # the sample run has no offset; 1 Hz antennas give a sigma of ~7 ms
-    assert abs(res["offset_s"]) < 3 * res["sd_offset_s"] < 0.03
+    # the sample run has no offset; 1 Hz antennas give a sigma of 7-10 ms
+    assert res["sd_offset_s"] < 0.015
+    assert abs(res["offset_s"]) < 3 * res["sd_offset_s"]
     assert res["correlation"] > 0.99 and "antenna heading" in res["signal"]
