@@ -22,10 +22,10 @@ Accuracy (1 sigma, rad), propagated with the sandwich form of :mod:`.wahba`:
 
 * specific-force direction: the error of the accelerometer mean (the error model, as in
   :mod:`.coarse`) and of the GNSS mean acceleration, ``sqrt(2) sd_v / T``, over ``|f|``;
-* velocity direction: ``sqrt(mean(sd_perp^2) / N + var(course) + floor^2)`` with ``sd_perp``
-  the velocity sigma across the track over the speed, the scatter of the course along the
-  stretch, and :data:`HEADING_FLOOR_RAD` for what the GNSS cannot see (side slip, the
-  residual yaw of the mounting);
+* velocity direction: ``sqrt(mean(sd_perp^2) / N + var(slip) + floor^2)`` with ``sd_perp``
+  the velocity sigma across the track over the speed, ``slip`` the course minus the forward
+  axis carried by the gyros along the stretch, and :data:`HEADING_FLOOR_RAD` for what the
+  GNSS cannot see (a steady side slip, the residual yaw of the mounting);
 * both: ``sd_bias T / 2`` for the gyro bias left in the referral to the start.
 """
 
@@ -39,7 +39,7 @@ from scipy.spatial.transform import Rotation
 
 from ..earth import gravity_n
 from ..errors import AlignmentError, InputError
-from ..rotation import quat_mult_kernel, rotation_to_rpy, rotvec_to_quat_kernel
+from ..rotation import quat_mult_kernel, rotation_to_rpy, rotvec_to_quat_kernel, wrap_pi
 from ..units import DEG
 from .coarse import mean_error_variance
 from .position import antenna_velocity_n, antenna_velocity_sd, imu_position_at, imu_velocity_at
@@ -192,9 +192,6 @@ def kinematic_alignment(inputs, cfg: dict) -> AlignmentReport:
     drift = sd_bias * duration / 2.0            # mean attitude error of the gyro referral
     sd_tilt = math.sqrt((float(var_f.mean()) + 2.0 * (sd_vel / duration) ** 2)
                         / float(f_n @ f_n) + drift ** 2)
-    perp = np.hypot(sdv[i0:i1 + 1, 0] * np.sin(course), sdv[i0:i1 + 1, 1] * np.cos(course)) / speed
-    sd_dir = math.sqrt(float(np.mean(perp ** 2)) / perp.size + float(np.var(course))
-                       + HEADING_FLOOR_RAD ** 2 + drift ** 2)
 
     # TRIAD-like weights: the specific force fixes roll and pitch (the body may pitch against
     # the velocity under acceleration), the velocity direction only the heading about it
@@ -203,6 +200,12 @@ def kinematic_alignment(inputs, cfg: dict) -> AlignmentReport:
     w = np.array([1.0, TRIAD_WEIGHT_RATIO])
     rot = solve_rotation(s_n, r_b, w)
     C_nb = rot.as_matrix()
+    # scatter of the course about the forward axis carried by the gyros (side slip, noise)
+    fwd = x_b0 @ C_nb.T
+    slip = wrap_pi(np.arctan2(v_seg[:, 1], v_seg[:, 0]) - np.arctan2(fwd[:, 1], fwd[:, 0]))
+    perp = np.hypot(sdv[i0:i1 + 1, 0] * np.sin(course), sdv[i0:i1 + 1, 1] * np.cos(course)) / speed
+    sd_dir = math.sqrt(float(np.mean(perp ** 2)) / perp.size + float(np.var(slip))
+                       + HEADING_FLOOR_RAD ** 2 + drift ** 2)
     G = sensitivity(r_b @ C_nb.T, w)
     P = np.einsum("jab,jcb,j->ac", G, G, np.array([sd_tilt, sd_dir]) ** 2)
     rpy = rotation_to_rpy(rot)
