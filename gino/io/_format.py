@@ -19,6 +19,9 @@ _EXACT_INT = 9.0e15   # beyond this a float64 no longer holds every integer
 
 _POW10 = np.array([10.0 ** k for k in range(23)])
 _TEN = np.uint64(10)
+_HUNDRED = np.uint64(100)
+#: "00" "01" ... "99" as bytes: digits of a number below 100, tens first
+_PAIRS = np.frombuffer("".join(f"{k:02d}" for k in range(100)).encode(), np.uint8).copy()
 
 
 @numba.njit(cache=True, nogil=True)
@@ -28,6 +31,7 @@ def _format_rows(values, decimals, sep, out):
     pos = 0
     digits = np.empty(40, np.uint8)
     pow10 = _POW10
+    pairs = _PAIRS
     for r in range(n):
         for c in range(k):
             if c > 0:
@@ -53,7 +57,15 @@ def _format_rows(values, decimals, sep, out):
             if v < 0 and (m != 0 or zeros > 0):
                 out[pos] = 45
                 pos += 1
+            # digits from the right, two per division (the divisions dominate the cost)
             nd = 0
+            while m >= _HUNDRED:
+                q = m // _HUNDRED
+                rem = m - q * _HUNDRED
+                digits[nd] = pairs[2 * rem + 1]
+                digits[nd + 1] = pairs[2 * rem]
+                m = q
+                nd += 2
             while m > 0 or nd <= d:
                 q = m // _TEN
                 digits[nd] = 48 + np.uint8(m - q * _TEN)

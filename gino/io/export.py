@@ -44,17 +44,22 @@ _DECIMALS = [6, 10, 10, 4, 4, 4, 4, 6, 6, 6] + [6] * 9
 EXPORT_FORMATS = ("csv", "pos-att", "sbet", "kml", "utm", "project")
 
 
-def _sigma(a, n, scale=1.0):
-    return np.full((n, 3), np.nan) if a is None else a * scale
-
-
 def trajectory_table(traj: Trajectory) -> np.ndarray:
-    """(n, 19) values of ``trajectory.csv`` in display units."""
-    n = len(traj)
-    rpy = np.degrees(traj.rpy_rad)
-    return np.column_stack((traj.time_s, np.degrees(traj.llh[:, :2]), traj.llh[:, 2],
-                            traj.vel_n, rpy, _sigma(traj.sd_ned_m, n),
-                            _sigma(traj.sd_vel_ned_mps, n), _sigma(traj.sd_rpy_rad, n, 1 / DEG)))
+    """(n, 19) values of ``trajectory.csv`` in display units (sigmas nan when unknown)."""
+    out = np.empty((len(traj), 19))
+    out[:, 0] = traj.time_s
+    np.degrees(traj.llh[:, :2], out=out[:, 1:3])
+    out[:, 3] = traj.llh[:, 2]
+    out[:, 4:7] = traj.vel_n
+    np.degrees(traj.rpy_rad, out=out[:, 7:10])
+    for cols, sd, scale in ((slice(10, 13), traj.sd_ned_m, 1.0),
+                            (slice(13, 16), traj.sd_vel_ned_mps, 1.0),
+                            (slice(16, 19), traj.sd_rpy_rad, 1.0 / DEG)):
+        if sd is None:
+            out[:, cols] = np.nan
+        else:
+            np.multiply(sd, scale, out=out[:, cols])
+    return out
 
 
 def write_trajectory_csv(path, traj: Trajectory) -> Path:

@@ -148,3 +148,20 @@ def test_valid_files_read(valid, tmp_path):
         p.write_bytes(data)
         _readers()[which](p)
     assert_allclose(kfgins.read_imu(tmp_path / "kfgins-imu").time_s[0], 456300.0)
+
+
+@SETTINGS
+@given(values=st.lists(st.floats(-1e12, 1e12, allow_nan=False), min_size=1, max_size=30),
+       decimals=st.integers(0, 12))
+def test_fixed_point_formatting_is_within_half_a_last_digit(values, decimals):
+    from gino.io._format import format_table
+    v = np.array(values)[:, None]
+    text = b"".join(bytes(c) for c in format_table(v, decimals)).decode().split()
+    back = np.array([float(x) for x in text])
+    # decimals are dropped while |v| x 10^d would not be an exact float integer (9e15)
+    eff = np.array([next((d for d in range(decimals, 0, -1) if abs(x) * 10.0 ** d < 9e15), 0)
+                    for x in v[:, 0]])
+    tol = np.maximum(0.5 * 10.0 ** -eff, np.abs(v[:, 0]) * 4e-16) * (1 + 1e-9)
+    assert np.all(np.abs(back - v[:, 0]) <= tol + 1e-300)
+    assert all(("." in x) == (decimals > 0 and abs(val) * 10 < 9e15)
+               for x, val in zip(text, v[:, 0]))
