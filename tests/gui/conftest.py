@@ -30,8 +30,11 @@ def window(qtbot, monkeypatch):
     w.runner.wait(20000)
 
 
-def wait_job(qtbot, window, timeout=60000):
-    """Wait until the window's running job has finished; returns how it finished."""
+def wait_job(qtbot, window, timeout=180000):
+    """Wait until the window's running job has finished; returns how it finished.
+
+    The timeout is generous: a cold numba cache compiles the engines on first use.
+    """
     if not window.runner.busy:
         return "idle"
     with qtbot.waitSignal(window.runner.finished, timeout=timeout) as blocker:
