@@ -171,27 +171,22 @@ def calibrate(gnss_list, traj: Trajectory, antenna_v=None) -> Calibration:
                        C_bv=C_bv, sd_boresight_rpy_rad=sd_bore, n_attitude_epochs=n_att)
 
 
-def calibrated_run_data(run_data: dict, cal: Calibration, lever_arms: bool = True) -> dict:
+def calibrated_run_data(run_data: dict, cal: Calibration) -> dict:
     """A copy of a validated run-file dict with the calibration written in.
 
-    With ``lever_arms`` every ``[[gnss]] lever_arm_m`` gets its estimate (rounded to 0.1 mm).
-    The boresight goes into ``[alignment] vehicle_to_body_rpy_deg`` when the method is
-    ``antennas`` and either ``antenna_b`` (vehicle-frame coordinates) is given or the lever
-    arms are not rewritten (then ``antenna_b`` keeps the old lever arms).  Otherwise the
-    calibrated lever arms already carry the boresight: the antenna frame *is* the body frame.
+    Every ``[[gnss]] lever_arm_m`` gets its estimate (rounded to 0.1 mm): the engines use the
+    lever arms, so they carry the boresight.  When the run's ``[alignment]`` gives
+    ``antenna_b`` (vehicle-frame coordinates, method ``antennas``), its
+    ``vehicle_to_body_rpy_deg`` gets the boresight as well.
     """
     data = copy.deepcopy(run_data)
     if len(data.get("gnss", [])) != len(cal.names):
         raise AlignmentError(f"the run has {len(data.get('gnss', []))} antennas, the "
                              f"calibration {len(cal.names)}")
-    old = [list(t.get("lever_arm_m", [0.0, 0.0, 0.0])) for t in data["gnss"]]
-    if lever_arms:
-        for table, lever in zip(data["gnss"], cal.lever_arm_b):
-            table["lever_arm_m"] = [round(float(x), 4) for x in lever]
+    for table, lever in zip(data["gnss"], cal.lever_arm_b):
+        table["lever_arm_m"] = [round(float(x), 4) for x in lever]
     align_cfg = data.get("alignment", {})
-    if (cal.C_bv is not None and align_cfg.get("method") == "antennas"
-            and ("antenna_b" in align_cfg or not lever_arms)):
-        align_cfg.setdefault("antenna_b", old)
+    if cal.C_bv is not None and "antenna_b" in align_cfg:
         align_cfg["vehicle_to_body_rpy_deg"] = [round(float(x), 5)
                                                 for x in np.degrees(cal.boresight_rpy_rad)]
     return data

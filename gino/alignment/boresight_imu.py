@@ -126,7 +126,8 @@ def calibrate_from_imu(inputs, antenna_v=None):
     The boresight comes from :func:`boresight_from_imu`; each lever arm is the nominal
     centroid lever arm plus the rotated vehicle-frame offset of the antenna from the centroid
     (the translation between the IMU and the antennas is not observable without a
-    trajectory, so it keeps the run file's value).  ``rms_residual_m`` is NaN.
+    trajectory, so it keeps the run file's value), its sigma the rotation's largest sigma
+    times the offset.  ``rms_residual_m`` is NaN.
     """
     from .boresight import Calibration
     gnss = tuple(inputs.gnss)

@@ -4,7 +4,8 @@ Lever arms of every antenna and, with three antennas, the vehicle-to-IMU rotatio
 by least squares from the run's GNSS and a trajectory of the IMU (``[reference]`` of the run
 or ``--trajectory``, e.g. the ``trajectory.csv`` of a previous ``gino process``).  Without a
 trajectory, three antennas give the rotation from the IMU's own specific force
-(:mod:`gino.alignment.boresight_imu`) and the lever arms keep their centroid.
+(:mod:`gino.alignment.boresight_imu`): the lever arms turn about their centroid, and are
+written only when every sigma of the rotation is below :data:`MAX_WRITE_SD_DEG`.
 """
 
 from __future__ import annotations
@@ -12,7 +13,12 @@ from __future__ import annotations
 import json
 import sys
 
-from ..errors import InputError
+import numpy as np
+
+from ..errors import AlignmentError, InputError
+
+#: Without a trajectory, a boresight is written only when every sigma is below this (deg).
+MAX_WRITE_SD_DEG = 1.0
 
 NAME = "boresight"
 HELP = ("calibrate the antenna lever arms and the vehicle-to-IMU rotation (boresight) from a "
@@ -26,9 +32,8 @@ def add_arguments(p):
     p.add_argument("--format", default="auto",
                    help="format of --trajectory (trajectory-csv, nav, sbet, ...; default auto)")
     p.add_argument("--write", metavar="OUT.toml",
-                   help="write a copy of the run file with the calibrated lever arms (from a "
-                        "trajectory) and the boresight (vehicle_to_body_rpy_deg, method "
-                        "'antennas')")
+                   help="write a copy of the run file with the calibrated lever arms (and "
+                        "vehicle_to_body_rpy_deg when [alignment] gives antenna_b)")
     p.add_argument("--json", action="store_true",
                    help="print the calibration as one JSON object on the last line")
 
@@ -73,9 +78,15 @@ def run(args) -> int:
         raise InputError(f"{args.run}: with fewer than three antennas the calibration needs a "
                          f"trajectory of the IMU: give --trajectory FILE or a [reference] table")
     if args.write:
-        # without a trajectory the lever arms' translation is not observed: keep them
-        write_run(calibrated_run_data(cfg.data, cal, lever_arms=source == "trajectory"),
-                  args.write)
+        weakest = (0.0 if cal.C_bv is None
+                   else float(np.degrees(np.max(cal.sd_boresight_rpy_rad))))
+        if source == "imu" and weakest > MAX_WRITE_SD_DEG:
+            raise AlignmentError(
+                f"the boresight from the IMU alone is too weak to write (sigma up to "
+                f"{weakest:.1f} deg, limit {MAX_WRITE_SD_DEG:g} deg: the run has too few "
+                f"accelerations for the yaw); process the run and calibrate with "
+                f"--trajectory out/trajectory.csv")
+        write_run(calibrated_run_data(cfg.data, cal), args.write)
     d = {**cal.to_dict(), "source": source}
     if args.json:
         print(json.dumps(d, allow_nan=False))

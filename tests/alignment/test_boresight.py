@@ -88,12 +88,6 @@ def test_boresight_from_the_imu_without_a_trajectory():
     assert np.all(np.abs(theta) < 3 * sd.max()) and np.all(np.abs(theta[:2]) < 0.3 * DEG)
     assert sd[0] < 2.0 * DEG and sd[1] < 2.0 * DEG and sd[2] > sd[0]
     assert_allclose(cal.lever_arm_b.mean(axis=0), c, atol=1e-9)    # the centroid is kept
-    run = parse_run({"imu": {"file": "imu.txt"}, "gnss": [{"file": f"a{j}.pos",
-                                                           "lever_arm_m": lev[j].tolist()}
-                                                          for j in range(3)],
-                     "alignment": {"method": "antennas"}})
-    data = calibrated_run_data(run.data, cal, lever_arms=False)
-    again = parse_run(data)
-    assert_allclose(again.alignment["antenna_b"], lev)
-    assert_allclose([g["lever_arm_m"] for g in again.gnss], lev)
-    assert len(again.alignment["vehicle_to_body_rpy_deg"]) == 3
+    # the lever arms are the surveyed geometry turned by the boresight about its centroid
+    assert_allclose(cal.lever_arm_b - c, (antenna_v - antenna_v.mean(axis=0)) @ cal.C_bv.T,
+                    atol=1e-12)

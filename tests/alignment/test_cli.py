@@ -83,14 +83,15 @@ def test_boresight_recovers_the_simulated_lever_arms(mmv_run, capsys):
     assert_allclose([g["lever_arm_m"] for g in cfg.gnss], est, atol=1e-4)
 
 
-def test_boresight_without_a_trajectory_keeps_the_lever_arms(mmv_run, capsys):
-    sim, run = mmv_run
+def test_boresight_without_a_trajectory_refuses_to_write_a_weak_yaw(mmv_run, capsys):
+    _, run = mmv_run
     noref = run.parent / "noref.toml"
     write_run({k: v for k, v in load_run(run).data.items() if k != "reference"}, noref)
-    out = run.parent / "bore.toml"
-    assert main(["boresight", str(noref), "--json", "--write", str(out)]) == 0
+    assert main(["boresight", str(noref), "--json"]) == 0
     d = _json_last_line(capsys)
     assert d["source"] == "imu" and len(d["vehicle_to_body_rpy_deg"]) == 3
-    cfg = load_run(out)
-    assert_allclose([g["lever_arm_m"] for g in cfg.gnss], [g.lever_arm_b for g in sim.gnss])
-    assert "vehicle_to_body_rpy_deg" in cfg.alignment
+    out = run.parent / "bore.toml"
+    assert main(["boresight", str(noref), "--write", str(out)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "too weak to write" in err[0] and "--trajectory" in err[0]
+    assert not out.exists()
