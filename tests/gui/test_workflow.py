@@ -197,3 +197,26 @@ def test_a_binary_file_is_refused_before_anything_changes(loaded, tmp_path, gui_
     assert "binary file" in gui_env[-1].informativeText()
     assert loaded.session.run["reference"] == before
     assert loaded.session.reference is not None
+
+
+def test_gino_process_on_the_saved_run_reproduces_the_gui_result(qtbot, loaded, tmp_path,
+                                                                  monkeypatch):
+    from gino.pipeline import process
+    from gino_gui.dialogs import files
+    st = loaded.tab_pages["static"]
+    st.dn_method.setCurrentText("moving-average")
+    st.dn_window.setValue(3)
+    st.apply_denoise()
+    integ = loaded.tab_pages["integration"]
+    integ.outage_start.setValue(388870.0)
+    integ.outage_len.setValue(10.0)
+    integ.add_outage()
+    integ.run()
+    assert wait_job(qtbot, loaded) == "done"
+    dest = tmp_path / "again.toml"
+    monkeypatch.setattr(files, "save_file", lambda *a, **k: str(dest))
+    loaded.act_save_run.trigger()
+    result, _ = process(load_run(dest))
+    gui = loaded.session.result.trajectory
+    assert np.array_equal(result.trajectory.llh, gui.llh)
+    assert np.array_equal(result.trajectory.q_nb, gui.q_nb)
