@@ -20,7 +20,7 @@ from pathlib import Path
 from gino.simulate import GnssOptions, simulate_mmv, simulate_six_face
 from gino.simulate.writers import write_run_files
 
-SEED = 20260613
+SEED = 20260614  # a drive with turns, a U-turn, speed humps and stops
 MMV = dict(duration_s=900.0, imu_rate_hz=100.0, grade="tactical", kind="increment",
            antennas=3, seed=SEED, heading_deg=62.0,
            gnss=GnssOptions(height_jumps_per_h=2.0, outlier_prob=0.002))

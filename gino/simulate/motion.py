@@ -227,17 +227,18 @@ def build_mmv_scenario(rng: np.random.Generator, duration_s: float, static_start
         nonlocal t
         if abs(v_to - v_from) < 1e-12:
             return
-        mean_acc = rng.uniform(0.6, 1.0) if v_to > v_from else rng.uniform(0.8, 1.3)
+        # sin^4 ramps peak at 8/3 of the mean: at most 2.7 m/s^2 accelerating, 2.9 braking
+        mean_acc = rng.uniform(0.6, 1.0) if v_to > v_from else rng.uniform(0.7, 1.1)
         T = abs(v_to - v_from) / mean_acc
         acc.append((t, T, v_to - v_from))
         t += T
 
     def stop_time(v_now):
-        return v_now / 0.8 + 1.0
+        return v_now / 0.7 + 1.0
 
     while True:
         vc = rng.uniform(*cruise_speed_mps)
-        if t + stop_time(v) + (vc - v) / 0.6 + 30.0 > t_end:
+        if t + stop_time(max(v, vc)) + (vc - v) / 0.6 + 30.0 > t_end:
             break
         ramp(v, vc)
         v = vc
@@ -264,13 +265,13 @@ def build_mmv_scenario(rng: np.random.Generator, duration_s: float, static_start
         kind = rng.choice(["turn", "turn", "stop", "u-turn", "bump"])
         if kind == "turn":
             vt = rng.uniform(5.0, 7.0)
-            need = (v - vt) / 0.8 + 10.0 + stop_time(vt)
+            need = (v - vt) / 0.7 + 12.0 + stop_time(vt)
         elif kind == "u-turn":
             vt = rng.uniform(3.0, 4.0)
-            need = (v - vt) / 0.8 + 14.0 + stop_time(vt)
+            need = (v - vt) / 0.7 + 16.0 + stop_time(vt)
         elif kind == "bump":
             vt = rng.uniform(2.5, 3.5)
-            need = (v - vt) / 0.8 + 4.0 + stop_time(vt)
+            need = (v - vt) / 0.7 + 5.0 + stop_time(vt)
         else:
             vt = 0.0
             need = stop_time(v) + 45.0
@@ -279,18 +280,19 @@ def build_mmv_scenario(rng: np.random.Generator, duration_s: float, static_start
         ramp(v, vt)
         v = vt
         if kind == "turn":
-            T = rng.uniform(6.0, 9.0)
+            # peak lateral acceleration 2-3.5 m/s^2, as at a town crossing
+            T = rng.uniform(8.0, 11.0)
             yaw.append((t, T, rng.choice([-1.0, 1.0]) * rng.uniform(85.0, 95.0) * DEG))
             t += T
             st.turns += 1
         elif kind == "u-turn":
-            T = rng.uniform(11.0, 13.0)
+            T = rng.uniform(12.0, 15.0)
             yaw.append((t, T, rng.choice([-1.0, 1.0]) * math.pi))
             t += T
             st.u_turns += 1
         elif kind == "bump":
-            # a speed bump 6-10 cm high and 3-4 m long: a grade doublet
-            length = rng.uniform(3.0, 4.0)
+            # a speed hump 6-10 cm high and 4-7 m long: a grade doublet
+            length = rng.uniform(4.0, 7.0)
             height = rng.uniform(0.06, 0.10)
             Tb = length / v
             peak = height / (v * _MEAN_SIN4 * Tb / 2.0)

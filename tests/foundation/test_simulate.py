@@ -14,7 +14,7 @@ from gino.simulate import (DEFAULT_LEVER_ARMS_M, GnssOptions, simulate_mmv, simu
                            simulate_static)
 from gino.simulate.sensors import apply_errors
 from gino.types import Q_FIX, Q_FLOAT, ImuErrorModel
-from gino.units import DEG, DEG_H, DEG_SQRTH, KMH, MGAL, MPS_SQRTH
+from gino.units import DEG, DEG_SQRTH, KMH, MPS_SQRTH
 
 
 def test_static_ideal_imu_senses_gravity_and_earth_rate():
