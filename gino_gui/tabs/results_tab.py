@@ -45,7 +45,11 @@ class _Stack(pg.GraphicsLayoutWidget):
             c = plots.AXIS_COLOURS[(k + colour_from) % 3]
             if series.sd is not None:
                 plots.sigma_band(p, series.time_s, series.values[:, k], series.sd[:, k], c)
-            plots.fast_curve(p, series.time_s, series.values[:, k], c, series.labels[k])
+            y = series.values[:, k]
+            # heading wraps at 0/360 deg: no vertical line across the plot at the wrap
+            connect = (np.append(np.abs(np.diff(y)) < 180.0, False)
+                       if series.labels[k] == "heading" and series.unit == "deg" else "all")
+            plots.fast_curve(p, series.time_s, y, c, series.labels[k], connect=connect)
             p.setLabel("left", f"{series.labels[k]} ({series.unit})")
             plots.spans(p, outages)
         self._cursor()
