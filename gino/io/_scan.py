@@ -40,7 +40,7 @@ def _days_from_civil(y, m, d):
     return era * 146097 + doe
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _number(buf, i, n, pow10):
     """Parse a decimal number at ``buf[i]``; returns (value, next index, status) with status
     0 exact, 1 parsed but possibly inexact, 2 not a number."""
