@@ -161,7 +161,7 @@ def test_fixed_point_formatting_is_within_half_a_last_digit(values, decimals):
     # decimals are dropped while |v| x 10^d would not be an exact float integer (9e15)
     eff = np.array([next((d for d in range(decimals, 0, -1) if abs(x) * 10.0 ** d < 9e15), 0)
                     for x in v[:, 0]])
-    tol = np.maximum(0.5 * 10.0 ** -eff, np.abs(v[:, 0]) * 4e-16) * (1 + 1e-9)
+    tol = 0.5 * 10.0 ** -eff + np.abs(v[:, 0]) * 1e-15   # plus the float error of v x 10^d
     assert np.all(np.abs(back - v[:, 0]) <= tol + 1e-300)
     assert all(("." in x) == (decimals > 0 and abs(val) * 10 < 9e15)
                for x, val in zip(text, v[:, 0]))
