@@ -8,9 +8,10 @@ process and scores ``trajectory.csv`` exactly as the peer README does: errors ag
 after each; ``outage1/2`` inside each outage.  The forward solution is scored from a
 second run with ``smoother = false``.  Wall times are of the whole ``gino process``
 (reading and writing included), as multiples of ``numpy.loadtxt('imu.txt')`` measured in
-the same run, interleaved.
+the same run, interleaved.  Two GINO configurations: GNSS only (the peers' observations)
+and GNSS plus ZUPT/ZARU in the detected static windows.
 
-Usage: ``python bench/bench_peer.py [--data /tmp/peer_sim] [--repeat 3] [--no-zupt]``
+Usage: ``python bench/bench_peer.py [--data /tmp/peer_sim] [--repeat 3]``
 """
 
 from __future__ import annotations
@@ -151,6 +152,8 @@ def score(csv: Path, folder: Path, meta: dict) -> tuple[dict, dict]:
         windows["aided"] &= ~((t >= a) & (t <= b + 60.0))
     for i, (a, b) in enumerate(meta["outages_sow"], 1):
         windows[f"outage{i}"] = (t >= a) & (t <= b)
+    # consistency is a property of the whole run: one outage is one draw of a slow error
+    windows["after300s"] = t > t_true[0] + 300.0
     rows, consistency = {}, {}
     for name, m in windows.items():
         h = np.hypot(e[m, 0], e[m, 1])
@@ -166,43 +169,51 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default="/tmp/peer_sim", help="peer data folder")
     ap.add_argument("--repeat", type=int, default=3, help="timed runs of each kind")
-    ap.add_argument("--no-zupt", action="store_true", help="GNSS only, as the peers")
     args = ap.parse_args(argv)
     folder = Path(args.data)
     meta = ensure_data(folder)
     work = Path("/tmp/gino_bench_peer")
-    zupt = not args.no_zupt
-    run_s = write_run(folder, meta, True, zupt, work / "smoothed")
-    run_f = write_run(folder, meta, False, zupt, work / "forward")
-    gino_process(run_s)        # warm the numba cache, not timed
+    runs = {(smoother, zupt): write_run(folder, meta, smoother, zupt,
+                                        work / f"{'smoothed' if smoother else 'forward'}"
+                                               f"{'_zupt' if zupt else ''}")
+            for smoother in (True, False) for zupt in (True, False)}
+    gino_process(runs[(True, True)])        # warm the numba cache, not timed
+    gino_process(runs[(True, False)])
+    gino_process(runs[(False, False)])
     t_load, t_s, t_f = [], [], []
     for _ in range(args.repeat):
         t_load.append(loadtxt_time(folder))
-        t_s.append(gino_process(run_s))
+        t_s.append(gino_process(runs[(True, True)]))
         t_load.append(loadtxt_time(folder))
-        t_f.append(gino_process(run_f))
-    fwd, fwd_z = score(work / "forward" / "trajectory.csv", folder, meta)
-    smo, smo_z = score(work / "smoothed" / "trajectory.csv", folder, meta)
+        t_f.append(gino_process(runs[(False, True)]))
+    scores = {}
+    for (smoother, zupt), run in runs.items():
+        csv = run.with_suffix("") / "trajectory.csv"
+        scores[(smoother, zupt)] = score(csv, folder, meta)
 
-    print(f"Peer benchmark ({folder}, GINO eskf 21 states, ZUPT {'on' if zupt else 'off'})")
+    print(f"Peer benchmark ({folder}), GINO eskf 21 states; 'GNSS' = GNSS only as the peers, "
+          f"'+ZUPT' = with ZUPT/ZARU in detected static windows")
     print()
     print("| solution | window | H2D rms / max [m] | N/E/D rms [m] | r/p/y rms [deg] |")
     print("|---|---|---|---|---|")
+    labels = [("KF-GINS", None), ("pyins", None),
+              ("GINO forward, GNSS", (False, False)), ("GINO forward, +ZUPT", (False, True)),
+              ("GINO smoothed, GNSS", (True, False)), ("GINO smoothed, +ZUPT", (True, True))]
     for window in ("aided", "outage1", "outage2"):
-        for label, rows in (("KF-GINS", None), ("pyins", None), ("GINO forward", fwd),
-                            ("GINO smoothed", smo)):
-            r = PEERS[(label, window)] if rows is None else rows[window]
+        for label, key in labels:
+            r = PEERS[(label, window)] if key is None else scores[key][0][window]
             print(f"| {label} | {window} | {r[0]:.3f} / {r[1]:.3f} | {r[2]:.3f} / {r[3]:.3f} / "
                   f"{r[4]:.3f} | {r[5]:.4f} / {r[6]:.4f} / {r[7]:.4f} |")
     print()
     print("RMS of error/sigma (N, E, D, heading):")
-    for label, z in (("forward", fwd_z), ("smoothed", smo_z)):
-        for window, v in z.items():
-            print(f"  {label:8s} {window:8s} " + " ".join(f"{x:.2f}" for x in v))
+    for label, key in labels[2:]:
+        for window, v in scores[key][1].items():
+            print(f"  {label:22s} {window:8s} " + " ".join(f"{x:.2f}" for x in v))
     print()
     lt = float(np.median(t_load))
     print(f"numpy.loadtxt('imu.txt'): {lt:.2f} s (median of {len(t_load)})")
-    for label, ts in (("gino process, smoother", t_s), ("gino process, forward only", t_f)):
+    for label, ts in (("gino process +ZUPT, smoother", t_s),
+                      ("gino process +ZUPT, forward only", t_f)):
         med = float(np.median(ts))
         print(f"{label}: {med:.2f} s = {med / lt:.1f} x loadtxt "
               f"(runs {', '.join(f'{x:.2f}' for x in ts)})")
