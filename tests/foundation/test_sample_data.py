@@ -34,7 +34,11 @@ def test_generator_rebuilds_the_committed_files_byte_for_byte(tmp_path):
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     mod.build(tmp_path)
-    assert _digests(tmp_path) == _digests(SAMPLE)
+    rebuilt, committed = _digests(tmp_path), _digests(SAMPLE)
+    differ = sorted(k for k in rebuilt.keys() | committed.keys()
+                    if rebuilt.get(k) != committed.get(k))
+    assert not differ, (f"sample_data differs from its generator in {differ}: after a change of "
+                        f"the simulator or of a writer, run `make sample-data` and commit")
 
 
 def test_sample_data_is_small():
