@@ -9,7 +9,6 @@ from .session import Session
 
 IMU_FORMATS = ("auto", "kfgins", "csv", "imr")
 GNSS_FORMATS = ("auto", "rtklib-pos", "kfgins", "csv", "nav")
-REFERENCE_FORMATS = ("auto", "nav", "rtklib-pos", "kfgins", "csv", "sbet", "trajectory-csv")
 MAX_ANTENNAS = 3
 #: :func:`gino.io.detect.detect_format` answer -> run-file format, per kind of file.
 DETECTED = {

@@ -11,12 +11,14 @@ from PySide6.QtWidgets import (QComboBox, QDoubleSpinBox, QFormLayout, QGroupBox
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QFontDatabase
 
+from gino.grades import grade_names
+
 from .. import plots
 from ..dialogs import files, message
-from ..state.data import GNSS_FORMATS, IMU_FORMATS, REFERENCE_FORMATS
+from ..state.data import GNSS_FORMATS, IMU_FORMATS
 from . import Tab
 
-GRADES = ("strategic", "navigation", "tactical", "mems")
+GRADES = grade_names()
 FRAMES = ("frd", "flu", "rfu", "fru", "rdf")
 GNSS_COLUMNS = ("name", "file", "format", "lever x (m)", "lever y (m)", "lever z (m)")
 
@@ -250,7 +252,7 @@ class DataTab(Tab):
 
     # -- view ------------------------------------------------------------------------------
     def refresh(self, topic: str) -> None:
-        if topic in ("all", "data", "data-settings", "saved"):
+        if topic in ("all", "data", "data-settings", "settings", "saved"):
             self._show_settings()
         if topic in ("all", "data"):
             self._show_plots()

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QFontDatabase
@@ -10,12 +9,15 @@ from PySide6.QtWidgets import (QCheckBox, QComboBox, QDoubleSpinBox, QFormLayout
                                QHBoxLayout, QHeaderView, QLabel, QPlainTextEdit, QPushButton,
                                QSplitter, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
 
+from gino.grades import grade_names
+
 from .. import plots
 from ..dialogs import message
 from ..state.integration import ENGINE_LABELS, ENGINE_NAMES, ERROR_KEYS, IntegrationState
 from . import Tab
 
-GRADES = ("strategic", "navigation", "tactical", "mems")
+GRADES = grade_names()
+OUTLIER_TESTS = ("none", "chi2", "slippage", "w-test")
 
 
 class IntegrationTab(Tab):
@@ -41,6 +43,12 @@ class IntegrationTab(Tab):
         self.zupt.toggled.connect(lambda v: self._set("zupt", bool(v)))
         self.nhc = QCheckBox("Non-holonomic constraint (land vehicle)")
         self.nhc.toggled.connect(lambda v: self._set("nhc", bool(v)))
+        self.antenna_attitude = QCheckBox("Three-antenna attitude measurements (thesis engines)")
+        self.antenna_attitude.toggled.connect(
+            lambda v: self._set("use_antenna_attitude", bool(v)))
+        self.outlier_test = QComboBox()
+        self.outlier_test.addItems(OUTLIER_TESTS)
+        self.outlier_test.currentTextChanged.connect(lambda t: self._set("outlier_test", t))
         eng_box = QGroupBox("Engine")
         ef = QFormLayout(eng_box)
         ef.addRow("Engine", self.engine)
@@ -48,6 +56,8 @@ class IntegrationTab(Tab):
         ef.addRow("ESKF states", self.states)
         ef.addRow(self.zupt)
         ef.addRow(self.nhc)
+        ef.addRow(self.antenna_attitude)
+        ef.addRow("Outlier test", self.outlier_test)
 
         self.grade = QComboBox()
         self.grade.addItems(GRADES)
@@ -179,9 +189,13 @@ class IntegrationTab(Tab):
             self.states.setCurrentText(str(proc.get("states", 15)))
             self.zupt.setChecked(bool(proc.get("zupt", False)))
             self.nhc.setChecked(bool(proc.get("nhc", False)))
-            is_eskf = proc.get("engine", "eskf") == "eskf"
+            self.antenna_attitude.setChecked(bool(proc.get("use_antenna_attitude", True)))
+            self.outlier_test.setCurrentText(proc.get("outlier_test", "chi2"))
+            engine = proc.get("engine", "eskf")
             for w in (self.states, self.zupt, self.nhc):
-                w.setEnabled(is_eskf)
+                w.setEnabled(engine == "eskf")
+            self.antenna_attitude.setEnabled(engine.startswith("seed-"))
+            self.outlier_test.setEnabled(engine != "free-inertial")
             self.smoother.setEnabled(proc.get("engine") != "free-inertial")
             self.grade.setCurrentText(self.state.grade)
             try:
