@@ -4,6 +4,10 @@ Prints the format, columns, units, number of epochs, time span, rate, gaps and e
 problem found (the checks of :mod:`gino.io.checks`).  With ``--json`` the last line is one
 JSON object with the keys ``format, n, t0_s, t1_s, rate_hz, gaps, problems`` (and
 ``columns, units, gps_week, path``).  The exit code is 2 when the file cannot be read.
+
+Given a run file (``.toml``), every file it names is read as the run describes it (units,
+columns, time format, mounting) and the IMU/GNSS spans are compared; the JSON object then
+has ``files`` (one object per file, as above) and ``problems``.
 """
 
 from __future__ import annotations
@@ -19,7 +23,8 @@ FORMATS = ("auto", "kfgins-imu", "kfgins-gnss", "kfgins-nav", "rtklib-pos", "imr
 
 
 def add_arguments(p):
-    p.add_argument("file", help="data file (IMU, GNSS, trajectory)")
+    p.add_argument("file", help="data file (IMU, GNSS, trajectory), or a run file (.toml) to "
+                                "inspect every file it names")
     p.add_argument("--format", default="auto", choices=FORMATS,
                    help="format of the file (default: detected from its content)")
     p.add_argument("--json", action="store_true", help="print one JSON object as the last line")
@@ -134,7 +139,60 @@ def _text(rep, error) -> str:
     return "\n".join(lines)
 
 
+def inspect_run(path):
+    """(reports, problems) of every file of a run file."""
+    from ..errors import GinoError
+    from ..io import check_spans, read_gnss, read_imu, read_reference
+    from ..io.checks import LoadReport
+    from ..runfile import load_run
+    run = load_run(path)
+    reports, problems = [], []
+    imu = gnss = None
+    try:
+        rep = LoadReport()
+        reports.append(rep)
+        imu = read_imu(run, rep)
+    except GinoError as exc:
+        problems.append(f"IMU: {' '.join(str(exc).split())}")
+    try:
+        gnss_reports: list = []
+        gnss = read_gnss(run, gnss_reports)
+        reports += gnss_reports
+    except GinoError as exc:
+        problems.append(f"GNSS: {' '.join(str(exc).split())}")
+    try:
+        read_reference(run)
+    except GinoError as exc:
+        problems.append(f"reference: {' '.join(str(exc).split())}")
+    if imu is not None and gnss:
+        try:
+            problems += check_spans(imu, gnss)
+        except GinoError as exc:
+            problems.append(" ".join(str(exc).split()))
+    return reports, problems
+
+
+def _run_file(args) -> int:
+    reports, problems = inspect_run(args.file)
+    if args.json:
+        print(json.dumps({"files": [r.to_dict() for r in reports], "problems": problems}))
+    else:
+        for rep in reports:
+            print(_text(rep, None))
+            print()
+        print(f"run problems: {len(problems)}" if problems else "run problems: none")
+        for p in problems:
+            print(f"  - {p}")
+    sys.stdout.flush()
+    if any(p.startswith(("IMU:", "GNSS:", "reference:")) for p in problems):
+        print(f"gino inspect: {problems[0]}", file=sys.stderr)
+        return 2
+    return 0
+
+
 def run(args) -> int:
+    if str(args.file).lower().endswith(".toml"):
+        return _run_file(args)
     rep, error = inspect_file(args.file, args.format)
     if args.json:
         d = rep.to_dict()

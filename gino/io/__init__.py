@@ -94,14 +94,15 @@ def read_imu(run, report: LoadReport | None = None) -> ImuData:
     return imu
 
 
-def _read_gnss_file(path, fmt: str, cfg: dict, run, rep: LoadReport) -> GnssData:
+def _read_gnss_file(path, fmt: str, cfg: dict, run, rep: LoadReport,
+                    where: str = "gnss") -> GnssData:
     from .detect import detect_format
     if fmt == "auto":
         found = detect_format(path)
         fmt = {"rtklib-pos": "rtklib-pos", "kfgins-gnss": "kfgins",
                "kfgins-nav": "nav"}.get(found, "csv")
         if fmt == "csv" and "csv" not in cfg:
-            raise RunFileError(f"gnss.format: {path.name} is not an RTKLIB .pos or KF-GINS "
+            raise RunFileError(f"{where}.format: {path.name} is not an RTKLIB .pos or KF-GINS "
                                f"file (detected: {found}); describe it with format = 'csv' "
                                f"and a [gnss.csv] table")
     lever, name = cfg["lever_arm_m"], cfg["name"]
@@ -114,8 +115,8 @@ def _read_gnss_file(path, fmt: str, cfg: dict, run, rep: LoadReport) -> GnssData
     if fmt == "nav":
         from .kfgins import read_nav
         if "sd_m" not in cfg:
-            raise RunFileError(f"{name}: a .nav file has no sigmas; give sd_m = [n, e, d] in "
-                               f"its [[gnss]] table")
+            raise RunFileError(f"{where}.sd_m: a .nav file has no sigmas; give sd_m = [n, e, "
+                               f"d] in its [[gnss]] table")
         traj = read_nav(path, rep)
         return GnssData(time_s=traj.time_s, llh=traj.llh,
                         sd_ned_m=np.tile(cfg["sd_m"], (len(traj), 1)), vel_ned_mps=traj.vel_n,
@@ -157,7 +158,8 @@ def read_gnss(run, reports: list | None = None) -> tuple[GnssData, ...]:
     for i, cfg in enumerate(run.gnss):
         path = _file(run, cfg, "file", f"gnss[{i + 1}]")
         rep = LoadReport()
-        g = apply_quality(_read_gnss_file(path, cfg["format"], cfg, run, rep), cfg, rep)
+        g = apply_quality(_read_gnss_file(path, cfg["format"], cfg, run, rep,
+                                          f"gnss[{i + 1}]"), cfg, rep)
         out.append(g)
         if reports is not None:
             reports.append(rep)

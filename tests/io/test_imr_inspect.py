@@ -113,3 +113,21 @@ def test_export_command_refuses_a_gnss_file(tmp_path, capsys):
     rtklib.write_pos(tmp_path / "a.pos", gnss())
     assert main(["export", str(tmp_path / "a.pos"), "--out", str(tmp_path / "o")]) == 2
     assert "holds no trajectory GINO can export (detected: rtklib-pos)" in capsys.readouterr().err
+
+
+def test_inspect_a_run_file_reads_every_file_as_described(tmp_path, capsys):
+    from gino.runfile import parse_run, write_run
+    kfgins.write_imu(tmp_path / "imu.txt", static_imu())
+    rtklib.write_pos(tmp_path / "a.pos", gnss(t0=456301.0))
+    run = parse_run('[imu]\nfile = "imu.txt"\n[[gnss]]\nfile = "a.pos"\n', tmp_path / "run.toml")
+    write_run(run, tmp_path / "run.toml")
+    assert main(["inspect", str(tmp_path / "run.toml"), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert [f["format"] for f in d["files"]] == ["kfgins-imu", "rtklib-pos"]
+    # the 4 s IMU record and the 50 s GNSS file overlap for 3 s
+    assert d["problems"] == []
+    (tmp_path / "a.pos").write_text("nonsense\n")
+    assert main(["inspect", str(tmp_path / "run.toml")]) == 2
+    out = capsys.readouterr()
+    assert "GNSS:" in out.out
+    assert r"gnss[1].format: a.pos is not an RTKLIB .pos or KF-GINS file" in out.err
