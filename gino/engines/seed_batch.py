@@ -39,7 +39,8 @@ from .seed_model import N_ATT, N_POS, gyro_design
 from .seed_normals import (apply_attitude, attitude_nominal, attitude_normals,
                            attitude_residuals, gnss_residuals, masked_weights,
                            position_nominal, position_normals, snoop)
-from .seed_params import SeedParams, accel_error_sd, accel_variance, gyro_variance, seed_params
+from .seed_params import (SeedParams, accel_error_sd, accel_variance, gyro_variance,
+                          seed_params, tilt_growth)
 from .seed_result import BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs, build_result
 
 NAME = "seed-batch"
@@ -77,7 +78,8 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
         for _ in range(MAX_GN_ITERATIONS):
             attitude_normals(diag, lower, rhs, ep.dt_s, ep.omega_m, ep.has_next, q, w, b,
                              q0, ep.omega_m[0], P0_inv, R_gyro_inv, gyro_design(), p.q_omega,
-                             p.sd_gyro_bias, p.tau_gyro_bias, obs.k, obs.tau, obs.q_ib, obs_W)
+                             p.sd_gyro_bias, p.tau_gyro_bias, p.q_rot, obs.k, obs.tau, obs.q_ib,
+                             obs_W)
             delta, scale = _solve(diag, lower, rhs)
             iterations += 1
             check_stop(should_stop)
@@ -109,6 +111,7 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     sd_b = accel_error_sd(p, tilt_variance(att.cov_theta))
     prior, P0 = position_prior(initial, a_m[0], sd_b)
     P0_inv = np.linalg.inv(P0)
+    q_tilt = tilt_growth(att.cov_theta, ep.dt_s)
     s = position_nominal(ep.time_s, ep.dt_s, a_m, prior, obs.k, obs.tau, obs.z)
     diag = np.empty((n_ep, N_POS, N_POS))
     lower = np.empty((n_ep - 1, N_POS, N_POS))
@@ -119,7 +122,7 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     for _round in range(MAX_SNOOPING_ROUNDS + 1):
         for _ in range(MAX_POSITION_ITERATIONS):
             position_normals(diag, lower, rhs, ep.dt_s, a_m, R_am_inv, C_eb, ep.has_next, s,
-                             prior, P0_inv, p.q_accel, sd_b, p.tau_accel_error, obs.k,
+                             prior, P0_inv, p.q_accel, sd_b, p.tau_accel_error, q_tilt, obs.k,
                              obs.tau, obs.z, obs.R, keep)
             delta, scale = _solve(diag, lower, rhs)
             s += delta

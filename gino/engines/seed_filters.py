@@ -12,14 +12,13 @@ import math
 
 import numba
 import numpy as np
-from numba.experimental import jitclass
 
 from ..earth import C_ne_kernel, ecef_to_llh_kernel
 from ..estimation.dense import sandwich
 from ..estimation.kalman import correct, rts_step
 from ..estimation.outliers import slippage_test
 from ..rotation import quat_mult_kernel, rotvec_to_quat_kernel
-from .seed_model import (N_ATT, N_POS, accel_design, antenna_attitude_design, attitude_noise,
+from .seed_model import (N_ATT, N_POS, accel_design, add_tilt_growth, antenna_attitude_design, attitude_noise,
                          attitude_predicted_error, attitude_step, attitude_transition,
                          coriolis_coefficients, gnss_design, gravity_cache, position_noise,
                          position_step, position_transition, rotation_residual)
@@ -49,7 +48,7 @@ def _select(H, v, R, keep):
 
 @numba.njit(cache=True)
 def attitude_forward(t, dt, omega_m, has_next, q0, w0, P0, R_gyro, H_gyro, q_omega, sd_bg,
-                     tau_g, obs_k, obs_tau, obs_q, obs_R, critical):
+                     tau_g, q_rot, obs_k, obs_tau, obs_q, obs_R, critical):
     """Forward attitude filter.
 
     Returns the filtered nominal ``q`` (N, 4), ``omega`` (N, 3), ``bias`` (N, 3), the
@@ -76,7 +75,7 @@ def attitude_forward(t, dt, omega_m, has_next, q0, w0, P0, R_gyro, H_gyro, q_ome
             F = attitude_transition(w, h, phi)
             q = attitude_step(q, w, h)
             b = phi * b
-            P = sandwich(F, P) + attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi)
+            P = sandwich(F, P) + attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w)
         if has_next[k]:
             z = omega_m[k] - w - b
             dx, P, _, _ = correct(zero, P, z, H_gyro, R_gyro)
@@ -105,7 +104,7 @@ def attitude_forward(t, dt, omega_m, has_next, q0, w0, P0, R_gyro, H_gyro, q_ome
 
 
 @numba.njit(cache=True)
-def attitude_smooth(dt, q_f, w_f, b_f, P, q_omega, sd_bg, tau_g):
+def attitude_smooth(dt, q_f, w_f, b_f, P, q_omega, sd_bg, tau_g, q_rot):
     """RTS smoother of :func:`attitude_forward`; ``P`` becomes the smoothed covariance.
 
     The forward errors are zero after each reset, so the smoothed error w.r.t. the
@@ -123,7 +122,8 @@ def attitude_smooth(dt, q_f, w_f, b_f, P, q_omega, sd_bg, tau_g):
         h = dt[k]
         phi = math.exp(-h / tau_g)
         F = attitude_transition(w_f[k], h, phi)
-        P_p = sandwich(F, P[k]) + attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi)
+        P_p = sandwich(F, P[k]) + attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot,
+                                                 w_f[k])
         c = attitude_predicted_error(q_f[k], w_f[k], b_f[k], q_f[k + 1], w_f[k + 1],
                                      b_f[k + 1], h, phi)
         # delta_{k+1} = F delta_k + c, so the prediction of k+1 is c when x_f(k) = 0
@@ -154,39 +154,29 @@ def _gnss_rows(s, g_k, obs_z, obs_R, obs_tau, j0, j1):
     return H, v, R
 
 
-@jitclass([("q_accel", numba.float64), ("sd_b", numba.float64), ("tau_b", numba.float64),
-           ("h", numba.float64), ("phi", numba.float64), ("A", numba.float64[:, :]),
-           ("B", numba.float64[:, :]), ("F", numba.float64[:, :]), ("Q", numba.float64[:, :]),
-           ("cache", numba.float64[:, :])])
-class _PositionStep:
-    """Transition, noise and gravity of the position step, recomputed only when the
-    interval changes or gravity is re-evaluated (IMU intervals are nearly all equal)."""
+@numba.njit(cache=True)
+def _position_step_update(x, h, model, cache, q_accel, sd_b, tau_b):
+    """Transition ``F``, noise ``Q`` and the step coefficients for an interval ``h``.
 
-    def __init__(self, q_accel, sd_b, tau_b):
-        self.q_accel, self.sd_b, self.tau_b = q_accel, sd_b, tau_b
-        self.h = -1.0
-        self.phi = 1.0
-        self.A = np.eye(6)
-        self.B = np.zeros((6, 3))
-        self.F = np.eye(N_POS)
-        self.Q = np.zeros((N_POS, N_POS))
-        self.cache = np.zeros((5, 3))
+    ``model`` is the previous ``(h, phi, A, B, F, Q)``; it is recomputed only when the
+    interval changes or gravity is re-evaluated (IMU intervals are nearly all equal).
+    Returns the gravity at ``x`` and the (possibly new) model.
+    """
+    g, refreshed = gravity_cache(x, cache)
+    h_prev, phi, A, B, F, Q = model
+    if h != h_prev:
+        phi = math.exp(-h / tau_b)
+        A, B = coriolis_coefficients(h)
+        Q = position_noise(math.sqrt(q_accel * h), sd_b, phi)
+        refreshed = True
+    if refreshed:
+        F = position_transition(A, B, cache[2:5], phi)
+    return g, (h, phi, A, B, F, Q)
 
-    def gravity(self, x):
-        g, _ = gravity_cache(x, self.cache)
-        return g
 
-    def update(self, x, h):
-        g, refreshed = gravity_cache(x, self.cache)
-        if h != self.h:
-            self.h = h
-            self.phi = math.exp(-h / self.tau_b)
-            self.A, self.B = coriolis_coefficients(h)
-            self.Q = position_noise(math.sqrt(self.q_accel * h), self.sd_b, self.phi)
-            refreshed = True
-        if refreshed:
-            self.F = position_transition(self.A, self.B, self.cache[2:5], self.phi)
-        return g
+@numba.njit(cache=True)
+def _initial_step_model():
+    return (-1.0, 1.0, np.eye(6), np.zeros((6, 3)), np.eye(N_POS), np.zeros((N_POS, N_POS)))
 
 
 #: Epochs in a row that a lone antenna's component may be rejected before the prediction,
@@ -220,7 +210,7 @@ def _state_anomaly(keep, streak):
 
 
 @numba.njit(cache=True)
-def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, tau_b,
+def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, tau_b, q_tilt,
                      obs_k, obs_tau, obs_z, obs_R, critical):
     """Forward position filter.
 
@@ -238,20 +228,23 @@ def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, ta
     stat = np.zeros((n_obs, 3))
     s, P = s0.copy(), P0.copy()
     j = 0
-    step = _PositionStep(q_accel, sd_b, tau_b)
+    model = _initial_step_model()
+    cache = np.zeros((5, 3))
     streak = np.zeros(3, np.int64)
     for k in range(n_ep):
         if k > 0:
-            g = step.update(s[0:3], dt[k - 1])
-            P = sandwich(step.F, P) + step.Q
-            s = position_step(s, step.A, step.B, g, step.phi)
+            g, model = _position_step_update(s[0:3], dt[k - 1], model, cache, q_accel, sd_b,
+                                             tau_b)
+            P = add_tilt_growth(sandwich(model[4], P) + model[5], q_tilt[k - 1])
+            s = position_step(s, model[2], model[3], g, model[1])
         if has_next[k]:
             s, P, _, _ = correct(s, P, a_m[k], accel_design(C_eb[k]), R_am[k])
         j1 = j
         while j1 < n_obs and obs_k[j1] == k:
             j1 += 1
         if j1 > j:
-            H, v, R = _gnss_rows(s, step.gravity(s[0:3]), obs_z, obs_R, obs_tau, j, j1)
+            H, v, R = _gnss_rows(s, gravity_cache(s[0:3], cache)[0], obs_z, obs_R, obs_tau,
+                                 j, j1)
             S = sandwich(H, P) + R
             if critical > 0.0:
                 keep, wstat = slippage_test(v, S, critical)
@@ -274,12 +267,13 @@ def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, ta
 
 
 @numba.njit(cache=True)
-def position_smooth(dt, s, P, q_accel, sd_b, tau_b):
+def position_smooth(dt, s, P, q_accel, sd_b, tau_b, q_tilt):
     """RTS smoother of :func:`position_forward`, in place on ``s`` and ``P``."""
     n_ep = s.shape[0]
-    step = _PositionStep(q_accel, sd_b, tau_b)
+    model = _initial_step_model()
+    cache = np.zeros((5, 3))
     for k in range(n_ep - 2, -1, -1):
-        g = step.update(s[k, 0:3], dt[k])
-        s_p = position_step(s[k], step.A, step.B, g, step.phi)
-        P_p = sandwich(step.F, P[k]) + step.Q
-        s[k], P[k], _ = rts_step(s[k], P[k], s_p, P_p, s[k + 1], P[k + 1], step.F)
+        g, model = _position_step_update(s[k, 0:3], dt[k], model, cache, q_accel, sd_b, tau_b)
+        s_p = position_step(s[k], model[2], model[3], g, model[1])
+        P_p = add_tilt_growth(sandwich(model[4], P[k]) + model[5], q_tilt[k])
+        s[k], P[k], _ = rts_step(s[k], P[k], s_p, P_p, s[k + 1], P[k + 1], model[4])

@@ -27,7 +27,7 @@ from .seed_inputs import (Epochs, antenna_attitude_obs, epochs_from_imu, gnss_ob
                           initial_attitude, initial_position, specific_force)
 from .seed_model import N_ATT, N_POS, gyro_design
 from .seed_params import (SeedParams, accel_error_sd, accel_variance, gyro_variance,
-                          seed_params)
+                          seed_params, tilt_growth)
 from .seed_result import (BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs,
                           build_result, solution_trajectory)
 
@@ -65,7 +65,8 @@ def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, s
     R_gyro = np.eye(3) * gyro_variance(p, float(np.median(ep.dt_s)))
     q, w, b, P, innov, sd, acc, stat = attitude_forward(
         ep.time_s, ep.dt_s, ep.omega_m, ep.has_next, q0, ep.omega_m[0], P0, R_gyro,
-        gyro_design(), p.q_omega, p.sd_gyro_bias, p.tau_gyro_bias, att_obs.k, att_obs.tau,
+        gyro_design(), p.q_omega, p.sd_gyro_bias, p.tau_gyro_bias, p.q_rot, att_obs.k,
+        att_obs.tau,
         att_obs.q_ib, att_obs.R, p.critical)
     forward = AttitudeSolution(q, w, b, P[:, 0:3, 0:3].copy())
     tested = TestedObs(att_obs.time_s, np.zeros(att_obs.k.size, np.int64), innov, sd, acc,
@@ -73,7 +74,7 @@ def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, s
     if not smoother:
         return forward, forward, tested
     q_s, w_s, b_s = attitude_smooth(ep.dt_s, q, w, b, P, p.q_omega, p.sd_gyro_bias,
-                                    p.tau_gyro_bias)
+                                    p.tau_gyro_bias, p.q_rot)
     return AttitudeSolution(q_s, w_s, b_s, P[:, 0:3, 0:3].copy()), forward, tested
 
 
@@ -84,15 +85,16 @@ def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
     sd_b = accel_error_sd(p, tilt_variance(att.cov_theta))
     s0, P0 = position_prior(initial, a_m[0], sd_b)
+    q_tilt = tilt_growth(att.cov_theta, ep.dt_s)
     s, P, innov, sd, acc, stat = position_forward(
         ep.time_s, ep.dt_s, a_m, R_am, C_eb, ep.has_next, s0, P0, p.q_accel, sd_b,
-        p.tau_accel_error, obs.k, obs.tau, obs.z, obs.R, p.critical)
+        p.tau_accel_error, q_tilt, obs.k, obs.tau, obs.z, obs.R, p.critical)
     tested = TestedObs(obs.time_s, obs.antenna, innov, sd, acc, stat, obs.names, NED)
     forward = PositionSolution(s.copy() if smoother else s, P[:, 0:3, 0:3].copy(),
                                P[:, 3:6, 3:6].copy())
     if not smoother:
         return forward, forward, tested
-    position_smooth(ep.dt_s, s, P, p.q_accel, sd_b, p.tau_accel_error)
+    position_smooth(ep.dt_s, s, P, p.q_accel, sd_b, p.tau_accel_error, q_tilt)
     return PositionSolution(s, P[:, 0:3, 0:3].copy(), P[:, 3:6, 3:6].copy()), forward, tested
 
 

@@ -100,11 +100,17 @@ def attitude_transition(omega, dt, phi_g):
 
 
 @numba.njit(cache=True)
-def attitude_noise(dt, sd_omega_step, sd_bias_g, phi_g):
-    """Process covariance ``Q`` (9, 9) of one attitude step."""
+def attitude_noise(dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega):
+    """Process covariance ``Q`` (9, 9) of one attitude step.
+
+    Besides the Gauss-Markov bias, the bias state absorbs the gyro scale-factor and
+    misalignment errors, ``M omega``, which appear while the vehicle turns: its variance
+    grows by ``q_rot |omega|^2 dt`` (``q_rot``, 1/s, from :func:`.seed_params`).
+    """
     Q = np.zeros((N_ATT, N_ATT))
     qw = sd_omega_step * sd_omega_step
-    qb = sd_bias_g * sd_bias_g * (1.0 - phi_g * phi_g)
+    qb = (sd_bias_g * sd_bias_g * (1.0 - phi_g * phi_g)
+          + q_rot * (omega[0] ** 2 + omega[1] ** 2 + omega[2] ** 2) * dt)
     for i in range(3):
         Q[i, i] = EPS_THETA_RAD * EPS_THETA_RAD
         Q[3 + i, 3 + i] = qw
@@ -187,12 +193,11 @@ def gravity_cache(x, cache):
         cache[2:5] = gravity_gradient(x)
         d[:] = 0.0
         refreshed = True
-    g = cache[1] + cache[2:5] @ d
+    g = cache[1].copy()
+    for i in range(3):
+        for j in range(3):
+            g[i] += cache[2 + i, j] * d[j]
     return g, refreshed
-
-
-def new_gravity_cache() -> np.ndarray:
-    return np.zeros((5, 3))
 
 
 @numba.njit(cache=True)
@@ -220,7 +225,10 @@ def position_transition(A, B, grad, phi_b):
     F = np.zeros((N_POS, N_POS))
     F[0:6, 0:6] = A
     F[0:6, 6:9] = B
-    F[0:6, 0:3] += B @ grad
+    for i in range(6):
+        for j in range(3):
+            for m in range(3):
+                F[i, j] += B[i, m] * grad[m, j]
     for i in range(3):
         F[6 + i, 6 + i] = 1.0
         F[9 + i, 9 + i] = phi_b
@@ -229,7 +237,8 @@ def position_transition(A, B, grad, phi_b):
 
 @numba.njit(cache=True)
 def position_noise(sd_accel_step, sd_b, phi_b):
-    """Process covariance ``Q`` (12, 12) of one position step."""
+    """Process covariance ``Q`` (12, 12) of one position step (without the growth of the
+    tilt part of ``b``, which :func:`add_tilt_growth` adds per epoch)."""
     Q = np.zeros((N_POS, N_POS))
     qb = sd_b * sd_b * (1.0 - phi_b * phi_b)
     for i in range(3):
@@ -238,6 +247,17 @@ def position_noise(sd_accel_step, sd_b, phi_b):
         Q[6 + i, 6 + i] = sd_accel_step * sd_accel_step
         Q[9 + i, 9 + i] = qb
     return Q
+
+
+@numba.njit(cache=True)
+def add_tilt_growth(P, q_tilt):
+    """``P`` plus ``q_tilt`` (m^2/s^4) on the horizontal body axes of ``b``: where the
+    attitude uncertainty grows (no antenna attitude), g times the tilt error drifts with
+    it (a land vehicle's body z axis is close to the vertical, which tilt leaves alone)."""
+    if q_tilt > 0.0:
+        P[9, 9] += q_tilt
+        P[10, 10] += q_tilt
+    return P
 
 
 @numba.njit(cache=True)

@@ -21,7 +21,7 @@ from ..estimation.banded import add_observation, add_transition
 from ..estimation.dense import sandwich
 from ..estimation.outliers import w_statistics
 from ..rotation import quat_mult_kernel, rotvec_to_quat_kernel
-from .seed_model import (N_ATT, N_POS, accel_design, antenna_attitude_design,
+from .seed_model import (N_ATT, N_POS, accel_design, add_tilt_growth, antenna_attitude_design,
                          attitude_noise, attitude_predicted_error, attitude_step,
                          attitude_transition, coriolis_coefficients, gnss_design,
                          gravity_cache, position_noise, position_step, position_transition,
@@ -76,8 +76,8 @@ def attitude_nominal(dt, omega_m, q0, obs_k, obs_tau, obs_q):
 
 @numba.njit(cache=True)
 def attitude_normals(diag, lower, rhs, dt, omega_m, has_next, q, w, b, prior_q, prior_w,
-                     P0_inv, R_gyro_inv, H_gyro, q_omega, sd_bg, tau_g, obs_k, obs_tau, obs_q,
-                     obs_W):
+                     P0_inv, R_gyro_inv, H_gyro, q_omega, sd_bg, tau_g, q_rot, obs_k, obs_tau,
+                     obs_q, obs_W):
     """Accumulate the attitude normal equations about the nominal ``q, w, b`` (in place)."""
     n_ep = dt.size
     diag[:] = 0.0
@@ -92,7 +92,7 @@ def attitude_normals(diag, lower, rhs, dt, omega_m, has_next, q, w, b, prior_q, 
         h = dt[k]
         phi = math.exp(-h / tau_g)
         F = attitude_transition(w[k], h, phi)
-        W = _diag_inverse(attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi))
+        W = _diag_inverse(attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w[k]))
         c = attitude_predicted_error(q[k], w[k], b[k], q[k + 1], w[k + 1], b[k + 1], h, phi)
         add_transition(diag, lower, rhs, k, F, W, c)
     for k in range(n_ep):
@@ -172,7 +172,7 @@ def _gnss_ned(s_k, g_k, z, R, tau):
 
 @numba.njit(cache=True)
 def position_normals(diag, lower, rhs, dt, a_m, R_am_inv, C_eb, has_next, s, prior, P0_inv,
-                     q_accel, sd_b, tau_b, obs_k, obs_tau, obs_z, obs_R, obs_keep):
+                     q_accel, sd_b, tau_b, q_tilt, obs_k, obs_tau, obs_z, obs_R, obs_keep):
     """Accumulate the position normal equations about the nominal ``s`` (in place)."""
     n_ep = dt.size
     diag[:] = 0.0
@@ -183,7 +183,7 @@ def position_normals(diag, lower, rhs, dt, a_m, R_am_inv, C_eb, has_next, s, pri
     h_prev = -1.0
     A = np.eye(6)
     B = np.zeros((6, 3))
-    W = np.eye(N_POS)
+    Q = np.eye(N_POS)
     phi = 1.0
     for k in range(n_ep - 1):
         h = dt[k]
@@ -192,7 +192,8 @@ def position_normals(diag, lower, rhs, dt, a_m, R_am_inv, C_eb, has_next, s, pri
             h_prev = h
             phi = math.exp(-h / tau_b)
             A, B = coriolis_coefficients(h)
-            W = _diag_inverse(position_noise(math.sqrt(q_accel * h), sd_b, phi))
+            Q = position_noise(math.sqrt(q_accel * h), sd_b, phi)
+        W = _diag_inverse(add_tilt_growth(Q.copy(), q_tilt[k]))
         F = position_transition(A, B, cache[2:5], phi)
         c = position_step(s[k], A, B, g, phi) - s[k + 1]
         add_transition(diag, lower, rhs, k, F, W, c)

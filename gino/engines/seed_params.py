@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..estimation.outliers import critical_value
 from ..types import ImuErrorModel
 
@@ -17,6 +19,9 @@ JERK_DENSITY = 10.0
 #: bias alone because it also holds the tilt error times g (the attitude filter's memory).
 ACCEL_ERROR_TAU_S = 1000.0
 GRAVITY_MPS2 = 9.81
+#: Time scale (s) of a manoeuvre, over which the gyro scale-factor and misalignment
+#: errors build up an apparent bias ``M omega`` (see ``seed_model.attitude_noise``).
+MANOEUVRE_S = 30.0
 #: Default significance level of the outlier tests (per component).
 DEFAULT_ALPHA = 0.001
 
@@ -30,6 +35,7 @@ class SeedParams:
     q_omega : float, density of the omega random walk (rad^2/s^3)
     q_accel : float, density of the specific-force random walk (m^2/s^5)
     sd_gyro_bias, tau_gyro_bias : gyro bias Gauss-Markov sigma (rad/s) and time (s)
+    q_rot : growth of the bias variance per rad^2/s^2 of rotation rate and second (1/s)
     gyro_noise_density : white gyro noise (rad/sqrt(s)) and
     gyro_quantization : angle quantum (rad)
     accel_noise_density, accel_quantization : the same for the accelerometers
@@ -43,6 +49,7 @@ class SeedParams:
     q_accel: float
     sd_gyro_bias: float
     tau_gyro_bias: float
+    q_rot: float
     gyro_noise_density: float
     gyro_quantization: float
     accel_noise_density: float
@@ -67,6 +74,7 @@ def seed_params(model: ImuErrorModel, processing: dict, dt_s: float) -> SeedPara
         q_omega=q_omega, q_accel=q_accel,
         sd_gyro_bias=math.hypot(model.gyro_bias_rps, model.gyro_bias_instability_rps),
         tau_gyro_bias=model.gyro_bias_corr_time_s,
+        q_rot=(model.gyro_scale ** 2 + 2.0 * model.gyro_misalignment_rad ** 2) / MANOEUVRE_S,
         gyro_noise_density=model.gyro_arw_rad_sqrts,
         gyro_quantization=model.gyro_quantization_rad,
         accel_noise_density=model.accel_vrw_mps_sqrts,
@@ -92,3 +100,11 @@ def accel_error_sd(p: SeedParams, tilt_var: float) -> float:
     and g times the tilt error of the attitude solution (variance ``tilt_var``, rad^2)."""
     return math.sqrt(p.sd_accel_bias ** 2 + (p.accel_scale * GRAVITY_MPS2) ** 2
                      + GRAVITY_MPS2 ** 2 * tilt_var)
+
+
+def tilt_growth(cov_theta, dt_s) -> np.ndarray:
+    """Per-step growth (N,) of the variance of g times the tilt error (m^2/s^4)."""
+    tilt = 0.5 * (cov_theta[:, 0, 0] + cov_theta[:, 1, 1])
+    out = np.zeros(tilt.size)
+    out[:-1] = np.maximum(np.diff(tilt), 0.0) * GRAVITY_MPS2 ** 2
+    return out
