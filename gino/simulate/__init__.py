@@ -31,7 +31,7 @@ from ..rotation import rpy_to_quat
 from ..types import GnssData, ImuData, ImuErrorModel, StaticWindow, Trajectory
 from ..units import DEG, KMH
 from .gnss import GnssOptions, simulate_antennas
-from .motion import (BumpTrain, PulseTrain, RotationSequence, VehicleMotion,
+from .motion import (BumpTrain, PulseTrain, RotationSequence, SpeedRamps, VehicleMotion,
                      build_mmv_scenario, six_face_sequence, vibration_spec)
 from .sensors import apply_errors, ideal_errors, temperature_profile
 from .truth import antenna_states, integrate, nodes_per_interval
@@ -249,7 +249,7 @@ def simulate_mmv(duration_s: float = 900.0, *, imu_rate_hz: float = 100.0,
                                                    static_end_s, (lo, hi))
     vib_rpy, vib_down = vibration_spec(rng, vibration)
     h0 = rng.uniform(0.0, 360.0) if heading_deg is None else float(heading_deg)
-    motion = VehicleMotion(PulseTrain.of(acc), PulseTrain.of(yaw), BumpTrain.of(grade_ev),
+    motion = VehicleMotion(SpeedRamps.of(acc), PulseTrain.of(yaw), BumpTrain.of(grade_ev),
                            h0 * DEG, tuple(float(v) * DEG for v in mount_rpy_deg),
                            vib_rpy=vib_rpy, vib_down=vib_down)
     windows = [(0.0, stats.motion_start_s, "start")]

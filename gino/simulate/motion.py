@@ -88,6 +88,44 @@ class PulseTrain:
 
 
 @dataclass(frozen=True, eq=False)
+class SpeedRamps:
+    """Speed as a sequence of non-overlapping ``sin^4``-acceleration ramps.
+
+    Each ramp ``(t0, T, v_from, v_to)`` takes the speed from ``v_from`` to ``v_to``; between
+    ramps the speed is exactly the last ``v_to`` (so a stopped vehicle has exactly 0, with
+    no round-off from summing speed changes).
+    """
+
+    t0: np.ndarray
+    T: np.ndarray
+    v_from: np.ndarray
+    v_to: np.ndarray
+
+    @classmethod
+    def of(cls, events) -> "SpeedRamps":
+        ev = np.asarray(list(events), dtype=np.float64).reshape(-1, 4)
+        return cls(*(ev[:, i].copy() for i in range(4)))
+
+    def evaluate(self, t: np.ndarray):
+        """(acceleration, its derivative, speed) at sorted times ``t``."""
+        a = np.zeros_like(t)
+        da = np.zeros_like(t)
+        done = np.searchsorted(self.t0 + self.T, t, side="right")
+        v = np.concatenate(([0.0], self.v_to))[done]
+        for t0, T, v0, v1 in zip(self.t0, self.T, self.v_from, self.v_to):
+            # open interval: at its ends the speed is v_from or v_to exactly
+            i0 = np.searchsorted(t, t0, side="right")
+            i1 = np.searchsorted(t, t0 + T, side="left")
+            if i0 == i1:
+                continue
+            val, dval, integ = PulseTrain.of([(t0, T, v1 - v0)]).evaluate(t[i0:i1])
+            a[i0:i1] = val
+            da[i0:i1] = dval
+            v[i0:i1] = v0 + integ
+        return a, da, v
+
+
+@dataclass(frozen=True, eq=False)
 class BumpTrain:
     """Sum of ``sin^4`` bumps ``(t0, T, peak)``: value and derivative (road grade)."""
 
@@ -146,7 +184,7 @@ class VehicleMotion:
     is exactly still whenever it stands.
     """
 
-    accel: PulseTrain
+    speed: SpeedRamps
     yaw: PulseTrain
     grade: BumpTrain
     heading0_rad: float
@@ -158,12 +196,7 @@ class VehicleMotion:
 
     def __call__(self, t: np.ndarray) -> MotionSample:
         t = np.asarray(t, dtype=np.float64)
-        a, da, v = self.accel.evaluate(t)
-        # sums of pulses that cancel exactly leave round-off; a stopped car has v = 0
-        stopped = np.abs(v) < 1e-9
-        v = np.where(stopped, 0.0, v)
-        a = np.where(stopped, 0.0, a)
-        da = np.where(stopped, 0.0, da)
+        a, da, v = self.speed.evaluate(t)
         r, dr, psi = self.yaw.evaluate(t)
         psi = psi + self.heading0_rad
         g, dg = self.grade.evaluate(t)
@@ -214,8 +247,9 @@ def build_mmv_scenario(rng: np.random.Generator, duration_s: float, static_start
 
     Manoeuvres are 90-degree turns, U-turns, speed bumps and stops (5-40 s).  The vehicle
     stands still for ``static_start_s`` at the start and at least ``static_end_s`` at the
-    end.  Returns ``(accel_events, yaw_events, grade_events, stats)`` for
-    :class:`VehicleMotion`; times are relative to the first IMU epoch.
+    end.  Returns ``(speed_ramps, yaw_events, grade_events, stats)`` for
+    :class:`VehicleMotion` (:class:`SpeedRamps`, :class:`PulseTrain`, :class:`BumpTrain`
+    events); times are relative to the first IMU epoch.
     """
     acc, yaw, grade = [], [], []
     st = ScenarioStats(motion_start_s=static_start_s)
@@ -230,7 +264,7 @@ def build_mmv_scenario(rng: np.random.Generator, duration_s: float, static_start
         # sin^4 ramps peak at 8/3 of the mean: at most 2.7 m/s^2 accelerating, 2.9 braking
         mean_acc = rng.uniform(0.6, 1.0) if v_to > v_from else rng.uniform(0.7, 1.1)
         T = abs(v_to - v_from) / mean_acc
-        acc.append((t, T, v_to - v_from))
+        acc.append((t, T, v_from, v_to))
         t += T
 
     def stop_time(v_now):

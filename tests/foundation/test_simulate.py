@@ -44,11 +44,12 @@ def test_mmv_scenario_is_a_realistic_drive(ideal_mmv):
     for w in windows:
         inside = (t >= w.start_s) & (t <= w.end_s)
         assert np.abs(ideal_mmv.truth.vel_n[inside]).max() == 0.0
-    # outside the windows the vehicle moves (a sin^4 ramp starts below 1 nm/s for a moment)
-    near = np.zeros(t.size, bool)
+    # outside the windows the vehicle moves (a sin^4 ramp ends as (1 - u)^5: within a few
+    # ms of a stop the speed rounds to zero)
+    still = np.zeros(t.size, bool)
     for w in windows:
-        near |= (t >= w.start_s - 0.5) & (t <= w.end_s + 0.5)
-    assert speed[~near].min() > 0.0
+        still |= (t >= w.start_s - 0.02) & (t <= w.end_s + 0.02)
+    assert speed[~still].min() > 0.0
 
 
 def test_speed_bumps_turns_and_u_turns_appear_in_long_runs():
@@ -242,3 +243,22 @@ def test_bad_simulation_arguments_are_refused(kwargs, match):
     args.update(kwargs)
     with pytest.raises(GinoError, match=match):
         simulate_mmv(**args)
+
+
+def test_ideal_increments_are_converged_integrals():
+    """More quadrature nodes change neither the increments nor the positions."""
+    from gino.simulate.motion import (BumpTrain, PulseTrain, SpeedRamps, VehicleMotion,
+                                      build_mmv_scenario, vibration_spec)
+    from gino.simulate.truth import integrate
+
+    rng = np.random.default_rng(7)
+    acc, yaw, grade, _ = build_mmv_scenario(rng, 300.0, 20.0, 20.0, (12.0, 15.0))
+    vib_rpy, vib_down = vibration_spec(rng)
+    motion = VehicleMotion(SpeedRamps.of(acc), PulseTrain.of(yaw), BumpTrain.of(grade), 1.0,
+                           (0.01, -0.01, 0.02), vib_rpy=vib_rpy, vib_down=vib_down)
+    llh0 = np.array([45.0 * DEG, 9.0 * DEG, 150.0])
+    a = integrate(motion, 30000, 0.01, llh0, nodes=4)
+    b = integrate(motion, 30000, 0.01, llh0, nodes=8)
+    assert np.abs(a.dtheta_b - b.dtheta_b).max() < 1e-13          # rad per sample
+    assert np.abs(a.dvel_b - b.dvel_b).max() < 1e-12              # m/s per sample
+    assert np.abs(ned_error(a.llh, b.llh)).max() < 1e-8           # m
