@@ -274,8 +274,7 @@ class MainWindow(QMainWindow):
                                      8000)
 
     def export_dialog(self) -> None:
-        self.tabs.setCurrentWidget(self.tab_pages["export"])
-        self.tab_pages["export"].export_now()
+        self.tab_pages["export"].export_dialog()
 
     def about(self) -> None:
         QMessageBox.about(self, "About GINO",

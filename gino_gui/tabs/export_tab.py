@@ -1,12 +1,12 @@
-"""Export tab: formats, output folder, time range, rate, decimation and CRS; Export button."""
+"""Export tab: the export form (formats, folder, time range, rate, decimation, CRS) and Export."""
 
 from __future__ import annotations
 
-from PySide6.QtWidgets import (QCheckBox, QDoubleSpinBox, QFormLayout, QGroupBox, QHBoxLayout,
-                               QLineEdit, QPlainTextEdit, QPushButton, QSpinBox, QVBoxLayout)
+from PySide6.QtWidgets import QHBoxLayout, QPlainTextEdit, QPushButton, QVBoxLayout
 
 from ..dialogs import files, message
-from ..state.export import FORMAT_LABELS, ExportState
+from ..dialogs.export_dialog import ExportDialog, ExportForm
+from ..state.export import ExportState
 from . import Tab
 
 
@@ -17,70 +17,14 @@ class ExportTab(Tab):
     def __init__(self, window):
         super().__init__(window)
         self.state = ExportState(self.session)
-        self._updating = False
-        fmt_box = QGroupBox("Formats")
-        fl = QVBoxLayout(fmt_box)
-        self.format_boxes = {}
-        for name, label in FORMAT_LABELS.items():
-            cb = QCheckBox(label)
-            cb.toggled.connect(lambda on, name=name: self._format(name, on))
-            fl.addWidget(cb)
-            self.format_boxes[name] = cb
-        self.format_boxes["csv"].setEnabled(False)
-
-        self.dir = QLineEdit()
-        self.dir.editingFinished.connect(lambda: self._set("dir", self.dir.text().strip() or "out"))
-        browse = QPushButton("Folder…")
-        browse.clicked.connect(lambda *_: self.choose_dir())
-        self.rate = QDoubleSpinBox()
-        self.rate.setRange(0, 10000)
-        self.rate.setDecimals(3)
-        self.rate.setSuffix(" Hz")
-        self.rate.setSpecialValueText("every epoch")
-        self.rate.valueChanged.connect(lambda v: self._set("rate_hz", float(v)))
-        self.decimate = QDoubleSpinBox()
-        self.decimate.setRange(0, 1e4)
-        self.decimate.setSuffix(" m")
-        self.decimate.setSpecialValueText("off")
-        self.decimate.valueChanged.connect(lambda v: self._set("decimate_m", float(v)))
-        self.use_range = QCheckBox("Only from")
-        self.use_range.toggled.connect(lambda *_: self._range())
-        self.start = QDoubleSpinBox()
-        self.end = QDoubleSpinBox()
-        for s in (self.start, self.end):
-            s.setRange(-1e10, 1e10)
-            s.setDecimals(3)
-            s.setSuffix(" s")
-            s.setKeyboardTracking(False)
-            s.valueChanged.connect(lambda *_: self._range())
-        self.epsg = QSpinBox()
-        self.epsg.setRange(0, 999999)
-        self.epsg.setSpecialValueText("UTM zone of the start")
-        self.epsg.valueChanged.connect(lambda v: self._set("epsg", int(v)))
-        opt_box = QGroupBox("Options")
-        of = QFormLayout(opt_box)
-        d = QHBoxLayout()
-        d.addWidget(self.dir, 1)
-        d.addWidget(browse)
-        of.addRow("Output folder", d)
-        of.addRow("Rate", self.rate)
-        of.addRow("Distance decimation", self.decimate)
-        r = QHBoxLayout()
-        r.addWidget(self.use_range)
-        r.addWidget(self.start)
-        r.addWidget(self.end)
-        of.addRow("Time range", r)
-        of.addRow("Projected CRS (EPSG)", self.epsg)
+        self.form = ExportForm(self.state, self)
         self.export_button = QPushButton("Export")
         self.export_button.clicked.connect(lambda *_: self.export_now())
         self.log = QPlainTextEdit()
         self.log.setReadOnly(True)
         self.log.setPlaceholderText("Files written appear here.")
         lay = QVBoxLayout(self)
-        top = QHBoxLayout()
-        top.addWidget(fmt_box)
-        top.addWidget(opt_box, 1)
-        lay.addLayout(top)
+        lay.addWidget(self.form)
         b = QHBoxLayout()
         b.addStretch(1)
         b.addWidget(self.export_button)
@@ -93,60 +37,23 @@ class ExportTab(Tab):
         self.run_job("Exporting", self.state.export_job(out_dir), self._written,
                      "Could not write the outputs.")
 
+    @message.guarded("Could not export.")
+    def export_dialog(self) -> None:
+        """*File > Export…*: the options in a dialog, then export."""
+        if self.session.result is None:
+            message.show_info(self, "There is nothing to export yet: run the integration "
+                                    "first (Integration tab).")
+            return
+        dlg = ExportDialog(self.state, self.window_)
+        if files.exec_dialog(dlg):
+            self.refresh("settings")
+            self.export_now()
+
     def _written(self, paths) -> None:
         self.log.setPlainText("Written:\n" + "\n".join(f"  {p}" for p in paths))
         self.window_.statusBar().showMessage(f"{len(paths)} files written", 5000)
 
-    def choose_dir(self) -> None:
-        path = files.choose_dir(self, "Output folder", self.dir.text())
-        if path:
-            self._set("dir", path)
-
-    def _format(self, name, on) -> None:
-        if not self._updating:
-            self.state.set_format(name, on)
-
-    def _set(self, key, value) -> None:
-        if not self._updating:
-            self.state.set(key, value)
-
-    def _range(self) -> None:
-        if self._updating:
-            return
-        on = self.use_range.isChecked()
-        self.start.setEnabled(on)
-        self.end.setEnabled(on)
-        if on and self.end.value() > self.start.value():
-            self.state.set("start_s", self.start.value())
-            self.state.set("end_s", self.end.value())
-        elif not on:
-            self.state.set("start_s", None)
-            self.state.set("end_s", None)
-
     def refresh(self, topic: str) -> None:
-        if topic not in ("all", "settings", "saved", "result", "data"):
-            return
-        self._updating = True
-        try:
-            out = self.session.run.get("output", {})
-            formats = set(out.get("formats", ["csv"])) | {"csv"}
-            for name, cb in self.format_boxes.items():
-                cb.setChecked(name in formats)
-            self.dir.setText(str(out.get("dir", "out")))
-            self.rate.setValue(float(out.get("rate_hz", 0.0)))
-            self.decimate.setValue(float(out.get("decimate_m", 0.0)))
-            self.epsg.setValue(int(out.get("epsg", 0)))
-            has_range = "start_s" in out and "end_s" in out
-            self.use_range.setChecked(has_range)
-            result = self.session.result
-            if has_range:
-                self.start.setValue(float(out["start_s"]))
-                self.end.setValue(float(out["end_s"]))
-            elif result is not None:
-                self.start.setValue(float(result.trajectory.time_s[0]))
-                self.end.setValue(float(result.trajectory.time_s[-1]))
-            self.start.setEnabled(has_range)
-            self.end.setEnabled(has_range)
-            self.export_button.setEnabled(result is not None)
-        finally:
-            self._updating = False
+        if topic in ("all", "settings", "saved", "result", "data"):
+            self.form.refresh()
+            self.export_button.setEnabled(self.session.result is not None)

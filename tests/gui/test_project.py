@@ -85,7 +85,7 @@ def test_save_and_reopen_restores_every_tab(qtbot, loaded, six_face_run, tmp_pat
             ("alignment", lambda t: (t.table.item(5, 1).text(), t.result_label.text())),
             ("integration", lambda t: (t.summary.toPlainText(), len(t.outage_items))),
             ("results", lambda t: (t.info.text(), t.drift.rowCount())),
-            ("export", lambda t: [cb.isChecked() for cb in t.format_boxes.values()]),
+            ("export", lambda t: [cb.isChecked() for cb in t.form.format_boxes.values()]),
             ("data", lambda t: (t.report.toPlainText(), t.gnss_table.rowCount()))):
         assert check(again.tab_pages[key]) == check(w.tab_pages[key]), key
 

@@ -94,6 +94,6 @@ def test_screenshot_of_every_tab(qtbot, loaded, six_face_run, monkeypatch):
     exp = tabs["export"]
     w.tabs.setCurrentWidget(exp)
     for name in ("pos-att", "sbet", "kml", "utm"):
-        exp.format_boxes[name].setChecked(True)
+        exp.form.format_boxes[name].setChecked(True)
     _shot(w, "16_export", folder, shots)
     assert all(p.stat().st_size > 10000 for p in shots)

@@ -103,15 +103,15 @@ def test_export_every_format(qtbot, loaded, tmp_path):
     integ.run_button.click()
     assert wait_job(qtbot, loaded) == "done"
     exp = loaded.tab_pages["export"]
-    for cb in exp.format_boxes.values():
+    for cb in exp.form.format_boxes.values():
         cb.setChecked(True)
     assert loaded.session.run["output"]["formats"] == ["csv", "pos-att", "sbet", "kml", "utm",
                                                        "project"]
-    exp.rate.setValue(10.0)
-    exp.epsg.setValue(32632)
-    exp.use_range.setChecked(True)
-    exp.start.setValue(388810.0)
-    exp.end.setValue(388910.0)
+    exp.form.rate.setValue(10.0)
+    exp.form.epsg.setValue(32632)
+    exp.form.use_range.setChecked(True)
+    exp.form.start.setValue(388810.0)
+    exp.form.end.setValue(388910.0)
     exp.export_now(out_dir=tmp_path / "out")
     assert wait_job(qtbot, loaded) == "done"
     out = tmp_path / "out"
@@ -220,3 +220,40 @@ def test_gino_process_on_the_saved_run_reproduces_the_gui_result(qtbot, loaded, 
     gui = loaded.session.result.trajectory
     assert np.array_equal(result.trajectory.llh, gui.llh)
     assert np.array_equal(result.trajectory.q_nb, gui.q_nb)
+
+
+def test_file_export_dialog(qtbot, loaded, tmp_path, gui_env, monkeypatch):
+    from gino_gui.dialogs import files, message
+    monkeypatch.setattr(message, "RAISE", False)
+    loaded.act_export.trigger()
+    assert "nothing to export yet" in gui_env[-1].text()
+    loaded.tab_pages["integration"].run()
+    assert wait_job(qtbot, loaded) == "done"
+
+    def fill(dlg):
+        dlg.form.format_boxes["kml"].setChecked(True)
+        dlg.form.dir.setText(str(tmp_path / "dialog_out"))
+        dlg.form.dir.editingFinished.emit()
+        dlg.form.rate.setValue(1.0)
+        return True
+
+    monkeypatch.setattr(files, "exec_dialog", fill)
+    loaded.act_export.trigger()
+    assert wait_job(qtbot, loaded) == "done"
+    assert sorted(p.name for p in (tmp_path / "dialog_out").iterdir()) == [
+        "summary.json", "trajectory.csv", "trajectory.kml"]
+    exp = loaded.tab_pages["export"]
+    assert exp.form.format_boxes["kml"].isChecked() and exp.form.rate.value() == 1.0
+
+
+def test_cancelling_the_export_dialog_keeps_the_settings(qtbot, loaded):
+    from gino_gui.dialogs.export_dialog import ExportDialog
+    exp = loaded.tab_pages["export"]
+    before = dict(loaded.session.run["output"])
+    dlg = ExportDialog(exp.state, loaded)
+    qtbot.addWidget(dlg)
+    dlg.form.format_boxes["sbet"].setChecked(True)
+    assert "sbet" in loaded.session.run["output"]["formats"]
+    dlg.reject()
+    assert loaded.session.run["output"] == before
+    assert not exp.form.format_boxes["sbet"].isChecked()
