@@ -34,6 +34,8 @@ def add_arguments(p):
                    help="wrong-fix height jumps per hour per antenna")
     p.add_argument("--outlier-prob", type=float, default=0.0,
                    help="probability of a GNSS outlier per epoch")
+    p.add_argument("--imu-clock-offset", type=float, default=0.0, metavar="S",
+                   help="mmv: IMU time tags ahead of the GNSS clock by S seconds (for gino sync)")
     p.add_argument("--lat", type=float, default=45.4781, help="start latitude (deg)")
     p.add_argument("--lon", type=float, default=9.2272, help="start longitude (deg)")
     p.add_argument("--height", type=float, default=150.0, help="start height (m)")
@@ -65,7 +67,8 @@ def run(args) -> int:
     if args.kind == "mmv":
         sim = simulate_mmv(900.0 if args.duration is None else args.duration,
                            antennas=3 if args.antennas is None else args.antennas, gnss=gnss,
-                           start_llh_deg=llh, **common)
+                           start_llh_deg=llh, imu_clock_offset_s=args.imu_clock_offset,
+                           **common)
     elif args.kind == "static":
         sim = simulate_static(3600.0 if args.duration is None else args.duration,
                               antennas=1 if args.antennas is None else args.antennas, gnss=gnss,

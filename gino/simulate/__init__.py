@@ -56,7 +56,8 @@ class SimulatedRun:
     truth : Trajectory
         Position, velocity, attitude of the IMU origin at every IMU epoch.
     imu : ImuData
-        What the IMU reports (with errors; identical to ``imu_ideal`` for ``grade=None``).
+        What the IMU reports (with errors; identical to ``imu_ideal`` for ``grade=None``),
+        time-tagged on the IMU clock (the GNSS clock unless ``imu_clock_offset_s``).
     imu_ideal : ImuData
         The error-free output (same kind and epochs).
     gnss : tuple of GnssData
@@ -127,7 +128,7 @@ def _gnss_times(t_first, t_last, rate_hz, offset_s):
 
 def _simulate(motion, *, kind, duration_s, imu_rate_hz, llh0, grade, imu_kind, antennas,
               lever_arms_m, gnss_opts, seed, start_time_s, gps_week, static_windows,
-              temperature_c, quiet_until_s, info, progress, streams):
+              temperature_c, quiet_until_s, info, progress, streams, imu_clock_offset_s=0.0):
     _check("duration_s", duration_s)
     _check("imu_rate_hz", imu_rate_hz)
     if imu_kind not in ("increment", "rate"):
@@ -151,8 +152,9 @@ def _simulate(motion, *, kind, duration_s, imu_rate_hz, llh0, grade, imu_kind, a
                                             model, temp)
     report(progress, 0.9, "simulating GNSS")
     scale = 1.0 if imu_kind == "increment" else 1.0 / dt
-    imu = ImuData(time_s, g * scale, a * scale, imu_kind, temp, source="simulated")
-    imu_ideal = ImuData(time_s, ideal.dtheta_b * scale, ideal.dvel_b * scale, imu_kind, temp,
+    imu_time = time_s + imu_clock_offset_s
+    imu = ImuData(imu_time, g * scale, a * scale, imu_kind, temp, source="simulated")
+    imu_ideal = ImuData(imu_time, ideal.dtheta_b * scale, ideal.dvel_b * scale, imu_kind, temp,
                         source="simulated (ideal)")
     levers = _lever_arms(antennas, lever_arms_m)
     gnss, outliers, gnss_truth = (), {}, {}
@@ -174,7 +176,8 @@ def _simulate(motion, *, kind, duration_s, imu_rate_hz, llh0, grade, imu_kind, a
     info = dict(info, seed=seed, duration_s=float(duration_s), imu_rate_hz=float(imu_rate_hz),
                 imu_kind=imu_kind, grade=model.name, antennas=len(levers),
                 lever_arms_m=[list(x) for x in levers], start_time_s=float(start_time_s),
-                gps_week=int(gps_week), temperature_c=list(temperature_c))
+                gps_week=int(gps_week), temperature_c=list(temperature_c),
+                imu_clock_offset_s=float(imu_clock_offset_s))
     report(progress, 1.0, "simulation done")
     return SimulatedRun(truth=truth, imu=imu, imu_ideal=imu_ideal, gnss=gnss, error_model=model,
                         imu_errors=errors, gnss_outliers=outliers, static_windows=windows,
@@ -213,7 +216,7 @@ def simulate_mmv(duration_s: float = 900.0, *, imu_rate_hz: float = 100.0,
                  gps_week: int = 2400, static_start_s: float = 180.0,
                  static_end_s: float = 120.0, cruise_speed_kmh=(45.0, 55.0),
                  mount_rpy_deg=(0.3, -0.5, 0.8), vibration: float = 1.0,
-                 temperature_c=(20.0, 35.0, 900.0),
+                 temperature_c=(20.0, 35.0, 900.0), imu_clock_offset_s: float = 0.0,
                  progress: ProgressFn = None) -> SimulatedRun:
     """A mobile-mapping-vehicle run.
 
@@ -234,6 +237,9 @@ def simulate_mmv(duration_s: float = 900.0, *, imu_rate_hz: float = 100.0,
     mount_rpy_deg : IMU mounting offset w.r.t. the vehicle axes
     vibration : scale of the vehicle vibration (0 = none)
     temperature_c : IMU temperature warm-up (start, end, time constant s)
+    imu_clock_offset_s : the IMU time tags run ahead of the GNSS clock by this much (a
+        synchronisation error for ``gino sync`` to find: its ``offset_s`` is minus this);
+        truth, antennas and static windows stay on the GNSS clock
     progress : callback
     """
     streams = _streams(seed)
@@ -267,7 +273,8 @@ def simulate_mmv(duration_s: float = 900.0, *, imu_rate_hz: float = 100.0,
                      lever_arms_m=lever_arms_m, gnss_opts=gnss, seed=seed,
                      start_time_s=start_time_s, gps_week=gps_week, static_windows=windows,
                      temperature_c=temperature_c, quiet_until_s=static_start_s, info=info,
-                     progress=progress, streams=streams)
+                     progress=progress, streams=streams,
+                     imu_clock_offset_s=float(imu_clock_offset_s))
 
 
 def _distance(motion, duration_s):

@@ -262,3 +262,14 @@ def test_ideal_increments_are_converged_integrals():
     assert np.abs(a.dtheta_b - b.dtheta_b).max() < 1e-13          # rad per sample
     assert np.abs(a.dvel_b - b.dvel_b).max() < 1e-12              # m/s per sample
     assert np.abs(ned_error(a.llh, b.llh)).max() < 1e-8           # m
+
+
+def test_imu_clock_offset_shifts_only_the_imu_time_tags():
+    a = simulate_mmv(300.0, imu_rate_hz=20.0, seed=1, static_start_s=60.0, static_end_s=30.0)
+    b = simulate_mmv(300.0, imu_rate_hz=20.0, seed=1, static_start_s=60.0, static_end_s=30.0,
+                     imu_clock_offset_s=0.035)
+    assert_allclose(b.imu.time_s - b.truth.time_s, 0.035, atol=1e-9)
+    assert np.array_equal(a.imu.gyro, b.imu.gyro)
+    assert np.array_equal(a.truth.time_s, b.truth.time_s)
+    assert np.array_equal(a.gnss[0].time_s, b.gnss[0].time_s)
+    assert b.info["imu_clock_offset_s"] == 0.035
