@@ -149,6 +149,22 @@ class StaticState:
             return allan_imu(imu)
         return job
 
+    def drift_job(self, window_index: int):
+        """A job computing the free-inertial attitude drift over a static window (thesis
+        §6.3, Fig. 6) from the last alignment."""
+        imu = self._imu()
+        w = _drift_window(self.windows, window_index, self.session.alignment)
+        initial = self.session.alignment.initial
+
+        def job(progress, should_stop):
+            from gino.preprocess.drift import drift_analysis
+            return drift_analysis(imu.between(w.start_s, w.end_s), initial)
+        return job
+
+    def apply_drift(self, drift) -> None:
+        self.session.extras["drift"] = drift
+        self.session.changed("drift")
+
     def apply_allan(self, analysis) -> None:
         self.session.extras["allan"] = analysis
         self.session.changed("allan")
@@ -164,6 +180,20 @@ class StaticState:
         imu["errors"] = errors
         self.session.changed("settings")
         return errors
+
+
+def _drift_window(windows, index, alignment):
+    from gino.errors import InputError
+    if alignment is None:
+        raise InputError("the drift starts from an initial attitude: align first (Alignment "
+                         "tab, e.g. coarse self-alignment on this static window)")
+    w = windows[index]
+    t0 = alignment.initial.time_s
+    if not w.start_s <= t0 < w.end_s:
+        raise InputError(f"the alignment is at t = {t0:.3f} s, outside static window "
+                         f"{index + 1} ({w.start_s:.3f} to {w.end_s:.3f} s): align on this "
+                         f"window first")
+    return w
 
 
 def allan_curves(ad, fits) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:

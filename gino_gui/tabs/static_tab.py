@@ -40,6 +40,7 @@ class StaticTab(Tab):
         self.pages.addTab(self._denoise_page(), "Denoising")
         self.pages.addTab(self._bias_page(), "Bias polynomial")
         self.pages.addTab(self._allan_page(), "Allan deviation")
+        self.pages.addTab(self._drift_page(), "Static drift")
         top = QSplitter(Qt.Orientation.Vertical)
         top.addWidget(self.record)
         top.addWidget(self.record_accel)
@@ -212,6 +213,26 @@ class StaticTab(Tab):
         h.addWidget(self.allan_accel, 2)
         return w
 
+    def _drift_page(self) -> QWidget:
+        w = QWidget()
+        self.drift_window = QComboBox()
+        compute = QPushButton("Free-inertial attitude drift")
+        compute.setToolTip("From the last alignment, integrate the gyros over the window")
+        compute.clicked.connect(lambda *_: self.drift())
+        self.drift_info = QPlainTextEdit()
+        self.drift_info.setReadOnly(True)
+        f = QFormLayout()
+        f.addRow("Static window", self.drift_window)
+        f.addRow(compute)
+        f.addRow(self.drift_info)
+        self.drift_plot = plots.plot_widget("Attitude drift of a static record", "deg")
+        h = QHBoxLayout(w)
+        left = QWidget()
+        left.setLayout(f)
+        h.addWidget(left)
+        h.addWidget(self.drift_plot, 3)
+        return w
+
     # -- actions ---------------------------------------------------------------------------
     @message.guarded("Could not detect the static windows.")
     def detect(self) -> None:
@@ -310,6 +331,15 @@ class StaticTab(Tab):
         self.run_job("Allan deviation", self.state.allan_job(idx), self.state.apply_allan,
                      "Could not compute the Allan deviation.")
 
+    @message.guarded("Could not compute the static drift.")
+    def drift(self) -> None:
+        idx = self.drift_window.currentData()
+        if idx is None:
+            message.show_info(self, "Detect or draw a static window first.")
+            return
+        self.run_job("Static drift", self.state.drift_job(idx), self.state.apply_drift,
+                     "Could not compute the static drift.")
+
     @message.guarded("Could not use the Allan fit.")
     def use_allan(self) -> None:
         errors = self.state.allan_to_error_model()
@@ -326,6 +356,8 @@ class StaticTab(Tab):
             self._show_denoise_settings()
         if topic in ("all", "allan", "data"):
             self._show_allan()
+        if topic in ("all", "drift", "data"):
+            self._show_drift()
 
     def _show_record(self) -> None:
         plots.clear(self.record)
@@ -365,6 +397,12 @@ class StaticTab(Tab):
                     self.win_table.setItem(i, j, it)
         finally:
             self._updating = False
+        current_drift = self.drift_window.currentIndex()
+        self.drift_window.clear()
+        for i, w in enumerate(windows):
+            self.drift_window.addItem(f"window {i + 1}: {w.start_s:.1f}–{w.end_s:.1f} s", i)
+        if 0 <= current_drift < len(windows):
+            self.drift_window.setCurrentIndex(current_drift)
         current = self.allan_window.currentData()
         self.allan_window.clear()
         self.allan_window.addItem("whole record", None)
@@ -425,6 +463,20 @@ class StaticTab(Tab):
             self.bias_plot.getPlotItem().setLabel("left", unit)
             self.bias_res.getPlotItem().setLabel("left", unit)
         self.bias_info.setPlainText("\n".join(lines + list(model.notes)))
+
+    def _show_drift(self) -> None:
+        plots.clear(self.drift_plot)
+        d = self.session.extras.get("drift")
+        if d is None:
+            self.drift_info.setPlainText("")
+            return
+        for k, name in enumerate(("roll", "pitch", "heading")):
+            plots.fast_curve(self.drift_plot, d.time_s, d.angle_error_deg[:, k],
+                             plots.AXIS_COLOURS[k], name)
+        lines = [f"{name}: {d.rate_deg_min[k]:+.4g} ± {d.rate_sd_deg_min[k]:.2g} deg/min, "
+                 f"random walk {d.random_walk_deg_sqrth[k]:.3g} deg/√h"
+                 for k, name in enumerate(("roll", "pitch", "heading"))]
+        self.drift_info.setPlainText("\n".join(lines))
 
     def _show_allan(self) -> None:
         plots.clear(self.allan_gyro)

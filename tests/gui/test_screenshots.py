@@ -73,6 +73,13 @@ def test_screenshot_of_every_tab(qtbot, loaded, six_face_run, monkeypatch):
     wait_job(qtbot, w)
     _shot(w, "07_alignment", folder, shots)
 
+    w.tabs.setCurrentWidget(st)
+    st.pages.setCurrentIndex(4)
+    st.drift_window.setCurrentIndex(0)
+    st.drift()
+    wait_job(qtbot, w)
+    _shot(w, "06b_static_drift", folder, shots)
+
     integ = tabs["integration"]
     w.tabs.setCurrentWidget(integ)
     integ.outage_start.setValue(388860.0)

@@ -103,3 +103,23 @@ def test_detect_without_a_record_says_what_to_do(window):
     tab = window.tab_pages["static"]
     with pytest.raises(InputError, match="no IMU record is loaded"):
         tab.detect()
+
+
+def test_static_drift_from_the_alignment(qtbot, loaded, gui_env, monkeypatch):
+    from gino_gui.dialogs import message
+    tab = loaded.tab_pages["static"]
+    tab.detect()
+    assert wait_job(qtbot, loaded) == "done"
+    monkeypatch.setattr(message, "RAISE", False)
+    tab.drift()
+    assert "align first" in gui_env[-1].informativeText()
+    monkeypatch.setattr(message, "RAISE", True)
+    loaded.tab_pages["alignment"].align()
+    assert wait_job(qtbot, loaded) == "done"
+    tab.drift_window.setCurrentIndex(0)
+    tab.drift()
+    assert wait_job(qtbot, loaded) == "done"
+    d = loaded.session.extras["drift"]
+    assert d.time_s[0] == pytest.approx(loaded.session.alignment.initial.time_s)
+    assert len(tab.drift_plot.getPlotItem().listDataItems()) == 3
+    assert "deg/min" in tab.drift_info.toPlainText()
