@@ -108,3 +108,29 @@ def test_report_collects_what_was_read(tmp_path):
     assert d["format"] == "kfgins-imu" and d["n"] == 400
     assert d["rate_hz"] == pytest.approx(100.0)
     assert set(d) >= {"format", "n", "t0_s", "t1_s", "rate_hz", "gaps", "problems"}
+
+
+def test_nav_file_as_gnss_needs_sigmas(tmp_path):
+    tr = trajectory()
+    kfgins.write_nav(tmp_path / "t.nav", tr)
+    base = _run(tmp_path)
+    text = base.to_toml().replace('file = "a.pos"', 'file = "t.nav"').replace(
+        'format = "rtklib-pos"', 'format = "nav"')
+    with pytest.raises(RunFileError, match=r"gnss\[1\]\.sd_m: a \.nav file has no sigmas"):
+        read_gnss(parse_run(text, tmp_path / "run.toml"))
+    run = parse_run(text.replace('name = "front"', 'name = "front"\nsd_m = [0.1, 0.1, 0.2]'),
+                    tmp_path / "run.toml")
+    (g,) = read_gnss(run)
+    assert_allclose(g.sd_ned_m, np.tile([0.1, 0.1, 0.2], (len(tr), 1)))
+    assert_allclose(g.vel_ned_mps, tr.vel_n, atol=1e-4)
+
+
+def test_sbet_reference_with_smrmsg(tmp_path):
+    from gino.io import export
+    tr = trajectory()
+    export.write_outputs(tr, tmp_path, ["sbet"])
+    run = _run(tmp_path, extra='[reference]\nfile = "sbet.out"\nsmrmsg_file = "smrmsg.out"\n'
+                               'time_offset_s = 1.5\n')
+    ref = read_reference(run)
+    assert_allclose(ref.time_s, tr.time_s + 1.5)
+    assert_allclose(ref.sd_ned_m, tr.sd_ned_m)
