@@ -85,3 +85,12 @@ def test_write_read_round_trip_with_velocity(tmp_path, week):
     assert_allclose(back.vel_ned_mps, g.vel_ned_mps, atol=1e-4)
     assert back.quality.tolist() == g.quality.tolist()
     assert rep.gps_week == (week or 0)
+
+
+def test_dms_layout_and_negative_zero_degrees(tmp_path):
+    p = tmp_path / "dms.pos"
+    p.write_text("%  GPST                  latitude(d'\")   longitude(d'\")  height(m)   Q  ns   sdn(m)   sde(m)   sdu(m)  sdne(m)  sdeu(m)  sdun(m) age(s)  ratio\n"
+                 "2025/07/08 19:34:18.000   40 05 47.85635 -0 08 50.81388  1601.4740   1  21   0.0099   0.0099   0.0100   0.0000   0.0000   0.0000   0.00    0.0\n")
+    g = rtklib.read_pos(p)
+    assert_allclose(np.degrees(g.llh[0, 0]), 40 + 5 / 60 + 47.85635 / 3600, atol=1e-12)
+    assert_allclose(np.degrees(g.llh[0, 1]), -(8 / 60 + 50.81388 / 3600), atol=1e-12)
