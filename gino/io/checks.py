@@ -92,7 +92,7 @@ def check_time(time_s: np.ndarray, path: str, line_no=None, report: LoadReport |
     t = np.asarray(time_s, dtype=np.float64)
     keep = np.ones(t.size, bool)
     if t.size < 2:
-        _summarise(t, report)
+        _summarise(t, report, None)
         return keep
     dt = np.diff(t)
     back = np.flatnonzero(dt < 0)
@@ -112,8 +112,8 @@ def check_time(time_s: np.ndarray, path: str, line_no=None, report: LoadReport |
             report.dropped += int(dup.size)
         dt = np.diff(t[keep])
     kept = t[keep]
-    if dt.size and report is not None:
-        med = float(np.median(dt))
+    med = float(np.median(dt)) if dt.size and report is not None else None
+    if med is not None:
         gap = np.flatnonzero(dt > gap_factor * med)
         report.gaps = [(float(kept[i]), float(dt[i])) for i in gap]
         if gap.size:
@@ -121,18 +121,18 @@ def check_time(time_s: np.ndarray, path: str, line_no=None, report: LoadReport |
             report.warn(f"{gap.size} gap(s) in the {what} (interval > {gap_factor:g} x the "
                         f"median {med:.6g} s); longest {dt[longest]:.3f} s at "
                         f"t = {kept[longest]:.3f} s")
-    _summarise(kept, report)
+    _summarise(kept, report, med)
     return keep
 
 
-def _summarise(t, report):
+def _summarise(t, report, median_dt):
     if report is None:
         return
     report.n = int(t.size)
     if t.size:
         report.t0_s, report.t1_s = float(t[0]), float(t[-1])
-    if t.size >= 2:
-        report.rate_hz = float(1.0 / np.median(np.diff(t)))
+    if median_dt:
+        report.rate_hz = float(1.0 / median_dt)
 
 
 def check_rate(rate_hz: float, expected_hz: float, path: str, tolerance: float = 0.1) -> None:

@@ -183,7 +183,7 @@ def scan_table(path, *, ncols: int | None = None, types=None, delimiter: str = "
     path = str(path)
     if data is None:
         data = read_bytes(path)
-    if data.find(b"\x00") >= 0:
+    if data.find(b"\x00", 0, 1 << 16) >= 0:
         raise FileFormatError("holds NUL bytes: this is a binary file, not text", path)
     start, stop, line0 = split_lines(data, skip_header, skip_footer)
     pos, skipped, text = first_data_line(data, start, stop, comment)
@@ -304,6 +304,8 @@ def _raise_scan_error(path, data, status, line, col, extra, offset, ncols, types
     if status == _scan.E_EMPTY:
         raise FileFormatError(f"empty field in column {col}", path, line, col)
     tok = _token(data, offset, delimiter)
+    if "\x00" in tok:
+        raise FileFormatError("holds NUL bytes: this is a binary file, not text", path, line)
     expected = _TYPE_NAMES[int(types[col - 1])] if 0 < col <= len(types) else "a number"
     low = tok.lower().lstrip("+-")
     if low.startswith(("nan", "inf")):
