@@ -159,3 +159,12 @@ def test_output_options_apply_in_order(tmp_path):
 def test_unknown_format_is_refused(tmp_path):
     with pytest.raises(InputError, match="unknown format 'shp'"):
         export.write_outputs(trajectory(), tmp_path, ["shp"])
+
+
+def test_heading_just_below_360_is_written_as_0():
+    from gino.rotation import rpy_to_quat
+    tr = trajectory(n=3)
+    q = rpy_to_quat(np.array([[0.0, 0.0, np.radians(360 - 1e-8)]] * 3))
+    tr2 = type(tr)(time_s=tr.time_s, llh=tr.llh, vel_n=tr.vel_n, q_nb=q)
+    v = export.trajectory_table(tr2)
+    assert np.all((v[:, 9] >= 0) & (v[:, 9] < 360)) and abs(v[0, 9]) < 1e-6
