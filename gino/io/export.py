@@ -54,7 +54,7 @@ def trajectory_table(traj: Trajectory) -> np.ndarray:
     np.degrees(traj.rpy_rad, out=out[:, 7:10])
     # heading in [0, 360) also after rounding to the 6 decimals written
     heading = out[:, 9]
-    heading[heading >= 360.0 - 0.5e-6] -= 360.0
+    heading[heading >= 360.0 - 0.5e-6] = 0.0
     for cols, sd, scale in ((slice(10, 13), traj.sd_ned_m, 1.0),
                             (slice(13, 16), traj.sd_vel_ned_mps, 1.0),
                             (slice(16, 19), traj.sd_rpy_rad, 1.0 / DEG)):
