@@ -16,10 +16,12 @@ Over a window of length ``T`` the mean of the specific force has, per body axis 
 error ``b_i + s_i f_i + sum_j m_ij f_j + n_i`` (turn-on bias, scale factor, axis
 misalignment, white noise); its variance is
 
-    var_i = sb^2 + sgm^2 k(T/tau) + ss^2 f_i^2 + sm^2 (|f|^2 - f_i^2) + q^2 / T
+    var_i = sb^2 + sgm^2 k(T/tau) + ss^2 f_i^2 + sm^2 (|f|^2 - f_i^2) + q^2 / T + d^2 N / (12 T^2)
 
-with ``sb, sgm, tau, ss, sm, q`` the error model's turn-on bias, Gauss-Markov instability and
-correlation time, scale, misalignment and white-noise density, and
+with ``sb, sgm, tau, ss, sm, q, d`` the error model's turn-on bias, Gauss-Markov instability
+and correlation time, scale, misalignment, white-noise density and increment resolution (the
+thesis: the accuracy depends on the noise and on the resolution of the output), ``N`` the
+number of samples, and
 ``k(x) = 2 (x - 1 + exp(-x)) / x^2`` the variance reduction of a Gauss-Markov process
 averaged over ``T``.  The gyros are treated the same way.  These errors propagate to the
 small attitude error ``theta`` linearly through the least-squares normal equations; the
@@ -100,15 +102,17 @@ def _gm_average_factor(duration_s: float, tau_s: float) -> float:
 
 def mean_error_variance(mean_b: np.ndarray, duration_s: float, bias: float, instability: float,
                         tau_s: float, scale: float, misalignment: float,
-                        white: float) -> np.ndarray:
+                        white: float, quantum: float = 0.0, n_samples: int = 1) -> np.ndarray:
     """Per-axis variance of the error of a window mean (see the module docstring).
 
-    ``mean_b`` is the (..., 3) mean measurement; the others are one sensor's error model.
+    ``mean_b`` is the (..., 3) mean measurement; the others are one sensor's error model,
+    ``quantum`` its increment resolution (rad or m/s) over ``n_samples`` samples.
     """
     f2 = mean_b * mean_b
     total = np.sum(f2, axis=-1, keepdims=True)
     return (bias ** 2 + instability ** 2 * _gm_average_factor(duration_s, tau_s)
-            + scale ** 2 * f2 + misalignment ** 2 * (total - f2) + white ** 2 / duration_s)
+            + scale ** 2 * f2 + misalignment ** 2 * (total - f2) + white ** 2 / duration_s
+            + quantum ** 2 * n_samples / (12.0 * duration_s ** 2))
 
 
 def _nearest_rotation(M: np.ndarray) -> np.ndarray:
@@ -161,10 +165,12 @@ def coarse_attitude(f_b: np.ndarray, w_b: np.ndarray, llh: np.ndarray, duration_
         white_g = w_b.std(axis=-2, ddof=1) * math.sqrt(duration_s / n)
     var_a = mean_error_variance(f_mean, duration_s, model.accel_bias_mps2,
                                 model.accel_bias_instability_mps2, model.accel_bias_corr_time_s,
-                                model.accel_scale, model.accel_misalignment_rad, white_a)
+                                model.accel_scale, model.accel_misalignment_rad, white_a,
+                                model.accel_quantization_mps, n)
     var_g = mean_error_variance(w_mean, duration_s, model.gyro_bias_rps,
                                 model.gyro_bias_instability_rps, model.gyro_bias_corr_time_s,
-                                model.gyro_scale, model.gyro_misalignment_rad, white_g)
+                                model.gyro_scale, model.gyro_misalignment_rad, white_g,
+                                model.gyro_quantization_rad, n)
     # the weights are the inverse variances of each pair's error (isotropic part)
     va = np.maximum(var_a.mean(axis=-1), 1e-30)
     vg = np.maximum(var_g.mean(axis=-1), 1e-30)

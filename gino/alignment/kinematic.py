@@ -187,7 +187,7 @@ def kinematic_alignment(inputs, cfg: dict) -> AlignmentReport:
     m = inputs.error_model
     var_f = mean_error_variance(f_b0, duration, m.accel_bias_mps2, m.accel_bias_instability_mps2,
                                 m.accel_bias_corr_time_s, m.accel_scale, m.accel_misalignment_rad,
-                                m.accel_vrw_mps_sqrts)
+                                m.accel_vrw_mps_sqrts, m.accel_quantization_mps, len(seg))
     sd_vel = float(np.median(sdv))
     drift = sd_bias * duration / 2.0            # mean attitude error of the gyro referral
     sd_tilt = math.sqrt((float(var_f.mean()) + 2.0 * (sd_vel / duration) ** 2)
