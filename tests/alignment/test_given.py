@@ -83,3 +83,12 @@ def test_as_given_round_trips_through_align():
     assert_allclose(again.initial.q_nb, rep.initial.q_nb, atol=1e-12)
     assert_allclose(again.initial.llh, rep.initial.llh, atol=1e-12)
     assert again.initial.time_s == rep.initial.time_s
+
+
+def test_progress_is_reported_and_cancel_is_honoured():
+    from gino.errors import Cancelled
+    seen = []
+    align(_inputs(), _run(STATE), progress=lambda f, m: seen.append(f))
+    assert seen[0] == 0.0 and seen[-1] == 1.0
+    with pytest.raises(Cancelled):
+        align(_inputs(), _run(STATE), should_stop=lambda: True)
