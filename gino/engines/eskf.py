@@ -46,8 +46,9 @@ from .eskf_smoother import rts, smooth_epochs
 
 NAME = "eskf"
 
-#: Covariance propagation block (s): the error dynamics are linearised once per block.
-BLOCK_S = 0.2
+#: Covariance propagation block (s): the error dynamics are linearised once per block
+#: (observations end a block early; 0.1, 0.2 and 0.5 s give the same peer-benchmark errors).
+BLOCK_S = 0.5
 #: Longest interval between two smoother nodes (s).
 NODE_SPACING_S = 1.0
 #: Rate of ZUPT/ZARU observations inside static windows and of NHC observations (Hz).
@@ -208,7 +209,8 @@ def run(inputs, initial, processing: dict, progress=None, should_stop=None) -> R
     if i0 >= len(imu) - 1:
         raise InputError(f"the initial state at t = {initial.time_s:.3f} s leaves fewer than "
                          f"two IMU samples (the IMU ends at {imu.time_s[-1]:.3f} s)")
-    imu = imu.select(slice(i0, None))
+    if i0 > 0:
+        imu = imu.select(slice(i0, None))
     t = imu.time_s
     n = t.size
     dtheta, dvel = imu.increments()
