@@ -138,7 +138,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "lever_arm_m": Key("vec3", [0.0, 0.0, 0.0],
                            doc="antenna phase centre in the body frame (FRD, m)"),
         "name": Key("str", doc="antenna name; default ant1, ant2, ..."),
-        "sd_scale": Key("quality_table", {},
+        "sd_scale": Key("quality_table",
                         doc="multiply the file's sigmas by quality: fix, float, sbas, dgps, "
                             "single, ppp, unknown"),
         "sd_m": Key("vec3", doc="sigma north, east, down (m) replacing the file's (needed "

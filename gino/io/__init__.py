@@ -141,7 +141,7 @@ def apply_quality(gnss: GnssData, cfg: dict, rep: LoadReport) -> GnssData:
     sd = gnss.sd_ned_m
     if "sd_m" in cfg:
         sd = np.tile(np.asarray(cfg["sd_m"], float), (len(gnss), 1))
-    if cfg["sd_scale"]:
+    if cfg.get("sd_scale"):
         factor = np.ones(len(gnss))
         for qname, f in cfg["sd_scale"].items():
             factor[gnss.quality == QUALITY_CODES[qname]] = f

@@ -168,3 +168,15 @@ def test_heading_just_below_360_is_written_as_0():
     tr2 = type(tr)(time_s=tr.time_s, llh=tr.llh, vel_n=tr.vel_n, q_nb=q)
     v = export.trajectory_table(tr2)
     assert np.all((v[:, 9] >= 0) & (v[:, 9] < 360)) and abs(v[0, 9]) < 1e-6
+
+
+def test_outputs_get_the_usual_file_permissions(tmp_path):
+    import os
+    mask = os.umask(0o022)
+    try:
+        from gino.io import atomic
+        expected = 0o666 & ~atomic._read_umask()
+        p = export.write_trajectory_csv(tmp_path / "t.csv", trajectory(n=3))
+        assert (p.stat().st_mode & 0o777) == (0o666 & ~0o022) == expected
+    finally:
+        os.umask(mask)
