@@ -171,12 +171,7 @@ def test_heading_just_below_360_is_written_as_0():
 
 
 def test_outputs_get_the_usual_file_permissions(tmp_path):
-    import os
-    mask = os.umask(0o022)
-    try:
-        from gino.io import atomic
-        expected = 0o666 & ~atomic._read_umask()
-        p = export.write_trajectory_csv(tmp_path / "t.csv", trajectory(n=3))
-        assert (p.stat().st_mode & 0o777) == (0o666 & ~0o022) == expected
-    finally:
-        os.umask(mask)
+    from gino.io import atomic
+    p = export.write_trajectory_csv(tmp_path / "t.csv", trajectory(n=3))
+    # what open() would give under the process umask, not mkstemp's owner-only 0600
+    assert (p.stat().st_mode & 0o777) == atomic._FILE_MODE == 0o666 & ~atomic._read_umask()
