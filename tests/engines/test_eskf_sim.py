@@ -187,3 +187,16 @@ def test_bad_options_are_refused():
         eskf.run(_inputs(sim), _initial(sim), {"states": 18})
     with pytest.raises(Exception, match="outlier_test"):
         eskf.run(_inputs(sim), _initial(sim), {"outlier_test": "w-test"})
+
+
+def test_progress_is_reported_and_a_cancel_stops_the_run():
+    from gino.errors import Cancelled
+    sim = _sim("tactical", 1)
+    seen = []
+    eskf.run(_inputs(sim), _initial(sim), {"states": 15, "smoother": True},
+             progress=lambda f, msg: seen.append((f, msg)))
+    fractions = [f for f, _ in seen]
+    assert fractions == sorted(fractions) and fractions[-1] == 1.0
+    assert any("smoother" in m for _, m in seen)
+    with pytest.raises(Cancelled):
+        eskf.run(_inputs(sim), _initial(sim), {"states": 15}, should_stop=lambda: True)
