@@ -44,9 +44,9 @@ def wait_job(qtbot, window, timeout=180000):
 
 @pytest.fixture(scope="session")
 def sim_run(tmp_path_factory):
-    """A short simulated MMV run on disk (2 min, 50 Hz, three antennas, truth reference)."""
+    """A short simulated MMV run on disk (2.5 min, 25 Hz, three antennas, truth reference)."""
     from gino.simulate import simulate_mmv, write_run_files
-    sim = simulate_mmv(120.0, imu_rate_hz=50.0, static_start_s=30.0, static_end_s=20.0,
+    sim = simulate_mmv(150.0, imu_rate_hz=25.0, static_start_s=30.0, static_end_s=20.0,
                        seed=11)
     return write_run_files(sim, tmp_path_factory.mktemp("simrun"), engine="eskf")
 
