@@ -21,7 +21,6 @@ import time
 import numpy as np
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-os.environ.setdefault("GINO_CONFIG_DIR", tempfile.mkdtemp(prefix="gino-bench-"))
 
 
 def record(rate_hz=200.0, hours=1.0, seed=3):
@@ -118,4 +117,7 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    with tempfile.TemporaryDirectory(prefix="gino-bench-") as cfg:
+        # settings of the benchmark window go to a throw-away folder
+        os.environ.setdefault("GINO_CONFIG_DIR", cfg)
+        sys.exit(main())

@@ -210,8 +210,8 @@ class ResultsTab(Tab):
                                   "The reference has no epoch in common with the solution.")
             return
         pos_err, att_err = found
-        self.ref_note.setText(f"Solution minus reference ({ref.name or 'reference'}), σ bands "
-                              "from the solution.")
+        self.ref_note.setText(f"Solution minus reference ({Path(ref.name).name or 'reference'}), "
+                              "σ bands from the solution.")
         self.err_pos.show_series(pos_err, outages)
         self.err_att.show_series(att_err, outages)
         rows = rs.outage_drift(pos_err, att_err, outages)
