@@ -257,3 +257,42 @@ def test_cancelling_the_export_dialog_keeps_the_settings(qtbot, loaded):
     dlg.reject()
     assert loaded.session.run["output"] == before
     assert not exp.form.format_boxes["sbet"].isChecked()
+
+
+def test_build_a_run_from_scratch(qtbot, window, sim_run, monkeypatch):
+    """New run -> IMU file -> three antennas with lever arms -> reference -> align -> run."""
+    from gino_gui.dialogs import files
+    folder = sim_run.parent
+    window.act_new.trigger()
+    data = window.tab_pages["data"]
+    picks = iter([folder / "imu.txt", folder / "ant1.pos", folder / "ant2.pos",
+                  folder / "ant3.pos", folder / "truth.nav"])
+    monkeypatch.setattr(files, "open_file", lambda *a, **k: str(next(picks)))
+    data.choose_imu()
+    assert not window.runner.busy and window.session.imu is None
+    assert window.session.run["imu"]["format"] == "kfgins"
+    levers = load_run(sim_run).gnss
+    for i in range(3):
+        data.add_antenna()
+        wait_job(qtbot, window)
+        for k in range(3):
+            data.gnss_table.item(i, 3 + k).setText(str(levers[i]["lever_arm_m"][k]))
+    data.choose_reference()
+    assert wait_job(qtbot, window) == "done"
+    s = window.session
+    assert s.imu is not None and len(s.gnss) == 3 and s.reference is not None
+    assert [g["format"] for g in s.run["gnss"]] == ["rtklib-pos"] * 3
+    assert s.run["reference"]["format"] == "nav"
+    assert not data.gnss_add.isEnabled()
+    al = window.tab_pages["alignment"]
+    al.method.setCurrentIndex(al.method.findData("antennas"))
+    integ = window.tab_pages["integration"]
+    integ.run()
+    assert wait_job(qtbot, window) == "done"
+    assert s.result.initial.method == "antennas"
+    from gino_gui.state import results as rs
+    pos_err, _ = rs.errors(s.result.trajectory, s.reference)
+    assert np.sqrt(np.mean(pos_err.values[:, :2] ** 2)) < 0.2
+    data.gnss_table.selectRow(2)
+    data.remove_antenna()
+    assert len(s.run["gnss"]) == 2 and len(s.gnss) == 2 and data.gnss_add.isEnabled()
