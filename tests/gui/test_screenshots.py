@@ -23,7 +23,7 @@ def _shot(window, name, folder, shots):
     shots.append(path)
 
 
-def test_screenshot_of_every_tab(qtbot, loaded, six_face_run, monkeypatch):
+def test_screenshot_of_every_tab(qtbot, loaded, six_face_run, tmp_path, monkeypatch):
     from gino_gui.dialogs import files
     w = loaded
     w.resize(1400, 900)
@@ -102,5 +102,7 @@ def test_screenshot_of_every_tab(qtbot, loaded, six_face_run, monkeypatch):
     w.tabs.setCurrentWidget(exp)
     for name in ("pos-att", "sbet", "kml", "utm"):
         exp.form.format_boxes[name].setChecked(True)
+    exp.export_now(out_dir=tmp_path / "out")
+    wait_job(qtbot, w)
     _shot(w, "16_export", folder, shots)
     assert all(p.stat().st_size > 10000 for p in shots)
