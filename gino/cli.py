@@ -49,11 +49,12 @@ def main(argv=None) -> int:
     except Cancelled:
         print("gino: cancelled", file=sys.stderr)
         return EXIT_CANCELLED
-    except (RunFileError, FileFormatError, InputError, FileNotFoundError, IsADirectoryError,
-            PermissionError) as exc:
+    except (RunFileError, FileFormatError, InputError, FileNotFoundError, FileExistsError,
+            IsADirectoryError, NotADirectoryError, PermissionError) as exc:
         print(f"gino {args.command}: {_one_line(exc)}", file=sys.stderr)
         return EXIT_INPUT
-    except GinoError as exc:
+    except (GinoError, OSError) as exc:
+        # OSError here is the system's (disk full, network drive gone), not the program's
         print(f"gino {args.command}: {_one_line(exc)}", file=sys.stderr)
         return EXIT_FAILED
     except KeyboardInterrupt:

@@ -7,6 +7,9 @@ from the GUI is reproduced exactly by ``gino process RUN.toml``.
 from __future__ import annotations
 
 import json
+import os
+import shutil
+import tempfile
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -14,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .engines import get_engine
-from .errors import InputError
+from .errors import InputError, ProcessingError
 from .progress import ProgressFn, StopFn, check_stop, report, sub_progress
 from .result import Result
 from .types import GnssData, ImuData, ImuErrorModel, StaticWindow, Trajectory
@@ -42,6 +45,9 @@ class RunInputs:
         A reference trajectory to compare with (``[reference]`` of the run file).
     gnss_outages : tuple of (float, float)
         The simulated outage windows that were removed from ``gnss``.
+    warnings : tuple of str
+        What the readers found suspicious but could work around (duplicated epochs dropped,
+        gaps, partial IMU/GNSS overlap), each naming its file.
     """
 
     imu: ImuData
@@ -52,6 +58,11 @@ class RunInputs:
     gnss_all: tuple[GnssData, ...] = ()
     reference: Trajectory | None = None
     gnss_outages: tuple[tuple[float, float], ...] = ()
+    warnings: tuple[str, ...] = ()
+
+#: More GNSS positions rejected than this fraction means the IMU and the GNSS disagree
+#: (wrong units, frame, lever arm or clock), not that the GNSS is bad.
+MAX_REJECTED_FRACTION = 0.5
 
 
 def remove_outages(gnss: GnssData, outages) -> GnssData | None:
@@ -94,10 +105,14 @@ def load_inputs(run, progress: ProgressFn = None) -> RunInputs:
     from .preprocess import prepare_imu
 
     report(progress, 0.0, "reading IMU")
-    imu_raw = gio.read_imu(run)
+    imu_report = gio.LoadReport()
+    imu_raw = gio.read_imu(run, imu_report)
     report(progress, 0.4, "reading GNSS")
-    gnss_all = tuple(gio.read_gnss(run))
-    gio.check_spans(imu_raw, gnss_all)
+    gnss_reports: list = []
+    gnss_all = tuple(gio.read_gnss(run, gnss_reports))
+    warnings = [f"{Path(r.path).name}: {w}" if r.path else w
+                for r in (imu_report, *gnss_reports) for w in r.warnings]
+    warnings += gio.check_spans(imu_raw, gnss_all)
     reference = gio.read_reference(run)
     report(progress, 0.6, "preprocessing IMU")
     imu = prepare_imu(imu_raw, run)
@@ -108,7 +123,8 @@ def load_inputs(run, progress: ProgressFn = None) -> RunInputs:
                     for a, b in run.data.get("static", {}).get("windows", ()))
     inputs = RunInputs(imu=imu, gnss=gnss, error_model=error_model(run.imu),
                        static_windows=windows, imu_raw=imu_raw, gnss_all=gnss_all,
-                       reference=reference, gnss_outages=outages)
+                       reference=reference, gnss_outages=outages,
+                       warnings=tuple(warnings))
     inputs = select_window(inputs, proc.get("start_s"), proc.get("end_s"))
     report(progress, 1.0, "inputs ready")
     return inputs
@@ -121,6 +137,7 @@ def process(run, progress: ProgressFn = None, should_stop: StopFn = None,
     Returns the result and the inputs it was computed from.
     """
     from .alignment import align
+    from .report import compare_with_reference
 
     t_start = time.perf_counter()
     if inputs is None:
@@ -132,32 +149,94 @@ def process(run, progress: ProgressFn = None, should_stop: StopFn = None,
     engine = get_engine(run.processing["engine"])
     result = engine(inputs, alignment.initial, run.processing,
                     sub_progress(progress, 0.15, 0.95), should_stop)
+    check_rejections(result, inputs)
     summary = dict(result.summary)
     summary.update(engine=result.engine, alignment=alignment.to_dict(),
                    n_imu=len(inputs.imu), n_gnss=[len(g) for g in inputs.gnss],
-                   n_outliers=len(result.outliers),
-                   process_time_s=round(time.perf_counter() - t_start, 3))
-    report(progress, 0.95, "done")
+                   n_outliers=len(result.outliers), warnings=list(inputs.warnings))
+    if inputs.reference is not None:
+        report(progress, 0.96, "comparing with the reference")
+        summary["reference"] = compare_with_reference(result.trajectory, inputs.reference)
+    summary["process_time_s"] = round(time.perf_counter() - t_start, 3)
+    report(progress, 1.0, "done")
     return replace(result, summary=summary), inputs
 
 
-def write_outputs(result: Result, run, out_dir=None) -> list[Path]:
-    """Write the formats of ``[output] formats`` (``trajectory.csv`` always) atomically.
+def check_rejections(result: Result, inputs: RunInputs) -> None:
+    """Raise :class:`ProcessingError` when the engine rejected most GNSS positions.
 
-    Returns the paths written.
+    A solution that ignored most of its GNSS is free-inertial in disguise; the usual causes
+    are input mistakes the unit checks cannot see (gyro deg/s read as rad/s, a wrong
+    mounting rotation or lever arm, a clock offset).
+    """
+    names = {g.name for g in inputs.gnss}
+    n_gnss = sum(len(g) for g in inputs.gnss)
+    rejected = {(o.source, o.time_s) for o in result.outliers if o.source in names}
+    if n_gnss and len(rejected) > MAX_REJECTED_FRACTION * n_gnss:
+        raise ProcessingError(
+            f"{result.engine} rejected {len(rejected)} of {n_gnss} GNSS positions "
+            f"({100.0 * len(rejected) / n_gnss:.0f} %) as outliers: the IMU and the GNSS "
+            f"disagree; check the [imu] units (gyro deg/s or rad/s), kind, frame and "
+            f"sensor_to_body_rpy_deg, the [[gnss]] lever_arm_m and [imu] time_offset_s")
+
+
+def output_dir(run, out_dir=None) -> Path:
+    """The output folder: ``out_dir`` when given, else ``[output] dir`` of the run file."""
+    return Path(out_dir) if out_dir is not None else run.resolve(run.output.get("dir", "out"))
+
+
+def check_output_dir(out: Path) -> None:
+    """Raise :class:`InputError` unless ``out`` is, or can be created as, a writable folder.
+
+    Called before processing so that a long run does not fail at the very end.
+    """
+    out = Path(out)
+    probe = out
+    while not probe.exists():
+        if probe.parent == probe:
+            break
+        probe = probe.parent
+    if not probe.is_dir():
+        raise InputError(f"output folder {out}: {probe} exists and is not a folder")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise InputError(f"output folder {out}: {probe} is not writable")
+
+
+def write_outputs(result: Result, run, out_dir=None, inputs: RunInputs | None = None
+                  ) -> list[Path]:
+    """Write the formats of ``[output] formats`` (``trajectory.csv`` always) and
+    ``summary.json``.
+
+    Everything is first written into a hidden staging folder inside the output folder and
+    moved into place only when every file is complete, so a failure never leaves a partial
+    file nor a mix of new and old outputs of one run.  ``inputs`` (optional) goes into the
+    ``project`` format.  Returns the paths written.
     """
     from .io.atomic import atomic_write
     from .io.export import write_outputs as export
 
-    out = Path(out_dir) if out_dir is not None else run.resolve(run.output.get("dir", "out"))
-    paths = export(result.trajectory, out, run.output.get("formats", ["csv"]),
-                   rate_hz=float(run.output.get("rate_hz", 0.0)), options=run.output)
-    if "project" in run.output.get("formats", ()):
-        from .project import save_project
-        paths.append(save_project(out / "project.h5", run, result=result))
-    with atomic_write(out / "summary.json") as f:
-        json.dump(result.summary, f, indent=2, default=_json_default)
-    return [*paths, out / "summary.json"]
+    out = output_dir(run, out_dir)
+    check_output_dir(out)
+    formats = run.output.get("formats", ["csv"])
+    out.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=".gino-output.", dir=out))
+    try:
+        staged = export(result.trajectory, stage, formats,
+                        rate_hz=float(run.output.get("rate_hz", 0.0)), options=run.output)
+        if "project" in formats:
+            from .project import save_project
+            staged.append(save_project(stage / "project.h5", run, inputs=inputs,
+                                       result=result))
+        with atomic_write(stage / "summary.json") as f:
+            json.dump(result.summary, f, indent=2, default=_json_default)
+        staged.append(stage / "summary.json")
+        paths = []
+        for p in staged:
+            os.replace(p, out / p.name)
+            paths.append(out / p.name)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+    return paths
 
 
 def _json_default(obj):

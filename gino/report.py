@@ -1,10 +1,63 @@
-"""The plain-text run report printed by ``gino process`` and stored in the project."""
+"""The plain-text run report printed by ``gino process`` and stored in the project, and the
+comparison of a result with a reference trajectory (``[reference]`` of the run file)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from .result import Result
+from .types import Trajectory
+
+
+def compare_with_reference(traj: Trajectory, reference: Trajectory) -> dict:
+    """Differences solution − reference at the reference epochs inside the solution's span.
+
+    The solution is interpolated to the reference epochs (linear, attitude by slerp).
+
+    Returns
+    -------
+    dict
+        ``n`` (epochs compared; 0 when the spans do not overlap, nothing else then),
+        ``rms_horizontal_m``, ``max_horizontal_m``, ``rms_vertical_m``, ``max_vertical_m``,
+        ``rms_vel_ned_mps`` (3), ``rms_rpy_deg`` (3), ``max_rpy_deg`` (3) and, when the
+        solution has sigmas, ``rms_error_over_sd_ned`` and ``rms_error_over_sd_rpy`` (3 each;
+        about 1 for an honest solution).
+    """
+    from .earth import ned_error
+    from .io.resample import interpolate
+    from .rotation import wrap_pi
+
+    keep = (reference.time_s >= traj.time_s[0]) & (reference.time_s <= traj.time_s[-1])
+    if not keep.any():
+        return {"n": 0}
+    ref = reference.select(keep)
+    est = interpolate(traj, ref.time_s)
+    d_ned = ned_error(est.llh, ref.llh)
+    d_rpy = np.degrees(wrap_pi(est.rpy_rad - ref.rpy_rad))
+    horiz = np.hypot(d_ned[:, 0], d_ned[:, 1])
+
+    def rms(x):
+        return np.sqrt(np.mean(np.square(x), axis=0))
+
+    out = {"n": int(keep.sum()),
+           "rms_horizontal_m": float(rms(horiz)), "max_horizontal_m": float(horiz.max()),
+           "rms_vertical_m": float(rms(d_ned[:, 2])),
+           "max_vertical_m": float(np.abs(d_ned[:, 2]).max()),
+           "rms_vel_ned_mps": rms(est.vel_n - ref.vel_n).tolist(),
+           "rms_rpy_deg": rms(d_rpy).tolist(), "max_rpy_deg": np.abs(d_rpy).max(axis=0).tolist()}
+    if est.sd_ned_m is not None:
+        out["rms_error_over_sd_ned"] = rms(d_ned / est.sd_ned_m).tolist()
+    if est.sd_rpy_rad is not None:
+        out["rms_error_over_sd_rpy"] = rms(d_rpy / np.degrees(est.sd_rpy_rad)).tolist()
+    return out
+
+
+def _num(value) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def _triple(values) -> str:
+    return " ".join(f"{v:.4g}" for v in values)
 
 
 def format_summary(result: Result) -> str:
@@ -20,22 +73,38 @@ def format_summary(result: Result) -> str:
     ]
     for w in result.initial.warnings:
         lines.append(f"  warning: {w}")
-    for name, sd, unit, scale in (("position sd", traj.sd_ned_m, "m", 1.0),
-                                  ("velocity sd", traj.sd_vel_ned_mps, "m/s", 1.0),
-                                  ("attitude sd", traj.sd_rpy_rad, "deg", np.degrees(1.0))):
+    for w in result.summary.get("warnings", ()):
+        lines.append(f"warning       {w}")
+    for name, sd, unit, scale in (("position sd", traj.sd_ned_m, "m (N E D)", 1.0),
+                                  ("velocity sd", traj.sd_vel_ned_mps, "m/s (N E D)", 1.0),
+                                  ("attitude sd", traj.sd_rpy_rad, "deg (roll pitch heading)",
+                                   np.degrees(1.0))):
         if sd is not None:
-            med = np.median(sd, axis=0) * scale
-            mx = np.max(sd, axis=0) * scale
-            lines.append(f"{name:13s} median {med[0]:.4g} {med[1]:.4g} {med[2]:.4g}  "
-                         f"max {mx[0]:.4g} {mx[1]:.4g} {mx[2]:.4g} {unit}")
+            lines.append(f"{name:13s} median {_triple(np.median(sd, axis=0) * scale)}  "
+                         f"max {_triple(np.max(sd, axis=0) * scale)} {unit}")
     lines.append(f"outliers      {len(result.outliers)}")
     by_source: dict[str, int] = {}
     for o in result.outliers:
         by_source[f"{o.source}/{o.test}"] = by_source.get(f"{o.source}/{o.test}", 0) + 1
     for k, v in sorted(by_source.items()):
         lines.append(f"  {k}: {v}")
+    ref = result.summary.get("reference")
+    if ref:
+        if ref["n"] == 0:
+            lines.append("reference     no epoch inside the solution's time span")
+        else:
+            lines += [
+                f"vs reference  {ref['n']} epochs: horizontal RMS {ref['rms_horizontal_m']:.4g} "
+                f"max {ref['max_horizontal_m']:.4g} m, vertical RMS {ref['rms_vertical_m']:.4g} "
+                f"max {ref['max_vertical_m']:.4g} m",
+                f"              roll/pitch/heading RMS {_triple(ref['rms_rpy_deg'])} deg, "
+                f"velocity RMS {_triple(ref['rms_vel_ned_mps'])} m/s"]
+            if "rms_error_over_sd_ned" in ref:
+                lines.append(f"              RMS error/sigma N E D {_triple(ref['rms_error_over_sd_ned'])}"
+                             + (f", r p h {_triple(ref['rms_error_over_sd_rpy'])}"
+                                if "rms_error_over_sd_rpy" in ref else ""))
     skip = {"engine", "alignment"}
     for key, value in result.summary.items():
         if key not in skip and isinstance(value, (int, float, str, bool)):
-            lines.append(f"{key:13s} {value}")
+            lines.append(f"{key:13s} {_num(value)}")
     return "\n".join(lines)

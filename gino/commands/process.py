@@ -18,13 +18,14 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from ..pipeline import process, write_outputs
+    from ..pipeline import check_output_dir, output_dir, process, write_outputs
     from ..report import format_summary
     from ..runfile import load_run
 
     cfg = load_run(args.run)
-    result, _ = process(cfg)
-    paths = write_outputs(result, cfg, args.out)
+    check_output_dir(output_dir(cfg, args.out))
+    result, inputs = process(cfg)
+    paths = write_outputs(result, cfg, args.out, inputs=inputs)
     if args.json:
         print(json.dumps({**result.summary, "outputs": [str(p) for p in paths]},
                          default=str))
