@@ -193,8 +193,8 @@ ALIGNMENT_KEYS: dict[str, dict[str, Key]] = {
     "static-coarse": {**_WINDOW},
     "antennas": {
         **_WINDOW,
-        "antenna_b": Key("vecs3", doc="antenna positions in the body frame (m), in [[gnss]] "
-                                      "order; default: their lever arms"),
+        "antenna_b": Key("vecs3", doc="antenna positions in the vehicle (antenna) frame "
+                                      "(m), in [[gnss]] order; default: their lever arms"),
         "vehicle_to_body_rpy_deg": Key("vec3", doc="calibrated vehicle-to-IMU rotation"),
     },
     "kinematic": {
