@@ -209,6 +209,9 @@ def run(inputs, initial, processing: dict, progress=None, should_stop=None) -> R
     if i0 >= len(imu) - 1:
         raise InputError(f"the initial state at t = {initial.time_s:.3f} s leaves fewer than "
                          f"two IMU samples (the IMU ends at {imu.time_s[-1]:.3f} s)")
+    if initial.time_s < imu.time_s[0] - float(imu.dt_s[0]):
+        raise InputError(f"the initial state at t = {initial.time_s:.3f} s is before the IMU "
+                         f"record, which starts at {imu.time_s[0]:.3f} s")
     if i0 > 0:
         imu = imu.select(slice(i0, None))
     t = imu.time_s
@@ -229,6 +232,8 @@ def run(inputs, initial, processing: dict, progress=None, should_stop=None) -> R
 
     # nominal state and filter state
     nav = np.concatenate(initial_ecef(initial))
+    # the filter starts at the first IMU epoch at or after the initial state's epoch
+    nav[0:3] += nav[3:6] * (t[0] - initial.time_s)
     err = np.zeros(12)
     prev = np.zeros(6)
     P = initial_covariance(initial, model, nx)

@@ -200,3 +200,22 @@ def test_progress_is_reported_and_a_cancel_stops_the_run():
     assert any("smoother" in m for _, m in seen)
     with pytest.raises(Cancelled):
         eskf.run(_inputs(sim), _initial(sim), {"states": 15}, should_stop=lambda: True)
+
+
+def test_an_initial_state_between_imu_epochs_is_carried_to_the_next_one():
+    sim = _sim("tactical", 1)
+    tr = sim.truth
+    k = 9100                                    # driving
+    half = 0.5 * (tr.time_s[k] - tr.time_s[k - 1])
+    shifted = replace(_initial(sim), time_s=tr.time_s[k] - half,
+                      llh=0.5 * (tr.llh[k - 1] + tr.llh[k]), vel_n=tr.vel_n[k], q_nb=tr.q_nb[k])
+    exact = replace(_initial(sim), time_s=tr.time_s[k], llh=tr.llh[k], vel_n=tr.vel_n[k],
+                    q_nb=tr.q_nb[k])
+    inputs = _inputs(sim)
+    a = eskf.run(inputs, shifted, {"states": 15, "smoother": False})
+    b = eskf.run(inputs, exact, {"states": 15, "smoother": False})
+    assert a.trajectory.time_s[0] == tr.time_s[k]
+    # half a sample at 14 m/s is 7 cm; carried with the velocity it lands within 5 mm
+    assert np.abs(ned_error(a.trajectory.llh[:1], b.trajectory.llh[:1])).max() < 5e-3
+    with pytest.raises(Exception, match="before the IMU record"):
+        eskf.run(inputs, replace(exact, time_s=tr.time_s[0] - 10.0), {"states": 15})
