@@ -179,21 +179,27 @@ def _initial_step_model():
     return (-1.0, 1.0, np.eye(6), np.zeros((6, 3)), np.eye(N_POS), np.zeros((N_POS, N_POS)))
 
 
-#: Epochs in a row that a lone antenna's component may be rejected before the prediction,
-#: not the antenna, is taken to be wrong.
-MAX_REJECTED_STREAK = 5
+#: Consecutive epochs whose single antenna rejects the same component before the
+#: prediction, not the antenna, is taken to be wrong, in a one-antenna run.
+MAX_REJECTED_STREAK = 2
 
 
 @numba.njit(cache=True)
-def _state_anomaly(keep, streak):
+def _state_anomaly(keep, v, S, antennas, n_antennas, streak, last):
     """Undo rejections that point at the predicted state rather than at an antenna.
 
-    When a component (N, E or D) is rejected in *every* antenna of an epoch, the antennas
-    agree with each other and the prediction is what slipped (an unmodelled error of the
-    inertial part); the observations are then kept so that they pull the state back.
-    With a single antenna this is decided after :data:`MAX_REJECTED_STREAK` epochs.
+    When a component (N, E or D) is rejected in every antenna of an epoch -- at once for
+    two or more antennas, or in consecutive epochs by every antenna of the run in turn
+    (they are often sampled at different instants; a one-antenna run needs
+    :data:`MAX_REJECTED_STREAK` epochs) -- the antennas agree with each other and the
+    prediction is what slipped (an unmodelled error of the inertial part).  The
+    observations are kept; for a lone antenna the returned factor (>= 1) inflates the
+    state covariance so that its innovation becomes consistent with it (adaptive fading),
+    several antennas pull the state back by themselves.
+    ``streak`` and ``last`` (antenna of the previous rejection) carry over epochs.
     """
     n_ant = keep.size // 3
+    inflate = 1.0
     for c in range(3):
         rejected = True
         for a in range(n_ant):
@@ -201,17 +207,25 @@ def _state_anomaly(keep, streak):
                 rejected = False
         if not rejected:
             streak[c] = 0
+            last[c] = -1
             continue
-        streak[c] += 1
-        if n_ant >= 2 or streak[c] > MAX_REJECTED_STREAK:
+        if n_ant >= 2 or antennas[0] != last[c] or n_antennas == 1:
+            streak[c] += 1
+        last[c] = antennas[0]
+        if n_ant >= 2 or streak[c] >= max(MAX_REJECTED_STREAK, n_antennas):
             for a in range(n_ant):
-                keep[3 * a + c] = True
+                r = 3 * a + c
+                keep[r] = True
+                if n_ant == 1:
+                    inflate = max(inflate, v[r] * v[r] / S[r, r])
             streak[c] = 0
+            last[c] = -1
+    return inflate
 
 
 @numba.njit(cache=True)
 def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, tau_b, q_tilt,
-                     obs_k, obs_tau, obs_z, obs_R, critical):
+                     obs_ant, obs_k, obs_tau, obs_z, obs_R, critical):
     """Forward position filter.
 
     Returns the filtered state (N, 12), covariance (N, 12, 12) and per GNSS observation
@@ -231,6 +245,8 @@ def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, ta
     model = _initial_step_model()
     cache = np.zeros((5, 3))
     streak = np.zeros(3, np.int64)
+    last = np.full(3, -1, np.int64)
+    n_antennas = np.unique(obs_ant).size
     for k in range(n_ep):
         if k > 0:
             g, model = _position_step_update(s[0:3], dt[k - 1], model, cache, q_accel, sd_b,
@@ -248,7 +264,10 @@ def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, ta
             S = sandwich(H, P) + R
             if critical > 0.0:
                 keep, wstat = slippage_test(v, S, critical)
-                _state_anomaly(keep, streak)
+                inflate = _state_anomaly(keep, v, S, obs_ant[j:j1], n_antennas, streak,
+                                         last)
+                if inflate > 1.0:
+                    P = P * inflate
             else:
                 keep, wstat = np.ones(v.size, np.bool_), np.zeros(v.size)
             for jj in range(j, j1):

@@ -88,7 +88,7 @@ def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     q_tilt = tilt_growth(att.cov_theta, ep.dt_s)
     s, P, innov, sd, acc, stat = position_forward(
         ep.time_s, ep.dt_s, a_m, R_am, C_eb, ep.has_next, s0, P0, p.q_accel, sd_b,
-        p.tau_accel_error, q_tilt, obs.k, obs.tau, obs.z, obs.R, p.critical)
+        p.tau_accel_error, q_tilt, obs.antenna, obs.k, obs.tau, obs.z, obs.R, p.critical)
     tested = TestedObs(obs.time_s, obs.antenna, innov, sd, acc, stat, obs.names, NED)
     forward = PositionSolution(s.copy() if smoother else s, P[:, 0:3, 0:3].copy(),
                                P[:, 3:6, 3:6].copy())

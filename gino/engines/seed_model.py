@@ -90,12 +90,17 @@ def attitude_transition(omega, dt, phi_g):
     F = np.zeros((N_ATT, N_ATT))
     # R(omega dt)' maps the error at k into the body frame at k + 1
     R = quat_to_dcm_kernel(rotvec_to_quat_kernel(omega * dt))
+    # d theta / d omega = dt J_r(omega dt), J_r = I - [omega dt x] / 2 to first order
+    h = 0.5 * dt * dt
     for i in range(3):
         for j in range(3):
             F[i, j] = R[j, i]
         F[i, 3 + i] = dt
         F[3 + i, 3 + i] = 1.0
         F[6 + i, 6 + i] = phi_g
+    F[0, 4], F[0, 5] = h * omega[2], -h * omega[1]
+    F[1, 3], F[1, 5] = -h * omega[2], h * omega[0]
+    F[2, 3], F[2, 4] = h * omega[1], -h * omega[0]
     return F
 
 
