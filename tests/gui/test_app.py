@@ -31,3 +31,22 @@ def test_main_runs_the_event_loop(qtbot, monkeypatch):
 class _Dummy:
     def deleteLater(self):
         pass
+
+
+def test_make_run_opens_the_bundled_sample_run(qtbot, monkeypatch):
+    """What ``make run`` does: ``gino-gui sample_data/sample_run.toml``."""
+    from pathlib import Path
+
+    from PySide6.QtWidgets import QMessageBox
+
+    from gino_gui import main_window
+    monkeypatch.setattr(main_window, "ask_unsaved",
+                        lambda parent: QMessageBox.StandardButton.Discard)
+    sample = Path(__file__).resolve().parents[2] / "sample_data" / "sample_run.toml"
+    win = app.open_window(str(sample))
+    qtbot.addWidget(win)
+    assert wait_job(qtbot, win) == "done"
+    s = win.session
+    assert len(s.gnss) == 3 and s.reference is not None
+    assert s.imu.time_s[-1] - s.imu.time_s[0] > 600
+    assert win.tab_pages["data"].report.toPlainText()
