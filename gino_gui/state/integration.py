@@ -48,6 +48,19 @@ class IntegrationState:
             self.processing[key] = value
             self.session.changed("settings")
 
+    def set_window(self, start_s: float | None, end_s: float | None) -> None:
+        """The processing window ``[processing] start_s, end_s`` (None, None = whole run)."""
+        proc = self.processing
+        changed = False
+        for key, value in (("start_s", start_s), ("end_s", end_s)):
+            if value is None:
+                changed |= proc.pop(key, None) is not None
+            elif proc.get(key) != float(value):
+                proc[key] = float(value)
+                changed = True
+        if changed:
+            self.session.changed("settings")
+
     @property
     def outages(self) -> list[list[float]]:
         return [list(map(float, w)) for w in self.processing.get("gnss_outages", [])]

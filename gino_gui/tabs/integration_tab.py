@@ -49,9 +49,24 @@ class IntegrationTab(Tab):
         self.outlier_test = QComboBox()
         self.outlier_test.addItems(OUTLIER_TESTS)
         self.outlier_test.currentTextChanged.connect(lambda t: self._set("outlier_test", t))
+        self.use_window = QCheckBox("Only from")
+        self.use_window.toggled.connect(lambda *_: self._window())
+        self.win_start = QDoubleSpinBox()
+        self.win_end = QDoubleSpinBox()
+        for w in (self.win_start, self.win_end):
+            w.setRange(-1e10, 1e10)
+            w.setDecimals(2)
+            w.setSuffix(" s")
+            w.setKeyboardTracking(False)
+            w.valueChanged.connect(lambda *_: self._window())
         eng_box = QGroupBox("Engine")
         ef = QFormLayout(eng_box)
         ef.addRow("Engine", self.engine)
+        win_row = QHBoxLayout()
+        win_row.addWidget(self.use_window)
+        win_row.addWidget(self.win_start)
+        win_row.addWidget(self.win_end)
+        ef.addRow("Processing window", win_row)
         ef.addRow(self.smoother)
         ef.addRow("ESKF states", self.states)
         ef.addRow(self.zupt)
@@ -152,6 +167,17 @@ class IntegrationTab(Tab):
         if not self._updating and value is not None:
             self.state.set(key, value)
 
+    def _window(self) -> None:
+        if self._updating:
+            return
+        on = self.use_window.isChecked()
+        self.win_start.setEnabled(on)
+        self.win_end.setEnabled(on)
+        if on and self.win_end.value() > self.win_start.value():
+            self.state.set_window(self.win_start.value(), self.win_end.value())
+        elif not on:
+            self.state.set_window(None, None)
+
     def _grade(self, grade: str) -> None:
         if not self._updating:
             self.state.set_grade(grade)
@@ -197,6 +223,17 @@ class IntegrationTab(Tab):
             self.antenna_attitude.setEnabled(engine.startswith("seed-"))
             self.outlier_test.setEnabled(engine != "free-inertial")
             self.smoother.setEnabled(proc.get("engine") != "free-inertial")
+            has = "start_s" in proc and "end_s" in proc
+            self.use_window.setChecked(has)
+            imu = self.session.imu
+            if has:
+                self.win_start.setValue(float(proc["start_s"]))
+                self.win_end.setValue(float(proc["end_s"]))
+            elif imu is not None:
+                self.win_start.setValue(float(imu.time_s[0]))
+                self.win_end.setValue(float(imu.time_s[-1]))
+            self.win_start.setEnabled(has)
+            self.win_end.setEnabled(has)
             self.grade.setCurrentText(self.state.grade)
             try:
                 base = self.state.grade_values()

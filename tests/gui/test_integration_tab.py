@@ -33,3 +33,19 @@ def test_error_model_overrides_and_grade(loaded):
     from gino.grades import error_model
     assert error_model(loaded.session.config().imu).gyro_bias_rps == pytest.approx(
         error_model({"grade": "navigation"}).gyro_bias_rps)
+
+
+def test_processing_window(qtbot, loaded):
+    from .conftest import wait_job
+    tab = loaded.tab_pages["integration"]
+    tab.use_window.setChecked(True)
+    tab.win_start.setValue(388800.0)
+    tab.win_end.setValue(388900.0)
+    proc = loaded.session.run["processing"]
+    assert (proc["start_s"], proc["end_s"]) == (388800.0, 388900.0)
+    tab.run()
+    assert wait_job(qtbot, loaded) == "done"
+    t = loaded.session.result.trajectory.time_s
+    assert t[0] == pytest.approx(388800.0, abs=0.05) and t[-1] == pytest.approx(388900.0, abs=0.05)
+    tab.use_window.setChecked(False)
+    assert "start_s" not in proc and "end_s" not in proc
