@@ -45,6 +45,30 @@ def velocity(traj) -> Series:
     return Series(traj.time_s, traj.vel_n, traj.sd_vel_ned_mps, ("vn", "ve", "vd"), "m/s")
 
 
+#: display unit of an engine series by the suffix of its name: (suffix, factor, unit)
+SERIES_UNITS = (("_rps", 3600.0 / DEG, "deg/h"), ("_mps2", 1.0e5, "mGal"), ("_m", 1.0, "m"),
+                ("_mps", 1.0, "m/s"), ("_rad", 1.0 / DEG, "deg"))
+
+
+def engine_series(result, name: str) -> Series:
+    """One of ``result.series`` (per epoch, 3 columns) in display units."""
+    values = np.asarray(result.series[name], dtype=float)
+    factor, unit = 1.0, ""
+    for suffix, f, u in SERIES_UNITS:
+        if name.endswith(suffix):
+            factor, unit = f, u
+            break
+    cols = ("x", "y", "z") if not name.endswith("ned_m") else ("north", "east", "down")
+    return Series(result.trajectory.time_s, values * factor, None, cols, unit)
+
+
+def plottable_series(result) -> list[str]:
+    """Names of the engine series that have one 3-vector per solution epoch."""
+    n = len(result.trajectory)
+    return [k for k, v in sorted(result.series.items())
+            if np.ndim(v) == 2 and np.shape(v) == (n, 3)]
+
+
 def matched(traj, reference) -> tuple[np.ndarray, np.ndarray]:
     """Indices (into traj, into reference) of epochs both have (within 1 ms)."""
     j = np.searchsorted(reference.time_s, traj.time_s)

@@ -7,8 +7,9 @@ from pathlib import Path
 
 import numpy as np
 import pyqtgraph as pg
-from PySide6.QtWidgets import (QHBoxLayout, QHeaderView, QLabel, QPushButton, QTableWidget,
-                               QTableWidgetItem, QTabWidget, QVBoxLayout, QWidget)
+from PySide6.QtWidgets import (QComboBox, QHBoxLayout, QHeaderView, QLabel, QPushButton,
+                               QTableWidget, QTableWidgetItem, QTabWidget, QVBoxLayout,
+                               QWidget)
 
 from .. import plots
 from ..dialogs import files, message
@@ -94,9 +95,20 @@ class ResultsTab(Tab):
         rv.addWidget(self.err_pos, 3)
         rv.addWidget(QLabel("Drift during GNSS outages"))
         rv.addWidget(self.drift, 1)
+        eng = QWidget()
+        ev = QVBoxLayout(eng)
+        ev.setContentsMargins(0, 0, 0, 0)
+        self.series_choice = QComboBox()
+        self.series_choice.currentTextChanged.connect(lambda *_: self._show_engine_series())
+        row = QHBoxLayout()
+        row.addWidget(QLabel("Engine series (e.g. forward − smoothed separation, sensor biases)"))
+        row.addWidget(self.series_choice, 1)
+        ev.addLayout(row)
+        self.eng = _Stack(["x", "y", "z"])
+        ev.addWidget(self.eng)
         for w, t in ((self.att, "Attitude"), (self.pos, "Position"), (self.vel, "Velocity"),
                      (ref, "Position error"), (self.err_att, "Attitude error"),
-                     (self.track, "Track"), (self.innov, "Innovations")):
+                     (self.track, "Track"), (self.innov, "Innovations"), (eng, "Engine series")):
             self.views.addTab(w, t)
         self.png = QPushButton("Save plot as PNG…")
         self.png.clicked.connect(lambda *_: self.export_plot("png"))
@@ -114,7 +126,9 @@ class ResultsTab(Tab):
 
     def current_view(self) -> pg.GraphicsView:
         w = self.views.currentWidget()
-        return w if isinstance(w, pg.GraphicsView) else self.err_pos
+        if isinstance(w, pg.GraphicsView):
+            return w
+        return self.eng if self.views.currentIndex() == self.views.count() - 1 else self.err_pos
 
     @message.guarded("Could not save the plot.")
     def export_plot(self, kind: str, path: str | None = None) -> Path | None:
@@ -130,7 +144,7 @@ class ResultsTab(Tab):
         if topic not in ("all", "result", "data"):
             return
         result = self.session.result
-        for s in (self.att, self.pos, self.vel, self.err_pos, self.err_att):
+        for s in (self.att, self.pos, self.vel, self.err_pos, self.err_att, self.eng):
             s.clear_plots()
         self.track_plot.clear()
         self.innov.clear()
@@ -152,6 +166,25 @@ class ResultsTab(Tab):
         self._track(traj)
         self._innovations(result)
         self._reference(traj, outages)
+        self._outages = outages
+        current = self.series_choice.currentText()
+        self.series_choice.blockSignals(True)
+        self.series_choice.clear()
+        self.series_choice.addItems(rs.plottable_series(result))
+        if current:
+            self.series_choice.setCurrentText(current)
+        self.series_choice.blockSignals(False)
+        self._show_engine_series()
+
+    def _show_engine_series(self) -> None:
+        result = self.session.result
+        name = self.series_choice.currentText()
+        self.eng.clear_plots()
+        if result is None or not name:
+            return
+        self.eng.show_series(rs.engine_series(result, name), getattr(self, "_outages", ()))
+        for k, p in enumerate(self.eng.plots):
+            p.setTitle(name if k == 0 else None)
 
     def _track(self, traj) -> None:
         p = rs.position(traj)

@@ -94,8 +94,10 @@ def test_screenshot_of_every_tab(qtbot, loaded, six_face_run, tmp_path, monkeypa
     for i, name in enumerate(("09_results_attitude", "10_results_position",
                               "11_results_velocity", "12_results_position_error",
                               "13_results_attitude_error", "14_results_track",
-                              "15_results_innovations")):
+                              "15_results_innovations", "15b_results_engine_series")):
         res.views.setCurrentIndex(i)
+        if name.endswith("engine_series"):
+            res.series_choice.setCurrentText("separation_ned_m")
         _shot(w, name, folder, shots)
 
     exp = tabs["export"]

@@ -47,6 +47,11 @@ def test_run_an_engine_and_look_at_the_results(qtbot, loaded, engine):
     assert res.info.text().startswith(engine)
     assert len(res.att.plots[2].listDataItems()) >= 1
     assert len(res.err_pos.plots[0].listDataItems()) >= 1
+    if engine in ("eskf", "seed-kalman"):
+        res.series_choice.setCurrentText("separation_ned_m")
+        assert res.series_choice.currentText() == "separation_ned_m"
+        assert len(res.eng.plots[0].listDataItems()) == 1
+        assert res.eng.plots[0].getAxis("left").labelText == "north (m)"
     if engine == "eskf":
         traj = result.trajectory
         from gino_gui.state import results as rs
