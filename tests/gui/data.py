@@ -55,3 +55,34 @@ def six_face_session(seed: int = 2, rate_hz: float = 50.0, hold_s: float = 20.0,
     accel += rng.normal(0, 1e-3, accel.shape)
     gyro = np.concatenate(chunks_g) + rng.normal(0, 1e-4, accel.shape)
     return ImuData(t, gyro, accel, kind="rate", source="six-face synthetic")
+
+
+def multi_pose_session(seed: int = 7, rate_hz: float = 50.0, poses: int = 14,
+                       hold_s: float = 5.0, turn_s: float = 2.0,
+                       accel_bias=(0.05, -0.03, 0.02), accel_scale=(2e-3, -1e-3, 3e-3)):
+    """Rates of an IMU put in ``poses`` random attitudes, turned at a constant body rate
+    between them (gravity only; the Earth rate is left out)."""
+    from scipy.spatial.transform import Rotation
+    rng = np.random.default_rng(seed)
+    f_n = np.array([0.0, 0.0, -G])
+    n_hold, n_turn = int(hold_s * rate_hz), int(turn_s * rate_hz)
+    att = Rotation.identity()
+    gyro, accel = [], []
+    for k in range(poses):
+        f_b = att.inv().apply(f_n)
+        gyro.append(np.zeros((n_hold, 3)))
+        accel.append(np.tile(f_b, (n_hold, 1)))
+        if k == poses - 1:
+            break
+        axis = rng.normal(size=3)
+        w_b = axis / np.linalg.norm(axis) * np.radians(rng.uniform(40, 80)) / turn_s
+        for i in range(n_turn):
+            att = att * Rotation.from_rotvec(w_b / rate_hz)
+            gyro.append(w_b[None, :])
+            accel.append(att.inv().apply(f_n)[None, :])
+    gyro = np.concatenate(gyro) + rng.normal(0, 1e-4, (sum(len(g) for g in gyro), 3))
+    accel = np.concatenate(accel)
+    accel = accel * (1 + np.array(accel_scale)) + np.array(accel_bias)
+    accel += rng.normal(0, 1e-3, accel.shape)
+    t = np.arange(len(accel)) / rate_hz
+    return ImuData(t, gyro, accel, kind="rate", source="multi-pose synthetic")

@@ -80,3 +80,22 @@ def test_an_imu_file_of_another_format_is_refused_with_advice(tmp_path):
     f.write_text("% GPST lat lon\n", encoding="utf-8")
     with pytest.raises(InputError, match="open the session's run file"):
         read_session(f)
+
+
+def test_multi_position_calibration(qtbot, window):
+    from .data import multi_pose_session
+    tab = window.tab_pages["calibration"]
+    tab.state.apply_loaded(("/data/poses.txt", multi_pose_session()))
+    tab.method.setCurrentText("multi-position")
+    assert tab.state.cal.method == "multi-position"
+    tab.detect()
+    assert wait_job(qtbot, window) == "done"
+    assert len(tab.state.cal.windows) == 14
+    tab.calibrate()
+    assert wait_job(qtbot, window) == "done"
+    text = tab.messages.toPlainText()
+    assert "accel_rms_after_pct_g" in text
+    after = float(text.split("accel_rms_after_pct_g: ")[1].split()[0])
+    assert after < 0.05
+    tab.apply_to_run()
+    assert window.session.run["imu"]["calibration"]["method"] == "multi-position"
