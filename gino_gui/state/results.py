@@ -115,6 +115,19 @@ def outage_drift(pos_err: Series, att_err: Series, outages) -> list[dict]:
     return rows
 
 
+def outage_curves(pos_err: Series, att_err: Series, outages) -> list[dict]:
+    """Per outage: time since its start (s), horizontal error (m) and heading error (deg)
+    inside it, to overlay the drift of every outage on one plot."""
+    out = []
+    for t0, t1 in outages:
+        m = (pos_err.time_s >= t0) & (pos_err.time_s <= t1)
+        if m.any():
+            out.append({"start_s": float(t0), "dt_s": pos_err.time_s[m] - t0,
+                        "horizontal_m": np.hypot(pos_err.values[m, 0], pos_err.values[m, 1]),
+                        "heading_deg": np.abs(att_err.values[m, 2])})
+    return out
+
+
 def horizontal_sd(traj) -> np.ndarray | None:
     """(n,) horizontal 1σ radius (m) used to colour the track."""
     if traj.sd_ned_m is None:

@@ -94,7 +94,12 @@ class ResultsTab(Tab):
         rv.addWidget(self.ref_note)
         rv.addWidget(self.err_pos, 3)
         rv.addWidget(QLabel("Drift during GNSS outages"))
-        rv.addWidget(self.drift, 1)
+        drift_row = QHBoxLayout()
+        drift_row.addWidget(self.drift, 3)
+        self.drift_plot = plots.plot_widget("Horizontal error since the outage began",
+                                            "horizontal error (m)", "time in the outage (s)")
+        drift_row.addWidget(self.drift_plot, 2)
+        rv.addLayout(drift_row, 1)
         eng = QWidget()
         ev = QVBoxLayout(eng)
         ev.setContentsMargins(0, 0, 0, 0)
@@ -150,6 +155,7 @@ class ResultsTab(Tab):
         self.innov.clear()
         self.innov_plots = []
         self.drift.setRowCount(0)
+        plots.clear(self.drift_plot)
         if result is None:
             self.info.setText("Run the integration to see results.")
             return
@@ -247,6 +253,9 @@ class ResultsTab(Tab):
                               "σ bands from the solution.")
         self.err_pos.show_series(pos_err, outages)
         self.err_att.show_series(att_err, outages)
+        for k, c in enumerate(rs.outage_curves(pos_err, att_err, outages)):
+            plots.fast_curve(self.drift_plot, c["dt_s"], c["horizontal_m"],
+                             plots.ANTENNA_COLOURS[k % 3], f"outage at {c['start_s']:.0f} s")
         rows = rs.outage_drift(pos_err, att_err, outages)
         self.drift.setRowCount(len(rows))
         keys = ("start_s", "end_s", "max_horizontal_m", "max_vertical_m", "max_roll_deg",

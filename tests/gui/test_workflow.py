@@ -101,6 +101,9 @@ def test_outage_windows_are_drawn_and_draggable(qtbot, loaded):
     res = loaded.tab_pages["results"]
     assert res.drift.rowCount() == 1
     assert float(res.drift.item(0, 2).text()) > 0
+    curve = res.drift_plot.getPlotItem().listDataItems()[0]
+    assert curve.xData[0] >= 0 and curve.xData[-1] <= 25.0
+    assert np.max(curve.yData) == pytest.approx(float(res.drift.item(0, 2).text()), rel=1e-3)
 
 
 def test_export_every_format(qtbot, loaded, tmp_path):
