@@ -74,7 +74,7 @@ class CalibrationState:
         self.session.changed("calibration-settings")
 
     def detect_job(self, **options):
-        imu = self._imu()
+        imu = self.require_imu()
 
         def job(progress, should_stop):
             from gino.preprocess.calibration import assign_faces
@@ -100,7 +100,7 @@ class CalibrationState:
 
     def calibrate_job(self):
         cal = self.cal
-        imu = self._imu()
+        imu = self.require_imu()
         windows = list(cal.windows)
         lat, h, method = math.radians(cal.lat_deg), cal.h_m, cal.method
         grade = self.session.run.get("imu", {}).get("grade")
@@ -136,7 +136,7 @@ class CalibrationState:
         self.session.changed("settings")
         return table
 
-    def _imu(self):
+    def require_imu(self):
         from gino.errors import InputError
         if self.cal.imu is None:
             raise InputError("no calibration session loaded: open its run or IMU file first")

@@ -36,7 +36,7 @@ class StaticState:
 
     def detect_job(self, **options):
         """A job detecting the stationary windows of the loaded IMU record."""
-        imu = self._imu()
+        imu = self.require_imu()
 
         def job(progress, should_stop):
             from gino.preprocess.static import detect_static
@@ -63,7 +63,7 @@ class StaticState:
     def clear(self) -> None:
         self._store([])
 
-    def _imu(self):
+    def require_imu(self):
         from gino.errors import InputError
         if self.session.imu is None:
             raise InputError("no IMU record is loaded: open a run or choose the IMU file on "
@@ -86,7 +86,7 @@ class StaticState:
     def preview_job(self, table: dict, start_s: float, end_s: float, sensor: str = "gyro"):
         """A job denoising ``[start_s, end_s]`` of the record: returns before/after rates
         and their spectra."""
-        imu = self._imu()
+        imu = self.require_imu()
 
         def job(progress, should_stop):
             from scipy.signal import welch
@@ -107,7 +107,7 @@ class StaticState:
     # -- bias polynomial -------------------------------------------------------------------
     def bias_job(self, variable: str, sensors, max_degree: int):
         """A job fitting the bias polynomials in the current windows."""
-        imu = self._imu()
+        imu = self.require_imu()
         windows = self.windows
 
         def job(progress, should_stop):
@@ -138,7 +138,7 @@ class StaticState:
     def allan_job(self, window_index: int | None = None):
         """A job computing the Allan deviation of the record (or of one static window) and
         fitting the noise terms."""
-        imu = self._imu()
+        imu = self.require_imu()
         windows = self.windows
         if window_index is not None:
             w = windows[window_index]
@@ -152,7 +152,7 @@ class StaticState:
     def drift_job(self, window_index: int):
         """A job computing the free-inertial attitude drift over a static window (thesis
         §6.3, Fig. 6) from the last alignment."""
-        imu = self._imu()
+        imu = self.require_imu()
         w = _drift_window(self.windows, window_index, self.session.alignment)
         initial = self.session.alignment.initial
 

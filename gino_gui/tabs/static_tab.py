@@ -245,7 +245,7 @@ class StaticTab(Tab):
     @message.guarded("Could not add the window.")
     def add_in_view(self) -> None:
         (x0, x1), _ = self.record.getPlotItem().getViewBox().viewRange()
-        imu = self.state._imu()
+        imu = self.state.require_imu()
         a, b = view_slice(imu.time_s, x0, x1)
         mid, half = 0.5 * (a + b), 0.1 * (b - a)
         self.state.add(mid - half, mid + half)
@@ -294,7 +294,7 @@ class StaticTab(Tab):
 
     @message.guarded("Could not preview the denoising.")
     def preview(self) -> None:
-        imu = self.state._imu()
+        imu = self.state.require_imu()
         (x0, x1), _ = self.record.getPlotItem().getViewBox().viewRange()
         a, b = view_slice(imu.time_s, x0, x1)
         if b - a > 600:

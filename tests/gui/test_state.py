@@ -1,0 +1,60 @@
+"""The tab state objects are Qt-free and keep the run file as the GUI's state."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from gino.errors import RunFileError
+from gino_gui.state.session import Session, absolute_paths, relative_paths
+
+
+def test_state_modules_do_not_import_qt():
+    code = ("import sys, importlib\n"
+            "for m in ('session', 'data', 'static', 'calibration', 'alignment', 'integration',"
+            " 'results', 'export', 'project', 'columns'):\n"
+            "    importlib.import_module('gino_gui.state.' + m)\n"
+            "bad = [m for m in sys.modules if m.split('.')[0] in ('PySide6', 'pyqtgraph',"
+            " 'superqt')]\n"
+            "assert not bad, bad\n")
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
+
+
+def test_paths_are_absolute_in_the_session_and_relative_when_saved(tmp_path):
+    run = {"imu": {"file": "imu.txt", "csv": {"time_tag_file": "imu.tag"}},
+           "gnss": [{"file": "a/ant1.pos"}], "output": {"dir": "out"}}
+    absolute = absolute_paths(run, tmp_path)
+    assert absolute["imu"]["file"] == str(tmp_path / "imu.txt")
+    assert absolute["imu"]["csv"]["time_tag_file"] == str(tmp_path / "imu.tag")
+    assert absolute["gnss"][0]["file"] == str(tmp_path / "a" / "ant1.pos")
+    back = relative_paths(absolute, tmp_path / "a")
+    assert back["imu"]["file"] == "../imu.txt" and back["gnss"][0]["file"] == "ant1.pos"
+
+
+def test_an_incomplete_run_names_what_is_missing():
+    s = Session()
+    with pytest.raises(RunFileError, match="imu"):
+        s.config()
+
+
+def test_observers_and_dirty_flag():
+    s = Session()
+    seen = []
+    s.subscribe(seen.append)
+    s.changed("static")
+    s.changed("saved", dirty=False)
+    assert seen == ["static", "saved"] and s.dirty
+
+
+def test_save_run_writes_a_file_gino_process_reads(tmp_path, sim_run):
+    from gino.runfile import load_run
+    s = Session()
+    s.replace_run(load_run(sim_run).data, Path(sim_run))
+    s.section("processing")["engine"] = "seed-batch"
+    dest = tmp_path / "copy.toml"
+    s.save_run(dest)
+    cfg = load_run(dest)
+    assert cfg.processing["engine"] == "seed-batch"
+    assert cfg.resolve(cfg.gnss[0]["file"]) == (Path(sim_run).parent / "ant1.pos").resolve()
+    assert s.run_path == dest.resolve() and not s.dirty
