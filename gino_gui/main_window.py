@@ -322,7 +322,12 @@ class MainWindow(QMainWindow):
     # -- session ---------------------------------------------------------------------------
     def _on_session_changed(self, topic: str) -> None:
         for page in self.tab_pages.values():
-            page.refresh(topic)
+            try:
+                page.refresh(topic)
+            except Exception as exc:  # noqa: BLE001 - one tab failing must not stop the others
+                import traceback
+                message.show_error(self, f"Could not update the {page.TITLE.replace('&&', '&')} "
+                                         f"tab.", exc, traceback.format_exc())
         self._update_title()
 
     def _update_title(self) -> None:

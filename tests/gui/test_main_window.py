@@ -89,3 +89,15 @@ def test_recent_files_menu_lists_opened_files(window, tmp_path):
     window._remember(tmp_path / "two.h5")
     names = [a.text().rsplit("/", 1)[-1] for a in window.recent_menu.actions()]
     assert names == ["two.h5", "one.toml"]
+
+
+def test_a_tab_that_fails_to_update_is_reported_and_the_others_still_update(
+        window, gui_env, monkeypatch):
+    monkeypatch.setattr(message, "RAISE", False)
+    static = window.tab_pages["static"]
+    seen = []
+    monkeypatch.setattr(static, "refresh", lambda topic: 1 / 0)
+    monkeypatch.setattr(window.tab_pages["export"], "refresh", lambda topic: seen.append(topic))
+    window.session.changed("settings")
+    assert gui_env[-1].text() == "Could not update the Static & denoising tab."
+    assert seen == ["settings"]
