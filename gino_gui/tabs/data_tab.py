@@ -82,7 +82,9 @@ class DataTab(Tab):
         # GNSS
         self.gnss_table = QTableWidget(0, len(GNSS_COLUMNS))
         self.gnss_table.setHorizontalHeaderLabels(GNSS_COLUMNS)
-        self.gnss_table.horizontalHeader().setSectionResizeMode(1, QHeaderView.ResizeMode.Stretch)
+        header = self.gnss_table.horizontalHeader()
+        header.setSectionResizeMode(QHeaderView.ResizeMode.ResizeToContents)
+        header.setSectionResizeMode(1, QHeaderView.ResizeMode.Stretch)
         self.gnss_table.verticalHeader().setVisible(False)
         self.gnss_table.setMinimumHeight(110)
         self.gnss_table.itemChanged.connect(self._gnss_item_changed)
@@ -319,8 +321,12 @@ class DataTab(Tab):
             lines.append(path)
             for key in ("format", "columns", "units", "n", "t0_s", "t1_s", "rate_hz",
                         "dropped", "gps_week"):
-                if rep.get(key) not in (None, [], {}, ""):
-                    lines.append(f"  {key:9s} {rep[key]}")
+                value = rep.get(key)
+                if value in (None, [], {}, ""):
+                    continue
+                if isinstance(value, float):
+                    value = f"{value:.6g}" if key == "rate_hz" else f"{value:.3f}"
+                lines.append(f"  {key:9s} {value}")
             gaps = rep.get("gaps", [])
             if "n" in rep:
                 lines.append(f"  gaps      {len(gaps)}")
