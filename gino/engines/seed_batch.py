@@ -44,11 +44,11 @@ from .seed_params import (SeedParams, accel_error_sd, accel_variance, gyro_varia
 from .seed_result import BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs, build_result
 
 NAME = "seed-batch"
-GN_TOLERANCE_RAD = 1e-7
+GN_TOLERANCE_RAD = 1e-6
 MAX_GN_ITERATIONS = 8
 POSITION_TOLERANCE_M = 1e-3
 MAX_POSITION_ITERATIONS = 3
-MAX_SNOOPING_ROUNDS = 10
+MAX_SNOOPING_ROUNDS = 4
 #: Observations of one source closer than this (s) are snooped one at a time.
 SNOOPING_WINDOW_S = 1.5
 

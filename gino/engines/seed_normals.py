@@ -17,8 +17,8 @@ import numba
 import numpy as np
 
 from ..earth import C_ne_kernel, ecef_to_llh_kernel
-from ..estimation.banded import add_observation, add_transition
-from ..estimation.dense import sandwich
+from ..estimation.banded import add_observation, add_transition, add_transition_products
+from ..estimation.dense import matmul, sandwich
 from ..estimation.outliers import w_statistics
 from ..rotation import quat_mult_kernel, rotvec_to_quat_kernel
 from .seed_model import (N_ATT, N_POS, accel_design, add_tilt_growth, antenna_attitude_design,
@@ -181,9 +181,14 @@ def position_normals(diag, lower, rhs, dt, a_m, R_am_inv, C_eb, has_next, s, pri
     add_observation(diag, rhs, 0, np.eye(N_POS), P0_inv, prior - s[0])
     cache = np.zeros((5, 3))
     h_prev = -1.0
+    qt_prev = -1.0
     A = np.eye(6)
     B = np.zeros((6, 3))
     Q = np.eye(N_POS)
+    W = np.eye(N_POS)
+    Ft = np.eye(N_POS)
+    WF = np.eye(N_POS)
+    FtWF = np.eye(N_POS)
     phi = 1.0
     for k in range(n_ep - 1):
         h = dt[k]
@@ -193,10 +198,18 @@ def position_normals(diag, lower, rhs, dt, a_m, R_am_inv, C_eb, has_next, s, pri
             phi = math.exp(-h / tau_b)
             A, B = coriolis_coefficients(h)
             Q = position_noise(math.sqrt(q_accel * h), sd_b, phi)
-        W = _diag_inverse(add_tilt_growth(Q.copy(), q_tilt[k]))
-        F = position_transition(A, B, cache[2:5], phi)
+            refreshed = True
+        if refreshed or q_tilt[k] != qt_prev:
+            # the products are shared by every epoch until the interval, the gravity
+            # reference or the tilt growth changes
+            qt_prev = q_tilt[k]
+            W = _diag_inverse(add_tilt_growth(Q.copy(), q_tilt[k]))
+            F = position_transition(A, B, cache[2:5], phi)
+            Ft = np.ascontiguousarray(F.T)
+            WF = matmul(W, F)
+            FtWF = matmul(Ft, WF)
         c = position_step(s[k], A, B, g, phi) - s[k + 1]
-        add_transition(diag, lower, rhs, k, F, W, c)
+        add_transition_products(diag, lower, rhs, k, Ft, WF, FtWF, W, c)
     for k in range(n_ep):
         if has_next[k]:
             H = accel_design(C_eb[k])
@@ -240,7 +253,9 @@ def snoop(t_obs, source, e, R, Q_e, keep, critical, window_s):
     all independent parts of a long run at once -- an observation is rejected (its worst
     component, if above ``critical``) only when its ``|w|`` is the largest among the
     observations of the same source within ``window_s`` seconds and of every source
-    within :data:`SAME_EPOCH_S`.  Components rejected in an earlier round whose residual
+    within :data:`SAME_EPOCH_S` -- or, still the largest at its epoch, when the same
+    component of the source's previous and next observations fails with the same sign
+    (a persistent slip such as a wrong-fix height jump, rejected in one round).  Components rejected in an earlier round whose residual
     is now within the critical value of its prediction are taken back (the outlier that
     masked them is gone).  ``keep`` is updated in place.
     Returns the w values (J, 3) and the number of changes.
@@ -269,6 +284,7 @@ def snoop(t_obs, source, e, R, Q_e, keep, critical, window_s):
                 w_all[j, idx[a]] = w[a]
             if abs(w[a]) > worst[j]:
                 worst[j], comp[j] = abs(w[a]), idx[a]
+    prev_same, next_same = _neighbours(source)
     lo = 0
     hi = 0
     for j in range(n_obs):
@@ -279,15 +295,45 @@ def snoop(t_obs, source, e, R, Q_e, keep, critical, window_s):
         while hi < n_obs - 1 and t_obs[hi + 1] <= t_obs[j] + window_s:
             hi += 1
         is_max = True
+        epoch_max = True
         for i in range(lo, hi + 1):
-            near = source[i] == source[j] or abs(t_obs[i] - t_obs[j]) <= SAME_EPOCH_S
-            if near and (worst[i] > worst[j] or (worst[i] == worst[j] and i < j)):
+            larger = worst[i] > worst[j] or (worst[i] == worst[j] and i < j)
+            if larger and abs(t_obs[i] - t_obs[j]) <= SAME_EPOCH_S and source[i] != source[j]:
+                epoch_max = False
                 is_max = False
                 break
-        if is_max:
+            if larger and source[i] == source[j]:
+                is_max = False
+        if is_max or (epoch_max and _persistent(j, comp[j], w_all, prev_same, next_same,
+                                                critical)):
             keep[j, comp[j]] = False
             new += 1
     return w_all, new
+
+
+@numba.njit(cache=True)
+def _neighbours(source):
+    """Index of the previous and next observation of the same source (-1 if none)."""
+    n = source.size
+    prev_same = np.full(n, -1)
+    next_same = np.full(n, -1)
+    last = np.full(source.max() + 1 if n else 1, -1)
+    for j in range(n):
+        i = last[source[j]]
+        if i >= 0:
+            prev_same[j] = i
+            next_same[i] = j
+        last[source[j]] = j
+    return prev_same, next_same
+
+
+@numba.njit(cache=True)
+def _persistent(j, c, w, prev_same, next_same, critical):
+    p, n = prev_same[j], next_same[j]
+    if p < 0 or n < 0:
+        return False
+    return (abs(w[p, c]) > critical and abs(w[n, c]) > critical
+            and w[p, c] * w[j, c] > 0.0 and w[n, c] * w[j, c] > 0.0)
 
 
 @numba.njit(cache=True)

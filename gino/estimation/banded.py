@@ -35,7 +35,14 @@ def add_transition(diag, lower, rhs, k, F, W, r):
     """Add the state equation ``x_{k+1} - F x_k = r`` with weight ``W = Q^-1``."""
     WF = matmul(W, F)
     Ft = np.ascontiguousarray(F.T)
-    diag[k] += matmul(Ft, WF)
+    add_transition_products(diag, lower, rhs, k, Ft, WF, matmul(Ft, WF), W, r)
+
+
+@numba.njit(cache=True)
+def add_transition_products(diag, lower, rhs, k, Ft, WF, FtWF, W, r):
+    """:func:`add_transition` with ``F'``, ``W F`` and ``F' W F`` given (for runs of
+    epochs sharing the same transition and weight)."""
+    diag[k] += FtWF
     diag[k + 1] += W
     lower[k] -= WF
     Wr = matvec(W, r)
