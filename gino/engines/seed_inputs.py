@@ -11,13 +11,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
+import numba
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..alignment.wahba import euler_jacobian, rpy_covariance
-from ..earth import OMEGA_E, C_en, C_ne, ecef_to_llh, llh_to_ecef
-from ..errors import InputError
-from ..rotation import quat_to_rpy, skew
+from ..earth import OMEGA_E, C_en, C_ne_kernel, ecef_to_llh_kernel, llh_to_ecef
+from ..errors import ProcessingError
+from ..mechanization import q_ei_kernel
+from ..rotation import (dcm_to_quat_kernel, quat_mult_kernel, quat_to_dcm_kernel, quat_to_rpy,
+                        rotvec_to_quat_kernel, skew)
 from ..types import InitialState, Trajectory
 
 #: An undetermined initial angle (sigma inf) enters the filters with this sigma (rad).
@@ -219,46 +224,85 @@ def gnss_obs(gnss, ep: Epochs, q_ib, omega, cov_theta_b) -> GnssObs:
     return GnssObs(k.astype(np.int64), tau, t, ant.astype(np.int64), z, R, names)
 
 
+@numba.njit(cache=True)
+def _specific_force_kernel(t_rel, dt, dv_b, q_ib, omega, cov_theta_b, white_var):
+    n = t_rel.size
+    a_m = np.empty((n, 3))
+    R = np.empty((n, 3, 3))
+    C_all = np.empty((n, 3, 3))
+    for k in range(n):
+        half = 0.5 * dt[k]
+        q_mid = quat_mult_kernel(q_ib[k], rotvec_to_quat_kernel(omega[k] * half))
+        q_eb = quat_mult_kernel(q_ei_kernel(t_rel[k] + half), q_mid)
+        C = quat_to_dcm_kernel(q_eb)
+        a = C @ (dv_b[k] / dt[k])
+        cov_e = C @ cov_theta_b[k] @ C.T
+        A = np.zeros((3, 3))
+        A[0, 1], A[0, 2], A[1, 2] = -a[2], a[1], -a[0]
+        A[1, 0], A[2, 0], A[2, 1] = a[2], -a[1], a[0]
+        Rk = A @ cov_e @ A.T
+        for i in range(3):
+            Rk[i, i] += white_var[k]
+        a_m[k] = a
+        R[k] = Rk
+        C_all[k] = C
+    return a_m, R, C_all
+
+
 def specific_force(ep: Epochs, q_ib, omega, cov_theta_b, white_var):
     """``a_m = C_eb f_b`` (N, 3) at mid-interval, its covariance and ``C_eb`` (N, 3, 3).
 
     The covariance holds the accelerometer white noise ``white_var`` (N,) and the
-    attitude error:
-    ``[a x] cov(theta_e) [a x]'`` with ``cov(theta_e) = C_eb cov(theta_b) C_be``.
+    attitude error: ``[a x] cov(theta_e) [a x]'`` with ``cov(theta_e) = C_eb cov(theta_b)
+    C_be``.
     """
-    half = 0.5 * ep.dt_s
-    rot_eb = (rot_ei(ep.time_s + half - ep.t0) * Rotation.from_quat(q_ib)
-              * Rotation.from_rotvec(omega * half[:, None]))
-    a_m = rot_eb.apply(ep.dv_b / ep.dt_s[:, None])
-    C = rot_eb.as_matrix()
-    cov_e = C @ cov_theta_b @ np.swapaxes(C, 1, 2)
-    A = skew(a_m)
-    R = A @ cov_e @ np.swapaxes(A, 1, 2)
-    R += np.asarray(white_var)[:, None, None] * np.eye(3)
-    return np.ascontiguousarray(a_m), np.ascontiguousarray(R), np.ascontiguousarray(C)
+    return _specific_force_kernel(ep.time_s - ep.t0, ep.dt_s, ep.dv_b,
+                                  np.ascontiguousarray(q_ib), np.ascontiguousarray(omega),
+                                  np.ascontiguousarray(cov_theta_b),
+                                  np.ascontiguousarray(np.broadcast_to(white_var,
+                                                                       ep.dt_s.shape)))
 
 
 # ----------------------------------------------------------------------------- output
+@numba.njit(cache=True)
+def _trajectory_kernel(t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_vel_e):
+    n = t_rel.size
+    llh = np.empty((n, 3))
+    vel_n = np.empty((n, 3))
+    q_nb = np.empty((n, 4))
+    sd_ned = np.empty((n, 3))
+    sd_vel = np.empty((n, 3))
+    cov_n = np.empty((n, 3, 3))
+    for k in range(n):
+        lat, lon, h = ecef_to_llh_kernel(pos_e[k, 0], pos_e[k, 1], pos_e[k, 2])
+        llh[k, 0], llh[k, 1], llh[k, 2] = lat, lon, h
+        Cne = C_ne_kernel(lat, lon)
+        vel_n[k] = Cne @ vel_e[k]
+        Pp = Cne @ cov_pos_e[k] @ Cne.T
+        Pv = Cne @ cov_vel_e[k] @ Cne.T
+        for i in range(3):
+            sd_ned[k, i] = math.sqrt(max(Pp[i, i], 0.0))
+            sd_vel[k, i] = math.sqrt(max(Pv[i, i], 0.0))
+        q = quat_mult_kernel(dcm_to_quat_kernel(Cne),
+                             quat_mult_kernel(q_ei_kernel(t_rel[k]), q_ib[k]))
+        q /= math.sqrt(np.sum(q * q))
+        q_nb[k] = q
+        C_nb = quat_to_dcm_kernel(q)
+        cov_n[k] = C_nb @ cov_theta_b[k] @ C_nb.T
+    return llh, vel_n, q_nb, sd_ned, sd_vel, cov_n
+
+
 def trajectory(ep: Epochs, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_vel_e,
                name: str) -> Trajectory:
     """A :class:`Trajectory` (IMU origin, NED) from the ECEF states and covariances."""
     if not np.all(np.isfinite(pos_e)):
-        raise InputError("the seed engine diverged (non-finite position); check the "
-                         "initial state and the IMU error model")
-    llh = ecef_to_llh(pos_e)
-    Cne = C_ne(llh[:, 0], llh[:, 1])
-    rot_nb = (Rotation.from_matrix(Cne) * rot_ei(ep.time_s - ep.t0)
-              * Rotation.from_quat(q_ib))
-    C_nb = rot_nb.as_matrix()
-    vel_n = np.einsum("nab,nb->na", Cne, vel_e)
-
-    def ned_sd(cov):
-        return np.sqrt(np.maximum(np.einsum("nab,nbc,nac->na", Cne, cov, Cne), 0.0))
-
-    cov_n = C_nb @ cov_theta_b @ np.swapaxes(C_nb, 1, 2)
-    q_nb = rot_nb.as_quat()
+        raise ProcessingError("the seed engine diverged (non-finite position); check the "
+                              "initial state and the IMU error model")
+    c = np.ascontiguousarray
+    llh, vel_n, q_nb, sd_ned, sd_vel, cov_n = _trajectory_kernel(
+        ep.time_s - ep.t0, c(q_ib), c(cov_theta_b), c(pos_e), c(vel_e), c(cov_pos_e),
+        c(cov_vel_e))
     rpy_cov = rpy_covariance(cov_n, quat_to_rpy(q_nb))
     sd_rpy = np.sqrt(np.maximum(np.diagonal(rpy_cov, axis1=1, axis2=2), 0.0))
-    return Trajectory(time_s=ep.time_s, llh=llh, vel_n=vel_n, q_nb=q_nb,
-                      sd_ned_m=ned_sd(cov_pos_e), sd_vel_ned_mps=ned_sd(cov_vel_e),
-                      sd_rpy_rad=sd_rpy, name=name)
+    return Trajectory(time_s=ep.time_s, llh=llh, vel_n=vel_n, q_nb=q_nb, sd_ned_m=sd_ned,
+                      sd_vel_ned_mps=sd_vel, sd_rpy_rad=sd_rpy, name=name)

@@ -73,14 +73,15 @@ def rts_step(x_f, P_f, x_p_next, P_p_next, x_s_next, P_s_next, F_next):
     Returns
     -------
     x_s, P_s : smoothed state and covariance at k
-    C_s : (n, n) smoothed cross-covariance ``cov(x_{k+1}, x_k)``
+    J : (n, n) the smoother gain; ``P_s_next J'`` is the smoothed cross-covariance
+        ``cov(x_{k+1}, x_k)``
     """
     # J' = P_p^-1 F P_f, through a Cholesky solve with the symmetric P_p
     Jt = spd_solve(P_p_next, matmul(F_next, P_f))
     J = np.ascontiguousarray(Jt.T)
     x_s = x_f + matvec(J, x_s_next - x_p_next)
     P_s = P_f + sandwich(J, P_s_next - P_p_next)
-    return x_s, P_s, matmul(P_s_next, Jt)
+    return x_s, P_s, J
 
 
 def rts_smooth(x_f, P_f, x_p, P_p, F):
@@ -102,6 +103,7 @@ def rts_smooth(x_f, P_f, x_p, P_p, F):
     C_s = np.empty((n_ep - 1,) + P_f.shape[1:])
     x_s[-1], P_s[-1] = x_f[-1], P_f[-1]
     for k in range(n_ep - 2, -1, -1):
-        x_s[k], P_s[k], C_s[k] = rts_step(x_f[k], P_f[k], x_p[k + 1], P_p[k + 1],
-                                          x_s[k + 1], P_s[k + 1], F[k + 1])
+        x_s[k], P_s[k], J = rts_step(x_f[k], P_f[k], x_p[k + 1], P_p[k + 1],
+                                     x_s[k + 1], P_s[k + 1], F[k + 1])
+        C_s[k] = P_s[k + 1] @ J.T
     return x_s, P_s, C_s
