@@ -99,7 +99,6 @@ sd_heading_deg = {p['init_std_heading_deg']}
 
 [processing]
 engine = "eskf"
-states = 21
 smoother = {'true' if smoother else 'false'}
 zupt = {'true' if zupt else 'false'}
 

@@ -213,7 +213,7 @@ PROCESSING_KEYS: dict[str, Key] = {
     "end_s": Key("float", doc="processing window end"),
     "gnss_outages": Key("windows", [], doc="drop GNSS in these windows (outage simulation)"),
     # ESKF
-    "states": Key("int", 15, (15, 21), "15: pos, vel, att, gyro and accel bias; 21: + scales"),
+    "states": Key("int", 21, (15, 21), "15: pos, vel, att, gyro and accel bias; 21: + scales"),
     "zupt": Key("bool", False, doc="zero-velocity updates in static windows"),
     "nhc": Key("bool", False, doc="non-holonomic constraint (no lateral/vertical velocity)"),
     "zupt_sd_mps": Key("float", positive=True, doc="ZUPT measurement sigma"),
