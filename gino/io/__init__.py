@@ -90,8 +90,15 @@ def read_imu(run, report: LoadReport | None = None) -> ImuData:
     check_rate(imu.rate_hz, cfg["rate_hz"], str(path))
     if cfg["unit_checks"]:
         g, a = imu.rates()
-        check_imu_units(g, a, 1.0 / imu.rate_hz, str(path), rep)
+        check_imu_units(g, a, 1.0 / imu.rate_hz, str(path), rep,
+                        gyro_bias_rps=_grade_gyro_bias(cfg))
     return imu
+
+
+def _grade_gyro_bias(imu_section: dict) -> float:
+    """The run's 1-sigma gyro turn-on bias (rad/s): its grade with [imu.errors] applied."""
+    from ..grades import error_model
+    return error_model(imu_section).gyro_bias_rps
 
 
 def _read_gnss_file(path, fmt: str, cfg: dict, run, rep: LoadReport,

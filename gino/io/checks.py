@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass, field
 import numba
 import numpy as np
 
+from ..earth import OMEGA_E
 from ..errors import FileFormatError, InputError
 from ..units import G0
 
@@ -208,15 +209,42 @@ def _ratio_hint(r: float, dt: float) -> str | None:
     return best if err < np.log(1.5) else None
 
 
+def resting_gyro_level(gyro_rps: np.ndarray, accel_mps2: np.ndarray, dt_s: float) -> float | None:
+    """Median gyro magnitude (rad/s) over the 1-s blocks where the IMU is at rest.
+
+    A block is at rest when the standard deviation of |f| inside it is below 0.05 m/s^2
+    (engine vibration alone exceeds that on a moving vehicle).  None when no block is at rest.
+    """
+    n = max(int(round(1.0 / dt_s)), 5)
+    m = gyro_rps.shape[0] // n
+    if m == 0:
+        return None
+    f = np.linalg.norm(accel_mps2[:m * n], axis=1).reshape(m, n)
+    rest = f.std(axis=1) < 0.05
+    if not rest.any():
+        return None
+    w = np.linalg.norm(gyro_rps[:m * n].reshape(m, n, 3).mean(axis=1), axis=1)
+    return float(np.median(w[rest]))
+
+
+#: at rest a gyro shows the Earth rate plus its bias; above this no survey IMU goes (20 deg/s)
+RESTING_GYRO_IMPOSSIBLE_RPS = np.radians(20.0)
+
+
 def check_imu_units(gyro_rps: np.ndarray, accel_mps2: np.ndarray, dt_s: float, path: str,
-                    report: LoadReport | None = None) -> None:
+                    report: LoadReport | None = None,
+                    gyro_bias_rps: float | None = None) -> None:
     """Check magnitudes of rates converted to SI (rad/s, m/s^2) against what an IMU on the
     Earth must show.
 
     The median specific-force magnitude of any land or air survey is within a factor 1.5 of
     g; a ratio near 1/g, g, dt or 1/dt names the unit or kind mistake.  Gyro magnitudes above
-    20 rad/s (1150 deg/s) throughout say deg/s read as rad/s; a record that never reaches the
-    Earth rate says rad/s read as deg/s.
+    20 rad/s (1150 deg/s) throughout say deg/s read as rad/s; so does a gyro that reads more
+    than 20 deg/s while the accelerometers say the IMU is at rest.  A resting level above
+    what the grade allows (Earth rate + 5 sigma of the turn-on bias ``gyro_bias_rps`` on three
+    axes) is a warning: the grade is wrong or, when the level in deg/s would fit the grade,
+    deg/s were read as rad/s.  A record that never reaches the Earth rate says rad/s read
+    as deg/s.
 
     Raises
     ------
@@ -240,6 +268,23 @@ def check_imu_units(gyro_rps: np.ndarray, accel_mps2: np.ndarray, dt_s: float, p
             f"median gyro magnitude {np.median(w):.4g} rad/s ({np.degrees(np.median(w)):.0f} "
             f"deg/s) is impossible for a survey: the values look like deg/s read as rad/s "
             f"(set the gyro unit to deg/s)", path)
+    rest = resting_gyro_level(gyro_rps, accel_mps2, dt_s)
+    if rest is not None:
+        seen = (f"at rest (accelerometers steady) the gyros read {rest:.4g} rad/s "
+                f"({np.degrees(rest):.3g} deg/s)")
+        allowed = (None if gyro_bias_rps is None else
+                   OMEGA_E + 5.0 * np.sqrt(3.0) * gyro_bias_rps)
+        if rest > RESTING_GYRO_IMPOSSIBLE_RPS:
+            raise FileFormatError(
+                f"{seen}: the values look like deg/s read as rad/s "
+                f"(set the gyro unit to deg/s)", path)
+        if report is not None and allowed is not None and rest > allowed:
+            # a cheaper IMU than the grade says, or deg/s read as rad/s: only the surveyor
+            # knows which, so say both
+            hint = (" - in deg/s it would fit the grade: are the values deg/s read as rad/s?"
+                    if np.radians(rest) <= allowed else "")
+            report.warn(f"{seen}, more than the grade's bias allows ({allowed:.3g} rad/s): "
+                        f"check [imu] grade, the calibration and the gyro unit{hint}")
     if report is not None and p < 2.0e-5:
         report.warn(f"the gyro magnitude never exceeds {p:.3g} rad/s, below the Earth rate "
                     f"(7.3e-5 rad/s): are the values rad/s read as deg/s, or increments read "

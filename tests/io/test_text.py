@@ -120,3 +120,26 @@ def test_gnss_csv_radians_ecef_velocity_up(tmp_path):
     p.write_text(bad)
     with pytest.raises(FileFormatError, match=r"g\.csv:2:6: sd_e must be > 0"):
         read_gnss_csv(p, cfg)
+
+
+def test_resting_gyro_level_names_a_deg_s_mistake(tmp_path):
+    from gino.io.checks import check_imu_units
+    imu = static_imu(n=500)
+    g, a = imu.rates()
+    dt = float(np.median(np.diff(imu.time_s)))
+    tactical = np.radians(1.0) / 3600
+    rep = LoadReport()
+    check_imu_units(g, a, dt, "imu.csv", rep, gyro_bias_rps=tactical)
+    assert rep.warnings == []
+    # a tactical gyro at rest (Earth rate + bias) logged in deg/s and read as rad/s
+    check_imu_units(np.degrees(g), a, dt, "imu.csv", rep, gyro_bias_rps=tactical)
+    assert len(rep.warnings) == 1
+    assert "more than the grade's bias allows" in rep.warnings[0]
+    assert "deg/s read as rad/s?" in rep.warnings[0]
+    # far off the grade in either unit: the grade or the calibration is wrong
+    rep = LoadReport()
+    check_imu_units(g * 2000, a, dt, "imu.csv", rep, gyro_bias_rps=tactical)
+    assert len(rep.warnings) == 1 and "deg/s read as rad/s?" not in rep.warnings[0]
+    # no survey IMU reads more than 20 deg/s at rest: an error whatever the grade
+    with pytest.raises(FileFormatError, match=r"imu.csv: at rest .* deg/s read as rad/s"):
+        check_imu_units(np.degrees(g + np.radians(0.5)), a, dt, "imu.csv")
