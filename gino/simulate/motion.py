@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..errors import InputError
 from ..rotation import rpy_to_rotation
 from ..units import DEG
 
@@ -247,7 +248,8 @@ def build_mmv_scenario(rng: np.random.Generator, duration_s: float, static_start
 
     Manoeuvres are 90-degree turns, U-turns, speed bumps and stops (5-40 s).  The vehicle
     stands still for ``static_start_s`` at the start and at least ``static_end_s`` at the
-    end.  Returns ``(speed_ramps, yaw_events, grade_events, stats)`` for
+    end.  A drive too short for a cruise-speed leg holds one slower leg (at least 1 m/s).
+    Returns ``(speed_ramps, yaw_events, grade_events, stats)`` for
     :class:`VehicleMotion` (:class:`SpeedRamps`, :class:`PulseTrain`, :class:`BumpTrain`
     events); times are relative to the first IMU epoch.
     """
@@ -273,7 +275,14 @@ def build_mmv_scenario(rng: np.random.Generator, duration_s: float, static_start
     while True:
         vc = rng.uniform(*cruise_speed_mps)
         if t + stop_time(max(v, vc)) + (vc - v) / 0.6 + 30.0 > t_end:
-            break
+            if acc:
+                break
+            # a short run still drives: its only leg slows to a speed whose ramps, 30 s of
+            # cruise and the final stop fit between the static parts (1 s to spare)
+            vc = (t_end - t - 32.0) / (1.0 / 0.7 + 1.0 / 0.6)
+            if vc < 1.0:
+                raise InputError(f"no drive fits between the static start ({static_start_s} s) "
+                                 f"and end ({static_end_s} s) of a {duration_s} s run")
         ramp(v, vc)
         v = vc
         # cruise leg with optional curve, lane change and hill

@@ -12,6 +12,7 @@ from gino.errors import GinoError
 from gino.preprocess.allan import allan_deviation
 from gino.simulate import (DEFAULT_LEVER_ARMS_M, GnssOptions, simulate_mmv, simulate_six_face,
                            simulate_static)
+from gino.simulate.motion import build_mmv_scenario
 from gino.simulate.sensors import apply_errors
 from gino.types import Q_FIX, Q_FLOAT, ImuErrorModel
 from gino.units import DEG, DEG_SQRTH, KMH, MPS_SQRTH
@@ -273,3 +274,23 @@ def test_imu_clock_offset_shifts_only_the_imu_time_tags():
     assert np.array_equal(a.truth.time_s, b.truth.time_s)
     assert np.array_equal(a.gnss[0].time_s, b.gnss[0].time_s)
     assert b.info["imu_clock_offset_s"] == 0.035
+
+
+@pytest.mark.parametrize("duration_s, static_start_s, static_end_s",
+                         [(120.0, 30.0, 20.0), (110.0, 30.0, 20.0), (200.0, 60.0, 40.0)])
+def test_short_runs_drive_between_their_static_parts(duration_s, static_start_s, static_end_s):
+    sim = simulate_mmv(duration_s, imu_rate_hz=20.0, grade=None, antennas=0, seed=1,
+                       static_start_s=static_start_s, static_end_s=static_end_s)
+    sc = sim.info["scenario"]
+    t = sim.truth.time_s - sim.truth.time_s[0]
+    speed = np.linalg.norm(sim.truth.vel_n, axis=1)
+    assert sc["motion_start_s"] == pytest.approx(static_start_s)
+    assert sc["motion_end_s"] <= duration_s - static_end_s
+    assert speed.max() > 5.0 and sc["distance_m"] > 200.0
+    assert speed[(t <= static_start_s) | (t >= sc["motion_end_s"])].max() == 0.0
+    assert sim.static_windows[-1].label == "end"
+
+
+def test_a_scenario_without_room_for_a_drive_is_refused():
+    with pytest.raises(GinoError, match="no drive fits between the static start"):
+        build_mmv_scenario(np.random.default_rng(0), 80.0, 30.0, 20.0, (12.0, 15.0))
