@@ -44,11 +44,14 @@ from .seed_params import (SeedParams, accel_error_sd, accel_variance, gyro_varia
 from .seed_result import BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs, build_result
 
 NAME = "seed-batch"
-GN_TOLERANCE_RAD = 1e-6
+GN_TOLERANCE_RAD = 1e-5
 MAX_GN_ITERATIONS = 8
 POSITION_TOLERANCE_M = 1e-3
 MAX_POSITION_ITERATIONS = 3
 MAX_SNOOPING_ROUNDS = 4
+#: The antenna attitudes are already screened by the rigid-geometry test of the
+#: three-antenna attitude: fewer rounds than for the GNSS positions.
+MAX_ATTITUDE_SNOOPING_ROUNDS = 2
 #: Observations of one source closer than this (s) are snooped one at a time.
 SNOOPING_WINDOW_S = 1.5
 
@@ -73,7 +76,7 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
     P0_inv = np.linalg.inv(P0)
     iterations = 0
     w_stat = np.zeros((obs.k.size, 3))
-    for _round in range(MAX_SNOOPING_ROUNDS + 1):
+    for _round in range(MAX_ATTITUDE_SNOOPING_ROUNDS + 1):
         obs_W = masked_weights(obs.R, keep)
         for _ in range(MAX_GN_ITERATIONS):
             attitude_normals(diag, lower, rhs, ep.dt_s, ep.omega_m, ep.has_next, q, w, b,

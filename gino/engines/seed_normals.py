@@ -57,10 +57,15 @@ def _masked_weight(R, keep):
 
 
 # ----------------------------------------------------------------------------- attitude
+#: Drift (rad) of the integrated gyros from an antenna attitude that re-anchors the nominal.
+REANCHOR_RAD = 0.1
+
+
 @numba.njit(cache=True)
 def attitude_nominal(dt, omega_m, q0, obs_k, obs_tau, obs_q):
-    """A first nominal attitude: the gyros integrated from ``q0``, put back onto each
-    measured antenna attitude (so that it never drifts far from the solution)."""
+    """A first nominal attitude: the gyros integrated from ``q0``, put back onto a
+    measured antenna attitude whenever they drift more than :data:`REANCHOR_RAD` from it
+    (the antenna attitudes are noisy: re-anchoring on every one would cost iterations)."""
     n_ep = dt.size
     q = np.empty((n_ep, 4))
     q[0] = q0
@@ -69,7 +74,10 @@ def attitude_nominal(dt, omega_m, q0, obs_k, obs_tau, obs_q):
         if k > 0:
             q[k] = attitude_step(q[k - 1], omega_m[k - 1], dt[k - 1])
         while j < obs_k.size and obs_k[j] == k:
-            q[k] = attitude_step(obs_q[j], omega_m[k], -obs_tau[j])
+            q_obs = attitude_step(obs_q[j], omega_m[k], -obs_tau[j])
+            d = rotation_residual(q[k], q_obs)
+            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > REANCHOR_RAD ** 2:
+                q[k] = q_obs
             j += 1
     return q
 
