@@ -10,46 +10,11 @@ from .types import Trajectory
 
 
 def compare_with_reference(traj: Trajectory, reference: Trajectory) -> dict:
-    """Differences solution − reference at the reference epochs inside the solution's span.
+    """Differences solution − reference at the reference epochs inside the solution's span
+    (the solution interpolated to them): :meth:`gino.compare.Comparison.summary`."""
+    from .compare import compare
 
-    The solution is interpolated to the reference epochs (linear, attitude by slerp).
-
-    Returns
-    -------
-    dict
-        ``n`` (epochs compared; 0 when the spans do not overlap, nothing else then),
-        ``rms_horizontal_m``, ``max_horizontal_m``, ``rms_vertical_m``, ``max_vertical_m``,
-        ``rms_vel_ned_mps`` (3), ``rms_rpy_deg`` (3), ``max_rpy_deg`` (3) and, when the
-        solution has sigmas, ``rms_error_over_sd_ned`` and ``rms_error_over_sd_rpy`` (3 each;
-        about 1 for an honest solution).
-    """
-    from .earth import ned_error
-    from .io.resample import interpolate
-    from .rotation import wrap_pi
-
-    keep = (reference.time_s >= traj.time_s[0]) & (reference.time_s <= traj.time_s[-1])
-    if not keep.any():
-        return {"n": 0}
-    ref = reference.select(keep)
-    est = interpolate(traj, ref.time_s)
-    d_ned = ned_error(est.llh, ref.llh)
-    d_rpy = np.degrees(wrap_pi(est.rpy_rad - ref.rpy_rad))
-    horiz = np.hypot(d_ned[:, 0], d_ned[:, 1])
-
-    def rms(x):
-        return np.sqrt(np.mean(np.square(x), axis=0))
-
-    out = {"n": int(keep.sum()),
-           "rms_horizontal_m": float(rms(horiz)), "max_horizontal_m": float(horiz.max()),
-           "rms_vertical_m": float(rms(d_ned[:, 2])),
-           "max_vertical_m": float(np.abs(d_ned[:, 2]).max()),
-           "rms_vel_ned_mps": rms(est.vel_n - ref.vel_n).tolist(),
-           "rms_rpy_deg": rms(d_rpy).tolist(), "max_rpy_deg": np.abs(d_rpy).max(axis=0).tolist()}
-    if est.sd_ned_m is not None:
-        out["rms_error_over_sd_ned"] = rms(d_ned / est.sd_ned_m).tolist()
-    if est.sd_rpy_rad is not None:
-        out["rms_error_over_sd_rpy"] = rms(d_rpy / np.degrees(est.sd_rpy_rad)).tolist()
-    return out
+    return compare(traj, reference, at="reference").summary()
 
 
 def _num(value) -> str:

@@ -1,8 +1,8 @@
 """Results tab state: the series the plots show, in display units, from a :class:`Result`.
 
 Only unit conversion and selection happen here; positions go through
-:func:`gino.earth.ned_offset` / :func:`gino.earth.ned_error`, attitudes through
-:attr:`gino.types.Trajectory.rpy_rad` and :func:`gino.rotation.wrap_pi`.
+:func:`gino.earth.ned_offset`, attitudes through :attr:`gino.types.Trajectory.rpy_rad`, the
+comparison with a reference through :func:`gino.compare.compare`.
 """
 
 from __future__ import annotations
@@ -12,10 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from gino.units import DEG
-
-#: Reference epochs farther than this from a solution epoch are not compared (s).
-MATCH_TOLERANCE_S = 1e-3
-
 
 @dataclass(frozen=True)
 class Series:
@@ -69,62 +65,34 @@ def plottable_series(result) -> list[str]:
             if np.ndim(v) == 2 and np.shape(v) == (n, 3)]
 
 
-def matched(traj, reference) -> tuple[np.ndarray, np.ndarray]:
-    """Indices (into traj, into reference) of epochs both have (within 1 ms)."""
-    j = np.searchsorted(reference.time_s, traj.time_s)
-    j = np.clip(j, 1, len(reference) - 1) if len(reference) > 1 else np.zeros_like(j)
-    left = reference.time_s[np.maximum(j - 1, 0)]
-    right = reference.time_s[j]
-    use_left = np.abs(traj.time_s - left) <= np.abs(right - traj.time_s)
-    jj = np.where(use_left, np.maximum(j - 1, 0), j)
-    ok = np.abs(reference.time_s[jj] - traj.time_s) <= MATCH_TOLERANCE_S
-    return np.flatnonzero(ok), jj[ok]
+def comparison(traj, reference):
+    """The :class:`gino.compare.Comparison` of the solution with the reference at the
+    solution's epochs, or None when they share no time span."""
+    from gino.compare import compare
+    found = compare(traj, reference)
+    return found if found.n else None
 
 
-def errors(traj, reference) -> tuple[Series, Series] | None:
-    """Position (m, NED) and attitude (deg) differences solution − reference, or None when
-    the reference shares no epoch with the solution."""
-    from gino.earth import ned_error
-    from gino.rotation import wrap_pi
-    i, j = matched(traj, reference)
-    if i.size == 0:
-        return None
-    t = traj.time_s[i]
-    d_ned = ned_error(traj.llh[i], reference.llh[j])
-    d_rpy = wrap_pi(traj.rpy_rad[i] - reference.rpy_rad[j]) / DEG
-    sd_p = None if traj.sd_ned_m is None else traj.sd_ned_m[i]
-    sd_a = None if traj.sd_rpy_rad is None else traj.sd_rpy_rad[i] / DEG
-    return (Series(t, d_ned, sd_p, ("north", "east", "down"), "m"),
-            Series(t, d_rpy, sd_a, ("roll", "pitch", "heading"), "deg"))
+def errors(comparison) -> tuple[Series, Series]:
+    """Position (m, NED) and attitude (deg) differences solution − reference, with the
+    solution's σ."""
+    sd_a = None if comparison.sd_rpy_rad is None else comparison.sd_rpy_rad / DEG
+    return (Series(comparison.time_s, comparison.d_ned_m, comparison.sd_ned_m,
+                   ("north", "east", "down"), "m"),
+            Series(comparison.time_s, comparison.d_rpy_rad / DEG, sd_a,
+                   ("roll", "pitch", "heading"), "deg"))
 
 
-def outage_drift(pos_err: Series, att_err: Series, outages) -> list[dict]:
-    """For each outage window: the largest horizontal, vertical and heading error inside it."""
-    rows = []
-    for t0, t1 in outages:
-        m = (pos_err.time_s >= t0) & (pos_err.time_s <= t1)
-        if not m.any():
-            continue
-        horiz = np.hypot(pos_err.values[m, 0], pos_err.values[m, 1])
-        rows.append({"start_s": float(t0), "end_s": float(t1),
-                     "max_horizontal_m": float(horiz.max()),
-                     "max_vertical_m": float(np.abs(pos_err.values[m, 2]).max()),
-                     "max_roll_deg": float(np.abs(att_err.values[m, 0]).max()),
-                     "max_pitch_deg": float(np.abs(att_err.values[m, 1]).max()),
-                     "max_heading_deg": float(np.abs(att_err.values[m, 2]).max())})
-    return rows
-
-
-def outage_curves(pos_err: Series, att_err: Series, outages) -> list[dict]:
+def outage_curves(comparison, outages) -> list[dict]:
     """Per outage: time since its start (s), horizontal error (m) and heading error (deg)
     inside it, to overlay the drift of every outage on one plot."""
     out = []
     for t0, t1 in outages:
-        m = (pos_err.time_s >= t0) & (pos_err.time_s <= t1)
-        if m.any():
-            out.append({"start_s": float(t0), "dt_s": pos_err.time_s[m] - t0,
-                        "horizontal_m": np.hypot(pos_err.values[m, 0], pos_err.values[m, 1]),
-                        "heading_deg": np.abs(att_err.values[m, 2])})
+        w = comparison.window(t0, t1)
+        if w.n:
+            out.append({"start_s": float(t0), "dt_s": w.time_s - t0,
+                        "horizontal_m": w.horizontal_m,
+                        "heading_deg": np.abs(w.d_rpy_rad[:, 2]) / DEG})
     return out
 
 

@@ -242,21 +242,27 @@ class ResultsTab(Tab):
         ref = self.session.reference
         if ref is None and self.session.inputs is not None:
             ref = self.session.inputs.reference
-        found = None if ref is None else rs.errors(traj, ref)
+        found = None if ref is None else rs.comparison(traj, ref)
         if found is None:
             self.ref_note.setText("Load a reference trajectory (truth, another run) on the "
                                   "Data tab to see the differences." if ref is None else
                                   "The reference has no epoch in common with the solution.")
             return
-        pos_err, att_err = found
+        pos_err, att_err = rs.errors(found)
+        stats = found.summary()
+        ratio = ("" if "rms_error_over_sd_ned" not in stats else
+                 "; RMS error/σ N E D " + " ".join(f"{v:.2g}"
+                                                   for v in stats["rms_error_over_sd_ned"]))
         self.ref_note.setText(f"Solution minus reference ({Path(ref.name).name or 'reference'}), "
-                              "σ bands from the solution.")
+                              f"σ bands from the solution. Horizontal RMS "
+                              f"{stats['rms_horizontal_m']:.3g} m, max "
+                              f"{stats['max_horizontal_m']:.3g} m{ratio}.")
         self.err_pos.show_series(pos_err, outages)
         self.err_att.show_series(att_err, outages)
-        for k, c in enumerate(rs.outage_curves(pos_err, att_err, outages)):
+        for k, c in enumerate(rs.outage_curves(found, outages)):
             plots.fast_curve(self.drift_plot, c["dt_s"], c["horizontal_m"],
                              plots.ANTENNA_COLOURS[k % 3], f"outage at {c['start_s']:.0f} s")
-        rows = rs.outage_drift(pos_err, att_err, outages)
+        rows = found.outage_drift(outages)
         self.drift.setRowCount(len(rows))
         keys = ("start_s", "end_s", "max_horizontal_m", "max_vertical_m", "max_roll_deg",
                 "max_pitch_deg", "max_heading_deg")

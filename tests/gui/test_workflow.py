@@ -55,7 +55,7 @@ def test_run_an_engine_and_look_at_the_results(qtbot, loaded, engine):
     if engine == "eskf":
         traj = result.trajectory
         from gino_gui.state import results as rs
-        pos_err, _ = rs.errors(traj, loaded.session.reference)
+        pos_err, _ = rs.errors(rs.comparison(traj, loaded.session.reference))
         assert np.sqrt(np.mean(pos_err.values[:, :2] ** 2)) < 0.2
 
 
@@ -299,7 +299,7 @@ def test_build_a_run_from_scratch(qtbot, window, sim_run, monkeypatch):
     assert wait_job(qtbot, window) == "done"
     assert s.result.initial.method == "antennas"
     from gino_gui.state import results as rs
-    pos_err, _ = rs.errors(s.result.trajectory, s.reference)
+    pos_err, _ = rs.errors(rs.comparison(s.result.trajectory, s.reference))
     assert np.sqrt(np.mean(pos_err.values[:, :2] ** 2)) < 0.2
     data.gnss_table.selectRow(2)
     data.remove_antenna()
