@@ -49,7 +49,7 @@ def ensure_data(folder: Path) -> dict:
 
 def write_run(folder: Path, meta: dict, smoother: bool, zupt: bool, out: Path) -> Path:
     """The run file of the peer data; the error model is the simulation's ("ideal tuning",
-    as the peers' configuration)."""
+    as the peers' configuration): no axis misalignment, white GNSS errors."""
     p = meta["params"]
     ug_to_mgal = 1e-6 * 9.80665 * 1e5
     lat, lon, h = meta["init_pos"]
@@ -72,6 +72,8 @@ accel_vrw_mps_sqrth = {p['vrw_mps_rth']}
 accel_bias_instability_mgal = {p['accel_bias_gm_sigma_ug'] * ug_to_mgal}
 accel_bias_corr_time_s = {p['accel_bias_gm_tau_s']}
 accel_scale_ppm = 300.0
+gyro_misalignment_arcsec = 0.0
+accel_misalignment_arcsec = 0.0
 
 [[gnss]]
 file = "{folder / 'gnss.txt'}"
@@ -99,6 +101,7 @@ sd_heading_deg = {p['init_std_heading_deg']}
 
 [processing]
 engine = "eskf"
+gnss_corr_fraction = 0.0
 smoother = {'true' if smoother else 'false'}
 zupt = {'true' if zupt else 'false'}
 
