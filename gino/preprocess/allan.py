@@ -125,6 +125,16 @@ class NoiseFit:
     floor_instability: float
     rms_rel_residual: float
 
+    def adev(self, tau_s) -> np.ndarray:
+        """Allan deviation of the fitted model at ``tau_s`` (s):
+        ``sqrt(N^2 / tau + Gauss-Markov + K^2 tau / 3)``, in the rate unit of the input."""
+        tau = np.asarray(tau_s, dtype=np.float64)
+        avar = self.white ** 2 / tau + self.rate_random_walk ** 2 * tau / 3.0
+        # a fit without the Gauss-Markov term has sigma 0 and an infinite T (0 * inf)
+        if self.gm_sigma > 0.0 and np.isfinite(self.gm_corr_time_s):
+            avar = avar + gauss_markov_avar(tau, self.gm_sigma, self.gm_corr_time_s)
+        return np.sqrt(avar)
+
 
 TERMS = ("white", "gauss-markov", "rate-random-walk")
 

@@ -29,6 +29,28 @@ WAVELET_RULES = ("universal", "sure", "zero")
 THRESHOLD_MODES = ("soft", "hard")
 
 
+# ---------------------------------------------------------------------------- spectra
+def spectrum(x: np.ndarray, rate_hz: float, segment_s: float = 4.0) -> tuple[np.ndarray, np.ndarray]:
+    """Welch power spectral density of ``x`` (n,) or (n, k) along axis 0.
+
+    Segments of ``segment_s`` seconds (at least 64 samples, at most the record) set the
+    resolution, about ``1 / segment_s`` Hz.
+
+    Returns
+    -------
+    freq_hz : (m,) float64
+    psd : (m,) or (m, k) float64
+        In the unit of ``x`` squared per Hz.
+    """
+    a = np.asarray(x, dtype=np.float64)
+    if rate_hz <= 0.0:
+        raise InputError(f"spectrum: rate_hz must be > 0, got {rate_hz}")
+    if a.shape[0] < 2:
+        raise InputError(f"spectrum needs at least 2 samples, got {a.shape[0]}")
+    nper = int(min(a.shape[0], max(64, round(segment_s * rate_hz))))
+    return signal.welch(a, fs=rate_hz, nperseg=nper, axis=0)
+
+
 # ---------------------------------------------------------------------------- spikes
 def despike(x: np.ndarray, window: int = 11, k: float = 8.0) -> tuple[np.ndarray, np.ndarray]:
     """Replace isolated spikes by the running median.

@@ -89,17 +89,14 @@ class StaticState:
         imu = self.require_imu()
 
         def job(progress, should_stop):
-            from scipy.signal import welch
-
-            from gino.preprocess.denoise import denoise_array, parse_denoise
+            from gino.preprocess.denoise import denoise_array, parse_denoise, spectrum
             part = imu.between(start_s, end_s)
             cfg = parse_denoise(table, part.rate_hz)
             gyro, accel = part.rates()
             before = gyro if sensor == "gyro" else accel
             after = denoise_array(before, part.rate_hz, cfg)
-            nper = int(min(len(part), max(64, 4 * part.rate_hz)))
-            f, p_before = welch(before, fs=part.rate_hz, nperseg=nper, axis=0)
-            _, p_after = welch(after, fs=part.rate_hz, nperseg=nper, axis=0)
+            f, p_before = spectrum(before, part.rate_hz)
+            _, p_after = spectrum(after, part.rate_hz)
             return {"time_s": part.time_s, "before": before, "after": after, "freq_hz": f,
                     "psd_before": p_before, "psd_after": p_after, "sensor": sensor}
         return job
@@ -198,15 +195,8 @@ def _drift_window(windows, index, alignment):
 
 def allan_curves(ad, fits) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Per axis (tau, measured adev, fitted adev) of an Allan analysis; the fitted curve is
-    the model of :func:`gino.preprocess.allan.fit_noise`: N²/τ + Gauss-Markov + K²τ/3."""
-    from gino.preprocess.allan import gauss_markov_avar
-    tau = ad.tau_s
-    out = []
-    for k, f in enumerate(fits):
-        avar = (f.white ** 2 / tau + gauss_markov_avar(tau, f.gm_sigma, f.gm_corr_time_s)
-                + f.rate_random_walk ** 2 * tau / 3.0)
-        out.append((tau, ad.adev[:, k], np.sqrt(avar)))
-    return out
+    :meth:`gino.preprocess.allan.NoiseFit.adev`."""
+    return [(ad.tau_s, ad.adev[:, k], f.adev(ad.tau_s)) for k, f in enumerate(fits)]
 
 
 def window_table(windows) -> list[tuple[float, float, float, str]]:

@@ -118,3 +118,22 @@ def test_spikes_would_inflate_the_white_noise_without_despiking():
     raw = allan_imu(imu, terms=("white",), remove_spikes=False)
     np.testing.assert_allclose(clean.gyro_fit[0].white, 0.01, rtol=0.05)
     assert raw.gyro_fit[0].white > 1.5 * 0.01
+
+
+def test_fitted_model_adev_is_the_sum_of_its_terms():
+    rng = np.random.default_rng(11)
+    ad = allan_deviation(_noise(rng, 40000, 0.02, gm_sigma=0.004, gm_time=20.0), 1.0 / FS)
+    fit = fit_noise(ad)
+    tau = np.array([0.2, 2.0, 20.0, 200.0])
+    expected = np.sqrt(fit.white ** 2 / tau + gauss_markov_avar(tau, fit.gm_sigma,
+                                                                fit.gm_corr_time_s)
+                       + fit.rate_random_walk ** 2 * tau / 3)
+    np.testing.assert_allclose(fit.adev(tau), expected, rtol=1e-12)
+    # the model follows the measured curve
+    np.testing.assert_allclose(fit.adev(ad.tau_s[:20]), ad.adev[:20, 0], rtol=0.15)
+    # without the Gauss-Markov term (sigma 0, T infinite) only N and K remain
+    white_only = fit_noise(ad, terms=("white", "rate-random-walk"))
+    np.testing.assert_allclose(white_only.adev(tau),
+                               np.sqrt(white_only.white ** 2 / tau
+                                       + white_only.rate_random_walk ** 2 * tau / 3),
+                               rtol=1e-12)

@@ -157,3 +157,22 @@ def test_despike_replaces_isolated_spikes_only():
     assert out.gyro.shape == (500, 3)
     with pytest.raises(RunFileError, match=r"imu\.denoise\.despike"):
         parse_denoise({"despike": "yes"})
+
+
+def test_spectrum_of_white_noise_and_a_tone():
+    from gino.preprocess.denoise import spectrum
+    rng = np.random.default_rng(7)
+    t = np.arange(60000) / FS
+    sd = 0.3
+    x = np.column_stack((rng.standard_normal(t.size) * sd, np.sin(2 * np.pi * 12.5 * t)))
+    f, psd = spectrum(x, FS)
+    # 4 s segments: 0.25 Hz bins up to Nyquist; white noise is flat at 2 sd^2 / fs
+    np.testing.assert_allclose(f[1] - f[0], 0.25)
+    assert f[-1] == pytest.approx(FS / 2) and psd.shape == (f.size, 2)
+    np.testing.assert_allclose(np.median(psd[1:-1, 0]), 2 * sd ** 2 / FS, rtol=0.05)
+    assert f[np.argmax(psd[:, 1])] == pytest.approx(12.5)
+    # a record shorter than a segment is one segment
+    f_short, _ = spectrum(x[:100, 0], FS)
+    assert f_short.size == 51
+    with pytest.raises(InputError, match="rate_hz must be > 0"):
+        spectrum(x, 0.0)
