@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import FileFormatError
+from .imr import MAGIC, read_header
 
 #: names returned by :func:`detect_format`
 FORMATS = ("imr", "sbet", "smrmsg", "rtklib-pos", "trajectory-csv", "kfgins-imu",
@@ -25,24 +26,59 @@ def _is_text(head: bytes) -> bool:
     return True
 
 
+#: records read from each end of a headerless binary file to judge its content
+_PROBE = 512
+#: largest plausible time tag (s): GPS seconds of week, or (adjusted) standard GPS time
+_MAX_TIME_S = 2.0e9
+#: SBET: largest plausible |value| per field (rad, m, m/s, m/s^2, rad/s)
+_SBET_LIMITS = np.array([np.pi / 2, 2 * np.pi, 1e5] + [1e3] * 3 + [4 * np.pi] * 4
+                        + [1e3] * 3 + [1e2] * 3)
+#: smrmsg: largest plausible RMS per field (m, m/s, arc minutes: 360 degrees)
+_SMRMSG_LIMITS = np.array([1e5] * 3 + [1e3] * 3 + [21600.0] * 3)
+
+
+def _probe(path: Path, size: int, width: int) -> np.ndarray | None:
+    """The first and last :data:`_PROBE` records of ``width`` float64 (all records of a
+    small file), or None when the size is not a whole number of records."""
+    rec_size = 8 * width
+    n = size // rec_size
+    if n == 0 or size % rec_size:
+        return None
+    with open(path, "rb") as f:
+        if n <= 2 * _PROBE:
+            data = f.read(n * rec_size)
+        else:
+            data = f.read(_PROBE * rec_size)
+            f.seek((n - _PROBE) * rec_size)
+            data += f.read(_PROBE * rec_size)
+    return np.frombuffer(data, "<f8").reshape(-1, width)
+
+
+def _plausible_time(t: np.ndarray) -> bool:
+    """At least two finite time tags in range that never go back and do advance
+    (duplicates are fine: the readers drop them)."""
+    return bool(t.size >= 2 and np.all(np.isfinite(t)) and np.all((t >= 0) & (t < _MAX_TIME_S))
+                and np.all(np.diff(t) >= 0) and t[-1] > t[0])
+
+
 def _plausible_sbet(path: Path, size: int) -> bool:
-    if size == 0 or size % 136:
-        return False
-    rec = np.fromfile(path, "<f8", count=17)
-    return (rec.size == 17 and np.all(np.isfinite(rec)) and 0 <= rec[0] < 2e6
-            and abs(rec[1]) <= np.pi / 2 and abs(rec[2]) <= 2 * np.pi and abs(rec[3]) < 1e5)
+    rec = _probe(path, size, 17)
+    return rec is not None and _plausible_time(rec[:, 0]) and \
+        bool(np.all(np.abs(rec[:, 1:]) <= _SBET_LIMITS))
 
 
 def _plausible_smrmsg(path: Path, size: int) -> bool:
-    if size == 0 or size % 80:
-        return False
-    rec = np.fromfile(path, "<f8", count=10)
-    return rec.size == 10 and np.all(np.isfinite(rec)) and np.all(rec[1:] >= 0) and \
-        0 <= rec[0] < 2e6
+    rec = _probe(path, size, 10)
+    return rec is not None and _plausible_time(rec[:, 0]) and \
+        bool(np.all((rec[:, 1:] >= 0) & (rec[:, 1:] <= _SMRMSG_LIMITS)))
 
 
 def detect_format(path) -> str:
     """One of :data:`FORMATS`; ``csv`` means "delimited text of no known layout".
+
+    A headerless binary is called SBET or smrmsg only when its size is a whole number of
+    records and its first and last records are plausible: time tags that advance, SBET
+    angles, heights, velocities and rates, smrmsg RMS values finite, >= 0 and in range.
 
     Raises
     ------
@@ -56,7 +92,8 @@ def detect_format(path) -> str:
     size = p.stat().st_size
     with open(p, "rb") as f:
         head = f.read(_HEAD)
-    if head.startswith(b"$IMURAW\x00"):
+    if head.startswith(MAGIC):
+        read_header(head, str(p))    # a broken header is named here, not misdetected
         return "imr"
     if not _is_text(head):
         if _plausible_sbet(p, size):
