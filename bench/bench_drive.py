@@ -1,7 +1,7 @@
 """Real drive: GNSS outages on the rtklibexplorer drive_0708 (consumer MEMS IMU, u-blox RTK).
 
 The run (one antenna, 100 Hz MEMS IMU, RTK fix at 4 Hz) is processed with the kinematic
-alignment and engine ``eskf`` (21 states, ZUPT, NHC, smoother) with simulated GNSS outages of
+alignment and engine ``eskf`` (the default 21 states, ZUPT, NHC, smoother) with simulated GNSS outages of
 15 s and 30 s, one every 90 s from 120 s after the first GNSS epoch.  For each outage the
 horizontal error of the antenna position (IMU position plus the rotated lever arm) against
 the withheld RTK-fix positions is reported, forward and smoothed, with the largest ratio
@@ -10,7 +10,8 @@ of that error to its horizontal sigma.
 Inputs: ``../shared/data/rtklibexplorer_gnss_imu/drive_0708`` (``DERIVED_imu_1934_gpst_si.csv``
 and ``gnss_1934_sf.pos``); mounting, lever arm and IMU time offset from its PROVENANCE.
 
-Usage: ``python bench/bench_drive.py [--time-offset -0.076 -0.2] [--no-zupt] [--no-nhc]``
+Usage: ``python bench/bench_drive.py [--time-offset -0.125 -0.076] [--no-zupt] [--no-nhc]
+[--write-run drive.toml]``
 """
 
 from __future__ import annotations
@@ -31,16 +32,24 @@ FOLDER = ROOT.parent / "shared" / "data" / "rtklibexplorer_gnss_imu" / "drive_07
 SENSOR_TO_BODY_RPY_DEG = [-179.364, 6.760, 185.388]
 #: PROVENANCE: GNSS offset [0, -0.05, -0.65] m minus IMU offset [0, 0, -0.65] m (FRD).
 LEVER_ARM_M = [0.0, -0.05, 0.0]
-#: IMU time offsets tried: ``gino sync`` on this run (gyro heading rate against the GNSS
-#: course rate, as PROVENANCE's check) gives -0.076 s; the filter's GNSS innovations are
-#: smallest near -0.2 s (the receiver's position latency differs from its course's).
-TIME_OFFSETS_S = (-0.076, -0.2)
-#: Consumer MEMS: the "mems" grade with the turn-on errors PROVENANCE reports (gyro biases
-#: of 0.1-0.2 deg/s, a 2 % accelerometer scale/bias error).
+#: IMU time offsets tried: the author's configuration (PROVENANCE) sets -0.125 s; ``gino
+#: sync`` on this run (gyro heading rate against the GNSS course rate) gives -0.076 s.
+TIME_OFFSETS_S = (-0.125, -0.076)
+#: Consumer MEMS in a car: the "mems" grade with the turn-on errors PROVENANCE reports (gyro
+#: biases of 0.1-0.2 deg/s, a 2 % accelerometer scale/bias error) and an effective white
+#: rate noise of 10 deg/sqrt(h).  The datasheet-like value of the author's configuration
+#: (0.0038 deg/s/sqrt(Hz) = 0.23 deg/sqrt(h)) is the chip at rest on a bench; in this car
+#: the gyro scatter in the static windows with the engine running is already 0.5-4
+#: deg/sqrt(h) per axis, and driving adds road vibration and the rate errors the filter does
+#: not model (axis misalignment times the turn rate, g-sensitivity).  With the author's
+#: noise values the filter rejects two thirds of the GNSS fixes.
 IMU_ERRORS = {"gyro_bias_deg_h": 1000.0, "accel_bias_mgal": 20000.0,
-              "accel_scale_ppm": 30000.0, "gyro_scale_ppm": 10000.0}
-#: The receiver's fix sigma (about 1 cm) is optimistic for a car roof.
-FIX_SD_SCALE = 2.0
+              "accel_scale_ppm": 30000.0, "gyro_scale_ppm": 10000.0,
+              "gyro_arw_deg_sqrth": 10.0}
+#: GNSS sigma (m, N/E/D) in place of the receiver's fix sigma of about 1 cm, which is
+#: optimistic for a car roof (multipath, the antenna's phase centre, the 4 Hz solution's
+#: latency): 3 cm horizontal, 6 cm vertical.
+FIX_SD_M = [0.03, 0.03, 0.06]
 OUTAGE_FIRST_S, OUTAGE_EVERY_S, OUTAGE_LENGTHS_S = 120.0, 90.0, (15.0, 30.0)
 
 
@@ -53,9 +62,9 @@ def run_dict(time_offset_s: float, zupt: bool, nhc: bool, outages) -> dict:
                         "delimiter": ",", "time_format": "unix-gpst"},
                 "errors": IMU_ERRORS},
         "gnss": [{"file": str(FOLDER / "gnss_1934_sf.pos"), "format": "rtklib-pos",
-                  "lever_arm_m": LEVER_ARM_M, "sd_scale": {"fix": FIX_SD_SCALE}}],
+                  "lever_arm_m": LEVER_ARM_M, "sd_m": FIX_SD_M}],
         "alignment": {"method": "kinematic"},
-        "processing": {"engine": "eskf", "states": 21, "smoother": True, "zupt": zupt, "nhc": nhc,
+        "processing": {"engine": "eskf", "smoother": True, "zupt": zupt, "nhc": nhc,
                        "gnss_outages": outages},
     }
 
@@ -93,10 +102,16 @@ def main(argv=None) -> int:
                     help="IMU time offsets (s) added to the IMU time tags, one run each")
     ap.add_argument("--no-zupt", action="store_true")
     ap.add_argument("--no-nhc", action="store_true", help="without the non-holonomic constraint")
+    ap.add_argument("--write-run", metavar="TOML",
+                    help="write the run file (first offset, no outages) for gino process")
     args = ap.parse_args(argv)
     if not FOLDER.is_dir():
         print(f"bench_drive: {FOLDER} not found; nothing to do")
         return 0
+    if args.write_run:
+        from gino.runfile import parse_run, write_run
+        write_run(parse_run(run_dict(args.time_offset[0], not args.no_zupt, not args.no_nhc,
+                                     [])), args.write_run)
     for offset in args.time_offset:
         report_run(offset, not args.no_zupt, not args.no_nhc)
     return 0
