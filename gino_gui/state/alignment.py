@@ -80,17 +80,10 @@ class AlignmentState:
         self.session.changed("alignment")
 
     def use_as_given(self) -> None:
-        """Copy the last alignment result into ``method = "given"`` (freeze it)."""
+        """Copy the last alignment result into ``method = "given"`` (freeze it):
+        :meth:`gino.alignment.AlignmentReport.as_given`."""
         rep = self.session.alignment
         if rep is None:
             return
-        d = rep.to_dict()
-        t = {"method": "given"}
-        for k in ("time_s", "lat_deg", "lon_deg", "h_m", "roll_deg", "pitch_deg", "heading_deg",
-                  "sd_n_m", "sd_e_m", "sd_d_m", "sd_vn_mps", "sd_ve_mps", "sd_vd_mps",
-                  "sd_roll_deg", "sd_pitch_deg", "sd_heading_deg"):
-            if d.get(k) is not None and (not k.startswith("sd_") or d[k] > 0):
-                t[k] = float(d[k])
-        t["vel_ned_mps"] = [float(d["vn_mps"]), float(d["ve_mps"]), float(d["vd_mps"])]
-        self.session.run["alignment"] = t
+        self.session.run["alignment"] = rep.as_given()
         self.session.changed("settings")
