@@ -46,19 +46,21 @@ class ExportState:
         return self.session.config().resolve(self.output.get("dir", "out"))
 
     def export_job(self, out_dir=None):
-        """A job writing the last result in the chosen formats; returns the paths."""
+        """A job writing the last result in the chosen formats (the project with the inputs it
+        was computed from); returns the paths."""
         from gino.errors import InputError
         result = self.session.result
         if result is None:
             raise InputError("there is no result to export yet: run the integration first")
         cfg = self.session.config()
         target = Path(out_dir) if out_dir is not None else cfg.resolve(cfg.output["dir"])
+        inputs = self.session.inputs
 
         def job(progress, should_stop):
             from gino.pipeline import write_outputs
             from gino.progress import report
             report(progress, 0.0, "writing outputs")
-            paths = write_outputs(result, cfg, target)
+            paths = write_outputs(result, cfg, target, inputs=inputs)
             report(progress, 1.0, "outputs written")
             return paths
         return job

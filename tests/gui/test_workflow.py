@@ -133,8 +133,11 @@ def test_export_every_format(qtbot, loaded, tmp_path):
     assert "<kml" in (out / "trajectory.kml").read_text(encoding="utf-8")
     assert "32632" in (out / "trajectory_utm.csv").read_text(encoding="utf-8")[:2000]
     from gino.project import load_project
-    assert len(load_project(out / "project.h5").result.trajectory) == len(
-        loaded.session.result.trajectory)
+    project = load_project(out / "project.h5")
+    assert len(project.result.trajectory) == len(loaded.session.result.trajectory)
+    # the project carries the inputs the result was computed from
+    assert loaded.session.inputs is not None and project.inputs is not None
+    np.testing.assert_array_equal(project.inputs.imu.time_s, loaded.session.inputs.imu.time_s)
     with open(tmp_path / "out" / "trajectory.csv", newline="") as f:
         rows = list(csv.reader(f))
     assert ",".join(rows[0]) == TRAJECTORY_HEADER
