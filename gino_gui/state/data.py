@@ -7,24 +7,34 @@ from pathlib import Path
 
 from .session import Session
 
-IMU_FORMATS = ("auto", "kfgins", "csv", "imr")
-GNSS_FORMATS = ("auto", "rtklib-pos", "kfgins", "csv", "nav")
+def schema_formats(table: str) -> tuple[str, ...]:
+    """The ``format`` values the run-file schema accepts in ``[table]``, ``auto`` first."""
+    from gino.runfile import SCHEMA
+    choices = SCHEMA[table]["format"].choices
+    return ("auto",) + tuple(c for c in choices if c != "auto")
+
+
+IMU_FORMATS = schema_formats("imu")
+GNSS_FORMATS = schema_formats("gnss")
+REFERENCE_FORMATS = schema_formats("reference")
+FORMATS = {"imu": IMU_FORMATS, "gnss": GNSS_FORMATS, "reference": REFERENCE_FORMATS}
 MAX_ANTENNAS = 3
 #: :func:`gino.io.detect.detect_format` answer -> run-file format, per kind of file.
 DETECTED = {
     "imu": {"kfgins-imu": "kfgins", "imr": "imr", "csv": "csv"},
     "gnss": {"rtklib-pos": "rtklib-pos", "kfgins-gnss": "kfgins", "kfgins-nav": "nav",
              "csv": "csv"},
-    "reference": {"kfgins-nav": "nav", "sbet": "sbet", "trajectory-csv": "trajectory-csv",
-                  "rtklib-pos": "rtklib-pos"},
+    "reference": {"kfgins-nav": "nav", "sbet": "sbet", "trajectory-csv": "trajectory-csv"},
 }
 
 
 def detect(path, kind: str) -> str:
     """The run-file format of ``path`` for a file of ``kind`` (imu, gnss, reference);
-    ``auto`` when the content says nothing the reader could not find out itself."""
+    ``auto`` when the content says nothing the reader could not find out itself, or names
+    a format the schema does not accept for that kind."""
     from gino.io.detect import detect_format
-    return DETECTED[kind].get(detect_format(path), "auto")
+    fmt = DETECTED[kind].get(detect_format(path), "auto")
+    return fmt if fmt in FORMATS[kind] else "auto"
 
 
 @dataclass
@@ -107,6 +117,13 @@ class DataState:
         else:
             self.session.run["reference"] = {"file": str(Path(path).resolve()), "format": fmt}
         self.session.changed("data-settings")
+
+    def set_reference_format(self, fmt: str) -> None:
+        """``[reference] format`` of the reference already chosen."""
+        ref = self.session.run.get("reference")
+        if ref is not None and ref.get("format") != fmt:
+            ref["format"] = fmt
+            self.session.changed("data-settings")
 
     def snapshot(self) -> dict:
         """The file tables of the run, to :meth:`restore` when reading the new files fails."""

@@ -15,7 +15,7 @@ from gino.grades import grade_names
 
 from .. import plots
 from ..dialogs import files, message
-from ..state.data import GNSS_FORMATS, IMU_FORMATS
+from ..state.data import GNSS_FORMATS, IMU_FORMATS, REFERENCE_FORMATS
 from . import Tab
 
 GRADES = grade_names()
@@ -95,6 +95,10 @@ class DataTab(Tab):
         self.ref_file = QLineEdit()
         self.ref_file.setReadOnly(True)
         self.ref_file.setPlaceholderText("no reference trajectory")
+        self.ref_format = QComboBox()
+        self.ref_format.addItems(REFERENCE_FORMATS)
+        self.ref_format.setToolTip("format of the reference trajectory")
+        self.ref_format.currentTextChanged.connect(self._ref_format_changed)
         self.ref_browse = QPushButton("Reference…")
         self.ref_browse.clicked.connect(lambda *_: self.choose_reference())
         self.reload = QPushButton("Read the files")
@@ -111,6 +115,7 @@ class DataTab(Tab):
         g.addLayout(b)
         r = QHBoxLayout()
         r.addWidget(self.ref_file, 1)
+        r.addWidget(self.ref_format)
         r.addWidget(self.ref_browse)
         g.addLayout(r)
 
@@ -252,6 +257,10 @@ class DataTab(Tab):
         if not self._updating:
             self.state.set_antenna(row, "format", fmt)
 
+    def _ref_format_changed(self, fmt: str) -> None:
+        if not self._updating:
+            self.state.set_reference_format(fmt)
+
     # -- view ------------------------------------------------------------------------------
     def refresh(self, topic: str) -> None:
         if topic in ("all", "data", "data-settings", "settings", "saved"):
@@ -288,6 +297,8 @@ class DataTab(Tab):
             self.gnss_add.setEnabled(len(ants) < 3)
             ref = self.session.run.get("reference")
             self.ref_file.setText("" if not ref else ref.get("file", ""))
+            self.ref_format.setCurrentText("auto" if not ref else ref.get("format", "auto"))
+            self.ref_format.setEnabled(bool(ref))
         finally:
             self._updating = False
 

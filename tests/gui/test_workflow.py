@@ -26,6 +26,21 @@ def test_open_run_shows_data_and_report(loaded):
     assert len(loaded.session.static_windows) == 2
 
 
+def test_reference_formats_are_the_run_file_schema_s(loaded):
+    from gino.runfile import SCHEMA
+    from gino_gui.state.data import DETECTED, FORMATS
+    data = loaded.tab_pages["data"]
+    offered = [data.ref_format.itemText(i) for i in range(data.ref_format.count())]
+    assert sorted(offered) == sorted(SCHEMA["reference"]["format"].choices)
+    assert data.ref_format.isEnabled() and data.ref_format.currentText() == "nav"
+    data.ref_format.setCurrentText("trajectory-csv")
+    assert loaded.session.run["reference"]["format"] == "trajectory-csv"
+    assert loaded.session.dirty
+    for kind in ("imu", "gnss", "reference"):
+        assert set(FORMATS[kind]) == set(SCHEMA[kind]["format"].choices)
+        assert set(DETECTED[kind].values()) <= set(FORMATS[kind])
+
+
 def test_lever_arm_edit_goes_into_the_run(loaded):
     data = loaded.tab_pages["data"]
     data.gnss_table.item(0, 5).setText("-1.5")
