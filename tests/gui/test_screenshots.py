@@ -1,6 +1,8 @@
 """A screenshot of every tab after a short session, for people to look at.
 
-Written to ``$GINO_SCREENSHOTS`` when set, else to ``docs/screenshots/`` of the repository.
+Written to ``tests/screenshots/`` (ignored by git); set ``GINO_SCREENSHOTS`` to another
+folder (relative to the repository), e.g. ``GINO_SCREENSHOTS=docs/screenshots`` to refresh
+the ones the documentation shows.
 """
 
 import os
@@ -12,7 +14,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def _folder() -> Path:
-    folder = Path(os.environ.get("GINO_SCREENSHOTS") or ROOT / "docs" / "screenshots")
+    folder = ROOT / (os.environ.get("GINO_SCREENSHOTS") or "tests/screenshots")
     folder.mkdir(parents=True, exist_ok=True)
     return folder
 
