@@ -33,7 +33,8 @@ from ..earth import C_en, C_ne, ecef_to_llh, llh_to_ecef
 from ..errors import AlignmentError, InputError
 from ..rotation import rotation_to_rpy, rpy_to_dcm, skew
 from ..units import DEG
-from .position import antenna_pos_e_at, antenna_velocity_n, imu_velocity_at
+from .position import (MAX_INTERPOLATION_GAP_S, MAX_LINEAR_GAP_S, antenna_pos_e_at,
+                       antenna_velocity_n, imu_velocity_at)
 from .report import AlignmentReport, make_report
 from .wahba import davenport_quat, mean_rotation, rpy_covariance, sensitivity
 from .windows import given_window
@@ -220,6 +221,15 @@ STATIC_SPEED_MPS = 0.1
 SHORT_BASELINE_M = 0.5
 
 
+def _missing_antennas(gnss, t_s) -> str:
+    """Why no epoch has every antenna: the antennas that cannot be placed at any of ``t_s``."""
+    names = [g.name for g in gnss if not antenna_pos_e_at(g, t_s)[1].any()]
+    return (f"no epoch where all antennas have a solution (none usable for "
+            f"{', '.join(names) or 'all of them at once'}; a moving antenna is interpolated "
+            f"across at most {MAX_INTERPOLATION_GAP_S:g} s with the file's velocities, "
+            f"{MAX_LINEAR_GAP_S:g} s without)")
+
+
 def antennas_alignment(inputs, cfg: dict) -> AlignmentReport:
     """``method = "antennas"``: the three-antenna attitude at the first usable IMU epoch.
 
@@ -247,8 +257,8 @@ def antennas_alignment(inputs, cfg: dict) -> AlignmentReport:
     cand = np.unique(t_imu[np.clip(np.searchsorted(t_imu, t_ant), 0, t_imu.size - 1)])
     att = three_antenna_attitude(gnss, cand, antenna_v=cfg.get("antenna_b"), C_bv=C_bv)
     if not att.used.any():
-        reason = ("no epoch where all antennas have a solution" if not att.available.any()
-                  else "every epoch failed the rigid-geometry test (check the lever arms)")
+        reason = ("every epoch failed the rigid-geometry test (check the lever arms)"
+                  if att.available.any() else _missing_antennas(gnss, cand))
         raise AlignmentError(f"antennas alignment in [{window[0]:.3f}, {window[1]:.3f}] s: "
                              f"{reason}")
     k = int(np.argmax(att.used))

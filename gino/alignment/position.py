@@ -12,6 +12,11 @@ from ..types import GnssData
 #: velocities (cubic Hermite, exact for constant acceleration) and without (linear).
 MAX_INTERPOLATION_GAP_S = 1.5
 MAX_LINEAR_GAP_S = 0.3
+#: An antenna standing still is interpolated linearly across gaps up to this long (s): two
+#: solutions that agree within :data:`STILL_FACTOR` sigmas bracket no motion worth a
+#: curve, whatever the receiver rate and whether or not the file has velocities.
+MAX_STILL_GAP_S = 10.0
+STILL_FACTOR = 3.0
 
 
 def antenna_pos_e_at(gnss: GnssData, t_s: np.ndarray,
@@ -21,8 +26,11 @@ def antenna_pos_e_at(gnss: GnssData, t_s: np.ndarray,
     With velocities in the file the track is interpolated by a cubic Hermite polynomial
     (positions and velocities at both ends), otherwise linearly.  An epoch is valid when it
     lies between two solutions at most ``max_gap_s`` apart (default
-    :data:`MAX_INTERPOLATION_GAP_S` or :data:`MAX_LINEAR_GAP_S`) or coincides with one within
-    1 ms.
+    :data:`MAX_INTERPOLATION_GAP_S` or :data:`MAX_LINEAR_GAP_S`), or between two solutions
+    at most :data:`MAX_STILL_GAP_S` apart that show the antenna still (their distance within
+    :data:`STILL_FACTOR` sigmas of their difference, interpolated linearly: a parked
+    vehicle's antennas at offset 1 Hz epochs without velocities), or coincides with a
+    solution within 1 ms.
     """
     t_s = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
     tg = gnss.time_s
@@ -45,8 +53,14 @@ def antenna_pos_e_at(gnss: GnssData, t_s: np.ndarray,
                + h11 * h[:, None] * v_e[i])
     else:
         out = pos[i - 1] + a * (pos[i] - pos[i - 1])
+    step = np.linalg.norm(pos[i] - pos[i - 1], axis=1)
+    sd_step = np.sqrt(np.sum(gnss.sd_ned_m[i - 1] ** 2 + gnss.sd_ned_m[i] ** 2, axis=1))
+    still = (h <= MAX_STILL_GAP_S) & (step <= STILL_FACTOR * sd_step)
+    out = np.where((still & (h > max_gap_s))[:, None],
+                   pos[i - 1] + a * (pos[i] - pos[i - 1]), out)
     inside = (t_s >= t0 - 1e-3) & (t_s <= t1 + 1e-3)
-    ok = inside & ((h <= max_gap_s) | (np.abs(t_s - t0) < 1e-3) | (np.abs(t_s - t1) < 1e-3))
+    ok = inside & ((h <= max_gap_s) | still | (np.abs(t_s - t0) < 1e-3)
+                   | (np.abs(t_s - t1) < 1e-3))
     return out, ok
 
 
