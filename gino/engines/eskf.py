@@ -42,7 +42,7 @@ from ..result import InnovationSeries, Outlier, Result
 from ..types import Q_FIX, Trajectory
 from . import eskf_measurements as meas
 from .eskf_kernels import ecef_to_navigation, forward_chunk, ned_difference, sigma9
-from .eskf_smoother import rts, smooth_epochs
+from .eskf_smoother import node_sigmas, rts, smooth_epochs
 
 NAME = "eskf"
 
@@ -65,8 +65,10 @@ NHC_SD_MPS = 0.1
 OUTLIER_ALPHA = 1e-4
 #: Consecutive rejections of one observation type after which the next is accepted.
 MAX_REJECT = 10
-#: IMU epochs per compiled call (progress and cancel granularity).
-CHUNK = 100_000
+#: IMU epochs per compiled call of the forward pass and the output conversion, and nodes
+#: per call of the smoother: the progress and cancel granularity (a few tens of ms each).
+CHUNK = 20_000
+NODE_CHUNK = 500
 #: Heading sigma used when the alignment could not determine the heading (rad).
 UNKNOWN_HEADING_SD = math.pi / 2
 #: Defaults of the time-correlated part of the GNSS position error: RTK residuals of
@@ -220,13 +222,16 @@ def consider_variance(inputs, opts) -> np.ndarray:
     return out
 
 
-def _to_trajectory(time_s, r_e, v_e, q_eb, sig, name, consider) -> Trajectory:
+def _to_trajectory(time_s, r_e, v_e, q_eb, sig, name, consider, should_stop) -> Trajectory:
     n = time_s.size
-    llh, vel_n, q_nb = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 4))
-    ecef_to_navigation(r_e, v_e, q_eb, llh, vel_n, q_nb)
-    sig = np.sqrt(sig ** 2 + consider)
-    return Trajectory(time_s, llh, vel_n, q_nb, sd_ned_m=sig[:, 0:3],
-                      sd_vel_ned_mps=sig[:, 3:6], sd_rpy_rad=sig[:, 6:9], name=name)
+    llh, vel_n, q_nb, sd = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 9))
+    for a in range(0, n, CHUNK):
+        check_stop(should_stop)
+        b = min(n, a + CHUNK)
+        ecef_to_navigation(r_e[a:b], v_e[a:b], q_eb[a:b], sig[a:b], consider, llh[a:b],
+                           vel_n[a:b], q_nb[a:b], sd[a:b])
+    return Trajectory(time_s, llh, vel_n, q_nb, sd_ned_m=sd[:, 0:3],
+                      sd_vel_ned_mps=sd[:, 3:6], sd_rpy_rad=sd[:, 6:9], name=name)
 
 
 def _innovations(sched, inn_val, inn_sd, inn_ok, used) -> dict:
@@ -330,7 +335,8 @@ def run(inputs, initial, processing: dict, progress=None, should_stop=None) -> R
     t_forward = time.perf_counter() - t_start
     used = inn_k >= 0
     consider = consider_variance(inputs, opts)
-    forward = _to_trajectory(t, out_r, out_v, out_q, out_sig, "eskf forward", consider)
+    forward = _to_trajectory(t, out_r, out_v, out_q, out_sig, "eskf forward", consider,
+                             should_stop)
 
     series = {}
     summary = dict(states=nx, n_nodes=n_nodes, forward_time_s=round(t_forward, 3),
@@ -340,15 +346,21 @@ def run(inputs, initial, processing: dict, progress=None, should_stop=None) -> R
     if opts["smoother"]:
         check_stop(should_stop)
         report(progress, weight_fwd, "smoother")
-        dxs, Ps = rts(node_Ppred, node_Ppost, node_Phi, node_delta, n_nodes, scale)
+        dxs, Ps = rts(node_Ppred, node_Ppost, node_Phi, node_delta, n_nodes, scale,
+                      NODE_CHUNK, should_stop)
+        sig_nodes = node_sigmas(Ps, out_r, node_k, n_nodes)
         sm_r = np.empty((n, 3))
         sm_v = np.empty((n, 3))
         sm_q = np.empty((n, 4))
         sm_sig = np.empty((n, 9))
         sm_err = np.empty((n, 12))
-        smooth_epochs(t, dtheta, dvel, out_r, out_v, out_q, node_k, node_err, node_delta,
-                      dxs, Ps, n_nodes, sm_r, sm_v, sm_q, sm_sig, sm_err)
-        trajectory = _to_trajectory(t, sm_r, sm_v, sm_q, sm_sig, "eskf smoothed", consider)
+        for j0 in range(0, n_nodes, NODE_CHUNK):
+            check_stop(should_stop)
+            smooth_epochs(j0, min(n_nodes, j0 + NODE_CHUNK), t, dtheta, dvel, out_r, out_v,
+                          out_q, node_k, node_err, node_delta, dxs, sig_nodes, n_nodes, sm_r,
+                          sm_v, sm_q, sm_sig, sm_err)
+        trajectory = _to_trajectory(t, sm_r, sm_v, sm_q, sm_sig, "eskf smoothed", consider,
+                                    should_stop)
         separation = np.empty((n, 3))
         ned_difference(trajectory.llh, out_r, sm_r, separation)
         series["separation_ned_m"] = separation

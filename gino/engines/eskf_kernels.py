@@ -2,7 +2,7 @@
 
 One call of :func:`forward_chunk` advances the filter over IMU epochs ``[k0, k1)``; the
 caller loops over chunks so that progress can be reported and a cancel honoured.  All
-state lives in arrays owned by :class:`ForwardState`, so a chunk boundary changes nothing.
+state lives in arrays the caller owns, so a chunk boundary changes nothing.
 
 Per IMU epoch: the nominal state (ECEF position, velocity, ``q_eb``) is advanced by the
 mechanization kernel of :mod:`gino.mechanization` with the increments corrected for the
@@ -219,11 +219,19 @@ def forward_chunk(k0, k1, t, dtheta, dvel, nav, err, prev, P, Phi_chain, blk, is
         out_sig[k, :] = sig_now
 
 
-@numba.njit(cache=True, parallel=True)
-def ecef_to_navigation(r_e, v_e, q_eb, llh, vel_n, q_nb):
-    """Geodetic position, NED velocity and ``q_nb`` of every epoch, in place."""
+@numba.njit(cache=True)
+def ecef_to_navigation(r_e, v_e, q_eb, sig, consider, llh, vel_n, q_nb, sd):
+    """Geodetic position, NED velocity, ``q_nb`` and sigma of every epoch, in place.
+
+    ``sd = sqrt(sig^2 + consider)``: the filter's sigma (n, 9) with the variance (9,) of
+    the errors it does not estimate added.  Serial: the caller converts in chunks (for
+    cancel), and numba's thread pool costs more than it gains on chunks of this size on a
+    loaded two-core machine.
+    """
     for k in numba.prange(r_e.shape[0]):
         llh[k], vel_n[k], q_nb[k] = navigation_state_kernel(r_e[k], v_e[k], q_eb[k], 0.0)
+        for i in range(9):
+            sd[k, i] = math.sqrt(sig[k, i] * sig[k, i] + consider[i])
 
 
 @numba.njit(cache=True)

@@ -34,10 +34,14 @@ from .eskf_model import ATT, BA, BG, POS, SA, SG, VEL
 
 
 @numba.njit(cache=True)
-def rts(node_Ppred, node_Ppost, node_Phi, node_delta, n_nodes, scale):
-    """Smoothed error ``dx`` (N, nx) and covariance (N, nx, nx) at the nodes.
+def rts_range(node_Ppred, node_Ppost, node_Phi, node_delta, j_lo, j_hi, scale, x_next,
+              P_next, dxs, Ps):
+    """Backward RTS steps over the nodes ``j_hi - 1`` down to ``j_lo``, in place.
 
-    The steps of :func:`gino.estimation.kalman.rts_step` run on the error state divided by
+    ``x_next``/``P_next`` hold the smoothed (scaled) error and covariance at node
+    ``j_hi`` on entry and at ``j_lo`` on return, so successive ranges continue the
+    recursion (the caller starts from the last node, where smoothed = filtered).  The
+    steps of :func:`gino.estimation.kalman.rts_step` run on the error state divided by
     ``scale`` (nx,) (its initial sigma), so that the solves with the predicted covariance
     see a matrix of unit diagonal order instead of one spanning 20 decades.
     """
@@ -45,20 +49,36 @@ def rts(node_Ppred, node_Ppost, node_Phi, node_delta, n_nodes, scale):
     d = 1.0 / scale
     D = np.outer(d, d)
     Phi_scale = np.outer(d, scale)
-    dxs = np.zeros((n_nodes, nx))
-    Ps = np.empty((n_nodes, nx, nx))
-    Ps[n_nodes - 1] = node_Ppost[n_nodes - 1]
-    x_next = np.zeros(nx)
-    P_next = node_Ppost[n_nodes - 1] * D
     x_f = np.zeros(nx)
-    for j in range(n_nodes - 2, -1, -1):
+    for j in range(j_hi - 1, j_lo - 1, -1):
         x_s, P_s, _ = rts_step(x_f, node_Ppost[j] * D, -node_delta[j + 1] * d,
                                node_Ppred[j + 1] * D, x_next, P_next,
                                node_Phi[j + 1] * Phi_scale)
         dxs[j] = x_s * scale
         Ps[j] = P_s / D
-        x_next = x_s
-        P_next = P_s
+        x_next[:] = x_s
+        P_next[:, :] = P_s
+
+
+def rts(node_Ppred, node_Ppost, node_Phi, node_delta, n_nodes, scale, chunk=None,
+        should_stop=None):
+    """Smoothed error ``dx`` (N, nx) and covariance (N, nx, nx) at the nodes.
+
+    Runs :func:`rts_range` over ``chunk`` nodes at a time (all at once when None) and
+    calls ``should_stop`` (:func:`gino.progress.check_stop`) between them.
+    """
+    from ..progress import check_stop
+    nx = node_Ppost.shape[1]
+    dxs = np.zeros((n_nodes, nx))
+    Ps = np.empty((n_nodes, nx, nx))
+    Ps[n_nodes - 1] = node_Ppost[n_nodes - 1]
+    x_next = np.zeros(nx)
+    P_next = node_Ppost[n_nodes - 1] / np.outer(scale, scale)
+    step = chunk or n_nodes
+    for j_hi in range(n_nodes - 1, 0, -step):
+        check_stop(should_stop)
+        rts_range(node_Ppred, node_Ppost, node_Phi, node_delta, max(0, j_hi - step), j_hi,
+                  scale, x_next, P_next, dxs, Ps)
     return dxs, Ps
 
 
@@ -158,15 +178,23 @@ def _smooth_interval(j, t, dtheta, dvel, out_r, out_v, out_q, node_k, node_err, 
 
 
 @numba.njit(cache=True, parallel=True)
-def smooth_epochs(t, dtheta, dvel, out_r, out_v, out_q, node_k, node_err, node_delta,
-                  dxs, Ps, n_nodes, sm_r, sm_v, sm_q, sm_sig, sm_err):
-    """Smoothed nominal, sigma and IMU errors at every epoch from the node solution.
+def node_sigmas(Ps, out_r, node_k, n_nodes):
+    """1-sigma (n_nodes, 9) NED position, velocity and attitude at every node."""
+    sig_nodes = np.empty((n_nodes, 9))
+    for j in numba.prange(n_nodes):
+        s = sigma9(Ps[j], out_r[node_k[j]])
+        for i in range(9):
+            sig_nodes[j, i] = s[i]
+    return sig_nodes
+
+
+@numba.njit(cache=True, parallel=True)
+def smooth_epochs(j0, j1, t, dtheta, dvel, out_r, out_v, out_q, node_k, node_err, node_delta,
+                  dxs, sig_nodes, n_nodes, sm_r, sm_v, sm_q, sm_sig, sm_err):
+    """Smoothed nominal, sigma and IMU errors at the epochs of node intervals ``[j0, j1)``.
 
     Each node interval writes its own epochs, so the intervals run in parallel.
     """
-    sig_nodes = np.empty((n_nodes, 9))
-    for j in numba.prange(n_nodes):
-        sig_nodes[j] = sigma9(Ps[j], out_r[node_k[j]])
-    for j in numba.prange(n_nodes):
+    for j in numba.prange(j0, j1):
         _smooth_interval(j, t, dtheta, dvel, out_r, out_v, out_q, node_k, node_err,
                          node_delta, dxs, sig_nodes, n_nodes, sm_r, sm_v, sm_q, sm_sig, sm_err)

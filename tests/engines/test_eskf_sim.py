@@ -219,3 +219,68 @@ def test_an_initial_state_between_imu_epochs_is_carried_to_the_next_one():
     assert np.abs(ned_error(a.trajectory.llh[:1], b.trajectory.llh[:1])).max() < 5e-3
     with pytest.raises(Exception, match="before the IMU record"):
         eskf.run(inputs, replace(exact, time_s=tr.time_s[0] - 10.0), {"states": 15})
+
+
+def test_run_file_default_is_21_states():
+    from gino.runfile import parse_run
+    run = parse_run({"imu": {"file": "imu.txt"}, "gnss": [{"file": "gnss.pos"}]})
+    assert run.processing["states"] == 21
+    sim = _sim("tactical", 1)
+    res = eskf.run(_inputs(sim), _initial(sim), {"smoother": False})
+    assert res.summary["states"] == 21 and "accel_scale" in res.series
+
+
+def _z(traj, sim, sel):
+    e, _ = _errors(traj, sim)
+    tr = sim.truth.select(slice(0, len(traj)))
+    d_att = (traj.rpy_rad - tr.rpy_rad + np.pi) % (2 * np.pi) - np.pi
+    return np.sqrt(np.mean((np.hstack([e / traj.sd_ned_m, d_att / traj.sd_rpy_rad])[sel]) ** 2,
+                           axis=0))
+
+
+def test_sigma_covers_misalignment_and_correlated_gnss_errors():
+    """The simulator's default GNSS (half of the error correlated over 120 s) and the
+    tactical grade's axis misalignment: without their consider variance the smoothed
+    down and roll error/sigma were 3.5 and 10 on the sample run."""
+    sim = _sim("tactical", 20260614, 400.0, antennas=3)
+    res = eskf.run(_inputs(sim), _initial(sim), {"smoother": True})
+    moving = slice(int(120 * 100), None)
+    for traj in (res.forward, res.trajectory):
+        z = _z(traj, sim, moving)
+        assert np.all((z[[0, 1, 2, 5]] > 0.5) & (z[[0, 1, 2, 5]] < 2.0)), z
+        # roll and pitch errors are one constant draw of the misalignment per run
+        assert np.all(z[3:5] < 2.0), z
+    white = eskf.run(_inputs(sim), _initial(sim),
+                     {"smoother": True, "gnss_corr_fraction": 0.0})
+    assert np.all(white.trajectory.sd_ned_m < res.trajectory.sd_ned_m)
+    assert_allclose(white.trajectory.llh, res.trajectory.llh, rtol=0, atol=1e-12)
+
+
+def test_cancel_is_honoured_inside_the_forward_pass_and_the_smoother(monkeypatch):
+    from gino.errors import Cancelled
+    monkeypatch.setattr(eskf, "CHUNK", 2_000)
+    monkeypatch.setattr(eskf, "NODE_CHUNK", 20)
+    sim = _sim("tactical", 1)
+    phases = []
+
+    def polled(progress_log):
+        def should_stop():
+            phases.append(progress_log[-1] if progress_log else "")
+            return False
+        return should_stop
+
+    log = []
+    eskf.run(_inputs(sim), _initial(sim), {"smoother": True},
+             progress=lambda f, msg: log.append(msg), should_stop=polled(log))
+    n = len(sim.imu)
+    assert phases.count("forward filter") >= n // 2_000
+    assert phases.count("smoother") >= 300 // 20
+    for stop_at in (5, len(phases) - 3):
+        calls = []
+
+        def should_stop():
+            calls.append(1)
+            return len(calls) >= stop_at
+        with pytest.raises(Cancelled):
+            eskf.run(_inputs(sim), _initial(sim), {"smoother": True}, should_stop=should_stop)
+        assert len(calls) == stop_at
