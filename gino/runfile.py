@@ -5,7 +5,8 @@ driven by the tables of allowed keys below (:data:`SCHEMA`, :data:`ALIGNMENT_KEY
 :data:`PROCESSING_KEYS`); an error names the key (``gnss[2].lever_arm_m: expected 3 numbers,
 got 2``; ``[[gnss]]`` tables are counted from 1) and an unknown key suggests the closest valid
 one.  Sub-tables owned by other areas (``[imu.errors]``, ``[imu.calibration]``, ``[imu.bias]``,
-``[imu.denoise]``) are accepted as plain tables here and validated by their users.
+``[imu.denoise]``) are plain tables in the schema: the last three are checked at load time
+by :func:`gino.preprocess.validate_imu_tables`, ``[imu.errors]`` by its user.
 
 To add a key, add one :class:`Key` line to the right table.
 """
@@ -551,6 +552,11 @@ def validate(data: dict) -> dict:
             out[name] = check(data[name])
         elif name not in _OPTIONAL_SECTIONS:
             out[name] = check({})
+    # the preprocess area owns these tables' keys; checked here so that a bad key is
+    # reported when the run is loaded, not when it is processed (lazy: preprocess imports
+    # this module)
+    from .preprocess import validate_imu_tables
+    validate_imu_tables(out["imu"])
     return out
 
 

@@ -76,10 +76,27 @@ def test_bad_values_are_named(table, message):
 
 
 def test_free_subtables_of_other_areas_are_kept():
-    text = BASE + "\n[imu.errors]\ngyro_bias_deg_h = 1.5\n[imu.denoise]\nmethod = 'fir'\n"
+    text = (BASE + "\n[imu.errors]\ngyro_bias_deg_h = 1.5\n[imu.denoise]\nmethod = 'fir'\n"
+            "cutoff_hz = 10.0\n")
     run = parse_run(text)
     assert run.imu["errors"] == {"gyro_bias_deg_h": 1.5}
-    assert run.imu["denoise"] == {"method": "fir"}
+    assert run.imu["denoise"] == {"method": "fir", "cutoff_hz": 10.0}
+
+
+@pytest.mark.parametrize("table, message", [
+    ("[imu.denoise]\nmethod = 'wavelet'\nlevel = 0\n",
+     r"imu\.denoise\.level: expected an integer 1\.\.10, got 0"),
+    ("[imu.denoise]\nmethod = 'fir'\n", r"imu\.denoise\.cutoff_hz: expected a frequency > 0"),
+    ("[imu.denoise]\nmetod = 'fir'\n", r"imu\.denoise\.metod: unknown key"),
+    ("[imu.bias]\nmax_degree = -1\n", r"imu\.bias\.max_degree"),
+    ("[imu.calibration]\nbogus = 1\n", r"imu\.calibration\.bogus"),
+])
+def test_preprocess_tables_are_checked_when_the_run_is_loaded(tmp_path, table, message):
+    with pytest.raises(RunFileError, match=message):
+        parse_run(BASE + "\n" + table)
+    (tmp_path / "run.toml").write_text(BASE + "\n" + table)
+    with pytest.raises(RunFileError, match=r"run\.toml: " + message):
+        load_run(tmp_path / "run.toml")
 
 
 def test_given_alignment_keys():
