@@ -234,8 +234,9 @@ def antennas_alignment(inputs, cfg: dict) -> AlignmentReport:
     """``method = "antennas"``: the three-antenna attitude at the first usable IMU epoch.
 
     The state is at the first IMU epoch of the window (``[alignment] start_s/end_s``, default
-    the whole record) where every antenna has a solution (interpolated) that passes the
-    rigid-geometry test.  While the vehicle stands still from there on (GNSS speed below
+    the whole record) next to a solution of the first antenna (of any antenna when the
+    first has none in the window) where every antenna has a solution (interpolated) that
+    passes the rigid-geometry test.  While the vehicle stands still from there on (GNSS speed below
     :data:`STATIC_SPEED_MPS`), those epochs are averaged (:func:`.wahba.mean_rotation`); the
     position sigma is not reduced, GNSS errors being correlated in time.  ``antenna_b``
     gives the antennas' vehicle-frame coordinates and
@@ -248,12 +249,16 @@ def antennas_alignment(inputs, cfg: dict) -> AlignmentReport:
             if "vehicle_to_body_rpy_deg" in cfg else None)
     gnss = inputs.gnss
     t_imu = imu.time_s[(imu.time_s >= window[0]) & (imu.time_s <= window[1])]
-    t_ant = gnss[0].time_s if len(gnss) else np.zeros(0)
-    t_ant = t_ant[(t_ant >= window[0]) & (t_ant <= window[1])]
+    # candidate epochs: the IMU epochs next to the first antenna's solutions, or to any
+    # antenna's when the first has none in a short window
+    t_all = [g.time_s for g in gnss] or [np.zeros(0)]
+    t_ant = t_all[0][(t_all[0] >= window[0]) & (t_all[0] <= window[1])]
+    if t_ant.size == 0:
+        t_all = np.concatenate(t_all)
+        t_ant = t_all[(t_all >= window[0]) & (t_all <= window[1])]
     if t_imu.size == 0 or t_ant.size == 0:
         raise AlignmentError(f"antennas alignment: no IMU and GNSS data in the window "
                              f"[{window[0]:.3f}, {window[1]:.3f}] s")
-    # candidate epochs: the IMU epochs next to the first antenna's solutions
     cand = np.unique(t_imu[np.clip(np.searchsorted(t_imu, t_ant), 0, t_imu.size - 1)])
     att = three_antenna_attitude(gnss, cand, antenna_v=cfg.get("antenna_b"), C_bv=C_bv)
     if not att.used.any():

@@ -68,3 +68,12 @@ def test_an_antenna_that_cannot_be_placed_is_named(parked_then_driving):
                                         r"interpolated across at most 1.5 s"):
         align(dataclasses.replace(inputs, gnss=gnss),
               SimpleNamespace(alignment=cfg, processing={}))
+
+
+def test_a_window_between_two_epochs_of_the_first_antenna_uses_the_others(parked_then_driving):
+    sim, inputs = parked_then_driving
+    t0 = float(sim.imu.time_s[0])
+    # antennas 2 and 3 report at 5.2 and 5.45 s, antenna 1 at 5 and 6 s
+    cfg = {"method": "antennas", "start_s": t0 + 5.1, "end_s": t0 + 5.5}
+    rep = align(inputs, SimpleNamespace(alignment=cfg, processing={}))
+    assert rep.initial.time_s == pytest.approx(t0 + 5.2)
