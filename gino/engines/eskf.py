@@ -224,14 +224,15 @@ def consider_variance(inputs, opts) -> np.ndarray:
 
 def _to_trajectory(time_s, r_e, v_e, q_eb, sig, name, consider, should_stop) -> Trajectory:
     n = time_s.size
-    llh, vel_n, q_nb, sd = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 9))
+    llh, vel_n, q_nb = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 4))
+    sd = [np.empty((n, 3)) for _ in range(3)]
     for a in range(0, n, CHUNK):
         check_stop(should_stop)
         b = min(n, a + CHUNK)
         ecef_to_navigation(r_e[a:b], v_e[a:b], q_eb[a:b], sig[a:b], consider, llh[a:b],
-                           vel_n[a:b], q_nb[a:b], sd[a:b])
-    return Trajectory(time_s, llh, vel_n, q_nb, sd_ned_m=sd[:, 0:3],
-                      sd_vel_ned_mps=sd[:, 3:6], sd_rpy_rad=sd[:, 6:9], name=name)
+                           vel_n[a:b], q_nb[a:b], *(s[a:b] for s in sd))
+    return Trajectory(time_s, llh, vel_n, q_nb, sd_ned_m=sd[0], sd_vel_ned_mps=sd[1],
+                      sd_rpy_rad=sd[2], name=name)
 
 
 def _innovations(sched, inn_val, inn_sd, inn_ok, used) -> dict:

@@ -220,18 +220,21 @@ def forward_chunk(k0, k1, t, dtheta, dvel, nav, err, prev, P, Phi_chain, blk, is
 
 
 @numba.njit(cache=True)
-def ecef_to_navigation(r_e, v_e, q_eb, sig, consider, llh, vel_n, q_nb, sd):
-    """Geodetic position, NED velocity, ``q_nb`` and sigma of every epoch, in place.
+def ecef_to_navigation(r_e, v_e, q_eb, sig, consider, llh, vel_n, q_nb, sd_pos, sd_vel, sd_att):
+    """Geodetic position, NED velocity, ``q_nb`` and sigmas of every epoch, in place.
 
-    ``sd = sqrt(sig^2 + consider)``: the filter's sigma (n, 9) with the variance (9,) of
-    the errors it does not estimate added.  Serial: the caller converts in chunks (for
+    The sigmas (each (n, 3), separate so that they are contiguous) are
+    ``sqrt(sig^2 + consider)``: the filter's sigma (n, 9) with the variance (9,) of the
+    errors it does not estimate added.  Serial: the caller converts in chunks (for
     cancel), and numba's thread pool costs more than it gains on chunks of this size on a
     loaded two-core machine.
     """
-    for k in numba.prange(r_e.shape[0]):
+    for k in range(r_e.shape[0]):
         llh[k], vel_n[k], q_nb[k] = navigation_state_kernel(r_e[k], v_e[k], q_eb[k], 0.0)
-        for i in range(9):
-            sd[k, i] = math.sqrt(sig[k, i] * sig[k, i] + consider[i])
+        for i in range(3):
+            sd_pos[k, i] = math.sqrt(sig[k, i] * sig[k, i] + consider[i])
+            sd_vel[k, i] = math.sqrt(sig[k, 3 + i] * sig[k, 3 + i] + consider[3 + i])
+            sd_att[k, i] = math.sqrt(sig[k, 6 + i] * sig[k, 6 + i] + consider[6 + i])
 
 
 @numba.njit(cache=True)

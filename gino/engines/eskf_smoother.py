@@ -177,24 +177,25 @@ def _smooth_interval(j, t, dtheta, dvel, out_r, out_v, out_q, node_k, node_err, 
                 sm_err[k, 6 + i] = err[6 + i] + (e[SG + i] if nx > 15 else 0.0)
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True)
 def node_sigmas(Ps, out_r, node_k, n_nodes):
     """1-sigma (n_nodes, 9) NED position, velocity and attitude at every node."""
     sig_nodes = np.empty((n_nodes, 9))
-    for j in numba.prange(n_nodes):
+    for j in range(n_nodes):
         s = sigma9(Ps[j], out_r[node_k[j]])
         for i in range(9):
             sig_nodes[j, i] = s[i]
     return sig_nodes
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True)
 def smooth_epochs(j0, j1, t, dtheta, dvel, out_r, out_v, out_q, node_k, node_err, node_delta,
                   dxs, sig_nodes, n_nodes, sm_r, sm_v, sm_q, sm_sig, sm_err):
     """Smoothed nominal, sigma and IMU errors at the epochs of node intervals ``[j0, j1)``.
 
-    Each node interval writes its own epochs, so the intervals run in parallel.
+    Serial: numba's thread pool made this slower (1.5 s against 0.9 s on the peer hour)
+    on the loaded two-core machine.
     """
-    for j in numba.prange(j0, j1):
+    for j in range(j0, j1):
         _smooth_interval(j, t, dtheta, dvel, out_r, out_v, out_q, node_k, node_err,
                          node_delta, dxs, sig_nodes, n_nodes, sm_r, sm_v, sm_q, sm_sig, sm_err)
