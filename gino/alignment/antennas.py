@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial.transform import Rotation
-from scipy.stats import chi2
+from scipy.special import chdtri
 
 from ..earth import C_en, C_ne, ecef_to_llh, llh_to_ecef
 from ..errors import AlignmentError, InputError
@@ -177,7 +177,7 @@ def three_antenna_attitude(gnss_list, time_s=None, antenna_v=None, C_bv=None,
     resid = s - fit
     chi = np.einsum("nja,nja,jna->n", resid, resid, 1.0 / var)
     dof = 3 * m - 6
-    limit = chi2.ppf(1.0 - alpha, dof) if dof > 0 else np.inf
+    limit = chdtri(dof, alpha) if dof > 0 else np.inf   # upper-tail chi-square quantile
     failed = ok & (chi > limit)
     bad = np.full(n, -1, np.int64)
     if failed.any():

@@ -22,12 +22,12 @@ import math
 
 import numba
 import numpy as np
-from scipy.stats import norm
+from scipy.special import ndtri
 
 
 def critical_value(alpha: float) -> float:
     """Two-sided critical value of a standard normal test at significance ``alpha``."""
-    return float(norm.isf(0.5 * alpha))
+    return float(-ndtri(0.5 * alpha))
 
 
 @numba.njit(cache=True)

@@ -22,7 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
+from scipy.special import chdtri
 from scipy.optimize import nnls
 
 from ..errors import InputError
@@ -86,8 +86,8 @@ def allan_deviation(rate: np.ndarray, dt_s: float, points_per_decade: int = 10,
     edf = (3.0 * (n - 1) / (2.0 * ms) - 2.0 * (n - 2) / n) * 4.0 * ms ** 2 / (4.0 * ms ** 2 + 5.0)
     edf = np.maximum(edf, 1.0)
     a = 0.5 * (1.0 - confidence)
-    lo = np.sqrt(avar * edf[:, None] / stats.chi2.ppf(1.0 - a, edf)[:, None])
-    hi = np.sqrt(avar * edf[:, None] / stats.chi2.ppf(a, edf)[:, None])
+    lo = np.sqrt(avar * edf[:, None] / chdtri(edf, a)[:, None])
+    hi = np.sqrt(avar * edf[:, None] / chdtri(edf, 1.0 - a)[:, None])
     return AllanDeviation(ms * dt_s, np.sqrt(avar), lo, hi, edf, confidence)
 
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy import stats
+from scipy.special import fdtrc
 
 from ..errors import InputError, RunFileError
 from ..types import ImuData
@@ -120,7 +120,7 @@ def fit_polynomial(x, y, max_degree: int = 3, test: str = "f-test", alpha: float
             if rss1 <= 0 or dof <= 0:
                 break
             f = (rss0 - rss1) / (rss1 / dof)
-            if stats.f.sf(f, 1, dof) >= alpha:
+            if fdtrc(1, dof, f) >= alpha:   # F-test p-value
                 break
             best = d
     coeffs, rss = fits[best]

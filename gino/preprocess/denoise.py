@@ -19,7 +19,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import pywt
-from scipy import signal
 
 from ..errors import InputError, RunFileError
 from ..types import ImuData
@@ -42,6 +41,7 @@ def spectrum(x: np.ndarray, rate_hz: float, segment_s: float = 4.0) -> tuple[np.
     psd : (m,) or (m, k) float64
         In the unit of ``x`` squared per Hz.
     """
+    from scipy import signal   # lazily: scipy.signal pulls in scipy.stats (0.5 s at start-up)
     a = np.asarray(x, dtype=np.float64)
     if rate_hz <= 0.0:
         raise InputError(f"spectrum: rate_hz must be > 0, got {rate_hz}")
@@ -95,6 +95,7 @@ def design_lowpass(cutoff_hz: float, rate_hz: float, transition_hz: float | None
     attenuation_db : float
         Stop-band attenuation of one pass (dB); the zero-phase filter doubles it.
     """
+    from scipy import signal   # lazily: scipy.signal pulls in scipy.stats (0.5 s at start-up)
     nyq = 0.5 * rate_hz
     if not 0.0 < cutoff_hz < nyq:
         raise InputError(f"FIR cut-off must be between 0 and the Nyquist frequency {nyq:g} Hz, "
@@ -112,6 +113,7 @@ def design_lowpass(cutoff_hz: float, rate_hz: float, transition_hz: float | None
 
 def zero_phase_fir(x: np.ndarray, taps: np.ndarray) -> np.ndarray:
     """Apply FIR ``taps`` forward then backward along axis 0 (zero phase, §5.1)."""
+    from scipy import signal   # lazily: scipy.signal pulls in scipy.stats (0.5 s at start-up)
     x = np.asarray(x, dtype=np.float64)
     taps = np.asarray(taps, dtype=np.float64)
     n = x.shape[0]
