@@ -2,7 +2,7 @@
 and the speed of each step on a one-hour 200 Hz record.
 
 Run: ``.venv/bin/python bench/bench_preprocess.py``; prints tables (numbers quoted in
-docs/preprocess.md).
+the README, "Inertial data treatment").
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 The keys are those of DESIGN §3 (``lat_deg, lon_deg, h_m, vel_ned_mps, roll_deg, pitch_deg,
 heading_deg`` and the ``sd_*`` keys).  A sigma that is not given takes the value of
 :data:`DEFAULT_SD`: loose enough for a state read off another system's display or a map,
-tight enough for a filter to start from (see docs/alignment.md).
+tight enough for a filter to start from (see the README, "Initial alignment").
 """
 
 from __future__ import annotations
