@@ -2,7 +2,18 @@
 
 from __future__ import annotations
 
-from PySide6.QtWidgets import QWidget
+from PySide6.QtWidgets import QDoubleSpinBox, QWidget
+
+
+def spin_box(lo: float = -1e10, hi: float = 1e10, decimals: int = 6,
+             suffix: str = "") -> QDoubleSpinBox:
+    """A number field that commits on Enter/focus-out, not on every keystroke."""
+    s = QDoubleSpinBox()
+    s.setRange(lo, hi)
+    s.setDecimals(decimals)
+    s.setSuffix(suffix)
+    s.setKeyboardTracking(False)
+    return s
 
 
 class Tab(QWidget):

@@ -2,22 +2,13 @@
 
 from __future__ import annotations
 
-from PySide6.QtWidgets import (QCheckBox, QComboBox, QDoubleSpinBox, QFormLayout, QGroupBox,
+from PySide6.QtWidgets import (QCheckBox, QComboBox, QFormLayout, QGroupBox,
                                QHBoxLayout, QHeaderView, QLabel, QPlainTextEdit, QPushButton,
                                QTableWidget, QTableWidgetItem, QVBoxLayout)
 
 from ..dialogs import message
 from ..state.alignment import GIVEN_KEYS, METHOD_LABELS, METHODS, AlignmentState
-from . import Tab
-
-
-def _spin(decimals=6, lo=-1e10, hi=1e10, suffix=""):
-    s = QDoubleSpinBox()
-    s.setRange(lo, hi)
-    s.setDecimals(decimals)
-    s.setSuffix(suffix)
-    s.setKeyboardTracking(False)
-    return s
+from . import Tab, spin_box
 
 
 class AlignmentTab(Tab):
@@ -34,15 +25,15 @@ class AlignmentTab(Tab):
         self.method.currentIndexChanged.connect(lambda *_: self._method())
         self.use_window = QCheckBox("Use the window")
         self.use_window.toggled.connect(lambda *_: self._window())
-        self.start = _spin(3, suffix=" s")
-        self.end = _spin(3, suffix=" s")
+        self.start = spin_box(decimals=3, suffix=" s")
+        self.end = spin_box(decimals=3, suffix=" s")
         for s in (self.start, self.end):
             s.valueChanged.connect(lambda *_: self._window())
         self.given = {}
         given_box = QGroupBox("Given state (method 'given')")
         gf = QFormLayout(given_box)
         for key, label in GIVEN_KEYS:
-            s = _spin(9 if key in ("lat_deg", "lon_deg") else 4)
+            s = spin_box(decimals=9 if key in ("lat_deg", "lon_deg") else 4)
             s.valueChanged.connect(lambda v, key=key: self._given(key, v))
             self.given[key] = s
             gf.addRow(label, s)

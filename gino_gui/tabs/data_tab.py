@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from PySide6.QtWidgets import (QComboBox, QDoubleSpinBox, QFormLayout, QGroupBox, QHBoxLayout,
+from PySide6.QtWidgets import (QComboBox, QFormLayout, QGroupBox, QHBoxLayout,
                                QHeaderView, QLabel, QLineEdit, QPlainTextEdit, QPushButton,
                                QSplitter, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
 from PySide6.QtCore import Qt
@@ -16,20 +16,11 @@ from gino.grades import grade_names
 from .. import plots
 from ..dialogs import files, message
 from ..state.data import GNSS_FORMATS, IMU_FORMATS, REFERENCE_FORMATS
-from . import Tab
+from . import Tab, spin_box
 
 GRADES = grade_names()
 FRAMES = ("frd", "flu", "rfu", "fru", "rdf")
 GNSS_COLUMNS = ("name", "file", "format", "lever x (m)", "lever y (m)", "lever z (m)")
-
-
-def _spin(lo, hi, decimals, suffix=""):
-    s = QDoubleSpinBox()
-    s.setRange(lo, hi)
-    s.setDecimals(decimals)
-    s.setSuffix(suffix)
-    s.setKeyboardTracking(False)
-    return s
 
 
 class DataTab(Tab):
@@ -58,7 +49,7 @@ class DataTab(Tab):
         self.imu_frame = QComboBox()
         self.imu_frame.addItems(FRAMES)
         self.imu_frame.currentTextChanged.connect(lambda t: self._imu_option("frame", t))
-        self.mount = [_spin(-180, 180, 3, " °") for _ in range(3)]
+        self.mount = [spin_box(-180, 180, 3, " °") for _ in range(3)]
         for s in self.mount:
             s.valueChanged.connect(lambda *_: self._mount_changed())
         row = QHBoxLayout()
