@@ -187,6 +187,17 @@ def _xyz(v, index, names) -> np.ndarray:
     return v[:, [index[n] for n in names]]
 
 
+def _to_si(values: np.ndarray, sensor: str, cfg: dict, units: dict, counts_kind: str):
+    """``values`` of ``sensor`` ("accel" or "gyro") in SI, and whether they are rates or
+    increments, from the unit of ``[imu.csv]`` (raw counts use its offset and scale)."""
+    unit = cfg[f"{sensor}_unit"]
+    if unit == "counts":
+        return ((values - np.asarray(cfg[f"{sensor}_offset"]))
+                * np.asarray(cfg[f"{sensor}_scale"]), counts_kind)
+    factor, unit_kind = units[unit]
+    return values * factor, unit_kind
+
+
 def read_imu_csv(path, cfg: dict, kind: str = "auto", folder=None,
                  report: LoadReport | None = None) -> ImuData:
     """Read an IMU text file described by ``cfg`` (an ``[imu.csv]`` table)."""
@@ -212,18 +223,8 @@ def read_imu_csv(path, cfg: dict, kind: str = "auto", folder=None,
         gyro = _xyz(v, index, ("gx", "gy", "gz"))
     au, gu = cfg["accel_unit"], cfg["gyro_unit"]
     counts_kind = "rate" if kind == "auto" else kind
-    if au == "counts":
-        accel = (accel - np.asarray(cfg["accel_offset"])) * np.asarray(cfg["accel_scale"])
-        akind = counts_kind
-    else:
-        f, akind = _ACCEL[au]
-        accel = accel * f
-    if gu == "counts":
-        gyro = (gyro - np.asarray(cfg["gyro_offset"])) * np.asarray(cfg["gyro_scale"])
-        gkind = counts_kind
-    else:
-        f, gkind = _GYRO[gu]
-        gyro = gyro * f
+    accel, akind = _to_si(accel, "accel", cfg, _ACCEL, counts_kind)
+    gyro, gkind = _to_si(gyro, "gyro", cfg, _GYRO, counts_kind)
     if akind != gkind:
         raise RunFileError(f"imu.csv: the accelerometer is read as {akind}s and the gyro as "
                            f"{gkind}s; both must be rates or both increments")
