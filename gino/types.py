@@ -142,7 +142,7 @@ class ImuData:
 
     def between(self, t0: float, t1: float) -> "ImuData":
         """Samples with ``t0 <= time_s <= t1``."""
-        i0, i1 = np.searchsorted(self.time_s, [t0, t1], side="left")
+        i0 = np.searchsorted(self.time_s, t0, side="left")
         i1 = np.searchsorted(self.time_s, t1, side="right")
         return self.select(slice(int(i0), int(i1)))
 
