@@ -4,8 +4,8 @@
    simulated inputs and runs the engine with the smoother) for simulated MMV runs of
    10 min, 1 h and 4 h at 100 Hz and 200 Hz, three antennas.
 2. The whole ``gino process RUN.toml`` (reading, alignment, engine with smoother, writing
-   ``trajectory.csv``) on 1 h at 200 Hz as a multiple of ``numpy.loadtxt`` on the same IMU
-   text file, measured in the same run (targets: seed-kalman <= 25x, seed-batch <= 17x).
+   ``trajectory.csv``; no reference comparison) on 1 h at 200 Hz as a multiple of
+   ``numpy.loadtxt`` on the same IMU text file, measured in the same run (targets: seed-kalman <= 25x, seed-batch <= 17x).
 
 Usage: ``python bench/bench_seed.py [--durations 600 3600 14400] [--rates 100 200]
 [--skip-process] [--work /tmp/gino_bench_seed]``
@@ -19,9 +19,11 @@ import resource
 import subprocess
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 import numpy as np
+import tomli_w
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET = {"seed-kalman": 25.0, "seed-batch": 17.0}
@@ -90,6 +92,12 @@ def process_table(work: Path, repeat: int = 2):
                                processing={"outlier_test": "slippage"})
             for e in ("seed-kalman", "seed-batch")}
     del sim
+    for run in runs.values():
+        # the target counts reading, processing and writing; a comparison with the
+        # simulator's truth is extra work a surveyor's run does not have
+        data = tomllib.loads(run.read_text())
+        data.pop("reference", None)
+        run.write_text(tomli_w.dumps(data))
     imu_txt = folder / "imu.txt"
     print(f"\ngino process, 1 h at 200 Hz ({imu_txt.stat().st_size / 1e6:.0f} MB IMU text), "
           f"smoother on, reading and writing included")
