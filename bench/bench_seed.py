@@ -5,7 +5,8 @@
    10 min, 1 h and 4 h at 100 Hz and 200 Hz, three antennas.
 2. The whole ``gino process RUN.toml`` (reading, alignment, engine with smoother, writing
    ``trajectory.csv``; no reference comparison) on 1 h at 200 Hz as a multiple of
-   ``numpy.loadtxt`` on the same IMU text file, measured in the same run (targets: seed-kalman <= 25x, seed-batch <= 17x).
+   ``numpy.loadtxt`` on the same IMU text file, measured in the same run (targets:
+   seed-kalman <= 25x, seed-batch <= 17x).
 
 Usage: ``python bench/bench_seed.py [--durations 600 3600 14400] [--rates 100 200]
 [--skip-process] [--work /tmp/gino_bench_seed]``
