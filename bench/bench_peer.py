@@ -8,8 +8,9 @@ process and scores ``trajectory.csv`` exactly as the peer README does: errors ag
 after each; ``outage1/2`` inside each outage.  The forward solution is scored from a
 second run with ``smoother = false``.  Wall times are of the whole ``gino process``
 (reading and writing included), as multiples of ``numpy.loadtxt('imu.txt')`` measured in
-the same run, interleaved.  Two GINO configurations: GNSS only (the peers' observations)
-and GNSS plus ZUPT/ZARU in the detected static windows.
+the same run, interleaved.  Three GINO configurations: GNSS only (the peers'
+observations), GNSS plus ZUPT in the detected static windows, and GNSS plus ZUPT and ZARU
+(zero angular rate) in them.
 
 Usage: ``python bench/bench_peer.py [--data /tmp/peer_sim] [--repeat 3]``
 """
@@ -47,9 +48,14 @@ def ensure_data(folder: Path) -> dict:
     return json.loads((folder / "meta.json").read_text())
 
 
-def write_run(folder: Path, meta: dict, smoother: bool, zupt: bool, out: Path) -> Path:
+#: GINO configurations: name -> (zupt, zaru)
+CONFIGS = {"GNSS": (False, False), "+ZUPT": (True, False), "+ZUPT+ZARU": (True, True)}
+
+
+def write_run(folder: Path, meta: dict, smoother: bool, config: str, out: Path) -> Path:
     """The run file of the peer data; the error model is the simulation's ("ideal tuning",
     as the peers' configuration): no axis misalignment, white GNSS errors."""
+    zupt, zaru = CONFIGS[config]
     p = meta["params"]
     ug_to_mgal = 1e-6 * 9.80665 * 1e5
     lat, lon, h = meta["init_pos"]
@@ -104,6 +110,7 @@ engine = "eskf"
 gnss_corr_fraction = 0.0
 smoother = {'true' if smoother else 'false'}
 zupt = {'true' if zupt else 'false'}
+zaru = {'true' if zaru else 'false'}
 
 [output]
 dir = "{out}"
@@ -175,32 +182,34 @@ def main(argv=None) -> int:
     folder = Path(args.data)
     meta = ensure_data(folder)
     work = Path("/tmp/gino_bench_peer")
-    runs = {(smoother, zupt): write_run(folder, meta, smoother, zupt,
-                                        work / f"{'smoothed' if smoother else 'forward'}"
-                                               f"{'_zupt' if zupt else ''}")
-            for smoother in (True, False) for zupt in (True, False)}
-    gino_process(runs[(True, True)])        # warm the numba cache, not timed
-    gino_process(runs[(True, False)])
-    gino_process(runs[(False, False)])
+    runs = {(smoother, config): write_run(folder, meta, smoother, config,
+                                          work / f"{'smoothed' if smoother else 'forward'}"
+                                                 f"_{config.strip('+').replace('+', '_')}")
+            for smoother in (True, False) for config in CONFIGS}
+    for key, run in runs.items():
+        if key != (False, "+ZUPT"):         # the timed ones warm the numba cache below
+            gino_process(run)
+    gino_process(runs[(False, "+ZUPT")])
     t_load, t_s, t_f = [], [], []
     for _ in range(args.repeat):
         t_load.append(loadtxt_time(folder))
-        t_s.append(gino_process(runs[(True, True)]))
+        t_s.append(gino_process(runs[(True, "+ZUPT")]))
         t_load.append(loadtxt_time(folder))
-        t_f.append(gino_process(runs[(False, True)]))
+        t_f.append(gino_process(runs[(False, "+ZUPT")]))
     scores = {}
-    for (smoother, zupt), run in runs.items():
+    for key, run in runs.items():
         csv = run.with_suffix("") / "trajectory.csv"
-        scores[(smoother, zupt)] = score(csv, folder, meta)
+        scores[key] = score(csv, folder, meta)
 
     print(f"Peer benchmark ({folder}), GINO eskf 21 states; 'GNSS' = GNSS only as the peers, "
-          f"'+ZUPT' = with ZUPT/ZARU in detected static windows")
+          f"'+ZUPT' = with ZUPT in detected static windows, '+ZUPT+ZARU' = and zero "
+          f"angular rate there")
     print()
     print("| solution | window | H2D rms / max [m] | N/E/D rms [m] | r/p/y rms [deg] |")
     print("|---|---|---|---|---|")
-    labels = [("KF-GINS", None), ("pyins", None),
-              ("GINO forward, GNSS", (False, False)), ("GINO forward, +ZUPT", (False, True)),
-              ("GINO smoothed, GNSS", (True, False)), ("GINO smoothed, +ZUPT", (True, True))]
+    labels = [("KF-GINS", None), ("pyins", None)]
+    labels += [(f"GINO {'smoothed' if smoother else 'forward'}, {config}", (smoother, config))
+               for smoother in (False, True) for config in CONFIGS]
     for window in ("aided", "outage1", "outage2"):
         for label, key in labels:
             r = PEERS[(label, window)] if key is None else scores[key][0][window]
@@ -210,7 +219,7 @@ def main(argv=None) -> int:
     print("RMS of error/sigma (N, E, D, heading):")
     for label, key in labels[2:]:
         for window, v in scores[key][1].items():
-            print(f"  {label:22s} {window:8s} " + " ".join(f"{x:.2f}" for x in v))
+            print(f"  {label:28s} {window:8s} " + " ".join(f"{x:.2f}" for x in v))
     print()
     lt = float(np.median(t_load))
     print(f"numpy.loadtxt('imu.txt'): {lt:.2f} s (median of {len(t_load)})")

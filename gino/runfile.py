@@ -216,6 +216,8 @@ PROCESSING_KEYS: dict[str, Key] = {
     # ESKF
     "states": Key("int", 21, (15, 21), "15: pos, vel, att, gyro and accel bias; 21: + scales"),
     "zupt": Key("bool", False, doc="zero-velocity updates in static windows"),
+    "zaru": Key("bool", doc="with zupt: zero angular-rate updates in the same windows "
+                            "(default true)"),
     "nhc": Key("bool", False, doc="non-holonomic constraint (no lateral/vertical velocity)"),
     "zupt_sd_mps": Key("float", positive=True, doc="ZUPT measurement sigma"),
     "nhc_sd_mps": Key("float", positive=True, doc="NHC measurement sigma"),

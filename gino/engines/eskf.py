@@ -118,6 +118,7 @@ def _options(processing: dict) -> dict:
             raise RunFileError(f"processing.{key}: must be in [{lo}, {hi}), got {value}")
     return dict(states=states, smoother=bool(processing.get("smoother", True)),
                 zupt=bool(processing.get("zupt", False)),
+                zaru=bool(processing.get("zaru", True)),
                 nhc=bool(processing.get("nhc", False)),
                 zupt_sd=float(processing.get("zupt_sd_mps", ZUPT_SD_MPS)),
                 nhc_sd=float(processing.get("nhc_sd_mps", NHC_SD_MPS)),
@@ -155,7 +156,7 @@ def schedule_for(inputs, opts, t0: float, t1: float) -> meas.Schedule:
     if opts["zupt"] and windows:
         gyro, _ = imu.rates()
         parts += meas.static_parts(imu.time_s, gyro, windows, ZUPT_RATE_HZ, opts["zupt_sd"],
-                                   inputs.error_model.gyro_arw_rad_sqrts)
+                                   inputs.error_model.gyro_arw_rad_sqrts, opts["zaru"])
     if opts["nhc"]:
         parts += meas.nhc_parts(imu.time_s, windows, NHC_RATE_HZ, opts["nhc_sd"])
     parts = [(tt[(tt > t0) & (tt <= t1)], kind, pay[(tt > t0) & (tt <= t1)], src)

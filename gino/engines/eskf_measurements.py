@@ -122,8 +122,9 @@ def gnss_parts(gnss, use_velocity: bool):
 
 
 def static_parts(imu_time, gyro_rate, windows, rate_hz: float, zupt_sd: float,
-                 arw_rad_sqrts: float):
-    """ZUPT and zero-angular-rate blocks at ``rate_hz`` inside each static window.
+                 arw_rad_sqrts: float, zaru: bool = True):
+    """ZUPT and (when ``zaru``) zero-angular-rate blocks at ``rate_hz`` inside each static
+    window.
 
     The ZARU value at an epoch is the mean gyro rate since the previous epoch of the same
     window; its sd per axis is the standard error of that mean from the scatter of the
@@ -156,7 +157,7 @@ def static_parts(imu_time, gyro_rate, windows, rate_hz: float, zupt_sd: float,
         return []
     tz = np.concatenate(t_all)
     parts = [(tz, ZUPT, np.full((tz.size, 1), zupt_sd), "zupt")]
-    if zaru_t:
+    if zaru and zaru_t:
         parts.append((np.concatenate(zaru_t), ZARU, np.vstack(zaru_pay), "zaru"))
     return parts
 

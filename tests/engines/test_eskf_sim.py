@@ -146,6 +146,15 @@ def test_zupt_holds_a_static_imu_without_gnss():
     assert "zaru" in held.innovations
 
 
+def test_zupt_without_zaru_observes_velocity_only():
+    sim = simulate_static(200.0, imu_rate_hz=100.0, grade="tactical", seed=81)
+    res = eskf.run(_inputs(sim, (), (sim.static_windows[0],)), _initial(sim),
+                   {"states": 15, "smoother": False, "zupt": True, "zaru": False})
+    assert "zaru" not in res.innovations and "zaru" not in res.summary["n_observations"]
+    assert res.summary["n_observations"]["zupt"] > 500
+    assert np.abs(_errors(res.trajectory, sim)[0]).max() < 0.05
+
+
 def test_nhc_reduces_the_drift_in_a_gnss_outage():
     sim = _sim("tactical", 91, 400.0, mount_rpy_deg=(0.0, 0.0, 0.0))
     t0 = sim.truth.time_s[0]

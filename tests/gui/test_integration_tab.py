@@ -10,6 +10,12 @@ def test_engine_options_are_written_to_the_run(loaded):
     tab.zupt.setChecked(True)
     tab.outlier_test.setCurrentText("slippage")
     assert (proc["states"], proc["zupt"], proc["outlier_test"]) == (21, True, "slippage")
+    assert tab.zaru.isEnabled() and tab.zaru.isChecked()
+    tab.zaru.setChecked(False)
+    assert proc["zaru"] is False
+    tab.zupt.setChecked(False)
+    assert not tab.zaru.isEnabled()
+    tab.zupt.setChecked(True)
     assert not tab.antenna_attitude.isEnabled()
     tab.engine.setCurrentIndex(tab.engine.findData("seed-kalman"))
     assert tab.antenna_attitude.isEnabled() and not tab.zupt.isEnabled()
