@@ -226,9 +226,9 @@ PROCESSING_KEYS: dict[str, Key] = {
     "gating_chi2": Key("float", positive=True, doc="chi-square gate of the innovation test"),
     "outlier_alpha": Key("float", positive=True, doc="significance level of the tests"),
     "gnss_velocity": Key("bool", False, doc="use GNSS velocity when the file has it"),
-    "gnss_corr_fraction": Key("float", doc="eskf: fraction of the GNSS sigma that is "
+    "gnss_corr_fraction": Key("float", doc="fraction of the GNSS sigma that is "
                                            "time-correlated (default 0.5; 0: white)"),
-    "gnss_corr_time_s": Key("float", doc="eskf: correlation time of that part (default 120 s)"),
+    "gnss_corr_time_s": Key("float", doc="correlation time of that part (default 120 s)"),
     # seed engines
     "use_antenna_attitude": Key("bool", True,
                                 doc="three-antenna attitude measurements when 3 antennas"),

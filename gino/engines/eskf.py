@@ -39,8 +39,9 @@ from ..mechanization import initial_ecef
 from ..errors import InputError, RunFileError
 from ..progress import check_stop, report
 from ..result import InnovationSeries, Outlier, Result
-from ..types import Q_FIX, Trajectory
+from ..types import Trajectory
 from . import eskf_measurements as meas
+from .consider import consider_variance, gnss_correlation
 from .eskf_kernels import ecef_to_navigation, forward_chunk, ned_difference, sigma9
 from .eskf_smoother import node_sigmas, rts, smooth_epochs
 
@@ -71,11 +72,6 @@ CHUNK = 20_000
 NODE_CHUNK = 500
 #: Heading sigma used when the alignment could not determine the heading (rad).
 UNKNOWN_HEADING_SD = math.pi / 2
-#: Defaults of the time-correlated part of the GNSS position error: RTK residuals of
-#: multipath and atmosphere are correlated over minutes; about half of the reported sigma
-#: (the simulator's default) is common to successive epochs and to all antennas.
-GNSS_CORR_FRACTION = 0.5
-GNSS_CORR_TIME_S = 120.0
 
 
 def _axes(value) -> np.ndarray:
@@ -112,10 +108,7 @@ def _options(processing: dict) -> dict:
     alpha = processing.get("outlier_alpha", OUTLIER_ALPHA)
     if not 0.0 < alpha < 1.0:
         raise RunFileError(f"processing.outlier_alpha: must be in (0, 1), got {alpha}")
-    for key, lo, hi in (("gnss_corr_fraction", 0.0, 1.0), ("gnss_corr_time_s", 0.0, math.inf)):
-        value = processing.get(key)
-        if value is not None and not lo <= value < hi:
-            raise RunFileError(f"processing.{key}: must be in [{lo}, {hi}), got {value}")
+    corr_fraction, corr_time_s = gnss_correlation(processing)
     return dict(states=states, smoother=bool(processing.get("smoother", True)),
                 zupt=bool(processing.get("zupt", False)),
                 zaru=bool(processing.get("zaru", True)),
@@ -125,9 +118,7 @@ def _options(processing: dict) -> dict:
                 alpha=None if test == "none" else alpha,
                 gating=processing.get("gating_chi2"),
                 gnss_velocity=bool(processing.get("gnss_velocity", False)),
-                gnss_corr_fraction=float(processing.get("gnss_corr_fraction",
-                                                        GNSS_CORR_FRACTION)),
-                gnss_corr_time_s=float(processing.get("gnss_corr_time_s", GNSS_CORR_TIME_S)),
+                gnss_corr_fraction=corr_fraction, gnss_corr_time_s=corr_time_s,
                 antenna_attitude=bool(processing.get("use_antenna_attitude", True)))
 
 
@@ -186,41 +177,6 @@ def initial_covariance(initial, model, nx: int) -> np.ndarray:
                      + [1e-12] * (nx - 15))
     P[np.diag_indices(nx)] = np.maximum(d, floor)
     return P
-
-
-def consider_variance(inputs, opts) -> np.ndarray:
-    """Variances (9,: NED position m^2, velocity, roll/pitch/heading rad^2) of errors the
-    filter does not estimate, added to the reported sigma (consider covariance).
-
-    * The time-correlated part of the GNSS error (fraction ``c`` of the reported fix sigma,
-      correlation time ``tau``): over the filter's memory a slow GNSS error is a bias of
-      the reference itself, which the solution follows; a fraction ``tau / (tau + dt)``
-      of its variance (``dt`` the GNSS interval) survives the averaging of successive
-      epochs, so a white error (``tau = 0``) adds nothing.
-    * Axis misalignment of the gyro triad (``ImuErrorModel.gyro_misalignment_rad``, six
-      independent off-diagonal terms of sigma ``s``): the attitude the filter integrates is
-      that of the frame the gyros realise, rotated from the body frame by the
-      antisymmetric part of the misalignment, ``(M_ij - M_ji) / 2`` about each axis, of
-      variance ``s^2 / 2`` (on simulated runs the constant roll/pitch errors follow it in
-      sign and size); the accelerometer terms act like biases and scale factors, which
-      the filter estimates.
-    """
-    out = np.zeros(9)
-    c, tau = opts["gnss_corr_fraction"], opts["gnss_corr_time_s"]
-    sds, dts = [], []
-    for g in inputs.gnss:
-        if len(g) < 2:
-            continue
-        fix = g.quality == Q_FIX
-        sds.append(g.sd_ned_m[fix] if fix.any() else g.sd_ned_m)
-        dts.append(np.median(np.diff(g.time_s)))
-    if sds and c > 0.0 and tau > 0.0:
-        sd = np.median(np.vstack(sds), axis=0)
-        dt = float(np.median(dts))
-        out[0:3] = (c * sd) ** 2 * tau / (tau + dt)
-    model = inputs.error_model
-    out[6:9] = 0.5 * model.gyro_misalignment_rad ** 2
-    return out
 
 
 def _to_trajectory(time_s, r_e, v_e, q_eb, sig, name, consider, should_stop) -> Trajectory:
@@ -336,7 +292,8 @@ def run(inputs, initial, processing: dict, progress=None, should_stop=None) -> R
     n_nodes = int(ist[1])
     t_forward = time.perf_counter() - t_start
     used = inn_k >= 0
-    consider = consider_variance(inputs, opts)
+    consider = consider_variance(inputs.gnss, inputs.error_model, opts["gnss_corr_fraction"],
+                                 opts["gnss_corr_time_s"])
     forward = _to_trajectory(t, out_r, out_v, out_q, out_sig, "eskf forward", consider,
                              should_stop)
 

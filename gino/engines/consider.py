@@ -1,0 +1,82 @@
+"""Consider covariance: errors an engine does not estimate, added to its reported sigma.
+
+Every engine estimates the IMU errors it models and treats each GNSS fix as independent
+of the next.  Two error sources break that and would leave the reported sigma too small
+(the solution follows them, so no innovation reveals them):
+
+* The time-correlated part of the GNSS position error -- multipath and atmosphere
+  residuals of RTK, correlated over minutes and common to nearby antennas -- a fraction
+  ``gnss_corr_fraction`` (``[processing]``, default :data:`GNSS_CORR_FRACTION`) of the
+  reported fix sigma with correlation time ``gnss_corr_time_s`` (default
+  :data:`GNSS_CORR_TIME_S`).  Over the filter's memory a slow GNSS error is a bias of the
+  reference itself; a fraction ``tau / (tau + dt)`` of its variance (``dt`` the GNSS
+  interval) survives the averaging of successive epochs, so a white error (``tau = 0``)
+  adds nothing.
+* Axis misalignment of the gyro triad (``ImuErrorModel.gyro_misalignment_rad``, six
+  independent off-diagonal terms of sigma ``s``): the attitude the engine integrates is
+  that of the frame the gyros realise, rotated from the body frame by the antisymmetric
+  part of the misalignment, ``(M_ij - M_ji) / 2`` about each axis, of variance ``s^2 / 2``
+  (on simulated runs the constant roll and pitch errors follow it in sign and size).  The
+  accelerometer terms act like biases and scale factors, which the engines estimate.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import RunFileError
+from ..types import Q_FIX
+
+#: Defaults of the time-correlated part of the GNSS position error: about half of the
+#: reported sigma of an RTK fix (the simulator's default) is common to successive epochs
+#: and to all antennas for minutes.
+GNSS_CORR_FRACTION = 0.5
+GNSS_CORR_TIME_S = 120.0
+
+
+def gnss_correlation(processing: dict) -> tuple[float, float]:
+    """``(fraction, correlation time s)`` from ``[processing]``, validated."""
+    out = []
+    for key, default, hi in (("gnss_corr_fraction", GNSS_CORR_FRACTION, 1.0),
+                             ("gnss_corr_time_s", GNSS_CORR_TIME_S, math.inf)):
+        value = processing.get(key)
+        if value is not None and not 0.0 <= value < hi:
+            raise RunFileError(f"processing.{key}: must be in [0, {hi}), got {value}")
+        out.append(float(default if value is None else value))
+    return out[0], out[1]
+
+
+def consider_variance(gnss, error_model, corr_fraction: float,
+                      corr_time_s: float) -> np.ndarray:
+    """Variances (9,) added to the reported ones: NED position (m^2), NED velocity
+    (m^2/s^2, zero), roll/pitch/heading (rad^2).
+
+    ``gnss`` are the run's antennas (the median fix sigma and interval are used),
+    ``error_model`` its :class:`gino.types.ImuErrorModel`.
+    """
+    out = np.zeros(9)
+    sds, dts = [], []
+    for g in gnss:
+        if len(g) < 2:
+            continue
+        fix = g.quality == Q_FIX
+        sds.append(g.sd_ned_m[fix] if fix.any() else g.sd_ned_m)
+        dts.append(np.median(np.diff(g.time_s)))
+    if sds and corr_fraction > 0.0 and corr_time_s > 0.0:
+        sd = np.median(np.vstack(sds), axis=0)
+        dt = float(np.median(dts))
+        out[0:3] = (corr_fraction * sd) ** 2 * corr_time_s / (corr_time_s + dt)
+    out[6:9] = 0.5 * error_model.gyro_misalignment_rad ** 2
+    return out
+
+
+def with_consider(trajectory, variance: np.ndarray):
+    """``trajectory`` with ``variance`` (9,) added to its position, velocity and attitude
+    variances."""
+    from dataclasses import replace
+    return replace(trajectory,
+                   sd_ned_m=np.sqrt(trajectory.sd_ned_m ** 2 + variance[0:3]),
+                   sd_vel_ned_mps=np.sqrt(trajectory.sd_vel_ned_mps ** 2 + variance[3:6]),
+                   sd_rpy_rad=np.sqrt(trajectory.sd_rpy_rad ** 2 + variance[6:9]))
