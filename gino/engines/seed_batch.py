@@ -56,9 +56,48 @@ MAX_ATTITUDE_SNOOPING_ROUNDS = 2
 SNOOPING_WINDOW_S = 1.5
 
 
-def _solve(diag, lower, rhs):
-    scale = banded.factor(diag, lower)
-    return banded.solve(diag, lower, scale, rhs), scale
+#: A chord step that shrinks the correction by less than this factor is followed by a
+#: re-assembled and re-factored normal matrix.
+CHORD_CONTRACTION = 0.1
+#: Attitude corrections (rad) below which the next step keeps the factored matrix: larger
+#: ones move the rates enough to change the matrix (through the process noise of the
+#: gyro bias, which grows with the rate).
+CHORD_MAX_STEP_RAD = 1e-3
+
+
+def _iterate(assemble, apply, diag, lower, rhs, tolerance, max_iterations, chord_max_step,
+             should_stop):
+    """Gauss-Newton iterations on the banded normal equations, with chord steps.
+
+    ``assemble(with_matrix)`` fills the normal equations at the current nominal (only the
+    right-hand side when ``with_matrix`` is False), ``apply(delta)`` corrects the nominal
+    and returns the size of the correction.  The normal matrix depends on the nominal
+    only weakly (through the rates and the gravity gradient), so after a correction
+    smaller than ``chord_max_step`` the next step solves the new right-hand side with the
+    matrix already factored: the same fixed point -- the least-squares solution -- at a
+    fraction of the cost.  A chord step that converges slowly is followed by a re-factored
+    one.  Returns the scale of the factor left in ``diag``, ``lower`` and the number of
+    steps.
+    """
+    scale = None
+    previous = np.inf
+    refactor = True
+    for it in range(max_iterations):
+        assemble(refactor)
+        if refactor:
+            scale = banded.factor(diag, lower)
+        step = apply(banded.solve(diag, lower, scale, rhs))
+        check_stop(should_stop)
+        if step < tolerance:
+            return scale, it + 1
+        refactor = step > chord_max_step or (not refactor and step > CHORD_CONTRACTION * previous)
+        previous = step
+    return scale, max_iterations
+
+
+def _apply_position(s, delta):
+    s += delta
+    return float(np.max(np.abs(delta[:, 0:3])))
 
 
 def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should_stop=None):
@@ -78,16 +117,14 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
     w_stat = np.zeros((obs.k.size, 3))
     for _round in range(MAX_ATTITUDE_SNOOPING_ROUNDS + 1):
         obs_W = masked_weights(obs.R, keep)
-        for _ in range(MAX_GN_ITERATIONS):
-            attitude_normals(diag, lower, rhs, ep.dt_s, ep.omega_m, ep.has_next, q, w, b,
-                             q0, ep.omega_m[0], P0_inv, R_gyro_inv, gyro_design(), p.q_omega,
-                             p.sd_gyro_bias, p.tau_gyro_bias, p.q_rot, obs.k, obs.tau, obs.q_ib,
-                             obs_W)
-            delta, scale = _solve(diag, lower, rhs)
-            iterations += 1
-            check_stop(should_stop)
-            if apply_attitude(q, w, b, delta) < GN_TOLERANCE_RAD:
-                break
+        args = (ep.dt_s, ep.omega_m, ep.has_next, q, w, b, q0, ep.omega_m[0], P0_inv,
+                R_gyro_inv, gyro_design(), p.q_omega, p.sd_gyro_bias, p.tau_gyro_bias,
+                p.q_rot, obs.k, obs.tau, obs.q_ib, obs_W)
+        scale, n_it = _iterate(
+            lambda with_matrix: attitude_normals(diag, lower, rhs, *args, with_matrix),
+            lambda delta: apply_attitude(q, w, b, delta), diag, lower, rhs,
+            GN_TOLERANCE_RAD, MAX_GN_ITERATIONS, CHORD_MAX_STEP_RAD, should_stop)
+        iterations += n_it
         banded.inband_covariance(diag, lower, scale)
         e, Q_e = attitude_residuals(q, w, diag, obs.k, obs.tau, obs.q_ib, obs.R)
         if p.critical <= 0 or obs.k.size == 0:
@@ -123,16 +160,13 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     w_stat = np.zeros((obs.k.size, 3))
     iterations = 0
     for _round in range(MAX_SNOOPING_ROUNDS + 1):
-        for _ in range(MAX_POSITION_ITERATIONS):
-            position_normals(diag, lower, rhs, ep.dt_s, a_m, R_am_inv, C_eb, ep.has_next, s,
-                             prior, P0_inv, p.q_accel, sd_b, p.tau_accel_error, q_tilt, obs.k,
-                             obs.tau, obs.z, obs.R, keep)
-            delta, scale = _solve(diag, lower, rhs)
-            s += delta
-            iterations += 1
-            check_stop(should_stop)
-            if np.max(np.abs(delta[:, 0:3])) < POSITION_TOLERANCE_M:
-                break
+        args = (ep.dt_s, a_m, R_am_inv, C_eb, ep.has_next, s, prior, P0_inv, p.q_accel, sd_b,
+                p.tau_accel_error, q_tilt, obs.k, obs.tau, obs.z, obs.R, keep)
+        scale, n_it = _iterate(
+            lambda with_matrix: position_normals(diag, lower, rhs, *args, with_matrix),
+            lambda delta: _apply_position(s, delta), diag, lower, rhs,
+            POSITION_TOLERANCE_M, MAX_POSITION_ITERATIONS, np.inf, should_stop)
+        iterations += n_it
         banded.inband_covariance(diag, lower, scale)
         e, Q_e, R_n = gnss_residuals(s, diag, obs.k, obs.tau, obs.z, obs.R)
         if p.critical <= 0 or obs.k.size == 0:

@@ -17,7 +17,7 @@ import numba
 import numpy as np
 
 from ..earth import C_ne_kernel, ecef_to_llh_kernel
-from ..estimation.banded import add_observation, add_transition, add_transition_products
+from ..estimation.banded import add_observation, add_transition_diagonal, add_transition_products
 from ..estimation.dense import matmul, sandwich
 from ..estimation.outliers import w_statistics
 from ..rotation import quat_mult_kernel, rotvec_to_quat_kernel
@@ -56,6 +56,30 @@ def _masked_weight(R, keep):
     return W
 
 
+#: The normal equations are assembled in this many chunks of epochs, in parallel (a fixed
+#: number, so that the result does not depend on the number of threads).
+N_CHUNKS = 16
+
+
+@numba.njit(cache=True)
+def _chunk_bounds(n_ep):
+    bounds = np.empty(N_CHUNKS + 1, np.int64)
+    for c in range(N_CHUNKS + 1):
+        bounds[c] = (n_ep * c) // N_CHUNKS
+    return bounds
+
+
+@numba.njit(cache=True)
+def _clear(diag, lower, rhs, k0, k1, with_matrix):
+    """Zero the blocks of epochs ``k0 <= k < k1`` (and ``lower`` of the same ``k``)."""
+    for k in range(k0, k1):
+        rhs[k] = 0.0
+        if with_matrix:
+            diag[k] = 0.0
+            if k < lower.shape[0]:
+                lower[k] = 0.0
+
+
 # ----------------------------------------------------------------------------- attitude
 #: Drift (rad) of the integrated gyros from an antenna attitude that re-anchors the nominal.
 REANCHOR_RAD = 0.1
@@ -83,33 +107,59 @@ def attitude_nominal(dt, omega_m, q0, obs_k, obs_tau, obs_q):
 
 
 @numba.njit(cache=True)
+def _attitude_transitions(diag, lower, rhs, k0, k1, dt, q, w, b, q_omega, sd_bg, tau_g,
+                          q_rot, with_matrix):
+    """State equations ``k0 <= k < k1`` of the attitude model."""
+    weight = np.empty(N_ATT)
+    for k in range(k0, k1):
+        h = dt[k]
+        phi = math.exp(-h / tau_g)
+        F = attitude_transition(w[k], h, phi)
+        Q = attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w[k])
+        for i in range(N_ATT):
+            weight[i] = 1.0 / Q[i, i]
+        c = attitude_predicted_error(q[k], w[k], b[k], q[k + 1], w[k + 1], b[k + 1], h, phi)
+        add_transition_diagonal(diag, lower, rhs, k, F, weight, c, with_matrix)
+
+
+@numba.njit(cache=True, parallel=True)
 def attitude_normals(diag, lower, rhs, dt, omega_m, has_next, q, w, b, prior_q, prior_w,
                      P0_inv, R_gyro_inv, H_gyro, q_omega, sd_bg, tau_g, q_rot, obs_k, obs_tau,
-                     obs_q, obs_W):
-    """Accumulate the attitude normal equations about the nominal ``q, w, b`` (in place)."""
+                     obs_q, obs_W, with_matrix=True):
+    """Accumulate the attitude normal equations about the nominal ``q, w, b`` (in place);
+    ``with_matrix=False`` only the right-hand side (``diag``, ``lower`` untouched).
+
+    The normal matrix depends on the nominal only through the rates ``w`` (transition,
+    process noise and antenna design), not on the attitude ``q``.  The epochs are
+    assembled in :data:`N_CHUNKS` parallel chunks."""
     n_ep = dt.size
-    diag[:] = 0.0
-    lower[:] = 0.0
-    rhs[:] = 0.0
+    bounds = _chunk_bounds(n_ep)
+    for c in numba.prange(N_CHUNKS):
+        k0, k1 = bounds[c], bounds[c + 1]
+        _clear(diag, lower, rhs, k0, k1, with_matrix)
+        _attitude_transitions(diag, lower, rhs, k0, k1 - 1, dt, q, w, b, q_omega, sd_bg,
+                              tau_g, q_rot, with_matrix)
+        z = np.empty(3)
+        for k in range(k0, k1):
+            if has_next[k]:
+                for i in range(3):
+                    z[i] = omega_m[k, i] - w[k, i] - b[k, i]
+                add_observation(diag, rhs, k, H_gyro, R_gyro_inv, z, with_matrix)
+    for c in range(N_CHUNKS - 1):
+        # the state equation across a chunk boundary touches two chunks
+        k = bounds[c + 1] - 1
+        _attitude_transitions(diag, lower, rhs, k, k + 1, dt, q, w, b, q_omega, sd_bg, tau_g,
+                              q_rot, with_matrix)
     r0 = np.zeros(N_ATT)
     r0[0:3] = rotation_residual(q[0], prior_q)
     r0[3:6] = prior_w - w[0]
     r0[6:9] = -b[0]
-    add_observation(diag, rhs, 0, np.eye(N_ATT), P0_inv, r0)
-    for k in range(n_ep - 1):
-        h = dt[k]
-        phi = math.exp(-h / tau_g)
-        F = attitude_transition(w[k], h, phi)
-        W = _diag_inverse(attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w[k]))
-        c = attitude_predicted_error(q[k], w[k], b[k], q[k + 1], w[k + 1], b[k + 1], h, phi)
-        add_transition(diag, lower, rhs, k, F, W, c)
-    for k in range(n_ep):
-        if has_next[k]:
-            add_observation(diag, rhs, k, H_gyro, R_gyro_inv, omega_m[k] - w[k] - b[k])
+    add_observation(diag, rhs, 0, np.eye(N_ATT), P0_inv, r0, with_matrix)
     for j in range(obs_k.size):
         k = obs_k[j]
         z = rotation_residual(attitude_step(q[k], w[k], obs_tau[j]), obs_q[j])
-        add_observation(diag, rhs, k, antenna_attitude_design(w[k], obs_tau[j]), obs_W[j], z)
+        add_observation(diag, rhs, k, antenna_attitude_design(w[k], obs_tau[j]), obs_W[j], z,
+                        with_matrix)
 
 
 @numba.njit(cache=True)
@@ -179,14 +229,9 @@ def _gnss_ned(s_k, g_k, z, R, tau):
 
 
 @numba.njit(cache=True)
-def position_normals(diag, lower, rhs, dt, a_m, R_am_inv, C_eb, has_next, s, prior, P0_inv,
-                     q_accel, sd_b, tau_b, q_tilt, obs_k, obs_tau, obs_z, obs_R, obs_keep):
-    """Accumulate the position normal equations about the nominal ``s`` (in place)."""
-    n_ep = dt.size
-    diag[:] = 0.0
-    lower[:] = 0.0
-    rhs[:] = 0.0
-    add_observation(diag, rhs, 0, np.eye(N_POS), P0_inv, prior - s[0])
+def _position_transitions(diag, lower, rhs, k0, k1, dt, s, q_accel, sd_b, tau_b, q_tilt,
+                          with_matrix):
+    """State equations ``k0 <= k < k1`` of the position model."""
     cache = np.zeros((5, 3))
     h_prev = -1.0
     qt_prev = -1.0
@@ -194,11 +239,10 @@ def position_normals(diag, lower, rhs, dt, a_m, R_am_inv, C_eb, has_next, s, pri
     B = np.zeros((6, 3))
     Q = np.eye(N_POS)
     W = np.eye(N_POS)
-    Ft = np.eye(N_POS)
     WF = np.eye(N_POS)
     FtWF = np.eye(N_POS)
     phi = 1.0
-    for k in range(n_ep - 1):
+    for k in range(k0, k1):
         h = dt[k]
         g, refreshed = gravity_cache(s[k, 0:3], cache)
         if h != h_prev:
@@ -213,20 +257,50 @@ def position_normals(diag, lower, rhs, dt, a_m, R_am_inv, C_eb, has_next, s, pri
             qt_prev = q_tilt[k]
             W = _diag_inverse(add_tilt_growth(Q.copy(), q_tilt[k]))
             F = position_transition(A, B, cache[2:5], phi)
-            Ft = np.ascontiguousarray(F.T)
             WF = matmul(W, F)
-            FtWF = matmul(Ft, WF)
-        c = position_step(s[k], A, B, g, phi) - s[k + 1]
-        add_transition_products(diag, lower, rhs, k, Ft, WF, FtWF, W, c)
-    for k in range(n_ep):
-        if has_next[k]:
-            H = accel_design(C_eb[k])
-            add_observation(diag, rhs, k, H, R_am_inv[k], a_m[k] - H @ s[k])
+            FtWF = matmul(np.ascontiguousarray(F.T), WF)
+        c = position_step(s[k], A, B, g, phi)
+        for i in range(N_POS):
+            c[i] -= s[k + 1, i]
+        add_transition_products(diag, lower, rhs, k, FtWF, WF, W, c, with_matrix)
+
+
+@numba.njit(cache=True, parallel=True)
+def position_normals(diag, lower, rhs, dt, a_m, R_am_inv, C_eb, has_next, s, prior, P0_inv,
+                     q_accel, sd_b, tau_b, q_tilt, obs_k, obs_tau, obs_z, obs_R, obs_keep,
+                     with_matrix=True):
+    """Accumulate the position normal equations about the nominal ``s`` (in place);
+    ``with_matrix=False`` only the right-hand side (``diag``, ``lower`` untouched).
+    The epochs are assembled in :data:`N_CHUNKS` parallel chunks (each with its own
+    gravity reference)."""
+    n_ep = dt.size
+    bounds = _chunk_bounds(n_ep)
+    for c in numba.prange(N_CHUNKS):
+        k0, k1 = bounds[c], bounds[c + 1]
+        _clear(diag, lower, rhs, k0, k1, with_matrix)
+        _position_transitions(diag, lower, rhs, k0, k1 - 1, dt, s, q_accel, sd_b, tau_b,
+                              q_tilt, with_matrix)
+        z = np.empty(3)
+        for k in range(k0, k1):
+            if has_next[k]:
+                H = accel_design(C_eb[k])
+                for i in range(3):
+                    t = a_m[k, i]
+                    for j in range(N_POS):
+                        t -= H[i, j] * s[k, j]
+                    z[i] = t
+                add_observation(diag, rhs, k, H, R_am_inv[k], z, with_matrix)
+    for c in range(N_CHUNKS - 1):
+        k = bounds[c + 1] - 1
+        _position_transitions(diag, lower, rhs, k, k + 1, dt, s, q_accel, sd_b, tau_b, q_tilt,
+                              with_matrix)
+    add_observation(diag, rhs, 0, np.eye(N_POS), P0_inv, prior - s[0], with_matrix)
+    cache = np.zeros((5, 3))
     for j in range(obs_k.size):
         k = obs_k[j]
         g, _ = gravity_cache(s[k, 0:3], cache)
         Hn, en, Rn = _gnss_ned(s[k], g, obs_z[j], obs_R[j], obs_tau[j])
-        add_observation(diag, rhs, k, Hn, _masked_weight(Rn, obs_keep[j]), en)
+        add_observation(diag, rhs, k, Hn, _masked_weight(Rn, obs_keep[j]), en, with_matrix)
 
 
 @numba.njit(cache=True)
