@@ -122,7 +122,15 @@ def euler_jacobian(rpy: np.ndarray) -> np.ndarray:
 
 def rpy_covariance(cov_theta_n: np.ndarray, rpy: np.ndarray) -> np.ndarray:
     """Covariance of roll, pitch, heading from that of the small rotation ``theta_n``."""
-    Einv = np.linalg.inv(euler_jacobian(rpy))
+    # the inverse of :func:`euler_jacobian` in closed form (a batched LU inverse costs
+    # more than the rest of a long trajectory's output)
+    rpy = np.asarray(rpy, dtype=np.float64)
+    p, h = rpy[..., 1], rpy[..., 2]
+    cp, ch, sh = np.cos(p), np.cos(h), np.sin(h)
+    tp = np.tan(p)
+    z, o = np.zeros_like(p), np.ones_like(p)
+    Einv = np.moveaxis(np.array([[ch / cp, sh / cp, z], [-sh, ch, z], [ch * tp, sh * tp, o]]),
+                       (0, 1), (-2, -1))
     return Einv @ cov_theta_n @ np.swapaxes(Einv, -1, -2)
 
 

@@ -9,19 +9,238 @@ innovation before the update, and the identified components are left out of it.
 from __future__ import annotations
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 
 import numba
 import numpy as np
 
 from ..earth import C_ne_kernel, ecef_to_llh_kernel
-from ..estimation.dense import sandwich
-from ..estimation.kalman import correct, rts_step
+from ..estimation.dense import chol_lower, sandwich
+from ..estimation.kalman import correct
 from ..estimation.outliers import slippage_test
 from ..rotation import quat_mult_kernel, rotvec_to_quat_kernel
-from .seed_model import (N_ATT, N_POS, accel_design, add_tilt_growth, antenna_attitude_design, attitude_noise,
+from .seed_model import (N_ATT, N_POS, add_tilt_growth, antenna_attitude_design, attitude_noise,
                          attitude_predicted_error, attitude_step, attitude_transition,
                          coriolis_coefficients, gnss_design, gravity_cache, position_noise,
                          position_step, position_transition, rotation_residual)
+
+
+# The transitions of both filters are ``F = [[G, 0, 0], [0, I_c, 0], [0, 0, phi I]]`` with
+# ``G = F[:m, :m + c]`` (attitude: m = c = 3; position: m = 6, c = 3), the process noise is
+# diagonal, and the IMU measurements' design is ``H = [0, I_3, M]`` on the last six states
+# (gyro: M = I, accelerometers: M = C_eb).  The kernels below exploit that structure and
+# work in place on preallocated arrays: a dense product per epoch would cost several times
+# more, and an allocation per epoch as much as the arithmetic.
+@numba.njit(cache=True)
+def _predict_cov(F, Q, m, c, P, out, T):
+    """``out = F P F' + Q`` (symmetric) for the block transition above; ``T`` (m, n)
+    receives ``G P[:m + c]``, the first ``m`` rows of ``F P``."""
+    n = P.shape[0]
+    mc = m + c
+    phi = F[n - 1, n - 1]
+    for i in range(m):
+        for j in range(n):
+            T[i, j] = 0.0
+        for a in range(mc):
+            f = F[i, a]
+            for j in range(n):
+                T[i, j] += f * P[a, j]
+    for i in range(m):
+        for j in range(i + 1):
+            t = 0.0
+            for a in range(mc):
+                t += T[i, a] * F[j, a]
+            out[i, j] = t
+            out[j, i] = t
+        for j in range(m, mc):
+            out[i, j] = T[i, j]
+            out[j, i] = T[i, j]
+        for j in range(mc, n):
+            t = phi * T[i, j]
+            out[i, j] = t
+            out[j, i] = t
+    for i in range(m, mc):
+        for j in range(m, mc):
+            out[i, j] = P[i, j]
+        for j in range(mc, n):
+            t = phi * P[i, j]
+            out[i, j] = t
+            out[j, i] = t
+    phi2 = phi * phi
+    for i in range(mc, n):
+        for j in range(mc, n):
+            out[i, j] = phi2 * P[i, j]
+    for i in range(n):
+        out[i, i] += Q[i, i]
+
+
+@numba.njit(cache=True)
+def _chol_solve_rows(L, X):
+    """``X <- (L L')^-1 X`` in place, row by row (``L`` lower triangular)."""
+    n = L.shape[0]
+    m = X.shape[1]
+    for i in range(n):
+        for p in range(i):
+            f = L[i, p]
+            for j in range(m):
+                X[i, j] -= f * X[p, j]
+        d = L[i, i]
+        for j in range(m):
+            X[i, j] /= d
+    for i in range(n - 1, -1, -1):
+        for p in range(i + 1, n):
+            f = L[p, i]
+            for j in range(m):
+                X[i, j] -= f * X[p, j]
+        d = L[i, i]
+        for j in range(m):
+            X[i, j] /= d
+
+
+@numba.njit(cache=True)
+def _update_imu(x, P, M, z, R, W):
+    """Kalman update in place of ``x`` and ``P`` with ``z = H x + e``, ``cov(e) = R``,
+    ``H = [0, I_3, M]`` on the last six states.  ``W`` (9, n) is work space."""
+    n = P.shape[0]
+    o = n - 6
+    HP = W[0:3]
+    Kt = W[3:6]
+    S = W[6:9, 0:3]
+    L = W[6:9, 3:6]
+    for r in range(3):
+        for j in range(n):
+            HP[r, j] = P[o + r, j]
+        for c in range(3):
+            f = M[r, c]
+            for j in range(n):
+                HP[r, j] += f * P[o + 3 + c, j]
+    for r in range(3):
+        for s in range(3):
+            t = HP[r, o + s]
+            for c in range(3):
+                t += HP[r, o + 3 + c] * M[s, c]
+            S[r, s] = t + R[r, s]
+    for r in range(3):
+        for s in range(r):
+            t = 0.5 * (S[r, s] + S[s, r])
+            S[r, s] = t
+            S[s, r] = t
+    v = np.empty(3)
+    for r in range(3):
+        t = z[r] - x[o + r]
+        for c in range(3):
+            t -= M[r, c] * x[o + 3 + c]
+        v[r] = t
+    for r in range(3):
+        for j in range(n):
+            Kt[r, j] = HP[r, j]
+    if chol_lower(S, L):
+        _chol_solve_rows(L, Kt)
+    else:
+        Kt[:, :] = np.linalg.solve(S, HP)
+    for r in range(3):
+        for j in range(n):
+            x[j] += Kt[r, j] * v[r]
+    for i in range(n):
+        for j in range(i + 1):
+            t = P[i, j]
+            for a in range(3):
+                t -= HP[a, i] * Kt[a, j]
+            P[i, j] = t
+            P[j, i] = t
+
+
+@numba.njit(cache=True)
+def _rts_gain(F, m, c, P, P_p, T, L, X):
+    """``X = J' = P_p^-1 F P``, the transposed Rauch-Tung-Striebel gain of epoch k.
+
+    ``P``: filtered covariance of k; ``P_p``: its prediction of ``k + 1`` through ``F``,
+    with ``T`` the first ``m`` rows of ``F P`` (as left by :func:`_predict_cov`);
+    ``L`` (n, n) is work space.
+    """
+    n = P.shape[0]
+    mc = m + c
+    phi = F[n - 1, n - 1]
+    for i in range(m):
+        for j in range(n):
+            X[i, j] = T[i, j]
+    for i in range(m, mc):
+        for j in range(n):
+            X[i, j] = P[i, j]
+    for i in range(mc, n):
+        for j in range(n):
+            X[i, j] = phi * P[i, j]
+    if chol_lower(P_p, L):
+        _chol_solve_rows(L, X)
+    else:
+        X[:, :] = np.linalg.solve(P_p, X.copy())
+
+
+@numba.njit(cache=True)
+def _rts_apply(x, P, x_p, P_p, x_next, P_next, X, W):
+    """The smoothed ``x``, ``P`` of epoch k in place on the filtered ones, with the gain
+    ``X = J'`` of :func:`_rts_gain`, the prediction ``x_p``, ``P_p`` of ``k + 1`` and the
+    smoothed ``x_next``, ``P_next``.  ``W`` (2 n + 1, n) is work space."""
+    n = P.shape[0]
+    D = W[0:n]
+    JD = W[n:2 * n]
+    e = W[2 * n]
+    for r in range(n):
+        e[r] = x_next[r] - x_p[r]
+    for r in range(n):
+        for j in range(n):
+            x[j] += X[r, j] * e[r]
+    for i in range(n):
+        for j in range(n):
+            D[i, j] = P_next[i, j] - P_p[i, j]
+    # JD = J D = X' D
+    for i in range(n):
+        for j in range(n):
+            JD[i, j] = 0.0
+    for r in range(n):
+        for i in range(n):
+            f = X[r, i]
+            for j in range(n):
+                JD[i, j] += f * D[r, j]
+    # P += JD J' (lower triangle, mirrored)
+    for i in range(n):
+        for j in range(i + 1):
+            t = 0.0
+            for r in range(n):
+                t += JD[i, r] * X[r, j]
+            t += P[i, j]
+            P[i, j] = t
+            P[j, i] = t
+
+
+#: Epochs per block of the smoothers: the gains of one block are computed (in a second
+#: thread when there is a second core) while the previous block is smoothed.
+SMOOTH_BLOCK = 2048
+
+
+def _two_stage(gains, apply, n_ep: int, make_buffers) -> None:
+    """Run a smoother over the epochs ``n_ep - 2 .. 0`` in blocks: ``gains(hi, lo, buf)``
+    then ``apply(hi, lo, buf)`` for each block ``hi .. lo + 1`` (descending), the gains
+    of the next block overlapping the smoothing of the current one when two cores are
+    available.  The results do not depend on the overlap."""
+    blocks = [(hi, max(hi - SMOOTH_BLOCK, -1)) for hi in range(n_ep - 2, -1, -SMOOTH_BLOCK)]
+    if not blocks:
+        return
+    if len(os.sched_getaffinity(0)) < 2 or len(blocks) == 1:
+        buf = make_buffers()
+        for hi, lo in blocks:
+            gains(hi, lo, buf)
+            apply(hi, lo, buf)
+        return
+    bufs = (make_buffers(), make_buffers())
+    with ThreadPoolExecutor(1) as pool:
+        pending = pool.submit(gains, *blocks[0], bufs[0])
+        for i, (hi, lo) in enumerate(blocks):
+            pending.result()
+            if i + 1 < len(blocks):
+                pending = pool.submit(gains, *blocks[i + 1], bufs[(i + 1) % 2])
+            apply(hi, lo, bufs[i % 2])
 
 
 @numba.njit(cache=True)
@@ -48,37 +267,45 @@ def _select(H, v, R, keep):
 
 @numba.njit(cache=True)
 def attitude_forward(t, dt, omega_m, has_next, q0, w0, P0, R_gyro, H_gyro, q_omega, sd_bg,
-                     tau_g, q_rot, obs_k, obs_tau, obs_q, obs_R, critical):
-    """Forward attitude filter.
+                     tau_g, q_rot, obs_k, obs_tau, obs_q, obs_R, critical, P_f):
+    """Forward attitude filter; ``P_f`` (N, 9, 9) receives the error covariances.
 
     Returns the filtered nominal ``q`` (N, 4), ``omega`` (N, 3), ``bias`` (N, 3), the
-    error covariance ``P`` (N, 9, 9) and per antenna-attitude observation its innovation
-    (J, 3), innovation sigma (J, 3), acceptance (J, 3) and slippage statistic (J, 3).
+    error covariance ``P`` (N, 9, 9), its attitude block (N, 3, 3) and per
+    antenna-attitude observation its innovation (J, 3), innovation sigma (J, 3),
+    acceptance (J, 3) and slippage statistic (J, 3).
     """
     n_ep = t.size
     n_obs = obs_k.size
     q_f = np.empty((n_ep, 4))
     w_f = np.empty((n_ep, 3))
     b_f = np.empty((n_ep, 3))
-    P_f = np.empty((n_ep, N_ATT, N_ATT))
+    cov_f = np.empty((n_ep, 3, 3))
     innov = np.zeros((n_obs, 3))
     sd = np.zeros((n_obs, 3))
     acc = np.ones((n_obs, 3), np.bool_)
     stat = np.zeros((n_obs, 3))
-    q, w, b, P = q0.copy(), w0.copy(), np.zeros(3), P0.copy()
-    zero = np.zeros(N_ATT)
+    q, w, b = q0.copy(), w0.copy(), np.zeros(3)
+    M_gyro = np.ascontiguousarray(H_gyro[:, 6:9])
+    dx = np.zeros(N_ATT)
+    T = np.empty((3, N_ATT))
+    W = np.empty((9, N_ATT))
     j = 0
     for k in range(n_ep):
+        P = P_f[k]
         if k > 0:
             h = dt[k - 1]
             phi = math.exp(-h / tau_g)
             F = attitude_transition(w, h, phi)
             q = attitude_step(q, w, h)
             b = phi * b
-            P = sandwich(F, P) + attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w)
+            _predict_cov(F, attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w),
+                         3, 3, P_f[k - 1], P, T)
+        else:
+            P[:, :] = P0
         if has_next[k]:
-            z = omega_m[k] - w - b
-            dx, P, _, _ = correct(zero, P, z, H_gyro, R_gyro)
+            dx[:] = 0.0
+            _update_imu(dx, P, M_gyro, omega_m[k] - w - b, R_gyro, W)
             q, w, b = _apply_attitude_correction(q, w, b, dx)
         while j < n_obs and obs_k[j] == k:
             q_pred = attitude_step(q, w, obs_tau[j])
@@ -96,42 +323,77 @@ def attitude_forward(t, dt, omega_m, has_next, q0, w0, P0, R_gyro, H_gyro, q_ome
             stat[j] = wstat
             if keep.any():
                 Hs, vs, Rs = _select(H, v, obs_R[j], keep)
-                dx, P, _, _ = correct(zero, P, vs, Hs, Rs)
-                q, w, b = _apply_attitude_correction(q, w, b, dx)
+                dx[:] = 0.0
+                dx_a, P_a, _, _ = correct(dx, P, vs, Hs, Rs)
+                P[:, :] = P_a
+                q, w, b = _apply_attitude_correction(q, w, b, dx_a)
             j += 1
-        q_f[k], w_f[k], b_f[k], P_f[k] = q, w, b, P
-    return q_f, w_f, b_f, P_f, innov, sd, acc, stat
+        q_f[k], w_f[k], b_f[k] = q, w, b
+        cov_f[k] = P[0:3, 0:3]
+    return q_f, w_f, b_f, P_f, cov_f, innov, sd, acc, stat
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
+def _attitude_gains(hi, lo, dt, q_f, w_f, b_f, P, q_omega, sd_bg, tau_g, q_rot, X, P_p, c):
+    """Gains ``X``, predicted covariances ``P_p`` and predicted errors ``c`` of the
+    epochs ``hi .. lo + 1`` (row ``hi - k``) of :func:`attitude_smooth`."""
+    T = np.empty((3, N_ATT))
+    L = np.empty((N_ATT, N_ATT))
+    for k in range(hi, lo, -1):
+        i = hi - k
+        h = dt[k]
+        phi = math.exp(-h / tau_g)
+        F = attitude_transition(w_f[k], h, phi)
+        _predict_cov(F, attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w_f[k]),
+                     3, 3, P[k], P_p[i], T)
+        c[i] = attitude_predicted_error(q_f[k], w_f[k], b_f[k], q_f[k + 1], w_f[k + 1],
+                                        b_f[k + 1], h, phi)
+        _rts_gain(F, 3, 3, P[k], P_p[i], T, L, X[i])
+
+
+@numba.njit(cache=True, nogil=True)
+def _attitude_apply(hi, lo, q_f, w_f, b_f, P, X, P_p, c, e_next, q_s, w_s, b_s, cov_s):
+    """Smooth the epochs ``hi .. lo + 1`` with the gains of :func:`_attitude_gains`;
+    ``e_next`` holds the smoothed error of ``hi + 1`` and is left with that of
+    ``lo + 1``."""
+    W = np.empty((2 * N_ATT + 1, N_ATT))
+    e = np.empty(N_ATT)
+    for k in range(hi, lo, -1):
+        i = hi - k
+        # delta_{k+1} = F delta_k + c, so the prediction of k+1 is c when x_f(k) = 0
+        e[:] = 0.0
+        _rts_apply(e, P[k], c[i], P_p[i], e_next, P[k + 1], X[i], W)
+        q_s[k], w_s[k], b_s[k] = _apply_attitude_correction(q_f[k], w_f[k], b_f[k], e)
+        cov_s[k] = P[k, 0:3, 0:3]
+        e_next[:] = e
+
+
 def attitude_smooth(dt, q_f, w_f, b_f, P, q_omega, sd_bg, tau_g, q_rot):
     """RTS smoother of :func:`attitude_forward`; ``P`` becomes the smoothed covariance.
 
     The forward errors are zero after each reset, so the smoothed error w.r.t. the
     filtered nominal obeys ``e_k = J_k (e_{k+1} - c_k)`` with ``c_k`` the filtered nominal
     at ``k + 1`` seen from the propagated one (:func:`attitude_predicted_error`).
-    Returns the smoothed ``q``, ``omega``, ``bias``.
+    Returns the smoothed ``q``, ``omega``, ``bias`` and attitude covariance (N, 3, 3).
     """
     n_ep = q_f.shape[0]
+    q_s, w_s, b_s = q_f.copy(), w_f.copy(), b_f.copy()
+    cov_s = np.empty((n_ep, 3, 3))
+    cov_s[-1] = P[-1, 0:3, 0:3]
     e_next = np.zeros(N_ATT)
-    q_s = q_f.copy()
-    w_s = w_f.copy()
-    b_s = b_f.copy()
-    zero = np.zeros(N_ATT)
-    for k in range(n_ep - 2, -1, -1):
-        h = dt[k]
-        phi = math.exp(-h / tau_g)
-        F = attitude_transition(w_f[k], h, phi)
-        P_p = sandwich(F, P[k]) + attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot,
-                                                 w_f[k])
-        c = attitude_predicted_error(q_f[k], w_f[k], b_f[k], q_f[k + 1], w_f[k + 1],
-                                     b_f[k + 1], h, phi)
-        # delta_{k+1} = F delta_k + c, so the prediction of k+1 is c when x_f(k) = 0
-        e, P_s, _ = rts_step(zero, P[k], c, P_p, e_next, P[k + 1], F)
-        P[k] = P_s
-        q_s[k], w_s[k], b_s[k] = _apply_attitude_correction(q_f[k], w_f[k], b_f[k], e)
-        e_next = e
-    return q_s, w_s, b_s
+
+    def buffers():
+        m = min(SMOOTH_BLOCK, n_ep)
+        return (np.empty((m, N_ATT, N_ATT)), np.empty((m, N_ATT, N_ATT)),
+                np.empty((m, N_ATT)))
+
+    _two_stage(
+        lambda hi, lo, b: _attitude_gains(hi, lo, dt, q_f, w_f, b_f, P, q_omega, sd_bg,
+                                          tau_g, q_rot, *b),
+        lambda hi, lo, b: _attitude_apply(hi, lo, q_f, w_f, b_f, P, *b, e_next, q_s, w_s,
+                                          b_s, cov_s),
+        n_ep, buffers)
+    return q_s, w_s, b_s, cov_s
 
 
 @numba.njit(cache=True)
@@ -225,22 +487,25 @@ def _state_anomaly(keep, v, S, antennas, n_antennas, streak, last):
 
 @numba.njit(cache=True)
 def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, tau_b, q_tilt,
-                     obs_ant, obs_k, obs_tau, obs_z, obs_R, critical):
-    """Forward position filter.
+                     obs_ant, obs_k, obs_tau, obs_z, obs_R, critical, P_f):
+    """Forward position filter; ``P_f`` (N, 12, 12) receives the covariances.
 
-    Returns the filtered state (N, 12), covariance (N, 12, 12) and per GNSS observation
-    its NED innovation (J, 3), innovation sigma (J, 3), acceptance (J, 3) and slippage
-    statistic (J, 3).
+    Returns the filtered state (N, 12), covariance (N, 12, 12), its position and
+    velocity blocks (N, 3, 3) each and per GNSS observation its NED innovation (J, 3),
+    innovation sigma (J, 3), acceptance (J, 3) and slippage statistic (J, 3).
     """
     n_ep = t.size
     n_obs = obs_k.size
     s_f = np.empty((n_ep, N_POS))
-    P_f = np.empty((n_ep, N_POS, N_POS))
+    cov_pos = np.empty((n_ep, 3, 3))
+    cov_vel = np.empty((n_ep, 3, 3))
     innov = np.zeros((n_obs, 3))
     sd = np.zeros((n_obs, 3))
     acc = np.ones((n_obs, 3), np.bool_)
     stat = np.zeros((n_obs, 3))
-    s, P = s0.copy(), P0.copy()
+    s = s0.copy()
+    T = np.empty((6, N_POS))
+    W = np.empty((9, N_POS))
     j = 0
     model = _initial_step_model()
     cache = np.zeros((5, 3))
@@ -248,13 +513,17 @@ def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, ta
     last = np.full(3, -1, np.int64)
     n_antennas = np.unique(obs_ant).size
     for k in range(n_ep):
+        P = P_f[k]
         if k > 0:
             g, model = _position_step_update(s[0:3], dt[k - 1], model, cache, q_accel, sd_b,
                                              tau_b)
-            P = add_tilt_growth(sandwich(model[4], P) + model[5], q_tilt[k - 1])
+            _predict_cov(model[4], model[5], 6, 3, P_f[k - 1], P, T)
+            add_tilt_growth(P, q_tilt[k - 1])
             s = position_step(s, model[2], model[3], g, model[1])
+        else:
+            P[:, :] = P0
         if has_next[k]:
-            s, P, _, _ = correct(s, P, a_m[k], accel_design(C_eb[k]), R_am[k])
+            _update_imu(s, P, C_eb[k], a_m[k], R_am[k], W)
         j1 = j
         while j1 < n_obs and obs_k[j1] == k:
             j1 += 1
@@ -267,7 +536,7 @@ def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, ta
                 inflate = _state_anomaly(keep, v, S, obs_ant[j:j1], n_antennas, streak,
                                          last)
                 if inflate > 1.0:
-                    P = P * inflate
+                    P *= inflate
             else:
                 keep, wstat = np.ones(v.size, np.bool_), np.zeros(v.size)
             for jj in range(j, j1):
@@ -279,20 +548,65 @@ def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, ta
                     stat[jj, c] = wstat[r]
             if keep.any():
                 Hs, vs, Rs = _select(H, v, R, keep)
-                s, P, _, _ = correct(s, P, Hs @ s + vs, Hs, Rs)
+                s, P_g, _, _ = correct(s, P, Hs @ s + vs, Hs, Rs)
+                P[:, :] = P_g
             j = j1
-        s_f[k], P_f[k] = s, P
-    return s_f, P_f, innov, sd, acc, stat
+        s_f[k] = s
+        cov_pos[k] = P[0:3, 0:3]
+        cov_vel[k] = P[3:6, 3:6]
+    return s_f, P_f, cov_pos, cov_vel, innov, sd, acc, stat
 
 
-@numba.njit(cache=True)
-def position_smooth(dt, s, P, q_accel, sd_b, tau_b, q_tilt):
-    """RTS smoother of :func:`position_forward`, in place on ``s`` and ``P``."""
-    n_ep = s.shape[0]
-    model = _initial_step_model()
-    cache = np.zeros((5, 3))
-    for k in range(n_ep - 2, -1, -1):
+@numba.njit(cache=True, nogil=True)
+def _position_gains(hi, lo, dt, s, P, q_accel, sd_b, tau_b, q_tilt, model, cache, X, P_p,
+                    s_p):
+    """Gains ``X``, predicted covariances ``P_p`` and states ``s_p`` of the epochs
+    ``hi .. lo + 1`` (row ``hi - k``) of :func:`position_smooth`; ``model`` and ``cache``
+    carry over blocks (the new ``model`` is returned)."""
+    T = np.empty((6, N_POS))
+    L = np.empty((N_POS, N_POS))
+    for k in range(hi, lo, -1):
+        i = hi - k
         g, model = _position_step_update(s[k, 0:3], dt[k], model, cache, q_accel, sd_b, tau_b)
-        s_p = position_step(s[k], model[2], model[3], g, model[1])
-        P_p = add_tilt_growth(sandwich(model[4], P[k]) + model[5], q_tilt[k])
-        s[k], P[k], _ = rts_step(s[k], P[k], s_p, P_p, s[k + 1], P[k + 1], model[4])
+        s_p[i] = position_step(s[k], model[2], model[3], g, model[1])
+        _predict_cov(model[4], model[5], 6, 3, P[k], P_p[i], T)
+        add_tilt_growth(P_p[i], q_tilt[k])
+        _rts_gain(model[4], 6, 3, P[k], P_p[i], T, L, X[i])
+    return model
+
+
+@numba.njit(cache=True, nogil=True)
+def _position_apply(hi, lo, s, P, X, P_p, s_p, cov_pos, cov_vel):
+    """Smooth the epochs ``hi .. lo + 1`` with the gains of :func:`_position_gains`."""
+    W = np.empty((2 * N_POS + 1, N_POS))
+    for k in range(hi, lo, -1):
+        i = hi - k
+        _rts_apply(s[k], P[k], s_p[i], P_p[i], s[k + 1], P[k + 1], X[i], W)
+        cov_pos[k] = P[k, 0:3, 0:3]
+        cov_vel[k] = P[k, 3:6, 3:6]
+
+
+def position_smooth(dt, s, P, q_accel, sd_b, tau_b, q_tilt):
+    """RTS smoother of :func:`position_forward`, in place on ``s`` and ``P``.
+
+    Returns the smoothed position and velocity covariances (N, 3, 3) each.
+    """
+    n_ep = s.shape[0]
+    cov_pos = np.empty((n_ep, 3, 3))
+    cov_vel = np.empty((n_ep, 3, 3))
+    cov_pos[-1] = P[-1, 0:3, 0:3]
+    cov_vel[-1] = P[-1, 3:6, 3:6]
+    state = [_initial_step_model(), np.zeros((5, 3))]
+
+    def gains(hi, lo, b):
+        state[0] = _position_gains(hi, lo, dt, s, P, q_accel, sd_b, tau_b, q_tilt, state[0],
+                                   state[1], *b)
+
+    def buffers():
+        m = min(SMOOTH_BLOCK, n_ep)
+        return (np.empty((m, N_POS, N_POS)), np.empty((m, N_POS, N_POS)),
+                np.empty((m, N_POS)))
+
+    _two_stage(gains, lambda hi, lo, b: _position_apply(hi, lo, s, P, *b, cov_pos, cov_vel),
+               n_ep, buffers)
+    return cov_pos, cov_vel

@@ -20,6 +20,7 @@ from scipy.spatial.transform import Rotation
 from ..alignment.wahba import euler_jacobian, rpy_covariance
 from ..earth import OMEGA_E, C_en, C_ne_kernel, ecef_to_llh_kernel, llh_to_ecef
 from ..errors import ProcessingError
+from ..estimation.dense import matvec, sandwich
 from ..mechanization import q_ei_kernel
 from ..rotation import (dcm_to_quat_kernel, quat_mult_kernel, quat_to_dcm_kernel, quat_to_rpy,
                         rotvec_to_quat_kernel, skew)
@@ -235,12 +236,12 @@ def _specific_force_kernel(t_rel, dt, dv_b, q_ib, omega, cov_theta_b, white_var)
         q_mid = quat_mult_kernel(q_ib[k], rotvec_to_quat_kernel(omega[k] * half))
         q_eb = quat_mult_kernel(q_ei_kernel(t_rel[k] + half), q_mid)
         C = quat_to_dcm_kernel(q_eb)
-        a = C @ (dv_b[k] / dt[k])
-        cov_e = C @ cov_theta_b[k] @ C.T
+        a = matvec(C, dv_b[k] / dt[k])
+        cov_e = sandwich(C, cov_theta_b[k])
         A = np.zeros((3, 3))
         A[0, 1], A[0, 2], A[1, 2] = -a[2], a[1], -a[0]
         A[1, 0], A[2, 0], A[2, 1] = a[2], -a[1], a[0]
-        Rk = A @ cov_e @ A.T
+        Rk = sandwich(A, cov_e)
         for i in range(3):
             Rk[i, i] += white_var[k]
         a_m[k] = a
@@ -277,9 +278,9 @@ def _trajectory_kernel(t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_ve
         lat, lon, h = ecef_to_llh_kernel(pos_e[k, 0], pos_e[k, 1], pos_e[k, 2])
         llh[k, 0], llh[k, 1], llh[k, 2] = lat, lon, h
         Cne = C_ne_kernel(lat, lon)
-        vel_n[k] = Cne @ vel_e[k]
-        Pp = Cne @ cov_pos_e[k] @ Cne.T
-        Pv = Cne @ cov_vel_e[k] @ Cne.T
+        vel_n[k] = matvec(Cne, vel_e[k])
+        Pp = sandwich(Cne, cov_pos_e[k])
+        Pv = sandwich(Cne, cov_vel_e[k])
         for i in range(3):
             sd_ned[k, i] = math.sqrt(max(Pp[i, i], 0.0))
             sd_vel[k, i] = math.sqrt(max(Pv[i, i], 0.0))
@@ -288,7 +289,7 @@ def _trajectory_kernel(t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_ve
         q /= math.sqrt(np.sum(q * q))
         q_nb[k] = q
         C_nb = quat_to_dcm_kernel(q)
-        cov_n[k] = C_nb @ cov_theta_b[k] @ C_nb.T
+        cov_n[k] = sandwich(C_nb, cov_theta_b[k])
     return llh, vel_n, q_nb, sd_ned, sd_vel, cov_n
 
 

@@ -59,43 +59,60 @@ def tilt_variance(cov_theta) -> float:
     return float(np.median(cov_theta[:, 0, 0] + cov_theta[:, 1, 1])) / 2.0
 
 
-def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, smoother: bool):
-    """Attitude filter (and smoother): the solution, the forward covariance, the tests."""
+def covariance_buffer(n_ep: int) -> np.ndarray:
+    """Memory for the filtered covariances of both filters, one after the other: the
+    attitude filter's (N, 9, 9) are no longer needed when the position filter starts."""
+    return np.empty(n_ep * N_POS * N_POS)
+
+
+def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, smoother: bool,
+                    buffer=None):
+    """Attitude filter (and smoother): the solution, the forward solution, the tests.
+
+    ``buffer`` (:func:`covariance_buffer`) holds the covariances while filtering.
+    """
+    n_ep = ep.time_s.size
+    buffer = covariance_buffer(n_ep) if buffer is None else buffer
     q0, P0 = attitude_prior(initial, p)
     R_gyro = np.eye(3) * gyro_variance(p, float(np.median(ep.dt_s)))
-    q, w, b, P, innov, sd, acc, stat = attitude_forward(
+    q, w, b, P, cov_f, innov, sd, acc, stat = attitude_forward(
         ep.time_s, ep.dt_s, ep.omega_m, ep.has_next, q0, ep.omega_m[0], P0, R_gyro,
         gyro_design(), p.q_omega, p.sd_gyro_bias, p.tau_gyro_bias, p.q_rot, att_obs.k,
         att_obs.tau,
-        att_obs.q_ib, att_obs.R, p.critical)
-    forward = AttitudeSolution(q, w, b, P[:, 0:3, 0:3].copy())
+        att_obs.q_ib, att_obs.R, p.critical,
+        buffer[:n_ep * N_ATT * N_ATT].reshape(n_ep, N_ATT, N_ATT))
+    forward = AttitudeSolution(q, w, b, cov_f)
     tested = TestedObs(att_obs.time_s, np.zeros(att_obs.k.size, np.int64), innov, sd, acc,
                        stat, ("attitude",), BODY_AXES)
     if not smoother:
         return forward, forward, tested
-    q_s, w_s, b_s = attitude_smooth(ep.dt_s, q, w, b, P, p.q_omega, p.sd_gyro_bias,
-                                    p.tau_gyro_bias, p.q_rot)
-    return AttitudeSolution(q_s, w_s, b_s, P[:, 0:3, 0:3].copy()), forward, tested
+    q_s, w_s, b_s, cov_s = attitude_smooth(ep.dt_s, q, w, b, P, p.q_omega, p.sd_gyro_bias,
+                                           p.tau_gyro_bias, p.q_rot)
+    return AttitudeSolution(q_s, w_s, b_s, cov_s), forward, tested
 
 
-def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att, smoother):
+def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att, smoother,
+                    buffer=None):
     """Position filter (and smoother) driven by the attitude solution ``att``."""
+    n_ep = ep.time_s.size
+    buffer = covariance_buffer(n_ep) if buffer is None else buffer
     a_m, R_am, C_eb = specific_force(ep, att.q_ib, att.omega, att.cov_theta,
                                      accel_variance(p, ep.dt_s))
     obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
     sd_b = accel_error_sd(p, tilt_variance(att.cov_theta))
     s0, P0 = position_prior(initial, a_m[0], sd_b)
     q_tilt = tilt_growth(att.cov_theta, ep.dt_s)
-    s, P, innov, sd, acc, stat = position_forward(
+    s, P, cov_pos, cov_vel, innov, sd, acc, stat = position_forward(
         ep.time_s, ep.dt_s, a_m, R_am, C_eb, ep.has_next, s0, P0, p.q_accel, sd_b,
-        p.tau_accel_error, q_tilt, obs.antenna, obs.k, obs.tau, obs.z, obs.R, p.critical)
+        p.tau_accel_error, q_tilt, obs.antenna, obs.k, obs.tau, obs.z, obs.R, p.critical,
+        buffer.reshape(n_ep, N_POS, N_POS))
     tested = TestedObs(obs.time_s, obs.antenna, innov, sd, acc, stat, obs.names, NED)
-    forward = PositionSolution(s.copy() if smoother else s, P[:, 0:3, 0:3].copy(),
-                               P[:, 3:6, 3:6].copy())
+    forward = PositionSolution(s.copy() if smoother else s, cov_pos, cov_vel)
     if not smoother:
         return forward, forward, tested
-    position_smooth(ep.dt_s, s, P, p.q_accel, sd_b, p.tau_accel_error, q_tilt)
-    return PositionSolution(s, P[:, 0:3, 0:3].copy(), P[:, 3:6, 3:6].copy()), forward, tested
+    cov_pos, cov_vel = position_smooth(ep.dt_s, s, P, p.q_accel, sd_b, p.tau_accel_error,
+                                       q_tilt)
+    return PositionSolution(s, cov_pos, cov_vel), forward, tested
 
 
 def run(inputs, initial: InitialState, processing: dict, progress=None,
@@ -107,10 +124,13 @@ def run(inputs, initial: InitialState, processing: dict, progress=None,
     p = seed_params(inputs.error_model, processing, float(np.median(ep.dt_s)))
     report(progress, 0.0, "attitude filter")
     att_obs = antenna_attitude_obs(inputs, ep, processing)
-    att, att_fwd, att_tested = kalman_attitude(ep, initial, p, att_obs, smoother)
+    buffer = covariance_buffer(ep.time_s.size)
+    att, att_fwd, att_tested = kalman_attitude(ep, initial, p, att_obs, smoother, buffer)
     check_stop(should_stop)
     report(progress, 0.4, "position filter")
-    pos, pos_fwd, gnss_tested = kalman_position(ep, initial, p, inputs.gnss, att, smoother)
+    pos, pos_fwd, gnss_tested = kalman_position(ep, initial, p, inputs.gnss, att, smoother,
+                                                buffer)
+    del buffer
     check_stop(should_stop)
     report(progress, 0.9, "result")
     forward = None
