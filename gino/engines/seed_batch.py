@@ -10,9 +10,12 @@ recursion (:mod:`gino.estimation.banded`).  Memory is ``2 N n^2`` floats for ``N
 of ``n`` states: 5 h at 100 Hz needs about 4 GB for the position model.
 
 The attitude model is non-linear: Gauss-Newton iterations correct a nominal attitude
-(the gyros integrated and put back onto each antenna attitude) until the largest
-correction is below :data:`GN_TOLERANCE_RAD`.  The position model is linear apart from
-gravity, linearised with its gradient: two iterations.
+(the gyros integrated and put back onto each antenna attitude) until the estimated
+remaining error is below :data:`GN_TOLERANCE_RAD`.  The position model is linear apart
+from gravity, linearised with its gradient: one step, a second one only when the first
+correction is large.  Small corrections are followed by chord steps that re-use the
+factored matrix (:func:`_iterate`); each snooping round starts from the previous
+solution.
 
 Reliability (§4.5): data snooping -- Baarda's w-test of the antenna attitudes and of the
 GNSS positions (per NED component) with the residual covariance from the in-band blocks;
@@ -47,6 +50,9 @@ NAME = "seed-batch"
 GN_TOLERANCE_RAD = 1e-5
 MAX_GN_ITERATIONS = 8
 POSITION_TOLERANCE_M = 1e-3
+#: Relative error of one step of the position model, linear apart from gravity (its
+#: second-order term, and the rounding of the factorisation: observed below 1e-4).
+LINEAR_CONTRACTION = 1e-3
 MAX_POSITION_ITERATIONS = 3
 MAX_SNOOPING_ROUNDS = 4
 #: The antenna attitudes are already screened by the rigid-geometry test of the
@@ -66,7 +72,7 @@ CHORD_MAX_STEP_RAD = 1e-3
 
 
 def _iterate(assemble, apply, diag, lower, rhs, tolerance, max_iterations, chord_max_step,
-             should_stop):
+             first_ratio, should_stop):
     """Gauss-Newton iterations on the banded normal equations, with chord steps.
 
     ``assemble(with_matrix)`` fills the normal equations at the current nominal (only the
@@ -76,8 +82,13 @@ def _iterate(assemble, apply, diag, lower, rhs, tolerance, max_iterations, chord
     smaller than ``chord_max_step`` the next step solves the new right-hand side with the
     matrix already factored: the same fixed point -- the least-squares solution -- at a
     fraction of the cost.  A chord step that converges slowly is followed by a re-factored
-    one.  Returns the scale of the factor left in ``diag``, ``lower`` and the number of
-    steps.
+    one.
+
+    The iterations stop when the remaining error of the solution, estimated from the
+    contraction ``rho`` of the last two corrections as ``rho / (1 - rho)`` times the last
+    one, is below ``tolerance`` (``first_ratio``, when given, is the contraction assumed
+    for the first step: nearly linear models are solved in one step).  Returns the scale
+    of the factor left in ``diag``, ``lower`` and the number of steps.
     """
     scale = None
     previous = np.inf
@@ -88,9 +99,11 @@ def _iterate(assemble, apply, diag, lower, rhs, tolerance, max_iterations, chord
             scale = banded.factor(diag, lower)
         step = apply(banded.solve(diag, lower, scale, rhs))
         check_stop(should_stop)
-        if step < tolerance:
+        ratio = step / previous if it > 0 else first_ratio
+        if step < tolerance or (ratio < CHORD_CONTRACTION
+                                and ratio / (1.0 - ratio) * step < tolerance):
             return scale, it + 1
-        refactor = step > chord_max_step or (not refactor and step > CHORD_CONTRACTION * previous)
+        refactor = step > chord_max_step or (not refactor and ratio > CHORD_CONTRACTION)
         previous = step
     return scale, max_iterations
 
@@ -100,7 +113,28 @@ def _apply_position(s, delta):
     return float(np.max(np.abs(delta[:, 0:3])))
 
 
-def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should_stop=None):
+class Workspace:
+    """Memory for the normal equations of both models, allocated once: the position
+    model reuses the pages the attitude model touched (first touches of gigabytes of
+    fresh memory cost seconds of page faults)."""
+
+    def __init__(self, n_ep: int):
+        n = max(N_ATT, N_POS)
+        self._diag = np.empty(n_ep * n * n)
+        self._lower = np.empty((n_ep - 1) * n * n)
+        self._rhs = np.empty(n_ep * n)
+        self.n_ep = n_ep
+
+    def blocks(self, n: int):
+        """``diag`` (N, n, n), ``lower`` (N - 1, n, n) and ``rhs`` (N, n) views."""
+        m = self.n_ep
+        return (self._diag[:m * n * n].reshape(m, n, n),
+                self._lower[:(m - 1) * n * n].reshape(m - 1, n, n),
+                self._rhs[:m * n].reshape(m, n))
+
+
+def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should_stop=None,
+                   work: Workspace | None = None):
     """Attitude by Gauss-Newton on the banded normal equations, with data snooping."""
     n_ep = ep.time_s.size
     q0, P0 = attitude_prior(initial, p)
@@ -108,9 +142,7 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
     q = attitude_nominal(ep.dt_s, ep.omega_m, q0, obs.k, obs.tau, obs.q_ib)
     w = ep.omega_m.copy()
     b = np.zeros((n_ep, 3))
-    diag = np.empty((n_ep, N_ATT, N_ATT))
-    lower = np.empty((n_ep - 1, N_ATT, N_ATT))
-    rhs = np.empty((n_ep, N_ATT))
+    diag, lower, rhs = (work or Workspace(n_ep)).blocks(N_ATT)
     keep = np.ones((obs.k.size, 3), bool)
     P0_inv = np.linalg.inv(P0)
     iterations = 0
@@ -123,7 +155,7 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
         scale, n_it = _iterate(
             lambda with_matrix: attitude_normals(diag, lower, rhs, *args, with_matrix),
             lambda delta: apply_attitude(q, w, b, delta), diag, lower, rhs,
-            GN_TOLERANCE_RAD, MAX_GN_ITERATIONS, CHORD_MAX_STEP_RAD, should_stop)
+            GN_TOLERANCE_RAD, MAX_GN_ITERATIONS, CHORD_MAX_STEP_RAD, np.inf, should_stop)
         iterations += n_it
         banded.inband_covariance(diag, lower, scale)
         e, Q_e = attitude_residuals(q, w, diag, obs.k, obs.tau, obs.q_ib, obs.R)
@@ -140,7 +172,7 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
 
 
 def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
-                   should_stop=None):
+                   should_stop=None, work: Workspace | None = None):
     """Position by least squares on the banded normal equations, with data snooping."""
     n_ep = ep.time_s.size
     a_m, R_am, C_eb = specific_force(ep, att.q_ib, att.omega, att.cov_theta,
@@ -153,9 +185,7 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     P0_inv = np.linalg.inv(P0)
     q_tilt = tilt_growth(att.cov_theta, ep.dt_s)
     s = position_nominal(ep.time_s, ep.dt_s, a_m, prior, obs.k, obs.tau, obs.z)
-    diag = np.empty((n_ep, N_POS, N_POS))
-    lower = np.empty((n_ep - 1, N_POS, N_POS))
-    rhs = np.empty((n_ep, N_POS))
+    diag, lower, rhs = (work or Workspace(n_ep)).blocks(N_POS)
     keep = np.ones((obs.k.size, 3), bool)
     w_stat = np.zeros((obs.k.size, 3))
     iterations = 0
@@ -165,7 +195,8 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
         scale, n_it = _iterate(
             lambda with_matrix: position_normals(diag, lower, rhs, *args, with_matrix),
             lambda delta: _apply_position(s, delta), diag, lower, rhs,
-            POSITION_TOLERANCE_M, MAX_POSITION_ITERATIONS, np.inf, should_stop)
+            POSITION_TOLERANCE_M, MAX_POSITION_ITERATIONS, np.inf, LINEAR_CONTRACTION,
+            should_stop)
         iterations += n_it
         banded.inband_covariance(diag, lower, scale)
         e, Q_e, R_n = gnss_residuals(s, diag, obs.k, obs.tau, obs.z, obs.R)
@@ -189,10 +220,11 @@ def run(inputs, initial: InitialState, processing: dict, progress=None,
     p = seed_params(inputs.error_model, processing, float(np.median(ep.dt_s)))
     report(progress, 0.0, "batch attitude")
     att_obs = antenna_attitude_obs(inputs, ep, processing)
-    att, att_tested, it_att = batch_attitude(ep, initial, p, att_obs, should_stop)
+    work = Workspace(ep.time_s.size)
+    att, att_tested, it_att = batch_attitude(ep, initial, p, att_obs, should_stop, work)
     report(progress, 0.45, "batch position")
     pos, gnss_tested, it_pos, cross = batch_position(ep, initial, p, inputs.gnss, att,
-                                                     should_stop)
+                                                     should_stop, work)
     report(progress, 0.9, "result")
     # correlation of each epoch's position with the next one's (in-band blocks)
     sd_x = np.sqrt(np.diagonal(pos.cov_pos, axis1=1, axis2=2))
@@ -201,7 +233,7 @@ def run(inputs, initial: InitialState, processing: dict, progress=None,
                "position_iterations": it_pos,
                "median_position_correlation_next": float(np.median(corr_next)),
                "engine_time_s": round(time.perf_counter() - t_start, 3)}
-    del cross
+    del cross, work
     result = build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested], "w-test",
                           None, summary)
     corr = np.vstack([corr_next, corr_next[-1:]])

@@ -162,18 +162,20 @@ def attitude_normals(diag, lower, rhs, dt, omega_m, has_next, q, w, b, prior_q, 
                         with_matrix)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def apply_attitude(q, w, b, delta):
     """Correct the nominal by ``delta`` (N, 9) in place; returns max |theta| (rad)."""
-    worst = 0.0
-    for k in range(q.shape[0]):
-        q_new = quat_mult_kernel(q[k], rotvec_to_quat_kernel(delta[k, 0:3]))
-        q[k] = q_new / math.sqrt(np.sum(q_new * q_new))
-        w[k] += delta[k, 3:6]
-        b[k] += delta[k, 6:9]
-        for i in range(3):
-            worst = max(worst, abs(delta[k, i]))
-    return worst
+    bounds = _chunk_bounds(q.shape[0])
+    worst = np.zeros(N_CHUNKS)
+    for c in numba.prange(N_CHUNKS):
+        for k in range(bounds[c], bounds[c + 1]):
+            q_new = quat_mult_kernel(q[k], rotvec_to_quat_kernel(delta[k, 0:3]))
+            q[k] = q_new / math.sqrt(np.sum(q_new * q_new))
+            for i in range(3):
+                w[k, i] += delta[k, 3 + i]
+                b[k, i] += delta[k, 6 + i]
+                worst[c] = max(worst[c], abs(delta[k, i]))
+    return worst.max()
 
 
 @numba.njit(cache=True)
@@ -234,13 +236,14 @@ def _position_transitions(diag, lower, rhs, k0, k1, dt, s, q_accel, sd_b, tau_b,
     """State equations ``k0 <= k < k1`` of the position model."""
     cache = np.zeros((5, 3))
     h_prev = -1.0
-    qt_prev = -1.0
     A = np.eye(6)
     B = np.zeros((6, 3))
     Q = np.eye(N_POS)
     W = np.eye(N_POS)
+    F = np.eye(N_POS)
     WF = np.eye(N_POS)
     FtWF = np.eye(N_POS)
+    dw = np.zeros(N_POS)
     phi = 1.0
     for k in range(k0, k1):
         h = dt[k]
@@ -251,11 +254,10 @@ def _position_transitions(diag, lower, rhs, k0, k1, dt, s, q_accel, sd_b, tau_b,
             A, B = coriolis_coefficients(h)
             Q = position_noise(math.sqrt(q_accel * h), sd_b, phi)
             refreshed = True
-        if refreshed or q_tilt[k] != qt_prev:
-            # the products are shared by every epoch until the interval, the gravity
-            # reference or the tilt growth changes
-            qt_prev = q_tilt[k]
-            W = _diag_inverse(add_tilt_growth(Q.copy(), q_tilt[k]))
+        if refreshed:
+            # the products are shared by every epoch until the interval or the gravity
+            # reference changes
+            W = _diag_inverse(Q)
             F = position_transition(A, B, cache[2:5], phi)
             WF = matmul(W, F)
             FtWF = matmul(np.ascontiguousarray(F.T), WF)
@@ -263,6 +265,12 @@ def _position_transitions(diag, lower, rhs, k0, k1, dt, s, q_accel, sd_b, tau_b,
         for i in range(N_POS):
             c[i] -= s[k + 1, i]
         add_transition_products(diag, lower, rhs, k, FtWF, WF, W, c, with_matrix)
+        if q_tilt[k] > 0.0:
+            # the tilt growth changes a few diagonal weights: add the difference
+            Qk = add_tilt_growth(Q.copy(), q_tilt[k])
+            for i in range(N_POS):
+                dw[i] = 1.0 / Qk[i, i] - W[i, i]
+            add_transition_diagonal(diag, lower, rhs, k, F, dw, c, with_matrix)
 
 
 @numba.njit(cache=True, parallel=True)

@@ -62,9 +62,11 @@ def add_transition_products(diag, lower, rhs, k, FtWF, WF, W, r, with_matrix=Tru
 @numba.njit(cache=True)
 def add_transition_diagonal(diag, lower, rhs, k, F, w, r, with_matrix=True):
     """:func:`add_transition` with a diagonal weight ``diag(w)``, skipping the zeros of
-    ``F``; ``with_matrix=False`` adds only the right-hand side."""
+    ``w`` and ``F``; ``with_matrix=False`` adds only the right-hand side."""
     n = w.size
     for a in range(n):
+        if w[a] == 0.0:
+            continue
         wr = w[a] * r[a]
         rhs[k + 1, a] += wr
         for i in range(n):
