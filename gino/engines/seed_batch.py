@@ -26,6 +26,7 @@ rejected (its worst component) and the solution re-adjusted, up to
 
 from __future__ import annotations
 
+import threading
 import time
 from dataclasses import replace
 
@@ -115,8 +116,10 @@ def _apply_position(s, delta):
 
 class Workspace:
     """Memory for the normal equations of both models, allocated once: the position
-    model reuses the pages the attitude model touched (first touches of gigabytes of
-    fresh memory cost seconds of page faults)."""
+    model reuses the pages the attitude model touched, and the pages only the position
+    model needs are touched by a background thread while the attitude model is solved
+    (first touches of gigabytes of fresh memory cost seconds of page faults; numpy
+    releases the GIL while it fills an array)."""
 
     def __init__(self, n_ep: int):
         n = max(N_ATT, N_POS)
@@ -124,9 +127,16 @@ class Workspace:
         self._lower = np.empty((n_ep - 1) * n * n)
         self._rhs = np.empty(n_ep * n)
         self.n_ep = n_ep
+        m = min(N_ATT, N_POS)
+        tails = (self._diag[n_ep * m * m:], self._lower[(n_ep - 1) * m * m:])
+        self._toucher = threading.Thread(target=lambda: [t.fill(0.0) for t in tails],
+                                         daemon=True)
+        self._toucher.start()
 
     def blocks(self, n: int):
         """``diag`` (N, n, n), ``lower`` (N - 1, n, n) and ``rhs`` (N, n) views."""
+        if n > min(N_ATT, N_POS):
+            self._toucher.join()
         m = self.n_ep
         return (self._diag[:m * n * n].reshape(m, n, n),
                 self._lower[:(m - 1) * n * n].reshape(m - 1, n, n),
