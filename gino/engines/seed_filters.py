@@ -108,6 +108,7 @@ def _update_imu(x, P, M, z, R, W):
     Kt = W[3:6]
     S = W[6:9, 0:3]
     L = W[6:9, 3:6]
+    v = W[6, 6:9]
     for r in range(3):
         for j in range(n):
             HP[r, j] = P[o + r, j]
@@ -126,7 +127,6 @@ def _update_imu(x, P, M, z, R, W):
             t = 0.5 * (S[r, s] + S[s, r])
             S[r, s] = t
             S[s, r] = t
-    v = np.empty(3)
     for r in range(3):
         t = z[r] - x[o + r]
         for c in range(3):
@@ -244,10 +244,17 @@ def _two_stage(gains, apply, n_ep: int, make_buffers) -> None:
 
 
 @numba.njit(cache=True)
-def _apply_attitude_correction(q, w, b, dx):
+def _apply_attitude_correction(q, w, b, dx, q_out, w_out, b_out):
+    """``q exp(dx[0:3])`` (unit), ``w + dx[3:6]``, ``b + dx[6:9]`` into the outputs (which
+    may be the inputs)."""
     q_new = quat_mult_kernel(q, rotvec_to_quat_kernel(dx[0:3]))
-    q_new /= math.sqrt(np.sum(q_new * q_new))
-    return q_new, w + dx[3:6], b + dx[6:9]
+    norm = math.sqrt(q_new[0] * q_new[0] + q_new[1] * q_new[1] + q_new[2] * q_new[2]
+                     + q_new[3] * q_new[3])
+    for i in range(4):
+        q_out[i] = q_new[i] / norm
+    for i in range(3):
+        w_out[i] = w[i] + dx[3 + i]
+        b_out[i] = b[i] + dx[6 + i]
 
 
 @numba.njit(cache=True)
@@ -288,6 +295,7 @@ def attitude_forward(t, dt, omega_m, has_next, q0, w0, P0, R_gyro, H_gyro, q_ome
     q, w, b = q0.copy(), w0.copy(), np.zeros(3)
     M_gyro = np.ascontiguousarray(H_gyro[:, 6:9])
     dx = np.zeros(N_ATT)
+    z = np.empty(3)
     T = np.empty((3, N_ATT))
     W = np.empty((9, N_ATT))
     j = 0
@@ -298,15 +306,17 @@ def attitude_forward(t, dt, omega_m, has_next, q0, w0, P0, R_gyro, H_gyro, q_ome
             phi = math.exp(-h / tau_g)
             F = attitude_transition(w, h, phi)
             q = attitude_step(q, w, h)
-            b = phi * b
+            b *= phi
             _predict_cov(F, attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w),
                          3, 3, P_f[k - 1], P, T)
         else:
             P[:, :] = P0
         if has_next[k]:
             dx[:] = 0.0
-            _update_imu(dx, P, M_gyro, omega_m[k] - w - b, R_gyro, W)
-            q, w, b = _apply_attitude_correction(q, w, b, dx)
+            for i in range(3):
+                z[i] = omega_m[k, i] - w[i] - b[i]
+            _update_imu(dx, P, M_gyro, z, R_gyro, W)
+            _apply_attitude_correction(q, w, b, dx, q, w, b)
         while j < n_obs and obs_k[j] == k:
             q_pred = attitude_step(q, w, obs_tau[j])
             v = rotation_residual(q_pred, obs_q[j])
@@ -326,7 +336,7 @@ def attitude_forward(t, dt, omega_m, has_next, q0, w0, P0, R_gyro, H_gyro, q_ome
                 dx[:] = 0.0
                 dx_a, P_a, _, _ = correct(dx, P, vs, Hs, Rs)
                 P[:, :] = P_a
-                q, w, b = _apply_attitude_correction(q, w, b, dx_a)
+                _apply_attitude_correction(q, w, b, dx_a, q, w, b)
             j += 1
         q_f[k], w_f[k], b_f[k] = q, w, b
         cov_f[k] = P[0:3, 0:3]
@@ -363,17 +373,19 @@ def _attitude_apply(hi, lo, q_f, w_f, b_f, P, X, P_p, c, e_next, q_s, w_s, b_s, 
         # delta_{k+1} = F delta_k + c, so the prediction of k+1 is c when x_f(k) = 0
         e[:] = 0.0
         _rts_apply(e, P[k], c[i], P_p[i], e_next, P[k + 1], X[i], W)
-        q_s[k], w_s[k], b_s[k] = _apply_attitude_correction(q_f[k], w_f[k], b_f[k], e)
+        _apply_attitude_correction(q_f[k], w_f[k], b_f[k], e, q_s[k], w_s[k], b_s[k])
         cov_s[k] = P[k, 0:3, 0:3]
         e_next[:] = e
 
 
-def attitude_smooth(dt, q_f, w_f, b_f, P, q_omega, sd_bg, tau_g, q_rot):
+def attitude_smooth(dt, q_f, w_f, b_f, P, q_omega, sd_bg, tau_g, q_rot, smoothed=None):
     """RTS smoother of :func:`attitude_forward`; ``P`` becomes the smoothed covariance.
 
     The forward errors are zero after each reset, so the smoothed error w.r.t. the
     filtered nominal obeys ``e_k = J_k (e_{k+1} - c_k)`` with ``c_k`` the filtered nominal
     at ``k + 1`` seen from the propagated one (:func:`attitude_predicted_error`).
+    ``smoothed(k0, k1, q, omega, cov)``, optional, is called as the epochs ``k0 .. k1 - 1``
+    are done (while the next gains are being computed).
     Returns the smoothed ``q``, ``omega``, ``bias`` and attitude covariance (N, 3, 3).
     """
     n_ep = q_f.shape[0]
@@ -381,6 +393,12 @@ def attitude_smooth(dt, q_f, w_f, b_f, P, q_omega, sd_bg, tau_g, q_rot):
     cov_s = np.empty((n_ep, 3, 3))
     cov_s[-1] = P[-1, 0:3, 0:3]
     e_next = np.zeros(N_ATT)
+    done = smoothed if smoothed is not None else (lambda k0, k1, q, w, cov: None)
+    done(n_ep - 1, n_ep, q_s, w_s, cov_s)
+
+    def apply(hi, lo, b):
+        _attitude_apply(hi, lo, q_f, w_f, b_f, P, *b, e_next, q_s, w_s, b_s, cov_s)
+        done(lo + 1, hi + 1, q_s, w_s, cov_s)
 
     def buffers():
         m = min(SMOOTH_BLOCK, n_ep)
@@ -390,9 +408,7 @@ def attitude_smooth(dt, q_f, w_f, b_f, P, q_omega, sd_bg, tau_g, q_rot):
     _two_stage(
         lambda hi, lo, b: _attitude_gains(hi, lo, dt, q_f, w_f, b_f, P, q_omega, sd_bg,
                                           tau_g, q_rot, *b),
-        lambda hi, lo, b: _attitude_apply(hi, lo, q_f, w_f, b_f, P, *b, e_next, q_s, w_s,
-                                          b_s, cov_s),
-        n_ep, buffers)
+        apply, n_ep, buffers)
     return q_s, w_s, b_s, cov_s
 
 

@@ -225,13 +225,10 @@ def gnss_obs(gnss, ep: Epochs, q_ib, omega, cov_theta_b) -> GnssObs:
     return GnssObs(k.astype(np.int64), tau, t, ant.astype(np.int64), z, R, names)
 
 
-@numba.njit(cache=True)
-def _specific_force_kernel(t_rel, dt, dv_b, q_ib, omega, cov_theta_b, white_var):
-    n = t_rel.size
-    a_m = np.empty((n, 3))
-    R = np.empty((n, 3, 3))
-    C_all = np.empty((n, 3, 3))
-    for k in range(n):
+@numba.njit(cache=True, nogil=True)
+def _specific_force_kernel(t_rel, dt, dv_b, q_ib, omega, cov_theta_b, white_var, a_m, R, C_all,
+                           k0, k1):
+    for k in range(k0, k1):
         half = 0.5 * dt[k]
         q_mid = quat_mult_kernel(q_ib[k], rotvec_to_quat_kernel(omega[k] * half))
         q_eb = quat_mult_kernel(q_ei_kernel(t_rel[k] + half), q_mid)
@@ -247,25 +244,57 @@ def _specific_force_kernel(t_rel, dt, dv_b, q_ib, omega, cov_theta_b, white_var)
         a_m[k] = a
         R[k] = Rk
         C_all[k] = C
-    return a_m, R, C_all
 
 
-def specific_force(ep: Epochs, q_ib, omega, cov_theta_b, white_var):
-    """``a_m = C_eb f_b`` (N, 3) at mid-interval, its covariance and ``C_eb`` (N, 3, 3).
+class SpecificForce:
+    """``a_m = C_eb f_b`` (N, 3) at mid-interval, its covariance and ``C_eb`` (N, 3, 3),
+    filled epoch range by epoch range with :meth:`fill` as the attitude becomes known.
 
     The covariance holds the accelerometer white noise ``white_var`` (N,) and the
     attitude error: ``[a x] cov(theta_e) [a x]'`` with ``cov(theta_e) = C_eb cov(theta_b)
     C_be``.
     """
-    return _specific_force_kernel(ep.time_s - ep.t0, ep.dt_s, ep.dv_b,
-                                  np.ascontiguousarray(q_ib), np.ascontiguousarray(omega),
-                                  np.ascontiguousarray(cov_theta_b),
-                                  np.ascontiguousarray(np.broadcast_to(white_var,
-                                                                       ep.dt_s.shape)))
+
+    def __init__(self, ep: Epochs, white_var):
+        n = ep.time_s.size
+        self._ep = ep
+        self._t_rel = ep.time_s - ep.t0
+        self._white = np.ascontiguousarray(np.broadcast_to(white_var, ep.dt_s.shape),
+                                           dtype=np.float64)
+        self.a_m = np.empty((n, 3))
+        self.R = np.empty((n, 3, 3))
+        self.C_eb = np.empty((n, 3, 3))
+
+    def fill(self, k0: int, k1: int, q_ib, omega, cov_theta_b) -> None:
+        """Epochs ``k0 .. k1 - 1`` from the attitude ``q_ib``, ``omega``, ``cov_theta_b``
+        (C-contiguous, all epochs)."""
+        _specific_force_kernel(self._t_rel, self._ep.dt_s, self._ep.dv_b, q_ib, omega,
+                               cov_theta_b, self._white, self.a_m, self.R, self.C_eb, k0, k1)
+
+
+def specific_force(ep: Epochs, q_ib, omega, cov_theta_b, white_var):
+    """:class:`SpecificForce` of all epochs: ``(a_m, R, C_eb)``."""
+    out = SpecificForce(ep, white_var)
+    out.fill(0, ep.time_s.size, np.ascontiguousarray(q_ib), np.ascontiguousarray(omega),
+             np.ascontiguousarray(cov_theta_b))
+    return out.a_m, out.R, out.C_eb
 
 
 # ----------------------------------------------------------------------------- output
 @numba.njit(cache=True)
+def _rotated_sd(C, P, out):
+    """Square roots of the diagonal of ``C P C'`` (3x3) into ``out`` (3,)."""
+    for i in range(3):
+        t = 0.0
+        for a in range(3):
+            u = 0.0
+            for b in range(3):
+                u += P[a, b] * C[i, b]
+            t += C[i, a] * u
+        out[i] = math.sqrt(max(t, 0.0))
+
+
+@numba.njit(cache=True, nogil=True)
 def _trajectory_kernel(t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_vel_e):
     n = t_rel.size
     llh = np.empty((n, 3))
@@ -278,15 +307,16 @@ def _trajectory_kernel(t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_ve
         lat, lon, h = ecef_to_llh_kernel(pos_e[k, 0], pos_e[k, 1], pos_e[k, 2])
         llh[k, 0], llh[k, 1], llh[k, 2] = lat, lon, h
         Cne = C_ne_kernel(lat, lon)
-        vel_n[k] = matvec(Cne, vel_e[k])
-        Pp = sandwich(Cne, cov_pos_e[k])
-        Pv = sandwich(Cne, cov_vel_e[k])
         for i in range(3):
-            sd_ned[k, i] = math.sqrt(max(Pp[i, i], 0.0))
-            sd_vel[k, i] = math.sqrt(max(Pv[i, i], 0.0))
+            vel_n[k, i] = (Cne[i, 0] * vel_e[k, 0] + Cne[i, 1] * vel_e[k, 1]
+                           + Cne[i, 2] * vel_e[k, 2])
+        _rotated_sd(Cne, cov_pos_e[k], sd_ned[k])
+        _rotated_sd(Cne, cov_vel_e[k], sd_vel[k])
         q = quat_mult_kernel(dcm_to_quat_kernel(Cne),
                              quat_mult_kernel(q_ei_kernel(t_rel[k]), q_ib[k]))
-        q /= math.sqrt(np.sum(q * q))
+        norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+        for i in range(4):
+            q[i] /= norm
         q_nb[k] = q
         C_nb = quat_to_dcm_kernel(q)
         cov_n[k] = sandwich(C_nb, cov_theta_b[k])

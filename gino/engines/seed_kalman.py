@@ -16,6 +16,7 @@ positions; identified components are rejected and listed in the result.  See
 from __future__ import annotations
 
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -23,8 +24,8 @@ from ..progress import check_stop, report
 from ..result import Result
 from ..types import InitialState
 from .seed_filters import attitude_forward, attitude_smooth, position_forward, position_smooth
-from .seed_inputs import (Epochs, antenna_attitude_obs, epochs_from_imu, gnss_obs,
-                          initial_attitude, initial_position, specific_force)
+from .seed_inputs import (Epochs, SpecificForce, antenna_attitude_obs, epochs_from_imu,
+                          gnss_obs, initial_attitude, initial_position, specific_force)
 from .seed_model import N_ATT, N_POS, gyro_design
 from .seed_params import (SeedParams, accel_error_sd, accel_variance, gyro_variance,
                           seed_params, tilt_growth)
@@ -66,10 +67,11 @@ def covariance_buffer(n_ep: int) -> np.ndarray:
 
 
 def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, smoother: bool,
-                    buffer=None):
+                    buffer=None, force: SpecificForce | None = None):
     """Attitude filter (and smoother): the solution, the forward solution, the tests.
 
-    ``buffer`` (:func:`covariance_buffer`) holds the covariances while filtering.
+    ``buffer`` (:func:`covariance_buffer`) holds the covariances while filtering;
+    ``force``, when given, is filled from the smoothed attitude as the smoother goes.
     """
     n_ep = ep.time_s.size
     buffer = covariance_buffer(n_ep) if buffer is None else buffer
@@ -87,17 +89,22 @@ def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, s
     if not smoother:
         return forward, forward, tested
     q_s, w_s, b_s, cov_s = attitude_smooth(ep.dt_s, q, w, b, P, p.q_omega, p.sd_gyro_bias,
-                                           p.tau_gyro_bias, p.q_rot)
+                                           p.tau_gyro_bias, p.q_rot,
+                                           None if force is None else force.fill)
     return AttitudeSolution(q_s, w_s, b_s, cov_s), forward, tested
 
 
 def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att, smoother,
-                    buffer=None):
-    """Position filter (and smoother) driven by the attitude solution ``att``."""
+                    buffer=None, force: SpecificForce | None = None):
+    """Position filter (and smoother) driven by the attitude solution ``att`` (``force``:
+    its specific force when already computed)."""
     n_ep = ep.time_s.size
     buffer = covariance_buffer(n_ep) if buffer is None else buffer
-    a_m, R_am, C_eb = specific_force(ep, att.q_ib, att.omega, att.cov_theta,
-                                     accel_variance(p, ep.dt_s))
+    if force is None:
+        a_m, R_am, C_eb = specific_force(ep, att.q_ib, att.omega, att.cov_theta,
+                                         accel_variance(p, ep.dt_s))
+    else:
+        a_m, R_am, C_eb = force.a_m, force.R, force.C_eb
     obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
     sd_b = accel_error_sd(p, tilt_variance(att.cov_theta))
     s0, P0 = position_prior(initial, a_m[0], sd_b)
@@ -125,20 +132,27 @@ def run(inputs, initial: InitialState, processing: dict, progress=None,
     report(progress, 0.0, "attitude filter")
     att_obs = antenna_attitude_obs(inputs, ep, processing)
     buffer = covariance_buffer(ep.time_s.size)
-    att, att_fwd, att_tested = kalman_attitude(ep, initial, p, att_obs, smoother, buffer)
+    force = SpecificForce(ep, accel_variance(p, ep.dt_s)) if smoother else None
+    att, att_fwd, att_tested = kalman_attitude(ep, initial, p, att_obs, smoother, buffer,
+                                               force)
     check_stop(should_stop)
     report(progress, 0.4, "position filter")
     pos, pos_fwd, gnss_tested = kalman_position(ep, initial, p, inputs.gnss, att, smoother,
-                                                buffer)
-    del buffer
+                                                buffer, force)
+    del buffer, force
     check_stop(should_stop)
     report(progress, 0.9, "result")
-    forward = None
-    if smoother:
-        # the forward-only solution: forward position driven by the smoothed attitude
-        # is what a surveyor compares with; its attitude sigma is the forward one
-        forward = solution_trajectory(ep, att_fwd, pos_fwd, NAME + " forward")
     summary = {"smoother": smoother, "n_antenna_attitudes": int(att_obs.k.size),
                "engine_time_s": round(time.perf_counter() - t_start, 3)}
+    if not smoother:
+        return build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested],
+                            "slippage", None, summary)
+    # the forward-only solution: forward position driven by the smoothed attitude
+    # is what a surveyor compares with; its attitude sigma is the forward one.  It is
+    # built in a second thread while the smoothed one is.
+    with ThreadPoolExecutor(1) as pool:
+        pending = pool.submit(solution_trajectory, ep, att_fwd, pos_fwd, NAME + " forward")
+        traj = solution_trajectory(ep, att, pos, NAME)
+        forward = pending.result()
     return build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested], "slippage",
-                        forward, summary)
+                        forward, summary, traj)

@@ -74,9 +74,12 @@ def solution_trajectory(ep: Epochs, att: AttitudeSolution, pos: PositionSolution
 
 def build_result(engine: str, ep: Epochs, initial: InitialState, att: AttitudeSolution,
                  pos: PositionSolution, tested: list[TestedObs], test: str,
-                 forward: Trajectory | None, summary: dict) -> Result:
-    """The :class:`Result` of a seed engine."""
-    traj = solution_trajectory(ep, att, pos, engine)
+                 forward: Trajectory | None, summary: dict,
+                 traj: Trajectory | None = None) -> Result:
+    """The :class:`Result` of a seed engine (``traj``: the solution's trajectory when
+    already built by :func:`solution_trajectory`)."""
+    if traj is None:
+        traj = solution_trajectory(ep, att, pos, engine)
     innovations, outliers = {}, []
     for t in tested:
         innovations.update(t.series())
