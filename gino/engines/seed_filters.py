@@ -219,6 +219,12 @@ def _rts_apply(x, P, x_p, P_p, x_next, P_next, X, W):
 SMOOTH_BLOCK = 2048
 
 
+def _usable_cores() -> int:
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
 def _two_stage(gains, apply, n_ep: int, make_buffers) -> None:
     """Run a smoother over the epochs ``n_ep - 2 .. 0`` in blocks: ``gains(hi, lo, buf)``
     then ``apply(hi, lo, buf)`` for each block ``hi .. lo + 1`` (descending), the gains
@@ -227,7 +233,7 @@ def _two_stage(gains, apply, n_ep: int, make_buffers) -> None:
     blocks = [(hi, max(hi - SMOOTH_BLOCK, -1)) for hi in range(n_ep - 2, -1, -SMOOTH_BLOCK)]
     if not blocks:
         return
-    if len(os.sched_getaffinity(0)) < 2 or len(blocks) == 1:
+    if _usable_cores() < 2 or len(blocks) == 1:
         buf = make_buffers()
         for hi, lo in blocks:
             gains(hi, lo, buf)

@@ -1,0 +1,59 @@
+"""The block-wise parts of seed-kalman give the same numbers as the one-pass ones."""
+
+import numpy as np
+from numpy.testing import assert_allclose, assert_array_equal
+
+from gino.engines import seed_filters
+from gino.engines.seed_inputs import SpecificForce, epochs_from_imu, specific_force
+from gino.engines.seed_model import gyro_design
+from gino.simulate import simulate_mmv
+
+
+def _attitude_forward(n_ep, rng):
+    dt = np.full(n_ep, 0.01)
+    omega = rng.normal(0.0, 0.05, (n_ep, 3))
+    P0 = np.diag(np.r_[np.full(3, 1e-4), np.full(3, 1e-2), np.full(3, 1e-8)])
+    q0 = np.array([0.0, 0.0, 0.0, 1.0])
+    empty = np.zeros(0, np.int64)
+    P = np.empty((n_ep, 9, 9))
+    out = seed_filters.attitude_forward(
+        np.cumsum(dt), dt, omega, np.r_[np.ones(n_ep - 1, bool), False], q0, omega[0], P0,
+        np.eye(3) * 1e-6, gyro_design(), 1e-6, 1e-5, 300.0, 1e-4, empty, np.zeros(0),
+        np.zeros((0, 4)), np.zeros((0, 3, 3)), 0.0, P)
+    return dt, out[0], out[1], out[2], P
+
+
+def test_smoother_with_overlapped_gains_equals_the_sequential_one(monkeypatch):
+    rng = np.random.default_rng(3)
+    dt, q, w, b, P = _attitude_forward(1000, rng)
+    monkeypatch.setattr(seed_filters, "SMOOTH_BLOCK", 128)
+    results = []
+    for cores in (1, 2):
+        monkeypatch.setattr(seed_filters, "_usable_cores", lambda: cores)
+        results.append(seed_filters.attitude_smooth(dt, q, w, b, P.copy(), 1e-6, 1e-5,
+                                                    300.0, 1e-4))
+    for serial, overlapped in zip(*results):
+        assert_array_equal(serial, overlapped)
+    # the smoother moved the forward solution and did not grow its attitude sigma
+    assert np.abs(results[0][0] - q).max() > 1e-9
+    assert np.all(results[0][3][:, 2, 2] <= P[:, 2, 2] * (1.0 + 1e-9))
+
+
+def test_specific_force_filled_by_blocks_equals_all_at_once():
+    sim = simulate_mmv(75.0, imu_rate_hz=50.0, seed=4, static_start_s=5.0, static_end_s=5.0)
+    ep = epochs_from_imu(sim.imu, sim.truth.time_s[0])
+    n = ep.time_s.size
+    rng = np.random.default_rng(4)
+    q = rng.normal(size=(n, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    omega = rng.normal(0.0, 0.1, (n, 3))
+    cov = np.broadcast_to(np.diag([1e-6, 2e-6, 3e-6]), (n, 3, 3)).copy()
+    whole = specific_force(ep, q, omega, cov, 1e-4)
+    blocks = SpecificForce(ep, 1e-4)
+    for k1 in range(n, 0, -97):
+        blocks.fill(max(k1 - 97, 0), k1, q, omega, cov)
+    for a, b in zip(whole, (blocks.a_m, blocks.R, blocks.C_eb)):
+        assert_array_equal(a, b)
+    # a_m is C_eb f_b: its norm is that of the measured specific force
+    assert_allclose(np.linalg.norm(whole[0], axis=1),
+                    np.linalg.norm(ep.dv_b / ep.dt_s[:, None], axis=1), rtol=1e-12)
