@@ -108,6 +108,13 @@ def add_observation(diag, rhs, k, H, W, z, with_matrix=True):
                         diag[k, i, j] += f * H[b, j]
 
 
+@numba.njit(cache=True)
+def _equilibration(diag, scale, k, n):
+    for i in range(n):
+        d = diag[k, i, i]
+        scale[k, i] = 1.0 / math.sqrt(d) if d > 0.0 else 1.0
+
+
 #: Floating-point freedoms for the block kernels: fused multiply-adds and reordered sums
 #: (vectorised dot products); no assumption about NaN or infinity, so a matrix that is
 #: not positive definite is still caught.
@@ -121,13 +128,12 @@ def _factor(diag, lower, scale, n):
     ``1 / G_jj`` (multiplications instead of divisions in every kernel), and ``lower[k]``
     holds ``S_k'`` (so that every inner loop runs along contiguous rows)."""
     n_ep = diag.shape[0]
-    for k in range(n_ep):
-        for i in range(n):
-            d = diag[k, i, i]
-            scale[k, i] = 1.0 / math.sqrt(d) if d > 0.0 else 1.0
+    _equilibration(diag, scale, 0, n)
     for k in range(n_ep):
         A = diag[k]
         s = scale[k]
+        if k < n_ep - 1:
+            _equilibration(diag, scale, k + 1, n)
         for i in range(n):
             for j in range(n):
                 A[i, j] *= s[i] * s[j]
