@@ -36,6 +36,7 @@ from ..estimation import banded
 from ..progress import check_stop, report
 from ..result import Result
 from ..types import InitialState
+from .consider import consider_variance, gnss_correlation
 from .seed_inputs import (Epochs, antenna_attitude_obs, epochs_from_imu, gnss_obs,
                           specific_force)
 from .seed_kalman import attitude_prior, position_prior, tilt_variance
@@ -43,8 +44,8 @@ from .seed_model import N_ATT, N_POS, gyro_design
 from .seed_normals import (apply_attitude, attitude_nominal, attitude_normals,
                            attitude_residuals, gnss_residuals, masked_weights,
                            position_nominal, position_normals, snoop)
-from .seed_params import (SeedParams, accel_error_sd, accel_variance, gyro_variance,
-                          seed_params, tilt_growth)
+from .seed_params import (SeedParams, accel_error_sd, accel_error_wander_sd,
+                          accel_variance, gyro_variance, seed_params, tilt_growth)
 from .seed_result import BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs, build_result
 
 NAME = "seed-batch"
@@ -190,7 +191,8 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     R_am_inv = np.ascontiguousarray(np.linalg.inv(R_am))
     del R_am
     obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
-    sd_b = accel_error_sd(p, tilt_variance(att.cov_theta))
+    tilt_var = tilt_variance(att.cov_theta)
+    sd_b, sd_w = accel_error_sd(p, tilt_var), accel_error_wander_sd(p, tilt_var)
     prior, P0 = position_prior(initial, a_m[0], sd_b)
     P0_inv = np.linalg.inv(P0)
     q_tilt = tilt_growth(att.cov_theta, ep.dt_s)
@@ -200,7 +202,7 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     w_stat = np.zeros((obs.k.size, 3))
     iterations = 0
     for _round in range(MAX_SNOOPING_ROUNDS + 1):
-        args = (ep.dt_s, a_m, R_am_inv, C_eb, ep.has_next, s, prior, P0_inv, p.q_accel, sd_b,
+        args = (ep.dt_s, a_m, R_am_inv, C_eb, ep.has_next, s, prior, P0_inv, p.q_accel, sd_w,
                 p.tau_accel_error, q_tilt, obs.k, obs.tau, obs.z, obs.R, keep)
         scale, n_it = _iterate(
             lambda with_matrix: position_normals(diag, lower, rhs, *args, with_matrix),
@@ -244,7 +246,9 @@ def run(inputs, initial: InitialState, processing: dict, progress=None,
                "median_position_correlation_next": float(np.median(corr_next)),
                "engine_time_s": round(time.perf_counter() - t_start, 3)}
     del cross, work
+    consider = consider_variance(inputs.gnss, inputs.error_model,
+                                 *gnss_correlation(processing))
     result = build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested], "w-test",
-                          None, summary)
+                          None, summary, consider)
     corr = np.vstack([corr_next, corr_next[-1:]])
     return replace(result, series={**result.series, "position_corr_next": corr})

@@ -23,13 +23,14 @@ import numpy as np
 from ..progress import check_stop, report
 from ..result import Result
 from ..types import InitialState
+from .consider import consider_variance, gnss_correlation
 from .seed_filters import (attitude_forward, attitude_smooth, empty_buffer, position_forward,
                            position_smooth)
 from .seed_inputs import (Epochs, SpecificForce, antenna_attitude_obs, epochs_from_imu,
                           gnss_obs, initial_attitude, initial_position, specific_force)
 from .seed_model import N_ATT, N_POS, gyro_design
-from .seed_params import (SeedParams, accel_error_sd, accel_variance, gyro_variance,
-                          seed_params, tilt_growth)
+from .seed_params import (SeedParams, accel_error_sd, accel_error_wander_sd,
+                          accel_variance, gyro_variance, seed_params, tilt_growth)
 from .seed_result import (BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs,
                           build_result, solution_trajectory)
 
@@ -107,18 +108,19 @@ def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     else:
         a_m, R_am, C_eb = force.a_m, force.R, force.C_eb
     obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
-    sd_b = accel_error_sd(p, tilt_variance(att.cov_theta))
+    tilt_var = tilt_variance(att.cov_theta)
+    sd_b, sd_w = accel_error_sd(p, tilt_var), accel_error_wander_sd(p, tilt_var)
     s0, P0 = position_prior(initial, a_m[0], sd_b)
     q_tilt = tilt_growth(att.cov_theta, ep.dt_s)
     s, P, cov_pos, cov_vel, innov, sd, acc, stat = position_forward(
-        ep.time_s, ep.dt_s, a_m, R_am, C_eb, ep.has_next, s0, P0, p.q_accel, sd_b,
+        ep.time_s, ep.dt_s, a_m, R_am, C_eb, ep.has_next, s0, P0, p.q_accel, sd_w,
         p.tau_accel_error, q_tilt, obs.antenna, obs.k, obs.tau, obs.z, obs.R, p.critical,
         buffer.reshape(n_ep, N_POS, N_POS))
     tested = TestedObs(obs.time_s, obs.antenna, innov, sd, acc, stat, obs.names, NED)
     forward = PositionSolution(s.copy() if smoother else s, cov_pos, cov_vel)
     if not smoother:
         return forward, forward, tested
-    cov_pos, cov_vel = position_smooth(ep.dt_s, s, P, p.q_accel, sd_b, p.tau_accel_error,
+    cov_pos, cov_vel = position_smooth(ep.dt_s, s, P, p.q_accel, sd_w, p.tau_accel_error,
                                        q_tilt)
     return PositionSolution(s, cov_pos, cov_vel), forward, tested
 
@@ -145,9 +147,11 @@ def run(inputs, initial: InitialState, processing: dict, progress=None,
     report(progress, 0.9, "result")
     summary = {"smoother": smoother, "n_antenna_attitudes": int(att_obs.k.size),
                "engine_time_s": round(time.perf_counter() - t_start, 3)}
+    consider = consider_variance(inputs.gnss, inputs.error_model,
+                                 *gnss_correlation(processing))
     if not smoother:
         return build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested],
-                            "slippage", None, summary)
+                            "slippage", None, summary, consider)
     # the forward-only solution: forward position driven by the smoothed attitude
     # is what a surveyor compares with; its attitude sigma is the forward one.  It is
     # built in a second thread while the smoothed one is.
@@ -156,4 +160,4 @@ def run(inputs, initial: InitialState, processing: dict, progress=None,
         traj = solution_trajectory(ep, att, pos, NAME)
         forward = pending.result()
     return build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested], "slippage",
-                        forward, summary, traj)
+                        forward, summary, consider, traj)

@@ -108,16 +108,17 @@ def attitude_transition(omega, dt, phi_g):
 def attitude_noise(dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega):
     """Process covariance ``Q`` (9, 9) of one attitude step.
 
-    Besides the Gauss-Markov bias, the bias state absorbs the gyro scale-factor and
-    misalignment errors, ``M omega``, which appear while the vehicle turns: its variance
-    grows by ``q_rot |omega|^2 dt`` (``q_rot``, 1/s, from :func:`.seed_params`).
+    The gyro scale-factor and misalignment errors ``M omega`` are not states: while the
+    vehicle turns they build up an attitude error proportional to the angle turned, whose
+    variance grows by ``q_rot |omega|^2 dt`` (``q_rot``, s, from :func:`.seed_params`;
+    a random walk over a manoeuvre's duration).
     """
     Q = np.zeros((N_ATT, N_ATT))
     qw = sd_omega_step * sd_omega_step
-    qb = (sd_bias_g * sd_bias_g * (1.0 - phi_g * phi_g)
-          + q_rot * (omega[0] ** 2 + omega[1] ** 2 + omega[2] ** 2) * dt)
+    qb = sd_bias_g * sd_bias_g * (1.0 - phi_g * phi_g)
+    qt = q_rot * (omega[0] ** 2 + omega[1] ** 2 + omega[2] ** 2) * dt
     for i in range(3):
-        Q[i, i] = EPS_THETA_RAD * EPS_THETA_RAD
+        Q[i, i] = EPS_THETA_RAD * EPS_THETA_RAD + qt
         Q[3 + i, 3 + i] = qw
         Q[6 + i, 6 + i] = qb
     return Q

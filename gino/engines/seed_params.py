@@ -15,13 +15,16 @@ from ..types import ImuErrorModel
 #: states follow the gyros and accelerometers and the filters never lag the motion.
 ANGULAR_ACCEL_DENSITY = 3.0
 JERK_DENSITY = 10.0
-#: Correlation time (s) of the slow error of the accelerometers, shorter than that of the
-#: bias alone because it also holds the tilt error times g (the attitude filter's memory).
+#: Correlation time (s) of the wandering part of the slow accelerometer error ``b``.
 ACCEL_ERROR_TAU_S = 1000.0
 GRAVITY_MPS2 = 9.81
-#: Time scale (s) of a manoeuvre, over which the gyro scale-factor and misalignment
-#: errors build up an apparent bias ``M omega`` (see ``seed_model.attitude_noise``).
-MANOEUVRE_S = 30.0
+#: Duration (s) of a typical manoeuvre (a turn), over which the gyro scale-factor and
+#: misalignment errors ``M omega`` build up coherently into an attitude error (see
+#: ``seed_model.attitude_noise``).
+MANOEUVRE_S = 5.0
+#: Typical horizontal acceleration (m/s^2) of a vehicle's manoeuvres: the accelerometer
+#: scale-factor and misalignment errors times it make ``b`` wander.
+MANOEUVRE_ACCEL_MPS2 = 1.0
 #: Default significance level of the outlier tests (per component).
 DEFAULT_ALPHA = 0.001
 
@@ -35,13 +38,18 @@ class SeedParams:
     q_omega : float, density of the omega random walk (rad^2/s^3)
     q_accel : float, density of the specific-force random walk (m^2/s^5)
     sd_gyro_bias, tau_gyro_bias : gyro bias Gauss-Markov sigma (rad/s) and time (s)
-    q_rot : growth of the bias variance per rad^2/s^2 of rotation rate and second (1/s)
+    q_rot : growth of the attitude-error variance per rad^2/s^2 of rotation rate and
+        second (s)
     gyro_noise_density : white gyro noise (rad/sqrt(s)) and
     gyro_quantization : angle quantum (rad)
     accel_noise_density, accel_quantization : the same for the accelerometers
     sd_accel_bias, tau_accel_bias : accelerometer bias sigma (m/s^2) and time (s)
     accel_scale : accelerometer scale-factor sigma
-    tau_accel_error : correlation time of the slow accelerometer error (s)
+    sd_accel_wander : steady sigma (m/s^2) of the accelerometers' part of the wander of
+        the slow accelerometer error ``b`` (:func:`accel_error_wander_sd`): the bias
+        instability (the same driving density at ``tau_accel_error``) and the scale factor
+        and misalignment times the manoeuvres' accelerations
+    tau_accel_error : correlation time of that wander (s)
     critical : critical |w| of the slippage test / data snooping (0 = no test)
     """
 
@@ -57,8 +65,16 @@ class SeedParams:
     sd_accel_bias: float
     tau_accel_bias: float
     accel_scale: float
+    sd_accel_wander: float
     tau_accel_error: float
     critical: float
+
+
+def _gm_density(sd: float, tau_s: float) -> float:
+    """Driving-noise density of a first-order Gauss-Markov process of steady sigma ``sd``
+    and correlation time ``tau_s``; an infinite time makes it a random walk whose sigma
+    grows by ``sd`` per hour."""
+    return sd * sd / 3600.0 if math.isinf(tau_s) else 2.0 * sd * sd / tau_s
 
 
 def seed_params(model: ImuErrorModel, processing: dict, dt_s: float) -> SeedParams:
@@ -74,13 +90,18 @@ def seed_params(model: ImuErrorModel, processing: dict, dt_s: float) -> SeedPara
         q_omega=q_omega, q_accel=q_accel,
         sd_gyro_bias=math.hypot(model.gyro_bias_rps, model.gyro_bias_instability_rps),
         tau_gyro_bias=model.gyro_bias_corr_time_s,
-        q_rot=(model.gyro_scale ** 2 + 2.0 * model.gyro_misalignment_rad ** 2) / MANOEUVRE_S,
+        q_rot=(model.gyro_scale ** 2 + 2.0 * model.gyro_misalignment_rad ** 2) * MANOEUVRE_S,
         gyro_noise_density=model.gyro_arw_rad_sqrts,
         gyro_quantization=model.gyro_quantization_rad,
         accel_noise_density=model.accel_vrw_mps_sqrts,
         accel_quantization=model.accel_quantization_mps,
         sd_accel_bias=math.hypot(model.accel_bias_mps2, model.accel_bias_instability_mps2),
         tau_accel_bias=model.accel_bias_corr_time_s, accel_scale=model.accel_scale,
+        sd_accel_wander=math.sqrt(
+            0.5 * ACCEL_ERROR_TAU_S * _gm_density(model.accel_bias_instability_mps2,
+                                                  model.accel_bias_corr_time_s)
+            + (model.accel_scale ** 2 + 2.0 * model.accel_misalignment_rad ** 2)
+            * MANOEUVRE_ACCEL_MPS2 ** 2),
         tau_accel_error=min(ACCEL_ERROR_TAU_S, model.accel_bias_corr_time_s),
         critical=critical)
 
@@ -100,6 +121,14 @@ def accel_error_sd(p: SeedParams, tilt_var: float) -> float:
     and g times the tilt error of the attitude solution (variance ``tilt_var``, rad^2)."""
     return math.sqrt(p.sd_accel_bias ** 2 + (p.accel_scale * GRAVITY_MPS2) ** 2
                      + GRAVITY_MPS2 ** 2 * tilt_var)
+
+
+def accel_error_wander_sd(p: SeedParams, tilt_var: float) -> float:
+    """Steady sigma (m/s^2) of the Gauss-Markov wander of ``b`` (correlation time
+    ``p.tau_accel_error``; its turn-on sigma is :func:`accel_error_sd`): the
+    accelerometers' part and g times the tilt error of the attitude solution, which
+    changes over the attitude filter's memory."""
+    return math.sqrt(p.sd_accel_wander ** 2 + GRAVITY_MPS2 ** 2 * tilt_var)
 
 
 def tilt_growth(cov_theta, dt_s) -> np.ndarray:

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..result import InnovationSeries, Outlier, Result
 from ..types import InitialState, Trajectory
+from .consider import with_consider
 from .seed_inputs import Epochs, trajectory
 
 NED = ("N", "E", "D")
@@ -74,12 +75,16 @@ def solution_trajectory(ep: Epochs, att: AttitudeSolution, pos: PositionSolution
 
 def build_result(engine: str, ep: Epochs, initial: InitialState, att: AttitudeSolution,
                  pos: PositionSolution, tested: list[TestedObs], test: str,
-                 forward: Trajectory | None, summary: dict,
+                 forward: Trajectory | None, summary: dict, consider: np.ndarray,
                  traj: Trajectory | None = None) -> Result:
     """The :class:`Result` of a seed engine (``traj``: the solution's trajectory when
-    already built by :func:`solution_trajectory`)."""
+    already built by :func:`solution_trajectory`).  ``consider`` (9,) is added to the
+    variances of both solutions (:mod:`.consider`)."""
     if traj is None:
         traj = solution_trajectory(ep, att, pos, engine)
+    traj = with_consider(traj, consider)
+    if forward is not None:
+        forward = with_consider(forward, consider)
     innovations, outliers = {}, []
     for t in tested:
         innovations.update(t.series())

@@ -102,9 +102,7 @@ def test_smoothing_beats_forward_only_in_outages_and_sigma_covers_the_errors(
     smoothed = _rms(np.concatenate(ratios["smoothed"]).ravel())
     forward = _rms(np.concatenate(ratios["forward"]).ravel())
     assert 0.5 < smoothed < 2.0, smoothed
-    # forward sigmas are conservative in outages (gyro scale and misalignment are not
-    # states, their effect is budgeted generously)
-    assert 0.1 < forward < 2.0, forward
+    assert 0.5 < forward < 2.0, forward
 
 
 def test_batch_solution_agrees_with_the_smoother(with_outages):
