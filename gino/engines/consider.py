@@ -23,6 +23,7 @@ of the next.  Two error sources break that and would leave the reported sigma to
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -75,7 +76,6 @@ def consider_variance(gnss, error_model, corr_fraction: float,
 def with_consider(trajectory, variance: np.ndarray):
     """``trajectory`` with ``variance`` (9,) added to its position, velocity and attitude
     variances."""
-    from dataclasses import replace
     return replace(trajectory,
                    sd_ned_m=np.sqrt(trajectory.sd_ned_m ** 2 + variance[0:3]),
                    sd_vel_ned_mps=np.sqrt(trajectory.sd_vel_ned_mps ** 2 + variance[3:6]),

@@ -16,7 +16,7 @@ import numba
 import numpy as np
 
 from ..earth import C_ne_kernel, ecef_to_llh_kernel
-from ..estimation.dense import chol_lower, sandwich
+from ..estimation.dense import chol_lower, chol_solve, sandwich
 from ..estimation.kalman import correct
 from ..estimation.outliers import slippage_test
 from ..rotation import quat_mult_kernel, rotvec_to_quat_kernel
@@ -76,29 +76,6 @@ def _predict_cov(F, Q, m, c, P, out, T):
 
 
 @numba.njit(cache=True)
-def _chol_solve_rows(L, X):
-    """``X <- (L L')^-1 X`` in place, row by row (``L`` lower triangular)."""
-    n = L.shape[0]
-    m = X.shape[1]
-    for i in range(n):
-        for p in range(i):
-            f = L[i, p]
-            for j in range(m):
-                X[i, j] -= f * X[p, j]
-        d = L[i, i]
-        for j in range(m):
-            X[i, j] /= d
-    for i in range(n - 1, -1, -1):
-        for p in range(i + 1, n):
-            f = L[p, i]
-            for j in range(m):
-                X[i, j] -= f * X[p, j]
-        d = L[i, i]
-        for j in range(m):
-            X[i, j] /= d
-
-
-@numba.njit(cache=True)
 def _update_imu(x, P, M, z, R, W):
     """Kalman update in place of ``x`` and ``P`` with ``z = H x + e``, ``cov(e) = R``,
     ``H = [0, I_3, M]`` on the last six states.  ``W`` (9, n) is work space."""
@@ -136,7 +113,7 @@ def _update_imu(x, P, M, z, R, W):
         for j in range(n):
             Kt[r, j] = HP[r, j]
     if chol_lower(S, L):
-        _chol_solve_rows(L, Kt)
+        chol_solve(L, Kt)
     else:
         Kt[:, :] = np.linalg.solve(S, HP)
     for r in range(3):
@@ -172,7 +149,7 @@ def _rts_gain(F, m, c, P, P_p, T, L, X):
         for j in range(n):
             X[i, j] = phi * P[i, j]
     if chol_lower(P_p, L):
-        _chol_solve_rows(L, X)
+        chol_solve(L, X)
     else:
         X[:, :] = np.linalg.solve(P_p, X.copy())
 

@@ -37,26 +37,40 @@ def chol_lower(A, out):
 
 @numba.njit(cache=True)
 def lower_solve(G, B):
-    """``G^-1 B`` for lower-triangular ``G``, in place on ``B`` (n, m)."""
+    """``G^-1 B`` for lower-triangular ``G``, in place on ``B`` (n, m); row by row, so
+    that the inner loops run along contiguous rows."""
     n = G.shape[0]
-    for c in range(B.shape[1]):
-        for i in range(n):
-            t = B[i, c]
-            for m in range(i):
-                t -= G[i, m] * B[m, c]
-            B[i, c] = t / G[i, i]
+    m = B.shape[1]
+    for i in range(n):
+        for p in range(i):
+            f = G[i, p]
+            for j in range(m):
+                B[i, j] -= f * B[p, j]
+        d = G[i, i]
+        for j in range(m):
+            B[i, j] /= d
 
 
 @numba.njit(cache=True)
 def upper_solve(G, B):
-    """``G'^-1 B`` for lower-triangular ``G``, in place on ``B`` (n, m)."""
+    """``G'^-1 B`` for lower-triangular ``G``, in place on ``B`` (n, m); row by row."""
     n = G.shape[0]
-    for c in range(B.shape[1]):
-        for i in range(n - 1, -1, -1):
-            t = B[i, c]
-            for m in range(i + 1, n):
-                t -= G[m, i] * B[m, c]
-            B[i, c] = t / G[i, i]
+    m = B.shape[1]
+    for i in range(n - 1, -1, -1):
+        for p in range(i + 1, n):
+            f = G[p, i]
+            for j in range(m):
+                B[i, j] -= f * B[p, j]
+        d = G[i, i]
+        for j in range(m):
+            B[i, j] /= d
+
+
+@numba.njit(cache=True)
+def chol_solve(G, B):
+    """``(G G')^-1 B`` in place on ``B`` (n, m), ``G`` the factor of :func:`chol_lower`."""
+    lower_solve(G, B)
+    upper_solve(G, B)
 
 
 @numba.njit(cache=True)
@@ -118,6 +132,5 @@ def spd_solve(A, B):
     if not chol_lower(A, G):
         return np.linalg.solve(A, B)
     X = B.copy()
-    lower_solve(G, X)
-    upper_solve(G, X)
+    chol_solve(G, X)
     return X
