@@ -145,19 +145,19 @@ def run(inputs, initial: InitialState, processing: dict, progress=None,
     del buffer, force
     check_stop(should_stop)
     report(progress, 0.9, "result")
+    forward = traj = None
+    if smoother:
+        # the forward-only solution: forward position driven by the smoothed attitude
+        # is what a surveyor compares with; its attitude sigma is the forward one.  It
+        # is built in a second thread while the smoothed one is.
+        with ThreadPoolExecutor(1) as pool:
+            pending = pool.submit(solution_trajectory, ep, att_fwd, pos_fwd,
+                                  NAME + " forward")
+            traj = solution_trajectory(ep, att, pos, NAME)
+            forward = pending.result()
     summary = {"smoother": smoother, "n_antenna_attitudes": int(att_obs.k.size),
                "engine_time_s": round(time.perf_counter() - t_start, 3)}
     consider = consider_variance(inputs.gnss, inputs.error_model,
                                  *gnss_correlation(processing))
-    if not smoother:
-        return build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested],
-                            "slippage", None, summary, consider)
-    # the forward-only solution: forward position driven by the smoothed attitude
-    # is what a surveyor compares with; its attitude sigma is the forward one.  It is
-    # built in a second thread while the smoothed one is.
-    with ThreadPoolExecutor(1) as pool:
-        pending = pool.submit(solution_trajectory, ep, att_fwd, pos_fwd, NAME + " forward")
-        traj = solution_trajectory(ep, att, pos, NAME)
-        forward = pending.result()
     return build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested], "slippage",
                         forward, summary, consider, traj)
