@@ -7,18 +7,32 @@ matrix is block tridiagonal (bandwidth twice the state size): ``diag[k]`` is blo
 ``2 N n^2`` floats, and the factor and the covariance overwrite the normal matrix in place.
 
 * :func:`add_transition`, :func:`add_observation` accumulate the normal equations;
-* :func:`factor` equilibrates and computes the block Cholesky factor ``N = L L'``;
+* :func:`factor` equilibrates and computes a block Cholesky factor;
 * :func:`solve` solves with the factor;
 * :func:`inband_covariance` gives the blocks of ``N^-1`` inside the band -- each epoch's
   covariance and its cross-covariance with the next -- by the Erisman-Tinney (Takahashi)
   recursion, without the full inverse.
+
+The factor is *twisted* ("burn at both ends"): the epochs before a middle epoch ``m`` are
+eliminated forwards from epoch 0, those after it backwards from epoch ``N - 1`` -- the
+mirror image, ``N = U U'`` with ``U`` block upper bidiagonal -- and ``m``, which receives
+the Schur complements of both sides, last.  It is the ordinary block Cholesky factor of
+the epochs in the order ``0 .. m-1, N-1 .. m+1, m``: no fill, the same arithmetic, but two
+independent recursions that run on two threads.  :func:`solve` substitutes from both ends
+towards ``m`` and back outwards; :func:`inband_covariance` starts from ``cov(x_m)`` and
+runs outwards in both directions.  Short runs (fewer than :data:`TWIST_MIN_EPOCHS`) use
+``m = N - 1``: the one-sided factor ``N = L L'`` on one thread.
 
 All kernels are numba-compiled and work in place on ``(N, n, n)`` arrays.
 """
 
 from __future__ import annotations
 
+import functools
 import math
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Callable, NamedTuple
 
 import numba
 import numpy as np
@@ -108,12 +122,9 @@ def add_observation(diag, rhs, k, H, W, z, with_matrix=True):
                         diag[k, i, j] += f * H[b, j]
 
 
-@numba.njit(cache=True)
-def _equilibration(diag, scale, k, n):
-    for i in range(n):
-        d = diag[k, i, i]
-        scale[k, i] = 1.0 / math.sqrt(d) if d > 0.0 else 1.0
-
+#: Runs with fewer epochs are factored one-sided on one thread (a second thread costs
+#: more than it saves).
+TWIST_MIN_EPOCHS = 2000
 
 #: Floating-point freedoms for the block kernels: fused multiply-adds and reordered sums
 #: (vectorised dot products); no assumption about NaN or infinity, so a matrix that is
@@ -121,141 +132,314 @@ def _equilibration(diag, scale, k, n):
 FAST = {"contract", "reassoc", "nsz", "arcp"}
 
 
+@dataclass(frozen=True)
+class Factor:
+    """What :func:`factor` returns besides the factor left in ``diag`` and ``lower``.
+
+    Attributes
+    ----------
+    scale : (N, n) ndarray
+        The equilibration ``1 / sqrt(diag(N))``.
+    middle : int
+        The twist epoch, factored last (``N - 1``: the one-sided factor).
+    """
+
+    scale: np.ndarray
+    middle: int
+
+
+def _middle(n_ep: int, middle: int | None) -> int:
+    if middle is None:
+        return n_ep // 2 if n_ep >= TWIST_MIN_EPOCHS else n_ep - 1
+    if not 0 <= middle < n_ep:
+        raise ValueError(f"the twist epoch {middle} is outside the {n_ep} epochs")
+    return middle
+
+
+@functools.cache
+def _helper() -> ThreadPoolExecutor:
+    """The thread that runs the half from epoch 0 (started once)."""
+    return ThreadPoolExecutor(max_workers=1, thread_name_prefix="banded")
+
+
+def _both_halves(kernel, n_ep, middle, *args):
+    """``kernel(*args, end, middle)`` for the half from epoch 0 and the half from epoch
+    ``N - 1``, on two threads when both are there; returns both results."""
+    first, last = (*args, 0, middle), (*args, n_ep - 1, middle)
+    if middle == 0 or middle == n_ep - 1:
+        return kernel(*first), kernel(*last)
+    job = _helper().submit(kernel, *first)
+    second = kernel(*last)
+    return job.result(), second
+
+
+@numba.njit(cache=True)
+def _equilibration(diag, scale, k, n):
+    for i in range(n):
+        d = diag[k, i, i]
+        scale[k, i] = 1.0 / math.sqrt(d) if d > 0.0 else 1.0
+
+
+# Block kernels.  Only the lower triangles of the factor's diagonal blocks are used, their
+# diagonals hold the reciprocals ``1 / G_jj`` (multiplications instead of divisions), and
+# the coupling block ``T`` of an epoch with its neighbour towards the twist is stored so
+# that every inner loop runs along contiguous rows.
+
+
 @numba.njit(cache=True, fastmath=FAST)
-def _factor(diag, lower, scale, n):
-    """Equilibrate and factor in place; only the lower triangles of the diagonal blocks
-    are used (the kernels below read no other), their diagonals hold the reciprocals
-    ``1 / G_jj`` (multiplications instead of divisions in every kernel), and ``lower[k]``
-    holds ``S_k'`` (so that every inner loop runs along contiguous rows)."""
-    n_ep = diag.shape[0]
-    _equilibration(diag, scale, 0, n)
-    for k in range(n_ep):
+def _schur_update(A, T, n):
+    """``A -= T' T``: the whole square (rank-one updates of contiguous rows), of which the
+    lower triangle is used."""
+    for m in range(n):
+        for i in range(n):
+            t = T[m, i]
+            for j in range(n):
+                A[i, j] -= t * T[m, j]
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _cholesky(A, n):
+    """Cholesky factor in the lower triangle of ``A`` with reciprocal diagonal; False when
+    ``A`` is not positive definite."""
+    for j in range(n):
+        t = A[j, j]
+        for m in range(j):
+            t -= A[j, m] * A[j, m]
+        if not t > 0.0:
+            return False
+        inv = 1.0 / math.sqrt(t)
+        A[j, j] = inv
+        for i in range(j + 1, n):
+            t = A[i, j]
+            for m in range(j):
+                t -= A[i, m] * A[j, m]
+            A[i, j] = t * inv
+    return True
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _factor_block(A, s, n):
+    for i in range(n):
+        for j in range(n):
+            A[i, j] *= s[i] * s[j]
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _factor_half(diag, lower, scale, n, end, middle):
+    """Equilibrate and factor the epochs from ``end`` (0 or N - 1) towards ``middle``
+    (excluded); returns the first epoch that is not positive definite, or -1.
+
+    Epoch ``k`` and its neighbour ``k + d`` towards the twist couple through
+    ``B = block(k + d, k)``; the factor's coupling block is ``T = G_k^-1 B'`` (the
+    transpose of ``S_k``), stored in the ``lower`` slot between them.  Going forwards
+    ``lower[k]`` is ``B`` and is transposed in place; going backwards ``lower[k - 1]`` is
+    ``B'`` already."""
+    if end == middle:
+        return -1
+    d = 1 if middle > end else -1
+    _equilibration(diag, scale, end, n)
+    k = end
+    while k != middle:
+        nb = k + d
+        if nb != middle:
+            _equilibration(diag, scale, nb, n)
         A = diag[k]
         s = scale[k]
-        if k < n_ep - 1:
-            _equilibration(diag, scale, k + 1, n)
-        for i in range(n):
-            for j in range(n):
-                A[i, j] *= s[i] * s[j]
-        if k > 0:
-            # Schur complement A - S S' = A - T' T of the previous block; the whole square
-            # (rank-one updates of contiguous rows), of which the lower triangle is used
-            T = lower[k - 1]
-            for m in range(n):
-                for i in range(n):
-                    t = T[m, i]
-                    for j in range(n):
-                        A[i, j] -= t * T[m, j]
-        for j in range(n):
-            t = A[j, j]
-            for m in range(j):
-                t -= A[j, m] * A[j, m]
-            if not t > 0.0:
-                return k
-            inv = 1.0 / math.sqrt(t)
-            A[j, j] = inv
-            for i in range(j + 1, n):
-                t = A[i, j]
-                for m in range(j):
-                    t -= A[i, m] * A[j, m]
-                A[i, j] = t * inv
-        if k < n_ep - 1:
-            # T_k = S_k' = G^-1 B': transpose (and scale) in place, then solve row by row
-            T = lower[k]
-            s1 = scale[k + 1]
+        _factor_block(A, s, n)
+        if k != end:
+            _schur_update(A, lower[k - 1 if d > 0 else k], n)
+        if not _cholesky(A, n):
+            return k
+        T = lower[k if d > 0 else k - 1]
+        s1 = scale[nb]
+        if d > 0:
             for i in range(n):
                 T[i, i] *= s1[i] * s[i]
                 for j in range(i + 1, n):
                     a = T[i, j]
                     T[i, j] = T[j, i] * s1[j] * s[i]
                     T[j, i] = a * s1[i] * s[j]
-            for j in range(n):
-                for m in range(j):
-                    g = A[j, m]
-                    for c in range(n):
-                        T[j, c] -= g * T[m, c]
-                inv = A[j, j]
+        else:
+            for i in range(n):
+                for j in range(n):
+                    T[i, j] *= s[i] * s1[j]
+        # G^-1 B' by forward substitution, row by row
+        for j in range(n):
+            for m in range(j):
+                g = A[j, m]
                 for c in range(n):
-                    T[j, c] *= inv
+                    T[j, c] -= g * T[m, c]
+            inv = A[j, j]
+            for c in range(n):
+                T[j, c] *= inv
+        k = nb
     return -1
 
 
-def factor(diag, lower):
+@numba.njit(cache=True, fastmath=FAST)
+def _factor_twist(diag, lower, scale, middle):
+    """Factor the twist block (equilibration already in ``scale``); False if not
+    positive definite."""
+    n = diag.shape[1]
+    A = diag[middle]
+    _factor_block(A, scale[middle], n)
+    if middle > 0:
+        _schur_update(A, lower[middle - 1], n)
+    if middle < diag.shape[0] - 1:
+        _schur_update(A, lower[middle], n)
+    return _cholesky(A, n)
+
+
+def factor(diag, lower, middle: int | None = None) -> Factor:
     """Equilibrate and factor the normal matrix in place.
 
     On return the lower triangle of ``diag[k]`` holds the diagonal block ``G_k`` of the
-    Cholesky factor, with ``1 / G_jj`` on its diagonal, and ``lower[k]`` the transpose
-    of its sub-diagonal block ``S_k`` (of the equilibrated matrix): the form
-    :func:`solve` and :func:`inband_covariance` use.
+    (twisted) Cholesky factor of the equilibrated matrix, with ``1 / G_jj`` on its
+    diagonal, and ``lower[k]`` the coupling block of epochs ``k`` and ``k + 1`` in the
+    form :func:`solve` and :func:`inband_covariance` use.
+
+    Parameters
+    ----------
+    diag : (N, n, n) ndarray, lower : (N - 1, n, n) ndarray
+        The normal matrix, overwritten by the factor.
+    middle : int, optional
+        The twist epoch, factored last; by default ``N // 2`` (both halves on two threads)
+        for runs of at least :data:`TWIST_MIN_EPOCHS` epochs, else ``N - 1`` (one-sided).
 
     Returns
     -------
-    scale : (N, n) the equilibration ``1 / sqrt(diag(N))`` that :func:`solve` and
-        :func:`inband_covariance` need.
+    Factor
+        The equilibration and the twist epoch, for :func:`solve` and
+        :func:`inband_covariance`.
 
     Raises
     ------
     ProcessingError
         When the normal matrix is not positive definite (the run is not determined).
     """
-    scale = np.empty(diag.shape[:2])
-    bad = _factor_n(diag, lower, scale, diag.shape[1])
-    if bad >= 0:
+    n_ep, n = diag.shape[:2]
+    m = _middle(n_ep, middle)
+    scale = np.empty((n_ep, n))
+    _equilibration(diag, scale, m, n)
+    halves = _both_halves(_kernels(n).factor_half, n_ep, m, diag, lower, scale)
+    bad = [k for k in halves if k >= 0]
+    if not bad and not _factor_twist(diag, lower, scale, m):
+        bad = [m]
+    if bad:
         raise ProcessingError(
-            f"the batch normal matrix is not positive definite at epoch {bad}: the states "
-            "there are not determined by the observations and the state equations")
-    return scale
-
-
-def solve(diag, lower, scale, rhs):
-    """Solve ``N x = rhs`` with the factor from :func:`factor`; returns ``x`` (N, n)."""
-    return _solve_n(diag, lower, scale, rhs, diag.shape[1])
+            f"the batch normal matrix is not positive definite at epoch {min(bad)}: the "
+            "states there are not determined by the observations and the state equations")
+    return Factor(scale, m)
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _solve(diag, lower, scale, rhs, n):
-    n_ep = rhs.shape[0]
-    x = np.empty((n_ep, n))
-    for k in range(n_ep):
-        G = diag[k]
-        y = x[k]
+def _lower_solve(G, y, n):
+    """``y = G^-1 y`` (reciprocal diagonal)."""
+    for i in range(n):
+        t = y[i]
+        for m in range(i):
+            t -= G[i, m] * y[m]
+        y[i] = t * G[i, i]
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _upper_solve(G, y, n):
+    """``y = G^-T y`` (reciprocal diagonal)."""
+    for i in range(n - 1, -1, -1):
+        t = y[i]
+        for m in range(i + 1, n):
+            t -= G[m, i] * y[m]
+        y[i] = t * G[i, i]
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _load_rhs(y, rhs, s, n):
+    for i in range(n):
+        y[i] = rhs[i] * s[i]
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _subtract_transposed(y, T, x, n):
+    """``y -= T' x``."""
+    for m in range(n):
+        xm = x[m]
         for i in range(n):
-            y[i] = rhs[k, i] * scale[k, i]
-        if k > 0:
-            T = lower[k - 1]
+            y[i] -= T[m, i] * xm
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _forward_half(diag, lower, scale, rhs, x, n, end, middle):
+    """First substitution (``L y = rhs``) from ``end`` towards ``middle`` (excluded)."""
+    if end == middle:
+        return
+    d = 1 if middle > end else -1
+    k = end
+    while k != middle:
+        y = x[k]
+        _load_rhs(y, rhs[k], scale[k], n)
+        if k != end:
+            _subtract_transposed(y, lower[k - 1 if d > 0 else k], x[k - d], n)
+        _lower_solve(diag[k], y, n)
+        k += d
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _back_half(diag, lower, scale, x, n, end, middle):
+    """Second substitution (``L' x = y``) from ``middle`` (excluded) out to ``end``,
+    then back from equilibrated coordinates (all but ``x[middle]``)."""
+    if end == middle:
+        return
+    d = 1 if middle > end else -1
+    k = middle - d
+    while True:
+        y = x[k]
+        T = lower[k if d > 0 else k - 1]
+        xn = x[k + d]
+        for i in range(n):
+            t = 0.0
             for m in range(n):
-                xm = x[k - 1, m]
-                for i in range(n):
-                    y[i] -= T[m, i] * xm
-        for i in range(n):
-            t = y[i]
-            for m in range(i):
-                t -= G[i, m] * y[m]
-            y[i] = t * G[i, i]
-    for k in range(n_ep - 1, -1, -1):
-        G = diag[k]
-        y = x[k]
-        if k < n_ep - 1:
-            T = lower[k]
+                t += T[i, m] * xn[m]
+            y[i] -= t
+        _upper_solve(diag[k], y, n)
+        if k + d != middle:
             for i in range(n):
-                t = 0.0
-                for m in range(n):
-                    t += T[i, m] * x[k + 1, m]
-                y[i] -= t
-        for i in range(n - 1, -1, -1):
-            t = y[i]
-            for m in range(i + 1, n):
-                t -= G[m, i] * y[m]
-            y[i] = t * G[i, i]
-    for k in range(n_ep - 1, -1, -1):
-        for i in range(n):
-            x[k, i] *= scale[k, i]
+                xn[i] *= scale[k + d, i]
+        if k == end:
+            break
+        k -= d
+    for i in range(n):
+        x[end, i] *= scale[end, i]
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _solve_twist(diag, lower, scale, rhs, x, middle):
+    n_ep, n = x.shape
+    y = x[middle]
+    _load_rhs(y, rhs[middle], scale[middle], n)
+    if middle > 0:
+        _subtract_transposed(y, lower[middle - 1], x[middle - 1], n)
+    if middle < n_ep - 1:
+        _subtract_transposed(y, lower[middle], x[middle + 1], n)
+    _lower_solve(diag[middle], y, n)
+    _upper_solve(diag[middle], y, n)
+
+
+def solve(diag, lower, factors: Factor, rhs):
+    """Solve ``N x = rhs`` with the factor from :func:`factor`; returns ``x`` (N, n)."""
+    n_ep, n = diag.shape[:2]
+    m = factors.middle
+    scale = factors.scale
+    x = np.empty((n_ep, n))
+    _both_halves(_kernels(n).forward_half, n_ep, m, diag, lower, scale, rhs, x)
+    _solve_twist(diag, lower, scale, rhs, x, m)
+    _both_halves(_kernels(n).back_half, n_ep, m, diag, lower, scale, x)
+    x[m] *= scale[m]
     return x
 
 
 @numba.njit(cache=True, fastmath=FAST)
 def _inverse_gram(G, Ginv, out, n):
-    """``out = (G G')^-1 = G^-T G^-1`` for a factor block ``G`` of :func:`_factor`
+    """``out = (G G')^-1 = G^-T G^-1`` for a factor block ``G`` of :func:`_cholesky`
     (reciprocal diagonal); ``Ginv`` is scratch."""
     for j in range(n):
         Ginv[j, j] = G[j, j]
@@ -273,37 +457,37 @@ def _inverse_gram(G, Ginv, out, n):
             out[j, i] = t
 
 
-def inband_covariance(diag, lower, scale):
-    """Blocks of ``N^-1`` inside the band, in place (Erisman-Tinney / Takahashi).
-
-    With ``N = L L'`` the identity ``L' Sigma = L^-1`` (upper triangle) gives, backwards,
-    ``Sigma_{k,k+1} = -W_k Sigma_{k+1,k+1}`` and
-    ``Sigma_kk = (G_k G_k')^-1 + W_k Sigma_{k+1,k+1} W_k'`` with ``W_k = G_k^-T S_k'``.
-    On return ``diag[k]`` is ``cov(x_k)`` and ``lower[k]`` is ``cov(x_{k+1}, x_k)``.
-    The factor is destroyed.
-    """
-    _inband_n(diag, lower, scale, diag.shape[1])
+@numba.njit(cache=True, fastmath=FAST)
+def _inband_twist(diag, scale, middle, sigma):
+    """``sigma = cov(x_middle)`` in equilibrated coordinates, and scaled back into
+    ``diag[middle]``."""
+    n = diag.shape[1]
+    _inverse_gram(diag[middle], np.empty((n, n)), sigma, n)
+    s = scale[middle]
+    for i in range(n):
+        for j in range(n):
+            diag[middle, i, j] = sigma[i, j] * s[i] * s[j]
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _inband(diag, lower, scale, n):
-    n_ep = diag.shape[0]
+def _inband_half(diag, lower, scale, sigma_middle, n, end, middle):
+    """The Takahashi recursion from ``middle`` (excluded, its covariance
+    ``sigma_middle`` in equilibrated coordinates) out to ``end``."""
+    if end == middle:
+        return
+    d = 1 if middle > end else -1
     Ginv = np.empty((n, n))
     W = np.empty((n, n))
     cross = np.empty((n, n))
     # the recursion runs in equilibrated coordinates: sigma_next keeps them, diag gets
     # the scaled-back blocks
-    sigma_next = np.empty((n, n))
+    sigma_next = sigma_middle.copy()
     sigma = np.empty((n, n))
-    _inverse_gram(diag[n_ep - 1], Ginv, sigma_next, n)
-    s = scale[n_ep - 1]
-    for i in range(n):
-        for j in range(n):
-            diag[n_ep - 1, i, j] = sigma_next[i, j] * s[i] * s[j]
-    for k in range(n_ep - 2, -1, -1):
+    k = middle - d
+    while True:
         G = diag[k]
-        T = lower[k]
-        # W = G^-T S' by back substitution, row by row
+        T = lower[k if d > 0 else k - 1]
+        # W = G^-T T by back substitution, row by row
         for i in range(n - 1, -1, -1):
             for c in range(n):
                 W[i, c] = T[i, c]
@@ -314,7 +498,7 @@ def _inband(diag, lower, scale, n):
             inv = G[i, i]
             for c in range(n):
                 W[i, c] *= inv
-        # cross = Sigma_{k,k+1} = -W Sigma_{k+1,k+1}
+        # cross = cov(x_k, x_{k+d}) = -W Sigma_{k+d}
         for i in range(n):
             for c in range(n):
                 cross[i, c] = 0.0
@@ -332,26 +516,70 @@ def _inband(diag, lower, scale, n):
                 sigma[i, j] = v
                 sigma[j, i] = v
         s = scale[k]
-        s1 = scale[k + 1]
+        s1 = scale[k + d]
         for i in range(n):
             for j in range(n):
                 diag[k, i, j] = sigma[i, j] * s[i] * s[j]
-                lower[k, i, j] = cross[j, i] * s1[i] * s[j]
+        if d > 0:
+            for i in range(n):
+                for j in range(n):
+                    T[i, j] = cross[j, i] * s1[i] * s[j]
+        else:
+            for i in range(n):
+                for j in range(n):
+                    T[i, j] = cross[i, j] * s[i] * s1[j]
+        if k == end:
+            break
         sigma, sigma_next = sigma_next, sigma
+        k -= d
 
 
-# The block size as a compile-time constant: the small loops are unrolled and vectorised
-# for the sizes in use (one compiled version per size).
-@numba.njit(cache=True)
-def _factor_n(diag, lower, scale, n):
-    return _factor(diag, lower, scale, numba.literally(n))
+def inband_covariance(diag, lower, factors: Factor):
+    """Blocks of ``N^-1`` inside the band, in place (Erisman-Tinney / Takahashi).
+
+    With the factor ``P P'`` of :func:`factor` the identity ``P' Sigma = P^-1`` (zero
+    outside the factor's pattern) gives, outwards from the twist epoch ``m`` where
+    ``Sigma_mm = (G_m G_m')^-1``, for each epoch ``k`` and its neighbour ``k + d``
+    towards the twist ``Sigma_{k,k+d} = -W_k Sigma_{k+d,k+d}`` and
+    ``Sigma_kk = (G_k G_k')^-1 + W_k Sigma_{k+d,k+d} W_k'`` with ``W_k = G_k^-T T_k``.
+    On return ``diag[k]`` is ``cov(x_k)`` and ``lower[k]`` is ``cov(x_{k+1}, x_k)``.
+    The factor is destroyed.
+    """
+    n_ep, n = diag.shape[:2]
+    m = factors.middle
+    sigma = np.empty((n, n))
+    _inband_twist(diag, factors.scale, m, sigma)
+    _both_halves(_kernels(n).inband_half, n_ep, m, diag, lower, factors.scale, sigma)
 
 
-@numba.njit(cache=True)
-def _solve_n(diag, lower, scale, rhs, n):
-    return _solve(diag, lower, scale, rhs, numba.literally(n))
+class _Kernels(NamedTuple):
+    factor_half: Callable
+    forward_half: Callable
+    back_half: Callable
+    inband_half: Callable
 
 
-@numba.njit(cache=True)
-def _inband_n(diag, lower, scale, n):
-    _inband(diag, lower, scale, numba.literally(n))
+@functools.cache
+def _kernels(n: int) -> _Kernels:
+    """The half kernels for block size ``n``, a compile-time constant there: the small
+    loops are unrolled and vectorised for the sizes in use (one compiled and cached
+    version per size).  ``n`` is bound in a closure rather than passed through
+    ``numba.literally``, whose dispatch re-types the call (milliseconds) every time."""
+
+    @numba.njit(cache=True, nogil=True)
+    def factor_half(diag, lower, scale, end, middle):
+        return _factor_half(diag, lower, scale, n, end, middle)
+
+    @numba.njit(cache=True, nogil=True)
+    def forward_half(diag, lower, scale, rhs, x, end, middle):
+        _forward_half(diag, lower, scale, rhs, x, n, end, middle)
+
+    @numba.njit(cache=True, nogil=True)
+    def back_half(diag, lower, scale, x, end, middle):
+        _back_half(diag, lower, scale, x, n, end, middle)
+
+    @numba.njit(cache=True, nogil=True)
+    def inband_half(diag, lower, scale, sigma_middle, end, middle):
+        _inband_half(diag, lower, scale, sigma_middle, n, end, middle)
+
+    return _Kernels(factor_half, forward_half, back_half, inband_half)

@@ -1,5 +1,6 @@
 """Block-tridiagonal Cholesky, solve and Takahashi in-band covariance against dense
-linear algebra."""
+linear algebra: the one-sided factor (short runs) and the twisted one (both ends towards
+a middle epoch, on two threads), and the choice between them."""
 
 import numpy as np
 import pytest
@@ -9,19 +10,31 @@ from gino.errors import ProcessingError
 from gino.estimation import banded
 
 
-def _random_system(rng, n_ep=30, n=5):
+#: every OBS_EVERY-th epoch has an observation (the others only their state equations)
+OBS_EVERY = 3
+
+
+def _random_system(rng, n_ep=30, n=5, magnitudes=False):
+    """A random SPD normal matrix; ``magnitudes``: F near the identity for any ``n``
+    and a different magnitude per state, as in the engines (the equilibration matters)."""
     diag = np.zeros((n_ep, n, n))
     lower = np.zeros((n_ep - 1, n, n))
     rhs = np.zeros((n_ep, n))
+    spread = 0.3 / np.sqrt(n) if magnitudes else 0.3
     for k in range(n_ep - 1):
-        F = np.eye(n) + 0.3 * rng.standard_normal((n, n))
+        F = np.eye(n) + spread * rng.standard_normal((n, n))
         M = rng.standard_normal((n, n))
         banded.add_transition(diag, lower, rhs, k, F, M @ M.T + n * np.eye(n),
                               rng.standard_normal(n))
-    for k in range(0, n_ep, 3):
+    for k in range(0, n_ep, OBS_EVERY):
         H = rng.standard_normal((2, n))
         banded.add_observation(diag, rhs, k, H, np.diag([4.0, 9.0]), rng.standard_normal(2))
     banded.add_observation(diag, rhs, 0, np.eye(n), np.eye(n), np.zeros(n))
+    if magnitudes:
+        s = 10.0 ** rng.uniform(-3, 3, n)
+        diag *= s[:, None] * s[None, :]
+        lower *= s[:, None] * s[None, :]
+        rhs *= s
     return diag, lower, rhs
 
 
@@ -63,3 +76,87 @@ def test_an_undetermined_state_is_reported_with_its_epoch():
         diag[k] = np.diag([1.0, 1.0 if k != 3 else 0.0])
     with pytest.raises(ProcessingError, match="epoch 3"):
         banded.factor(diag, lower)
+
+
+def _check_against_dense(diag, lower, rhs, middle):
+    n_ep, n = diag.shape[:2]
+    A = _dense(diag, lower)
+    A_inv = np.linalg.inv(A)
+    x_dense = np.linalg.solve(A, rhs.ravel()).reshape(n_ep, n)
+    factors = banded.factor(diag, lower, middle)
+    assert factors.middle == middle
+    x = banded.solve(diag, lower, factors, rhs)
+    # a second solve with the same factor (the engine's chord steps) gives the same
+    assert_allclose(banded.solve(diag, lower, factors, rhs), x, rtol=0, atol=0)
+    sd = np.sqrt(np.diagonal(A_inv)).reshape(n_ep, n)
+    assert np.max(np.abs(x - x_dense) / sd) < 1e-8
+    banded.inband_covariance(diag, lower, factors)
+    for k in range(n_ep):
+        blk = slice(k * n, (k + 1) * n)
+        corr = sd[k][:, None] * sd[k][None, :]
+        assert np.max(np.abs(diag[k] - A_inv[blk, blk]) / corr) < 1e-8, k
+        if k < n_ep - 1:
+            nxt = slice((k + 1) * n, (k + 2) * n)
+            corr = sd[k + 1][:, None] * sd[k][None, :]
+            assert np.max(np.abs(lower[k] - A_inv[nxt, blk]) / corr) < 1e-8, k
+
+
+@pytest.mark.parametrize("n", [3, 9, 12])
+@pytest.mark.parametrize("n_ep", [40, 41])
+@pytest.mark.parametrize("where", ["observed", "unobserved"])
+def test_twisted_factor_solve_and_covariance_match_the_dense_inverse(n, n_ep, where):
+    rng = np.random.default_rng(100 * n + n_ep + (where == "observed"))
+    diag, lower, rhs = _random_system(rng, n_ep, n, magnitudes=True)
+    middle = n_ep // 2
+    while (middle % OBS_EVERY == 0) != (where == "observed"):
+        middle += 1
+    _check_against_dense(diag, lower, rhs, middle)
+
+
+@pytest.mark.parametrize("middle", [0, 1, 23, 24])
+def test_a_twist_at_or_next_to_either_end_matches_the_dense_inverse(middle):
+    rng = np.random.default_rng(7 + middle)
+    diag, lower, rhs = _random_system(rng, 25, 9, magnitudes=True)
+    _check_against_dense(diag, lower, rhs, middle)
+
+
+def test_twisted_and_one_sided_factors_give_the_same_solution():
+    rng = np.random.default_rng(3)
+    diag, lower, rhs = _random_system(rng, 300, 12, magnitudes=True)
+    d2, l2 = diag.copy(), lower.copy()
+    one = banded.factor(diag, lower)
+    assert one.middle == 299
+    twisted = banded.factor(d2, l2, 150)
+    x_one = banded.solve(diag, lower, one, rhs)
+    x_two = banded.solve(d2, l2, twisted, rhs)
+    assert_allclose(x_two, x_one, rtol=1e-9, atol=1e-9 * np.abs(x_one).max())
+    banded.inband_covariance(diag, lower, one)
+    banded.inband_covariance(d2, l2, twisted)
+    assert_allclose(d2, diag, rtol=1e-8, atol=1e-12 * np.abs(diag).max())
+    assert_allclose(l2, lower, rtol=1e-7, atol=1e-12 * np.abs(diag).max())
+
+
+def test_long_runs_are_twisted_at_the_middle_and_short_runs_one_sided(monkeypatch):
+    rng = np.random.default_rng(4)
+    diag, lower, _ = _random_system(rng, 31, 3, magnitudes=True)
+    assert banded.factor(diag.copy(), lower.copy()).middle == 30
+    monkeypatch.setattr(banded, "TWIST_MIN_EPOCHS", 31)
+    assert banded.factor(diag, lower).middle == 15
+
+
+@pytest.mark.parametrize(("bad", "middle"), [(3, 10), (15, 10), (10, 10), (0, 10), (20, 10),
+                                             (3, 20)])
+def test_an_undetermined_state_in_either_half_is_reported_with_its_epoch(bad, middle):
+    n_ep, n = 21, 3
+    diag = np.zeros((n_ep, n, n))
+    lower = np.zeros((n_ep - 1, n, n))
+    for k in range(n_ep):
+        diag[k] = np.diag([1.0, 2.0, 1.0 if k != bad else 0.0])
+    with pytest.raises(ProcessingError, match=f"epoch {bad}:"):
+        banded.factor(diag, lower, middle)
+
+
+def test_a_twist_epoch_outside_the_run_is_refused():
+    diag, lower = np.zeros((5, 2, 2)), np.zeros((4, 2, 2))
+    with pytest.raises(ValueError, match="twist epoch 5"):
+        banded.factor(diag, lower, 5)

@@ -1,0 +1,106 @@
+"""Benchmark of the block-tridiagonal kernels of ``gino.estimation.banded``: one-sided
+(one thread) against twisted (both ends towards the middle, two threads).
+
+For each block size a random well-conditioned SPD block-tridiagonal normal matrix of N
+epochs is built (as the engines build theirs: a state equation between every pair of
+epochs, an observation at every epoch); ``factor``, ``solve`` and ``inband_covariance``
+are timed best-of-R on fresh copies of it, and the two paths' results compared.
+
+Usage: ``python bench/bench_banded.py [--epochs 720001] [--sizes 9 12] [--repeat 3]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from gino.estimation import banded
+
+CHUNK = 100_000
+
+
+def normal_matrix(n_ep: int, n: int, seed: int = 1):
+    """``diag``, ``lower``, ``rhs`` of transitions ``x_{k+1} = F_k x_k`` (unit weight,
+    ``F_k`` near the identity) and an observation of the whole state at every epoch,
+    with a different magnitude per state."""
+    rng = np.random.default_rng(seed)
+    diag = np.zeros((n_ep, n, n))
+    lower = np.empty((n_ep - 1, n, n))
+    s = 10.0 ** rng.uniform(-3, 3, n)
+    ss = s[:, None] * s[None, :]
+    for k0 in range(0, n_ep - 1, CHUNK):
+        k1 = min(k0 + CHUNK, n_ep - 1)
+        F = np.eye(n) + 0.3 / np.sqrt(n) * rng.standard_normal((k1 - k0, n, n))
+        lower[k0:k1] = -F * ss
+        diag[k0:k1] = np.einsum("kai,kaj->kij", F, F) * ss
+    diag[1:] += np.eye(n) * ss
+    diag += 0.1 * np.eye(n) * ss
+    return diag, lower, rng.standard_normal((n_ep, n)) * s
+
+
+def best_of(repeat, setup, run):
+    """Best wall time of ``run(*setup())`` over ``repeat`` runs, and the last result."""
+    best, out = np.inf, None
+    for _ in range(repeat):
+        args = setup()
+        t0 = time.perf_counter()
+        out = run(*args)
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def time_path(diag0, lower0, rhs, middle, repeat):
+    """Times of factor, solve, inband_covariance with the given twist (None: default)."""
+    diag, lower = np.empty_like(diag0), np.empty_like(lower0)
+
+    def fresh():
+        np.copyto(diag, diag0)
+        np.copyto(lower, lower0)
+        return diag, lower
+
+    t_f, factors = best_of(repeat, fresh, lambda d, l: banded.factor(d, l, middle))
+    t_s, x = best_of(repeat, lambda: (), lambda: banded.solve(diag, lower, factors, rhs))
+
+    def factored():
+        fresh()
+        return banded.factor(diag, lower, middle),
+
+    t_c, _ = best_of(repeat, factored, lambda f: banded.inband_covariance(diag, lower, f))
+    return (t_f, t_s, t_c), x, diag[:, :, :].diagonal(axis1=1, axis2=2).copy(), factors.middle
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--epochs", type=int, default=720_001)
+    ap.add_argument("--sizes", type=int, nargs="+", default=[9, 12])
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    # compile (or load) every specialisation first
+    for n in args.sizes:
+        d, l, r = normal_matrix(3000, n)
+        for middle in (None, 2999):
+            dc, lc = d.copy(), l.copy()
+            f = banded.factor(dc, lc, middle)
+            banded.solve(dc, lc, f, r)
+            banded.inband_covariance(dc, lc, f)
+    print(f"N = {args.epochs} epochs, best of {args.repeat}; twisted at "
+          f"N // 2 on two threads, one-sided on one")
+    print(f"{'n':>3} {'kernel':<18} {'one-sided s':>12} {'twisted s':>10} {'speed-up':>9}")
+    for n in args.sizes:
+        diag0, lower0, rhs = normal_matrix(args.epochs, n)
+        one, x1, var1, _ = time_path(diag0, lower0, rhs, args.epochs - 1, args.repeat)
+        two, x2, var2, _ = time_path(diag0, lower0, rhs, None, args.repeat)
+        for name, a, b in zip(("factor", "solve", "inband_covariance"), one, two):
+            print(f"{n:>3} {name:<18} {a:>12.3f} {b:>10.3f} {a / b:>8.2f}x")
+        print(f"{n:>3} {'total':<18} {sum(one):>12.3f} {sum(two):>10.3f} "
+              f"{sum(one) / sum(two):>8.2f}x")
+        dx = np.max(np.abs(x2 - x1) / np.sqrt(var1))
+        dv = np.max(np.abs(var2 / var1 - 1.0))
+        print(f"    twisted - one-sided: x {dx:.1e} sigma, variances {dv:.1e} relative")
+        del diag0, lower0, x1, x2
+
+
+if __name__ == "__main__":
+    main()
