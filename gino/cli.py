@@ -15,6 +15,7 @@ import pkgutil
 import sys
 
 from . import __version__, commands
+from .memory import use_small_pages
 from .errors import Cancelled, FileFormatError, GinoError, InputError, RunFileError
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERNAL, EXIT_CANCELLED = 0, 1, 2, 3, 130
@@ -39,6 +40,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    use_small_pages()
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "_run", None):

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from gino.memory import use_small_pages
+
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="gino-gui", description="GINO desktop application")
@@ -24,6 +26,7 @@ def open_window(path=None):
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    use_small_pages()
     from PySide6.QtWidgets import QApplication
 
     app = QApplication.instance() or QApplication(sys.argv[:1])

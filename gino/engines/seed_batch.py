@@ -33,6 +33,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..estimation import banded
+from ..memory import empty
 from ..progress import check_stop, report
 from ..result import Result
 from ..types import InitialState
@@ -56,7 +57,7 @@ POSITION_TOLERANCE_M = 1e-3
 #: second-order term, and the rounding of the factorisation: observed below 1e-4).
 LINEAR_CONTRACTION = 1e-3
 MAX_POSITION_ITERATIONS = 3
-MAX_SNOOPING_ROUNDS = 4
+MAX_SNOOPING_ROUNDS = 8
 #: The antenna attitudes are already screened by the rigid-geometry test of the
 #: three-antenna attitude: fewer rounds than for the GNSS positions.
 MAX_ATTITUDE_SNOOPING_ROUNDS = 2
@@ -67,10 +68,13 @@ SNOOPING_WINDOW_S = 1.5
 #: A chord step that shrinks the correction by less than this factor is followed by a
 #: re-assembled and re-factored normal matrix.
 CHORD_CONTRACTION = 0.1
-#: Attitude corrections (rad) below which the next step keeps the factored matrix: larger
-#: ones move the rates enough to change the matrix (through the process noise of the
-#: gyro bias, which grows with the rate).
-CHORD_MAX_STEP_RAD = 1e-3
+#: Attitude corrections (rad) below which the next step keeps the factored matrix.  The
+#: matrix depends on the nominal only through the rates (transition, the rate-dependent
+#: attitude noise, antenna design); the rates move with the attitude corrections by
+#: their time derivative, which is negligible for corrections of the gyro nominal
+#: (measured: after a 7e-3 rad first step the chord step is 1.16e-4 rad, the Newton step
+#: 1.23e-4 rad).
+CHORD_MAX_STEP_RAD = 0.05
 
 
 def _iterate(assemble, apply, diag, lower, rhs, tolerance, max_iterations, chord_max_step,
@@ -89,8 +93,10 @@ def _iterate(assemble, apply, diag, lower, rhs, tolerance, max_iterations, chord
     The iterations stop when the remaining error of the solution, estimated from the
     contraction ``rho`` of the last two corrections as ``rho / (1 - rho)`` times the last
     one, is below ``tolerance`` (``first_ratio``, when given, is the contraction assumed
-    for the first step: nearly linear models are solved in one step).  Returns the scale
-    of the factor left in ``diag``, ``lower`` and the number of steps.
+    for the first step: nearly linear models are solved in one step, and a re-adjustment
+    after data snooping assumes the contraction of the adjustment before it).  Returns
+    the scale of the factor left in ``diag``, ``lower``, the number of steps and the
+    contraction of the last step.
     """
     scale = None
     previous = np.inf
@@ -104,10 +110,18 @@ def _iterate(assemble, apply, diag, lower, rhs, tolerance, max_iterations, chord
         ratio = step / previous if it > 0 else first_ratio
         if step < tolerance or (ratio < CHORD_CONTRACTION
                                 and ratio / (1.0 - ratio) * step < tolerance):
-            return scale, it + 1
+            return scale, it + 1, ratio
         refactor = step > chord_max_step or (not refactor and ratio > CHORD_CONTRACTION)
         previous = step
-    return scale, max_iterations
+    return scale, max_iterations, ratio
+
+
+def _rounds(max_snooping_rounds):
+    """The adjustment and up to ``max_snooping_rounds`` re-adjustments after data
+    snooping; yields True for the last one, whose rejections would not be re-adjusted
+    and are therefore not made (its w values are reported as they are)."""
+    for r in range(max_snooping_rounds + 1):
+        yield r == max_snooping_rounds
 
 
 def _apply_position(s, delta):
@@ -124,9 +138,9 @@ class Workspace:
 
     def __init__(self, n_ep: int):
         n = max(N_ATT, N_POS)
-        self._diag = np.empty(n_ep * n * n)
-        self._lower = np.empty((n_ep - 1) * n * n)
-        self._rhs = np.empty(n_ep * n)
+        self._diag = empty(n_ep * n * n)
+        self._lower = empty((n_ep - 1) * n * n)
+        self._rhs = empty(n_ep * n)
         self.n_ep = n_ep
         m = min(N_ATT, N_POS)
         tails = (self._diag[n_ep * m * m:], self._lower[(n_ep - 1) * m * m:])
@@ -150,7 +164,7 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
     n_ep = ep.time_s.size
     q0, P0 = attitude_prior(initial, p)
     R_gyro_inv = np.eye(3) / gyro_variance(p, float(np.median(ep.dt_s)))
-    q = attitude_nominal(ep.dt_s, ep.omega_m, q0, obs.k, obs.tau, obs.q_ib)
+    q = attitude_nominal(ep.dt_s, ep.omega_m, q0, obs.k, obs.tau, obs.q_ib, obs.R)
     w = ep.omega_m.copy()
     b = np.zeros((n_ep, 3))
     diag, lower, rhs = (work or Workspace(n_ep)).blocks(N_ATT)
@@ -158,23 +172,24 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
     P0_inv = np.linalg.inv(P0)
     iterations = 0
     w_stat = np.zeros((obs.k.size, 3))
-    for _round in range(MAX_ATTITUDE_SNOOPING_ROUNDS + 1):
+    contraction = np.inf
+    for last in _rounds(MAX_ATTITUDE_SNOOPING_ROUNDS):
         obs_W = masked_weights(obs.R, keep)
         args = (ep.dt_s, ep.omega_m, ep.has_next, q, w, b, q0, ep.omega_m[0], P0_inv,
                 R_gyro_inv, gyro_design(), p.q_omega, p.sd_gyro_bias, p.tau_gyro_bias,
                 p.q_rot, obs.k, obs.tau, obs.q_ib, obs_W)
-        scale, n_it = _iterate(
+        scale, n_it, contraction = _iterate(
             lambda with_matrix: attitude_normals(diag, lower, rhs, *args, with_matrix),
             lambda delta: apply_attitude(q, w, b, delta), diag, lower, rhs,
-            GN_TOLERANCE_RAD, MAX_GN_ITERATIONS, CHORD_MAX_STEP_RAD, np.inf, should_stop)
+            GN_TOLERANCE_RAD, MAX_GN_ITERATIONS, CHORD_MAX_STEP_RAD, contraction, should_stop)
         iterations += n_it
         banded.inband_covariance(diag, lower, scale)
         e, Q_e = attitude_residuals(q, w, diag, obs.k, obs.tau, obs.q_ib, obs.R)
         if p.critical <= 0 or obs.k.size == 0:
             break
-        w_stat, new = snoop(obs.time_s, np.zeros(obs.k.size, np.int64), e, obs.R, Q_e, keep,
-                            p.critical, SNOOPING_WINDOW_S)
-        if new == 0:
+        w_stat, new = snoop(obs.time_s, np.zeros(obs.k.size, np.int64), e, obs.R, Q_e,
+                            keep.copy() if last else keep, p.critical, SNOOPING_WINDOW_S)
+        if new == 0 or last:
             break
     sd = np.sqrt(np.maximum(np.diagonal(Q_e, axis1=1, axis2=2), 0.0)) if obs.k.size else e
     tested = TestedObs(obs.time_s, np.zeros(obs.k.size, np.int64), e, sd, keep, w_stat,
@@ -201,10 +216,10 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     keep = np.ones((obs.k.size, 3), bool)
     w_stat = np.zeros((obs.k.size, 3))
     iterations = 0
-    for _round in range(MAX_SNOOPING_ROUNDS + 1):
+    for last in _rounds(MAX_SNOOPING_ROUNDS):
         args = (ep.dt_s, a_m, R_am_inv, C_eb, ep.has_next, s, prior, P0_inv, p.q_accel, sd_w,
                 p.tau_accel_error, q_tilt, obs.k, obs.tau, obs.z, obs.R, keep)
-        scale, n_it = _iterate(
+        scale, n_it, _ = _iterate(
             lambda with_matrix: position_normals(diag, lower, rhs, *args, with_matrix),
             lambda delta: _apply_position(s, delta), diag, lower, rhs,
             POSITION_TOLERANCE_M, MAX_POSITION_ITERATIONS, np.inf, LINEAR_CONTRACTION,
@@ -214,9 +229,9 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
         e, Q_e, R_n = gnss_residuals(s, diag, obs.k, obs.tau, obs.z, obs.R)
         if p.critical <= 0 or obs.k.size == 0:
             break
-        w_stat, new = snoop(obs.time_s, obs.antenna, e, R_n, Q_e, keep, p.critical,
-                            SNOOPING_WINDOW_S)
-        if new == 0:
+        w_stat, new = snoop(obs.time_s, obs.antenna, e, R_n, Q_e,
+                            keep.copy() if last else keep, p.critical, SNOOPING_WINDOW_S)
+        if new == 0 or last:
             break
     sd = np.sqrt(np.maximum(np.diagonal(Q_e, axis1=1, axis2=2), 0.0))
     tested = TestedObs(obs.time_s, obs.antenna, e, sd, keep, w_stat, obs.names, NED)

@@ -19,6 +19,7 @@ from ..earth import C_ne_kernel, ecef_to_llh_kernel
 from ..estimation.dense import chol_lower, chol_solve, sandwich
 from ..estimation.kalman import correct
 from ..estimation.outliers import slippage_test
+from ..memory import empty
 from ..rotation import quat_mult_kernel, rotvec_to_quat_kernel
 from .seed_model import (N_ATT, N_POS, add_tilt_growth, antenna_attitude_design, attitude_noise,
                          attitude_predicted_error, attitude_step, attitude_transition,
@@ -189,15 +190,6 @@ def _rts_apply(x, P, x_p, P_p, x_next, P_next, X, W):
             t += P[i, j]
             P[i, j] = t
             P[j, i] = t
-
-
-@numba.njit(cache=True)
-def empty_buffer(n):
-    """``np.empty(n)`` allocated by numba, i.e. without numpy's request for transparent
-    huge pages: for the filters' covariance memory, written once epoch by epoch, the
-    synchronous compaction the kernel does for such a request cost about 1 s of system
-    time per GB on a loaded 2-core machine, more than the small-page faults it saves."""
-    return np.empty(n)
 
 
 #: Epochs per block of the smoothers: the gains of one block are computed (in a second
@@ -382,7 +374,7 @@ def attitude_smooth(dt, q_f, w_f, b_f, P, q_omega, sd_bg, tau_g, q_rot, smoothed
     """
     n_ep = q_f.shape[0]
     q_s, w_s, b_s = q_f.copy(), w_f.copy(), b_f.copy()
-    cov_s = empty_buffer(n_ep * 9).reshape(n_ep, 3, 3)
+    cov_s = empty((n_ep, 3, 3))
     cov_s[-1] = P[-1, 0:3, 0:3]
     e_next = np.zeros(N_ATT)
     done = smoothed if smoothed is not None else (lambda k0, k1, q, w, cov: None)
@@ -600,8 +592,8 @@ def position_smooth(dt, s, P, q_accel, sd_b, tau_b, q_tilt):
     Returns the smoothed position and velocity covariances (N, 3, 3) each.
     """
     n_ep = s.shape[0]
-    cov_pos = empty_buffer(n_ep * 9).reshape(n_ep, 3, 3)
-    cov_vel = empty_buffer(n_ep * 9).reshape(n_ep, 3, 3)
+    cov_pos = empty((n_ep, 3, 3))
+    cov_vel = empty((n_ep, 3, 3))
     cov_pos[-1] = P[-1, 0:3, 0:3]
     cov_vel[-1] = P[-1, 3:6, 3:6]
     state = [_initial_step_model(), np.zeros((5, 3))]

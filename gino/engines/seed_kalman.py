@@ -20,11 +20,12 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from ..memory import empty
 from ..progress import check_stop, report
 from ..result import Result
 from ..types import InitialState
 from .consider import consider_variance, gnss_correlation
-from .seed_filters import (attitude_forward, attitude_smooth, empty_buffer, position_forward,
+from .seed_filters import (attitude_forward, attitude_smooth, position_forward,
                            position_smooth)
 from .seed_inputs import (Epochs, SpecificForce, antenna_attitude_obs, epochs_from_imu,
                           gnss_obs, initial_attitude, initial_position, specific_force)
@@ -65,7 +66,7 @@ def tilt_variance(cov_theta) -> float:
 def covariance_buffer(n_ep: int) -> np.ndarray:
     """Memory for the filtered covariances of both filters, one after the other: the
     attitude filter's (N, 9, 9) are no longer needed when the position filter starts."""
-    return empty_buffer(n_ep * N_POS * N_POS)
+    return empty(n_ep * N_POS * N_POS)
 
 
 def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, smoother: bool,

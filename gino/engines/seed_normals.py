@@ -81,27 +81,45 @@ def _clear(diag, lower, rhs, k0, k1, with_matrix):
 
 
 # ----------------------------------------------------------------------------- attitude
-#: Drift (rad) of the integrated gyros from an antenna attitude that re-anchors the nominal.
+#: Disagreement of the integrated gyros with an antenna attitude beyond which the nominal
+#: is re-anchored on the antenna attitude: more than this (rad) and more than
+#: :data:`REANCHOR_SIGMA` of the antenna attitude's standard deviation on some axis, and
+#: the next antenna attitude disagrees as much (one alone may be a gross error).
 REANCHOR_RAD = 0.1
+REANCHOR_SIGMA = 5.0
 
 
 @numba.njit(cache=True)
-def attitude_nominal(dt, omega_m, q0, obs_k, obs_tau, obs_q):
-    """A first nominal attitude: the gyros integrated from ``q0``, put back onto a
-    measured antenna attitude whenever they drift more than :data:`REANCHOR_RAD` from it
-    (the antenna attitudes are noisy: re-anchoring on every one would cost iterations)."""
+def _far(q, q_obs, R):
+    d = rotation_residual(q, q_obs)
+    if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= REANCHOR_RAD ** 2:
+        return False
+    for i in range(3):
+        if d[i] * d[i] > REANCHOR_SIGMA ** 2 * R[i, i]:
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def attitude_nominal(dt, omega_m, q0, obs_k, obs_tau, obs_q, obs_R):
+    """A first nominal attitude: the gyros integrated from ``q0``, re-anchored on an
+    antenna attitude when two in a row are far from it (:func:`_far`): a wrong start or
+    a long gap.  Between re-anchorings the gyros alone are closer to the least-squares
+    attitude than the noisy antenna attitudes."""
     n_ep = dt.size
     q = np.empty((n_ep, 4))
     q[0] = q0
     j = 0
+    pending = False
     for k in range(n_ep):
         if k > 0:
             q[k] = attitude_step(q[k - 1], omega_m[k - 1], dt[k - 1])
         while j < obs_k.size and obs_k[j] == k:
             q_obs = attitude_step(obs_q[j], omega_m[k], -obs_tau[j])
-            d = rotation_residual(q[k], q_obs)
-            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > REANCHOR_RAD ** 2:
+            far = _far(q[k], q_obs, obs_R[j])
+            if far and pending:
                 q[k] = q_obs
+            pending = far and not pending
             j += 1
     return q
 

@@ -1,0 +1,42 @@
+"""Memory policy for GINO's large arrays: small pages instead of transparent huge pages.
+
+numpy asks the kernel for transparent huge pages (``madvise``) on every array of 4 MB or
+more.  With the kernel's usual ``defrag = madvise`` setting, each first touch of such an
+array makes the touching thread compact memory synchronously.  GINO's engines allocate
+gigabytes once and write each page once, so the compaction costs more than the huge
+pages save: on the 2-core CI machine, touching 1 GB for the first time takes 2.6 s with
+huge pages and 0.33 s with small pages, and ``gino process`` on 1 h of 200 Hz data with
+``seed-batch`` takes 17.1 s instead of 21.7 s.
+
+* :func:`empty` allocates an engine's work arrays without the huge-page request (numba
+  allocates them), whoever calls the engine;
+* :func:`use_small_pages` turns the request off for every numpy array of the process.
+  The ``gino`` command and the GUI call it at start-up; a program that uses the library
+  can call it too.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def _empty(n):
+    return np.empty(n)
+
+
+def empty(shape) -> np.ndarray:
+    """``np.empty(shape)`` (float64, C order) in small pages."""
+    shape = (shape,) if isinstance(shape, int) else tuple(shape)
+    return _empty(math.prod(shape)).reshape(shape)
+
+
+def use_small_pages() -> None:
+    """Stop numpy from asking for transparent huge pages in this process (no effect where
+    numpy does not offer the switch)."""
+    switch = getattr(np._core.multiarray, "_set_madvise_hugepage", None)
+    if switch is not None:
+        switch(False)

@@ -1,0 +1,21 @@
+import numpy as np
+
+from gino.memory import empty, use_small_pages
+
+
+def test_empty_gives_a_writable_float64_c_array_of_the_shape():
+    a = empty((4, 3, 2))
+    assert a.shape == (4, 3, 2) and a.dtype == np.float64 and a.flags.c_contiguous
+    a[...] = 1.5
+    assert a.sum() == 4 * 3 * 2 * 1.5
+    assert empty(5).shape == (5,)
+
+
+def test_use_small_pages_turns_numpy_huge_page_requests_off():
+    switch = np._core.multiarray._set_madvise_hugepage
+    before = switch(True)
+    try:
+        use_small_pages()
+        assert switch(False) is False
+    finally:
+        switch(before)
