@@ -203,8 +203,6 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     n_ep = ep.time_s.size
     a_m, R_am, C_eb = specific_force(ep, att.q_ib, att.omega, att.cov_theta,
                                      accel_variance(p, ep.dt_s))
-    R_am_inv = np.ascontiguousarray(np.linalg.inv(R_am))
-    del R_am
     obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
     tilt_var = tilt_variance(att.cov_theta)
     sd_b, sd_w = accel_error_sd(p, tilt_var), accel_error_wander_sd(p, tilt_var)
@@ -217,7 +215,7 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     w_stat = np.zeros((obs.k.size, 3))
     iterations = 0
     for last in _rounds(MAX_SNOOPING_ROUNDS):
-        args = (ep.dt_s, a_m, R_am_inv, C_eb, ep.has_next, s, prior, P0_inv, p.q_accel, sd_w,
+        args = (ep.dt_s, a_m, R_am, C_eb, ep.has_next, s, prior, P0_inv, p.q_accel, sd_w,
                 p.tau_accel_error, q_tilt, obs.k, obs.tau, obs.z, obs.R, keep)
         scale, n_it, _ = _iterate(
             lambda with_matrix: position_normals(diag, lower, rhs, *args, with_matrix),

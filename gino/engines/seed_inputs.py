@@ -9,6 +9,7 @@ attitude give theirs in NED (``C_hat = (I + [theta_n x]) C_true``), hence
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import math
@@ -17,12 +18,12 @@ import numba
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..alignment.wahba import euler_jacobian, rpy_covariance
+from ..alignment.wahba import euler_jacobian
 from ..earth import OMEGA_E, C_en, C_ne_kernel, ecef_to_llh_kernel, llh_to_ecef
 from ..errors import ProcessingError
 from ..estimation.dense import matvec, sandwich
 from ..mechanization import q_ei_kernel
-from ..rotation import (dcm_to_quat_kernel, quat_mult_kernel, quat_to_dcm_kernel, quat_to_rpy,
+from ..rotation import (dcm_to_quat_kernel, quat_mult_kernel, quat_to_dcm_kernel,
                         rotvec_to_quat_kernel, skew)
 from ..types import InitialState, Trajectory
 
@@ -273,10 +274,13 @@ class SpecificForce:
 
 
 def specific_force(ep: Epochs, q_ib, omega, cov_theta_b, white_var):
-    """:class:`SpecificForce` of all epochs: ``(a_m, R, C_eb)``."""
+    """:class:`SpecificForce` of all epochs: ``(a_m, R, C_eb)``, in two halves at once."""
     out = SpecificForce(ep, white_var)
-    out.fill(0, ep.time_s.size, np.ascontiguousarray(q_ib), np.ascontiguousarray(omega),
-             np.ascontiguousarray(cov_theta_b))
+    args = (np.ascontiguousarray(q_ib), np.ascontiguousarray(omega),
+            np.ascontiguousarray(cov_theta_b))
+    n, m = ep.time_s.size, ep.time_s.size // 2
+    with ThreadPoolExecutor(2) as pool:
+        list(pool.map(lambda r: out.fill(*r, *args), [(0, m), (m, n)]))
     return out.a_m, out.R, out.C_eb
 
 
@@ -294,7 +298,23 @@ def _rotated_sd(C, P, out):
         out[i] = math.sqrt(max(t, 0.0))
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True)
+def _euler_sd(C_nb, cov_theta_b, out):
+    """Standard deviations of roll, pitch, heading: :func:`gino.alignment.wahba.rpy_covariance` of
+    ``C_nb cov_theta_b C_bn``, with its closed-form inverse Euler Jacobian, per epoch."""
+    cp = math.sqrt(max(1.0 - C_nb[2, 0] * C_nb[2, 0], 1e-300))
+    tp = -C_nb[2, 0] / cp
+    h = math.atan2(C_nb[1, 0], C_nb[0, 0])
+    ch, sh = math.cos(h), math.sin(h)
+    E_inv = np.array([[ch / cp, sh / cp, 0.0], [-sh, ch, 0.0], [ch * tp, sh * tp, 1.0]])
+    _rotated_sd(E_inv @ C_nb, cov_theta_b, out)
+
+
+#: Chunks of epochs the output is computed in, in parallel.
+N_OUTPUT_CHUNKS = 16
+
+
+@numba.njit(cache=True, parallel=True)
 def _trajectory_kernel(t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_vel_e):
     n = t_rel.size
     llh = np.empty((n, 3))
@@ -302,25 +322,25 @@ def _trajectory_kernel(t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_ve
     q_nb = np.empty((n, 4))
     sd_ned = np.empty((n, 3))
     sd_vel = np.empty((n, 3))
-    cov_n = np.empty((n, 3, 3))
-    for k in range(n):
-        lat, lon, h = ecef_to_llh_kernel(pos_e[k, 0], pos_e[k, 1], pos_e[k, 2])
-        llh[k, 0], llh[k, 1], llh[k, 2] = lat, lon, h
-        Cne = C_ne_kernel(lat, lon)
-        for i in range(3):
-            vel_n[k, i] = (Cne[i, 0] * vel_e[k, 0] + Cne[i, 1] * vel_e[k, 1]
-                           + Cne[i, 2] * vel_e[k, 2])
-        _rotated_sd(Cne, cov_pos_e[k], sd_ned[k])
-        _rotated_sd(Cne, cov_vel_e[k], sd_vel[k])
-        q = quat_mult_kernel(dcm_to_quat_kernel(Cne),
-                             quat_mult_kernel(q_ei_kernel(t_rel[k]), q_ib[k]))
-        norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
-        for i in range(4):
-            q[i] /= norm
-        q_nb[k] = q
-        C_nb = quat_to_dcm_kernel(q)
-        cov_n[k] = sandwich(C_nb, cov_theta_b[k])
-    return llh, vel_n, q_nb, sd_ned, sd_vel, cov_n
+    sd_rpy = np.empty((n, 3))
+    for c in numba.prange(N_OUTPUT_CHUNKS):
+        for k in range(n * c // N_OUTPUT_CHUNKS, n * (c + 1) // N_OUTPUT_CHUNKS):
+            lat, lon, h = ecef_to_llh_kernel(pos_e[k, 0], pos_e[k, 1], pos_e[k, 2])
+            llh[k, 0], llh[k, 1], llh[k, 2] = lat, lon, h
+            Cne = C_ne_kernel(lat, lon)
+            for i in range(3):
+                vel_n[k, i] = (Cne[i, 0] * vel_e[k, 0] + Cne[i, 1] * vel_e[k, 1]
+                               + Cne[i, 2] * vel_e[k, 2])
+            _rotated_sd(Cne, cov_pos_e[k], sd_ned[k])
+            _rotated_sd(Cne, cov_vel_e[k], sd_vel[k])
+            q = quat_mult_kernel(dcm_to_quat_kernel(Cne),
+                                 quat_mult_kernel(q_ei_kernel(t_rel[k]), q_ib[k]))
+            norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+            for i in range(4):
+                q[i] /= norm
+            q_nb[k] = q
+            _euler_sd(quat_to_dcm_kernel(q), cov_theta_b[k], sd_rpy[k])
+    return llh, vel_n, q_nb, sd_ned, sd_vel, sd_rpy
 
 
 def trajectory(ep: Epochs, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_vel_e,
@@ -330,10 +350,8 @@ def trajectory(ep: Epochs, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_vel_e
         raise ProcessingError("the seed engine diverged (non-finite position); check the "
                               "initial state and the IMU error model")
     c = np.ascontiguousarray
-    llh, vel_n, q_nb, sd_ned, sd_vel, cov_n = _trajectory_kernel(
+    llh, vel_n, q_nb, sd_ned, sd_vel, sd_rpy = _trajectory_kernel(
         ep.time_s - ep.t0, c(q_ib), c(cov_theta_b), c(pos_e), c(vel_e), c(cov_pos_e),
         c(cov_vel_e))
-    rpy_cov = rpy_covariance(cov_n, quat_to_rpy(q_nb))
-    sd_rpy = np.sqrt(np.maximum(np.diagonal(rpy_cov, axis1=1, axis2=2), 0.0))
     return Trajectory(time_s=ep.time_s, llh=llh, vel_n=vel_n, q_nb=q_nb, sd_ned_m=sd_ned,
                       sd_vel_ned_mps=sd_vel, sd_rpy_rad=sd_rpy, name=name)

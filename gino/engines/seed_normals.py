@@ -18,7 +18,7 @@ import numpy as np
 
 from ..earth import C_ne_kernel, ecef_to_llh_kernel
 from ..estimation.banded import add_observation, add_transition_diagonal, add_transition_products
-from ..estimation.dense import matmul, sandwich
+from ..estimation.dense import matmul, sandwich, spd_solve
 from ..estimation.outliers import w_statistics
 from ..rotation import quat_mult_kernel, rotvec_to_quat_kernel
 from .seed_model import (N_ATT, N_POS, accel_design, add_tilt_growth, antenna_attitude_design,
@@ -70,14 +70,30 @@ def _chunk_bounds(n_ep):
 
 
 @numba.njit(cache=True)
-def _clear(diag, lower, rhs, k0, k1, with_matrix):
-    """Zero the blocks of epochs ``k0 <= k < k1`` (and ``lower`` of the same ``k``)."""
-    for k in range(k0, k1):
-        rhs[k] = 0.0
-        if with_matrix:
-            diag[k] = 0.0
-            if k < lower.shape[0]:
-                lower[k] = 0.0
+def _clear(diag, lower, rhs, k, with_matrix):
+    """Zero the blocks of epoch ``k`` (``diag``, ``rhs`` and ``lower`` of the same ``k``)."""
+    rhs[k] = 0.0
+    if with_matrix:
+        diag[k] = 0.0
+        if k < lower.shape[0]:
+            lower[k] = 0.0
+
+
+@numba.njit(cache=True)
+def _epoch_steps(diag, lower, rhs, k, k0, k1, chunk, with_matrix):
+    """Whether epoch ``k`` of the pass ``k0 <= k < k1`` adds its state equation, having
+    cleared the blocks it writes first.  A chunk (``chunk``) clears its epochs' blocks as
+    it reaches them and adds the state equations inside it, so that each epoch's blocks
+    stay in the cache from their clearing to their last addition; the one across a chunk
+    boundary is a pass of its own (``chunk`` False, ``k1 = k0 + 1``)."""
+    if not chunk:
+        return True
+    if k == k0:
+        _clear(diag, lower, rhs, k, with_matrix)
+    if k == k1 - 1:
+        return False
+    _clear(diag, lower, rhs, k + 1, with_matrix)
+    return True
 
 
 # ----------------------------------------------------------------------------- attitude
@@ -125,19 +141,27 @@ def attitude_nominal(dt, omega_m, q0, obs_k, obs_tau, obs_q, obs_R):
 
 
 @numba.njit(cache=True)
-def _attitude_transitions(diag, lower, rhs, k0, k1, dt, q, w, b, q_omega, sd_bg, tau_g,
-                          q_rot, with_matrix):
-    """State equations ``k0 <= k < k1`` of the attitude model."""
+def _attitude_epochs(diag, lower, rhs, k0, k1, chunk, dt, omega_m, has_next, q, w, b, R_gyro_inv,
+                     H_gyro, q_omega, sd_bg, tau_g, q_rot, with_matrix):
+    """State equations (and, for a chunk, gyro observations) of the attitude model for
+    the epochs ``k0 <= k < k1`` in one pass (:func:`_epoch_steps`)."""
     weight = np.empty(N_ATT)
+    z = np.empty(3)
     for k in range(k0, k1):
-        h = dt[k]
-        phi = math.exp(-h / tau_g)
-        F = attitude_transition(w[k], h, phi)
-        Q = attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w[k])
-        for i in range(N_ATT):
-            weight[i] = 1.0 / Q[i, i]
-        c = attitude_predicted_error(q[k], w[k], b[k], q[k + 1], w[k + 1], b[k + 1], h, phi)
-        add_transition_diagonal(diag, lower, rhs, k, F, weight, c, with_matrix)
+        if _epoch_steps(diag, lower, rhs, k, k0, k1, chunk, with_matrix):
+            h = dt[k]
+            phi = math.exp(-h / tau_g)
+            F = attitude_transition(w[k], h, phi)
+            Q = attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w[k])
+            for i in range(N_ATT):
+                weight[i] = 1.0 / Q[i, i]
+            c = attitude_predicted_error(q[k], w[k], b[k], q[k + 1], w[k + 1], b[k + 1], h,
+                                         phi)
+            add_transition_diagonal(diag, lower, rhs, k, F, weight, c, with_matrix)
+        if chunk and has_next[k]:
+            for i in range(3):
+                z[i] = omega_m[k, i] - w[k, i] - b[k, i]
+            add_observation(diag, rhs, k, H_gyro, R_gyro_inv, z, with_matrix)
 
 
 @numba.njit(cache=True, parallel=True)
@@ -152,22 +176,14 @@ def attitude_normals(diag, lower, rhs, dt, omega_m, has_next, q, w, b, prior_q, 
     assembled in :data:`N_CHUNKS` parallel chunks."""
     n_ep = dt.size
     bounds = _chunk_bounds(n_ep)
+    args = (dt, omega_m, has_next, q, w, b, R_gyro_inv, H_gyro, q_omega, sd_bg, tau_g, q_rot,
+            with_matrix)
     for c in numba.prange(N_CHUNKS):
-        k0, k1 = bounds[c], bounds[c + 1]
-        _clear(diag, lower, rhs, k0, k1, with_matrix)
-        _attitude_transitions(diag, lower, rhs, k0, k1 - 1, dt, q, w, b, q_omega, sd_bg,
-                              tau_g, q_rot, with_matrix)
-        z = np.empty(3)
-        for k in range(k0, k1):
-            if has_next[k]:
-                for i in range(3):
-                    z[i] = omega_m[k, i] - w[k, i] - b[k, i]
-                add_observation(diag, rhs, k, H_gyro, R_gyro_inv, z, with_matrix)
+        _attitude_epochs(diag, lower, rhs, bounds[c], bounds[c + 1], True, *args)
     for c in range(N_CHUNKS - 1):
         # the state equation across a chunk boundary touches two chunks
         k = bounds[c + 1] - 1
-        _attitude_transitions(diag, lower, rhs, k, k + 1, dt, q, w, b, q_omega, sd_bg, tau_g,
-                              q_rot, with_matrix)
+        _attitude_epochs(diag, lower, rhs, k, k + 1, False, *args)
     r0 = np.zeros(N_ATT)
     r0[0:3] = rotation_residual(q[0], prior_q)
     r0[3:6] = prior_w - w[0]
@@ -249,9 +265,10 @@ def _gnss_ned(s_k, g_k, z, R, tau):
 
 
 @numba.njit(cache=True)
-def _position_transitions(diag, lower, rhs, k0, k1, dt, s, q_accel, sd_b, tau_b, q_tilt,
-                          with_matrix):
-    """State equations ``k0 <= k < k1`` of the position model."""
+def _position_epochs(diag, lower, rhs, k0, k1, chunk, dt, a_m, R_am, C_eb, has_next, s,
+                     q_accel, sd_b, tau_b, q_tilt, with_matrix):
+    """State equations (and, for a chunk, specific-force observations) of the position
+    model for the epochs ``k0 <= k < k1`` in one pass (:func:`_epoch_steps`)."""
     cache = np.zeros((5, 3))
     h_prev = -1.0
     A = np.eye(6)
@@ -263,36 +280,47 @@ def _position_transitions(diag, lower, rhs, k0, k1, dt, s, q_accel, sd_b, tau_b,
     FtWF = np.eye(N_POS)
     dw = np.zeros(N_POS)
     phi = 1.0
+    z = np.empty(3)
+    eye = np.eye(3)
     for k in range(k0, k1):
-        h = dt[k]
-        g, refreshed = gravity_cache(s[k, 0:3], cache)
-        if h != h_prev:
-            h_prev = h
-            phi = math.exp(-h / tau_b)
-            A, B = coriolis_coefficients(h)
-            Q = position_noise(math.sqrt(q_accel * h), sd_b, phi)
-            refreshed = True
-        if refreshed:
-            # the products are shared by every epoch until the interval or the gravity
-            # reference changes
-            W = _diag_inverse(Q)
-            F = position_transition(A, B, cache[2:5], phi)
-            WF = matmul(W, F)
-            FtWF = matmul(np.ascontiguousarray(F.T), WF)
-        c = position_step(s[k], A, B, g, phi)
-        for i in range(N_POS):
-            c[i] -= s[k + 1, i]
-        add_transition_products(diag, lower, rhs, k, FtWF, WF, W, c, with_matrix)
-        if q_tilt[k] > 0.0:
-            # the tilt growth changes a few diagonal weights: add the difference
-            Qk = add_tilt_growth(Q.copy(), q_tilt[k])
+        if _epoch_steps(diag, lower, rhs, k, k0, k1, chunk, with_matrix):
+            h = dt[k]
+            g, refreshed = gravity_cache(s[k, 0:3], cache)
+            if h != h_prev:
+                h_prev = h
+                phi = math.exp(-h / tau_b)
+                A, B = coriolis_coefficients(h)
+                Q = position_noise(math.sqrt(q_accel * h), sd_b, phi)
+                refreshed = True
+            if refreshed:
+                # the products are shared by every epoch until the interval or the gravity
+                # reference changes
+                W = _diag_inverse(Q)
+                F = position_transition(A, B, cache[2:5], phi)
+                WF = matmul(W, F)
+                FtWF = matmul(np.ascontiguousarray(F.T), WF)
+            c = position_step(s[k], A, B, g, phi)
             for i in range(N_POS):
-                dw[i] = 1.0 / Qk[i, i] - W[i, i]
-            add_transition_diagonal(diag, lower, rhs, k, F, dw, c, with_matrix)
+                c[i] -= s[k + 1, i]
+            add_transition_products(diag, lower, rhs, k, FtWF, WF, W, c, with_matrix)
+            if q_tilt[k] > 0.0:
+                # the tilt growth changes a few diagonal weights: add the difference
+                Qk = add_tilt_growth(Q.copy(), q_tilt[k])
+                for i in range(N_POS):
+                    dw[i] = 1.0 / Qk[i, i] - W[i, i]
+                add_transition_diagonal(diag, lower, rhs, k, F, dw, c, with_matrix)
+        if chunk and has_next[k]:
+            H = accel_design(C_eb[k])
+            for i in range(3):
+                t = a_m[k, i]
+                for j in range(N_POS):
+                    t -= H[i, j] * s[k, j]
+                z[i] = t
+            add_observation(diag, rhs, k, H, spd_solve(R_am[k], eye), z, with_matrix)
 
 
 @numba.njit(cache=True, parallel=True)
-def position_normals(diag, lower, rhs, dt, a_m, R_am_inv, C_eb, has_next, s, prior, P0_inv,
+def position_normals(diag, lower, rhs, dt, a_m, R_am, C_eb, has_next, s, prior, P0_inv,
                      q_accel, sd_b, tau_b, q_tilt, obs_k, obs_tau, obs_z, obs_R, obs_keep,
                      with_matrix=True):
     """Accumulate the position normal equations about the nominal ``s`` (in place);
@@ -301,25 +329,12 @@ def position_normals(diag, lower, rhs, dt, a_m, R_am_inv, C_eb, has_next, s, pri
     gravity reference)."""
     n_ep = dt.size
     bounds = _chunk_bounds(n_ep)
+    args = (dt, a_m, R_am, C_eb, has_next, s, q_accel, sd_b, tau_b, q_tilt, with_matrix)
     for c in numba.prange(N_CHUNKS):
-        k0, k1 = bounds[c], bounds[c + 1]
-        _clear(diag, lower, rhs, k0, k1, with_matrix)
-        _position_transitions(diag, lower, rhs, k0, k1 - 1, dt, s, q_accel, sd_b, tau_b,
-                              q_tilt, with_matrix)
-        z = np.empty(3)
-        for k in range(k0, k1):
-            if has_next[k]:
-                H = accel_design(C_eb[k])
-                for i in range(3):
-                    t = a_m[k, i]
-                    for j in range(N_POS):
-                        t -= H[i, j] * s[k, j]
-                    z[i] = t
-                add_observation(diag, rhs, k, H, R_am_inv[k], z, with_matrix)
+        _position_epochs(diag, lower, rhs, bounds[c], bounds[c + 1], True, *args)
     for c in range(N_CHUNKS - 1):
         k = bounds[c + 1] - 1
-        _position_transitions(diag, lower, rhs, k, k + 1, dt, s, q_accel, sd_b, tau_b, q_tilt,
-                              with_matrix)
+        _position_epochs(diag, lower, rhs, k, k + 1, False, *args)
     add_observation(diag, rhs, 0, np.eye(N_POS), P0_inv, prior - s[0], with_matrix)
     cache = np.zeros((5, 3))
     for j in range(obs_k.size):
