@@ -44,7 +44,8 @@ from .seed_kalman import attitude_prior, position_prior, tilt_variance
 from .seed_model import N_ATT, N_POS, gyro_design
 from .seed_normals import (apply_attitude, attitude_nominal, attitude_normals,
                            attitude_residuals, gnss_residuals, masked_weights,
-                           position_nominal, position_normals, snoop)
+                           position_nominal, position_normals, snoop,
+                           specific_force_weights)
 from .seed_params import (SeedParams, accel_error_sd, accel_error_wander_sd,
                           accel_variance, gyro_variance, seed_params, tilt_growth)
 from .seed_result import BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs, build_result
@@ -201,8 +202,9 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
                    should_stop=None, work: Workspace | None = None):
     """Position by least squares on the banded normal equations, with data snooping."""
     n_ep = ep.time_s.size
-    a_m, R_am, C_eb = specific_force(ep, att.q_ib, att.omega, att.cov_theta,
+    a_m, W_am, C_eb = specific_force(ep, att.q_ib, att.omega, att.cov_theta,
                                      accel_variance(p, ep.dt_s))
+    specific_force_weights(W_am)
     obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
     tilt_var = tilt_variance(att.cov_theta)
     sd_b, sd_w = accel_error_sd(p, tilt_var), accel_error_wander_sd(p, tilt_var)
@@ -215,7 +217,7 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     w_stat = np.zeros((obs.k.size, 3))
     iterations = 0
     for last in _rounds(MAX_SNOOPING_ROUNDS):
-        args = (ep.dt_s, a_m, R_am, C_eb, ep.has_next, s, prior, P0_inv, p.q_accel, sd_w,
+        args = (ep.dt_s, a_m, W_am, C_eb, ep.has_next, s, prior, P0_inv, p.q_accel, sd_w,
                 p.tau_accel_error, q_tilt, obs.k, obs.tau, obs.z, obs.R, keep)
         scale, n_it, _ = _iterate(
             lambda with_matrix: position_normals(diag, lower, rhs, *args, with_matrix),

@@ -21,7 +21,7 @@ from ..estimation.banded import add_observation, add_transition_diagonal, add_tr
 from ..estimation.dense import matmul, sandwich, spd_solve
 from ..estimation.outliers import w_statistics
 from ..rotation import quat_mult_kernel, rotvec_to_quat_kernel
-from .seed_model import (N_ATT, N_POS, accel_design, add_tilt_growth, antenna_attitude_design,
+from .seed_model import (N_ATT, N_POS, add_tilt_growth, antenna_attitude_design,
                          attitude_noise, attitude_predicted_error, attitude_step,
                          attitude_transition, coriolis_coefficients, gnss_design,
                          gravity_cache, position_noise, position_step, position_transition,
@@ -265,7 +265,7 @@ def _gnss_ned(s_k, g_k, z, R, tau):
 
 
 @numba.njit(cache=True)
-def _position_epochs(diag, lower, rhs, k0, k1, chunk, dt, a_m, R_am, C_eb, has_next, s,
+def _position_epochs(diag, lower, rhs, k0, k1, chunk, dt, a_m, W_am, C_eb, has_next, s,
                      q_accel, sd_b, tau_b, q_tilt, with_matrix):
     """State equations (and, for a chunk, specific-force observations) of the position
     model for the epochs ``k0 <= k < k1`` in one pass (:func:`_epoch_steps`)."""
@@ -279,9 +279,9 @@ def _position_epochs(diag, lower, rhs, k0, k1, chunk, dt, a_m, R_am, C_eb, has_n
     WF = np.eye(N_POS)
     FtWF = np.eye(N_POS)
     dw = np.zeros(N_POS)
+    Qk = np.empty((N_POS, N_POS))
+    WC = np.empty((3, 3))
     phi = 1.0
-    z = np.empty(3)
-    eye = np.eye(3)
     for k in range(k0, k1):
         if _epoch_steps(diag, lower, rhs, k, k0, k1, chunk, with_matrix):
             h = dt[k]
@@ -305,22 +305,55 @@ def _position_epochs(diag, lower, rhs, k0, k1, chunk, dt, a_m, R_am, C_eb, has_n
             add_transition_products(diag, lower, rhs, k, FtWF, WF, W, c, with_matrix)
             if q_tilt[k] > 0.0:
                 # the tilt growth changes a few diagonal weights: add the difference
-                Qk = add_tilt_growth(Q.copy(), q_tilt[k])
+                Qk[:] = Q
+                add_tilt_growth(Qk, q_tilt[k])
                 for i in range(N_POS):
                     dw[i] = 1.0 / Qk[i, i] - W[i, i]
                 add_transition_diagonal(diag, lower, rhs, k, F, dw, c, with_matrix)
         if chunk and has_next[k]:
-            H = accel_design(C_eb[k])
-            for i in range(3):
-                t = a_m[k, i]
-                for j in range(N_POS):
-                    t -= H[i, j] * s[k, j]
-                z[i] = t
-            add_observation(diag, rhs, k, H, spd_solve(R_am[k], eye), z, with_matrix)
+            _add_specific_force(diag, rhs, k, a_m[k], W_am[k], C_eb[k], s[k], WC, with_matrix)
+
+
+@numba.njit(cache=True)
+def _add_specific_force(diag, rhs, k, a_m, W, C, s_k, WC, with_matrix):
+    """Add the observation ``a_m = a + C b`` (20) with weight ``W`` at epoch ``k``: the
+    design ``[0 0 I C]`` (:func:`.seed_model.accel_design`) written out (``WC`` is (3, 3)
+    scratch)."""
+    z = np.empty(3)
+    for i in range(3):
+        z[i] = a_m[i] - s_k[6 + i] - (C[i, 0] * s_k[9] + C[i, 1] * s_k[10] + C[i, 2] * s_k[11])
+    for i in range(3):
+        for j in range(3):
+            WC[i, j] = W[i, 0] * C[0, j] + W[i, 1] * C[1, j] + W[i, 2] * C[2, j]
+    wz = np.empty(3)
+    for i in range(3):
+        wz[i] = W[i, 0] * z[0] + W[i, 1] * z[1] + W[i, 2] * z[2]
+    for i in range(3):
+        rhs[k, 6 + i] += wz[i]
+        rhs[k, 9 + i] += C[0, i] * wz[0] + C[1, i] * wz[1] + C[2, i] * wz[2]
+    if not with_matrix:
+        return
+    for i in range(3):
+        for j in range(3):
+            ctwc = C[0, i] * WC[0, j] + C[1, i] * WC[1, j] + C[2, i] * WC[2, j]
+            diag[k, 6 + i, 6 + j] += W[i, j]
+            diag[k, 6 + i, 9 + j] += WC[i, j]
+            diag[k, 9 + j, 6 + i] += WC[i, j]
+            diag[k, 9 + i, 9 + j] += ctwc
 
 
 @numba.njit(cache=True, parallel=True)
-def position_normals(diag, lower, rhs, dt, a_m, R_am, C_eb, has_next, s, prior, P0_inv,
+def specific_force_weights(R_am):
+    """The weights ``R^-1`` (N, 3, 3) of the specific-force observations, in place."""
+    bounds = _chunk_bounds(R_am.shape[0])
+    eye = np.eye(3)
+    for c in numba.prange(N_CHUNKS):
+        for k in range(bounds[c], bounds[c + 1]):
+            R_am[k] = spd_solve(R_am[k], eye)
+
+
+@numba.njit(cache=True, parallel=True)
+def position_normals(diag, lower, rhs, dt, a_m, W_am, C_eb, has_next, s, prior, P0_inv,
                      q_accel, sd_b, tau_b, q_tilt, obs_k, obs_tau, obs_z, obs_R, obs_keep,
                      with_matrix=True):
     """Accumulate the position normal equations about the nominal ``s`` (in place);
@@ -329,7 +362,7 @@ def position_normals(diag, lower, rhs, dt, a_m, R_am, C_eb, has_next, s, prior, 
     gravity reference)."""
     n_ep = dt.size
     bounds = _chunk_bounds(n_ep)
-    args = (dt, a_m, R_am, C_eb, has_next, s, q_accel, sd_b, tau_b, q_tilt, with_matrix)
+    args = (dt, a_m, W_am, C_eb, has_next, s, q_accel, sd_b, tau_b, q_tilt, with_matrix)
     for c in numba.prange(N_CHUNKS):
         _position_epochs(diag, lower, rhs, bounds[c], bounds[c + 1], True, *args)
     for c in range(N_CHUNKS - 1):
