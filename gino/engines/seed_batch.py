@@ -41,7 +41,7 @@ from .consider import consider_variance, gnss_correlation
 from .seed_inputs import (Epochs, antenna_attitude_obs, epochs_from_imu, gnss_obs,
                           specific_force)
 from .seed_kalman import attitude_prior, position_prior, tilt_variance
-from .seed_model import N_ATT, N_POS, gyro_design
+from .seed_model import N_ATT, N_POS
 from .seed_normals import (apply_attitude, attitude_nominal, attitude_normals,
                            attitude_residuals, gnss_residuals, masked_weights,
                            position_nominal, position_normals, snoop,
@@ -164,7 +164,7 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
     """Attitude by Gauss-Newton on the banded normal equations, with data snooping."""
     n_ep = ep.time_s.size
     q0, P0 = attitude_prior(initial, p)
-    R_gyro_inv = np.eye(3) / gyro_variance(p, float(np.median(ep.dt_s)))
+    gyro_weight = 1.0 / gyro_variance(p, float(np.median(ep.dt_s)))
     q = attitude_nominal(ep.dt_s, ep.omega_m, q0, obs.k, obs.tau, obs.q_ib, obs.R)
     w = ep.omega_m.copy()
     b = np.zeros((n_ep, 3))
@@ -177,7 +177,7 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
     for last in _rounds(MAX_ATTITUDE_SNOOPING_ROUNDS):
         obs_W = masked_weights(obs.R, keep)
         args = (ep.dt_s, ep.omega_m, ep.has_next, q, w, b, q0, ep.omega_m[0], P0_inv,
-                R_gyro_inv, gyro_design(), p.q_omega, p.sd_gyro_bias, p.tau_gyro_bias,
+                gyro_weight, p.q_omega, p.sd_gyro_bias, p.tau_gyro_bias,
                 p.q_rot, obs.k, obs.tau, obs.q_ib, obs_W)
         scale, n_it, contraction = _iterate(
             lambda with_matrix: attitude_normals(diag, lower, rhs, *args, with_matrix),

@@ -141,12 +141,11 @@ def attitude_nominal(dt, omega_m, q0, obs_k, obs_tau, obs_q, obs_R):
 
 
 @numba.njit(cache=True)
-def _attitude_epochs(diag, lower, rhs, k0, k1, chunk, dt, omega_m, has_next, q, w, b, R_gyro_inv,
-                     H_gyro, q_omega, sd_bg, tau_g, q_rot, with_matrix):
+def _attitude_epochs(diag, lower, rhs, k0, k1, chunk, dt, omega_m, has_next, q, w, b, gyro_weight,
+                     q_omega, sd_bg, tau_g, q_rot, with_matrix):
     """State equations (and, for a chunk, gyro observations) of the attitude model for
     the epochs ``k0 <= k < k1`` in one pass (:func:`_epoch_steps`)."""
     weight = np.empty(N_ATT)
-    z = np.empty(3)
     for k in range(k0, k1):
         if _epoch_steps(diag, lower, rhs, k, k0, k1, chunk, with_matrix):
             h = dt[k]
@@ -159,14 +158,23 @@ def _attitude_epochs(diag, lower, rhs, k0, k1, chunk, dt, omega_m, has_next, q, 
                                          phi)
             add_transition_diagonal(diag, lower, rhs, k, F, weight, c, with_matrix)
         if chunk and has_next[k]:
+            # the gyro observation omega_m = omega + bias (:func:`.seed_model.gyro_design`),
+            # isotropic weight ``gyro_weight`` (1 / variance), written out
+            wg = gyro_weight
             for i in range(3):
-                z[i] = omega_m[k, i] - w[k, i] - b[k, i]
-            add_observation(diag, rhs, k, H_gyro, R_gyro_inv, z, with_matrix)
+                wz = wg * (omega_m[k, i] - w[k, i] - b[k, i])
+                rhs[k, 3 + i] += wz
+                rhs[k, 6 + i] += wz
+                if with_matrix:
+                    diag[k, 3 + i, 3 + i] += wg
+                    diag[k, 3 + i, 6 + i] += wg
+                    diag[k, 6 + i, 3 + i] += wg
+                    diag[k, 6 + i, 6 + i] += wg
 
 
 @numba.njit(cache=True, parallel=True)
 def attitude_normals(diag, lower, rhs, dt, omega_m, has_next, q, w, b, prior_q, prior_w,
-                     P0_inv, R_gyro_inv, H_gyro, q_omega, sd_bg, tau_g, q_rot, obs_k, obs_tau,
+                     P0_inv, gyro_weight, q_omega, sd_bg, tau_g, q_rot, obs_k, obs_tau,
                      obs_q, obs_W, with_matrix=True):
     """Accumulate the attitude normal equations about the nominal ``q, w, b`` (in place);
     ``with_matrix=False`` only the right-hand side (``diag``, ``lower`` untouched).
@@ -176,7 +184,7 @@ def attitude_normals(diag, lower, rhs, dt, omega_m, has_next, q, w, b, prior_q, 
     assembled in :data:`N_CHUNKS` parallel chunks."""
     n_ep = dt.size
     bounds = _chunk_bounds(n_ep)
-    args = (dt, omega_m, has_next, q, w, b, R_gyro_inv, H_gyro, q_omega, sd_bg, tau_g, q_rot,
+    args = (dt, omega_m, has_next, q, w, b, gyro_weight, q_omega, sd_bg, tau_g, q_rot,
             with_matrix)
     for c in numba.prange(N_CHUNKS):
         _attitude_epochs(diag, lower, rhs, bounds[c], bounds[c + 1], True, *args)
