@@ -4,14 +4,16 @@
 For each block size a random well-conditioned SPD block-tridiagonal normal matrix of N
 epochs is built (as the engines build theirs: a state equation between every pair of
 epochs, an observation at every epoch); ``factor``, ``solve`` and ``inband_covariance``
-are timed best-of-R on fresh copies of it, and the two paths' results compared.
+are timed best-of-R on fresh copies of it (the two paths interleaved), and the two
+paths' results compared.
 
-Usage: ``python bench/bench_banded.py [--epochs 720001] [--sizes 9 12] [--repeat 3]``
+Usage: ``python bench/bench_banded.py [--epochs 720001] [--sizes 9 12] [--repeat 5]``
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -40,42 +42,34 @@ def normal_matrix(n_ep: int, n: int, seed: int = 1):
     return diag, lower, rng.standard_normal((n_ep, n)) * s
 
 
-def best_of(repeat, setup, run):
-    """Best wall time of ``run(*setup())`` over ``repeat`` runs, and the last result."""
-    best, out = np.inf, None
-    for _ in range(repeat):
-        args = setup()
-        t0 = time.perf_counter()
-        out = run(*args)
-        best = min(best, time.perf_counter() - t0)
-    return best, out
-
-
-def time_path(diag0, lower0, rhs, middle, repeat):
-    """Times of factor, solve, inband_covariance with the given twist (None: default)."""
+def time_paths(diag0, lower0, rhs, middles, repeat):
+    """Best-of-``repeat`` times of factor, solve and inband_covariance for each twist in
+    ``middles`` (None: the default), the paths interleaved so that other jobs on the
+    machine hit them alike; also each path's solution and variances."""
     diag, lower = np.empty_like(diag0), np.empty_like(lower0)
-
-    def fresh():
-        np.copyto(diag, diag0)
-        np.copyto(lower, lower0)
-        return diag, lower
-
-    t_f, factors = best_of(repeat, fresh, lambda d, l: banded.factor(d, l, middle))
-    t_s, x = best_of(repeat, lambda: (), lambda: banded.solve(diag, lower, factors, rhs))
-
-    def factored():
-        fresh()
-        return banded.factor(diag, lower, middle),
-
-    t_c, _ = best_of(repeat, factored, lambda f: banded.inband_covariance(diag, lower, f))
-    return (t_f, t_s, t_c), x, diag[:, :, :].diagonal(axis1=1, axis2=2).copy(), factors.middle
+    best = np.full((len(middles), 3), np.inf)
+    results = [None] * len(middles)
+    for _ in range(repeat):
+        for i, middle in enumerate(middles):
+            np.copyto(diag, diag0)
+            np.copyto(lower, lower0)
+            t0 = time.perf_counter()
+            factors = banded.factor(diag, lower, middle)
+            t1 = time.perf_counter()
+            x = banded.solve(diag, lower, factors, rhs)
+            t2 = time.perf_counter()
+            banded.inband_covariance(diag, lower, factors)
+            t3 = time.perf_counter()
+            best[i] = np.minimum(best[i], (t1 - t0, t2 - t1, t3 - t2))
+            results[i] = x, diag.diagonal(axis1=1, axis2=2).copy()
+    return best, results
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--epochs", type=int, default=720_001)
     ap.add_argument("--sizes", type=int, nargs="+", default=[9, 12])
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
     # compile (or load) every specialisation first
     for n in args.sizes:
@@ -86,12 +80,13 @@ def main():
             banded.solve(dc, lc, f, r)
             banded.inband_covariance(dc, lc, f)
     print(f"N = {args.epochs} epochs, best of {args.repeat}; twisted at "
-          f"N // 2 on two threads, one-sided on one")
+          f"N // 2 on two threads, one-sided on one; load average {os.getloadavg()[0]:.2f} "
+          f"on {os.cpu_count()} cores (other jobs make the twisted path look slower)")
     print(f"{'n':>3} {'kernel':<18} {'one-sided s':>12} {'twisted s':>10} {'speed-up':>9}")
     for n in args.sizes:
         diag0, lower0, rhs = normal_matrix(args.epochs, n)
-        one, x1, var1, _ = time_path(diag0, lower0, rhs, args.epochs - 1, args.repeat)
-        two, x2, var2, _ = time_path(diag0, lower0, rhs, None, args.repeat)
+        (one, two), ((x1, var1), (x2, var2)) = time_paths(
+            diag0, lower0, rhs, (args.epochs - 1, None), args.repeat)
         for name, a, b in zip(("factor", "solve", "inband_covariance"), one, two):
             print(f"{n:>3} {name:<18} {a:>12.3f} {b:>10.3f} {a / b:>8.2f}x")
         print(f"{n:>3} {'total':<18} {sum(one):>12.3f} {sum(two):>10.3f} "
@@ -100,6 +95,7 @@ def main():
         dv = np.max(np.abs(var2 / var1 - 1.0))
         print(f"    twisted - one-sided: x {dx:.1e} sigma, variances {dv:.1e} relative")
         del diag0, lower0, x1, x2
+    print(f"load average {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":

@@ -218,7 +218,7 @@ def _cholesky(A, n):
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _factor_block(A, s, n):
+def _equilibrate_block(A, s, n):
     for i in range(n):
         for j in range(n):
             A[i, j] *= s[i] * s[j]
@@ -245,7 +245,7 @@ def _factor_half(diag, lower, scale, n, end, middle):
             _equilibration(diag, scale, nb, n)
         A = diag[k]
         s = scale[k]
-        _factor_block(A, s, n)
+        _equilibrate_block(A, s, n)
         if k != end:
             _schur_update(A, lower[k - 1 if d > 0 else k], n)
         if not _cholesky(A, n):
@@ -282,7 +282,7 @@ def _factor_twist(diag, lower, scale, middle):
     positive definite."""
     n = diag.shape[1]
     A = diag[middle]
-    _factor_block(A, scale[middle], n)
+    _equilibrate_block(A, scale[middle], n)
     if middle > 0:
         _schur_update(A, lower[middle - 1], n)
     if middle < diag.shape[0] - 1:
