@@ -79,7 +79,7 @@ CHORD_MAX_STEP_RAD = 0.05
 
 
 def _iterate(assemble, apply, diag, lower, rhs, tolerance, max_iterations, chord_max_step,
-             first_ratio, should_stop):
+             first_ratio, should_stop, speculate=False):
     """Gauss-Newton iterations on the banded normal equations, with chord steps.
 
     ``assemble(with_matrix)`` fills the normal equations at the current nominal (only the
@@ -95,26 +95,39 @@ def _iterate(assemble, apply, diag, lower, rhs, tolerance, max_iterations, chord
     contraction ``rho`` of the last two corrections as ``rho / (1 - rho)`` times the last
     one, is below ``tolerance`` (``first_ratio``, when given, is the contraction assumed
     for the first step: nearly linear models are solved in one step, and a re-adjustment
-    after data snooping assumes the contraction of the adjustment before it).  Returns
-    the scale of the factor left in ``diag``, ``lower``, the number of steps and the
-    contraction of the last step.
+    after data snooping assumes the contraction of the adjustment before it).
+
+    With ``speculate`` (a re-adjustment, which starts at the previous solution and is
+    expected to need one step), the first step's second substitution is done in the sweep
+    of the in-band covariance, which saves a sweep over the factor; should that step not
+    converge after all, the next one re-factors.  Returns the factor (destroyed when the
+    covariance is there), the number of steps, the contraction of the last step, and
+    whether ``diag`` and ``lower`` hold the in-band covariance of the solution.
     """
-    scale = None
+    factors = None
     previous = np.inf
     refactor = True
+    fused = False
+    ratio = first_ratio
     for it in range(max_iterations):
         assemble(refactor)
         if refactor:
-            scale = banded.factor(diag, lower)
-        step = apply(banded.solve(diag, lower, scale, rhs))
+            factors, y = banded.factor(diag, lower, rhs=rhs)
+            fused = speculate and it == 0
+            x = (banded.inband_covariance(diag, lower, factors, y) if fused
+                 else banded.back_substitute(diag, lower, factors, y))
+        else:
+            fused = False
+            x = banded.solve(diag, lower, factors, rhs)
+        step = apply(x)
         check_stop(should_stop)
         ratio = step / previous if it > 0 else first_ratio
         if step < tolerance or (ratio < CHORD_CONTRACTION
                                 and ratio / (1.0 - ratio) * step < tolerance):
-            return scale, it + 1, ratio
-        refactor = step > chord_max_step or (not refactor and ratio > CHORD_CONTRACTION)
+            break
+        refactor = fused or step > chord_max_step or (not refactor and ratio > CHORD_CONTRACTION)
         previous = step
-    return scale, max_iterations, ratio
+    return factors, it + 1, ratio, fused
 
 
 def _rounds(max_snooping_rounds):
@@ -179,12 +192,14 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
         args = (ep.dt_s, ep.omega_m, ep.has_next, q, w, b, q0, ep.omega_m[0], P0_inv,
                 gyro_weight, p.q_omega, p.sd_gyro_bias, p.tau_gyro_bias,
                 p.q_rot, obs.k, obs.tau, obs.q_ib, obs_W)
-        scale, n_it, contraction = _iterate(
+        factors, n_it, contraction, has_cov = _iterate(
             lambda with_matrix: attitude_normals(diag, lower, rhs, *args, with_matrix),
             lambda delta: apply_attitude(q, w, b, delta), diag, lower, rhs,
-            GN_TOLERANCE_RAD, MAX_GN_ITERATIONS, CHORD_MAX_STEP_RAD, contraction, should_stop)
+            GN_TOLERANCE_RAD, MAX_GN_ITERATIONS, CHORD_MAX_STEP_RAD, contraction, should_stop,
+            speculate=iterations > 0)
         iterations += n_it
-        banded.inband_covariance(diag, lower, scale)
+        if not has_cov:
+            banded.inband_covariance(diag, lower, factors)
         e, Q_e = attitude_residuals(q, w, diag, obs.k, obs.tau, obs.q_ib, obs.R)
         if p.critical <= 0 or obs.k.size == 0:
             break
@@ -219,13 +234,14 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     for last in _rounds(MAX_SNOOPING_ROUNDS):
         args = (ep.dt_s, a_m, W_am, C_eb, ep.has_next, s, prior, P0_inv, p.q_accel, sd_w,
                 p.tau_accel_error, q_tilt, obs.k, obs.tau, obs.z, obs.R, keep)
-        scale, n_it, _ = _iterate(
+        factors, n_it, _, has_cov = _iterate(
             lambda with_matrix: position_normals(diag, lower, rhs, *args, with_matrix),
             lambda delta: _apply_position(s, delta), diag, lower, rhs,
             POSITION_TOLERANCE_M, MAX_POSITION_ITERATIONS, np.inf, LINEAR_CONTRACTION,
-            should_stop)
+            should_stop, speculate=iterations > 0)
         iterations += n_it
-        banded.inband_covariance(diag, lower, scale)
+        if not has_cov:
+            banded.inband_covariance(diag, lower, factors)
         e, Q_e, R_n = gnss_residuals(s, diag, obs.k, obs.tau, obs.z, obs.R)
         if p.critical <= 0 or obs.k.size == 0:
             break

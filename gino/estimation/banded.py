@@ -225,9 +225,11 @@ def _equilibrate_block(A, s, n):
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _factor_half(diag, lower, scale, n, end, middle):
+def _factor_half(diag, lower, scale, rhs, x, n, end, middle):
     """Equilibrate and factor the epochs from ``end`` (0 or N - 1) towards ``middle``
-    (excluded); returns the first epoch that is not positive definite, or -1.
+    (excluded), and -- when ``rhs`` has rows -- do the first substitution into ``x`` in the
+    same sweep (:func:`_forward_epoch`); returns the first epoch that is not positive
+    definite, or -1.
 
     Epoch ``k`` and its neighbour ``k + d`` towards the twist couple through
     ``B = block(k + d, k)``; the factor's coupling block is ``T = G_k^-1 B'`` (the
@@ -250,6 +252,8 @@ def _factor_half(diag, lower, scale, n, end, middle):
             _schur_update(A, lower[k - 1 if d > 0 else k], n)
         if not _cholesky(A, n):
             return k
+        if rhs.shape[0]:
+            _forward_epoch(diag, lower, scale, rhs, x, n, k, d, end)
         T = lower[k if d > 0 else k - 1]
         s1 = scale[nb]
         if d > 0:
@@ -290,8 +294,9 @@ def _factor_twist(diag, lower, scale, middle):
     return _cholesky(A, n)
 
 
-def factor(diag, lower, middle: int | None = None) -> Factor:
-    """Equilibrate and factor the normal matrix in place.
+def factor(diag, lower, middle: int | None = None, rhs=None):
+    """Equilibrate and factor the normal matrix in place (and, with ``rhs``, do the first
+    substitution of :func:`solve` in the same sweep).
 
     On return the lower triangle of ``diag[k]`` holds the diagonal block ``G_k`` of the
     (twisted) Cholesky factor of the equilibrated matrix, with ``1 / G_jj`` on its
@@ -305,12 +310,17 @@ def factor(diag, lower, middle: int | None = None) -> Factor:
     middle : int, optional
         The twist epoch, factored last; by default ``N // 2`` (both halves on two threads)
         for runs of at least :data:`TWIST_MIN_EPOCHS` epochs, else ``N - 1`` (one-sided).
+    rhs : (N, n) ndarray, optional
+        A right-hand side.
 
     Returns
     -------
     Factor
         The equilibration and the twist epoch, for :func:`solve` and
         :func:`inband_covariance`.
+    y : (N, n) ndarray
+        Only with ``rhs``: its first substitution, for :func:`back_substitute` or
+        :func:`inband_covariance` (which saves a sweep over the factor).
 
     Raises
     ------
@@ -321,7 +331,10 @@ def factor(diag, lower, middle: int | None = None) -> Factor:
     m = _middle(n_ep, middle)
     scale = np.empty((n_ep, n))
     _equilibration(diag, scale, m, n)
-    halves = _both_halves(_kernels(n).factor_half, n_ep, m, diag, lower, scale)
+    with_rhs = rhs is not None
+    rhs = rhs if with_rhs else np.empty((0, n))
+    y = np.empty((n_ep, n)) if with_rhs else rhs
+    halves = _both_halves(_kernels(n).factor_half, n_ep, m, diag, lower, scale, rhs, y)
     bad = [k for k in halves if k >= 0]
     if not bad and not _factor_twist(diag, lower, scale, m):
         bad = [m]
@@ -329,7 +342,11 @@ def factor(diag, lower, middle: int | None = None) -> Factor:
         raise ProcessingError(
             f"the batch normal matrix is not positive definite at epoch {min(bad)}: the "
             "states there are not determined by the observations and the state equations")
-    return Factor(scale, m)
+    factors = Factor(scale, m)
+    if not with_rhs:
+        return factors
+    _forward_twist(diag, lower, scale, rhs, y, m)
+    return factors, y
 
 
 @numba.njit(cache=True, fastmath=FAST)
@@ -368,19 +385,41 @@ def _subtract_transposed(y, T, x, n):
 
 
 @numba.njit(cache=True, fastmath=FAST)
+def _forward_epoch(diag, lower, scale, rhs, x, n, k, d, end):
+    """First substitution at epoch ``k`` of the half from ``end`` (direction ``d``)."""
+    y = x[k]
+    _load_rhs(y, rhs[k], scale[k], n)
+    if k != end:
+        _subtract_transposed(y, lower[k - 1 if d > 0 else k], x[k - d], n)
+    _lower_solve(diag[k], y, n)
+
+
+@numba.njit(cache=True, fastmath=FAST)
 def _forward_half(diag, lower, scale, rhs, x, n, end, middle):
     """First substitution (``L y = rhs``) from ``end`` towards ``middle`` (excluded)."""
-    if end == middle:
-        return
     d = 1 if middle > end else -1
     k = end
     while k != middle:
-        y = x[k]
-        _load_rhs(y, rhs[k], scale[k], n)
-        if k != end:
-            _subtract_transposed(y, lower[k - 1 if d > 0 else k], x[k - d], n)
-        _lower_solve(diag[k], y, n)
+        _forward_epoch(diag, lower, scale, rhs, x, n, k, d, end)
         k += d
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _back_epoch(diag, lower, scale, x, n, k, d, middle):
+    """Second substitution at epoch ``k`` (its neighbour ``k + d`` towards the twist
+    done), and ``x[k + d]`` back from equilibrated coordinates (but ``x[middle]``)."""
+    y = x[k]
+    T = lower[k if d > 0 else k - 1]
+    xn = x[k + d]
+    for i in range(n):
+        t = 0.0
+        for m in range(n):
+            t += T[i, m] * xn[m]
+        y[i] -= t
+    _upper_solve(diag[k], y, n)
+    if k + d != middle:
+        for i in range(n):
+            xn[i] *= scale[k + d, i]
 
 
 @numba.njit(cache=True, fastmath=FAST)
@@ -392,18 +431,7 @@ def _back_half(diag, lower, scale, x, n, end, middle):
     d = 1 if middle > end else -1
     k = middle - d
     while True:
-        y = x[k]
-        T = lower[k if d > 0 else k - 1]
-        xn = x[k + d]
-        for i in range(n):
-            t = 0.0
-            for m in range(n):
-                t += T[i, m] * xn[m]
-            y[i] -= t
-        _upper_solve(diag[k], y, n)
-        if k + d != middle:
-            for i in range(n):
-                xn[i] *= scale[k + d, i]
+        _back_epoch(diag, lower, scale, x, n, k, d, middle)
         if k == end:
             break
         k -= d
@@ -412,7 +440,8 @@ def _back_half(diag, lower, scale, x, n, end, middle):
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _solve_twist(diag, lower, scale, rhs, x, middle):
+def _forward_twist(diag, lower, scale, rhs, x, middle):
+    """First substitution at the twist epoch (both halves done)."""
     n_ep, n = x.shape
     y = x[middle]
     _load_rhs(y, rhs[middle], scale[middle], n)
@@ -421,20 +450,27 @@ def _solve_twist(diag, lower, scale, rhs, x, middle):
     if middle < n_ep - 1:
         _subtract_transposed(y, lower[middle], x[middle + 1], n)
     _lower_solve(diag[middle], y, n)
-    _upper_solve(diag[middle], y, n)
 
 
 def solve(diag, lower, factors: Factor, rhs):
     """Solve ``N x = rhs`` with the factor from :func:`factor`; returns ``x`` (N, n)."""
     n_ep, n = diag.shape[:2]
-    m = factors.middle
-    scale = factors.scale
     x = np.empty((n_ep, n))
-    _both_halves(_kernels(n).forward_half, n_ep, m, diag, lower, scale, rhs, x)
-    _solve_twist(diag, lower, scale, rhs, x, m)
-    _both_halves(_kernels(n).back_half, n_ep, m, diag, lower, scale, x)
-    x[m] *= scale[m]
-    return x
+    _both_halves(_kernels(n).forward_half, n_ep, factors.middle, diag, lower, factors.scale,
+                 rhs, x)
+    _forward_twist(diag, lower, factors.scale, rhs, x, factors.middle)
+    return back_substitute(diag, lower, factors, x)
+
+
+def back_substitute(diag, lower, factors: Factor, y):
+    """The second substitution of :func:`solve`, in place on the first one ``y`` (from
+    :func:`factor` with a right-hand side); returns ``x``."""
+    n_ep, n = diag.shape[:2]
+    m = factors.middle
+    _upper_solve(diag[m], y[m], n)
+    _both_halves(_kernels(n).back_half, n_ep, m, diag, lower, factors.scale, y)
+    y[m] *= factors.scale[m]
+    return y
 
 
 @numba.njit(cache=True, fastmath=FAST)
@@ -470,12 +506,14 @@ def _inband_twist(diag, scale, middle, sigma):
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _inband_half(diag, lower, scale, sigma_middle, n, end, middle):
+def _inband_half(diag, lower, scale, sigma_middle, x, n, end, middle):
     """The Takahashi recursion from ``middle`` (excluded, its covariance
-    ``sigma_middle`` in equilibrated coordinates) out to ``end``."""
+    ``sigma_middle`` in equilibrated coordinates) out to ``end``, and -- when ``x`` has
+    rows -- the second substitution in the same sweep (:func:`_back_half`)."""
     if end == middle:
         return
     d = 1 if middle > end else -1
+    substitute = x.shape[0] > 0
     Ginv = np.empty((n, n))
     W = np.empty((n, n))
     cross = np.empty((n, n))
@@ -485,6 +523,8 @@ def _inband_half(diag, lower, scale, sigma_middle, n, end, middle):
     sigma = np.empty((n, n))
     k = middle - d
     while True:
+        if substitute:
+            _back_epoch(diag, lower, scale, x, n, k, d, middle)
         G = diag[k]
         T = lower[k if d > 0 else k - 1]
         # W = G^-T T by back substitution, row by row
@@ -532,9 +572,12 @@ def _inband_half(diag, lower, scale, sigma_middle, n, end, middle):
             break
         sigma, sigma_next = sigma_next, sigma
         k -= d
+    if substitute:
+        for i in range(n):
+            x[end, i] *= scale[end, i]
 
 
-def inband_covariance(diag, lower, factors: Factor):
+def inband_covariance(diag, lower, factors: Factor, y=None):
     """Blocks of ``N^-1`` inside the band, in place (Erisman-Tinney / Takahashi).
 
     With the factor ``P P'`` of :func:`factor` the identity ``P' Sigma = P^-1`` (zero
@@ -543,13 +586,22 @@ def inband_covariance(diag, lower, factors: Factor):
     towards the twist ``Sigma_{k,k+d} = -W_k Sigma_{k+d,k+d}`` and
     ``Sigma_kk = (G_k G_k')^-1 + W_k Sigma_{k+d,k+d} W_k'`` with ``W_k = G_k^-T T_k``.
     On return ``diag[k]`` is ``cov(x_k)`` and ``lower[k]`` is ``cov(x_{k+1}, x_k)``.
-    The factor is destroyed.
+    The factor is destroyed.  With ``y``, the first substitution of a right-hand side
+    (:func:`factor`), the second one is done in the same sweep and the solution ``x`` is
+    returned (``y`` is overwritten by it).
     """
     n_ep, n = diag.shape[:2]
     m = factors.middle
+    x = y if y is not None else np.empty((0, n))
+    if y is not None:
+        _upper_solve(diag[m], y[m], n)
     sigma = np.empty((n, n))
     _inband_twist(diag, factors.scale, m, sigma)
-    _both_halves(_kernels(n).inband_half, n_ep, m, diag, lower, factors.scale, sigma)
+    _both_halves(_kernels(n).inband_half, n_ep, m, diag, lower, factors.scale, sigma, x)
+    if y is None:
+        return None
+    x[m] *= factors.scale[m]
+    return x
 
 
 class _Kernels(NamedTuple):
@@ -567,8 +619,8 @@ def _kernels(n: int) -> _Kernels:
     ``numba.literally``, whose dispatch re-types the call (milliseconds) every time."""
 
     @numba.njit(cache=True, nogil=True)
-    def factor_half(diag, lower, scale, end, middle):
-        return _factor_half(diag, lower, scale, n, end, middle)
+    def factor_half(diag, lower, scale, rhs, x, end, middle):
+        return _factor_half(diag, lower, scale, rhs, x, n, end, middle)
 
     @numba.njit(cache=True, nogil=True)
     def forward_half(diag, lower, scale, rhs, x, end, middle):
@@ -579,7 +631,7 @@ def _kernels(n: int) -> _Kernels:
         _back_half(diag, lower, scale, x, n, end, middle)
 
     @numba.njit(cache=True, nogil=True)
-    def inband_half(diag, lower, scale, sigma_middle, end, middle):
-        _inband_half(diag, lower, scale, sigma_middle, n, end, middle)
+    def inband_half(diag, lower, scale, sigma_middle, x, end, middle):
+        _inband_half(diag, lower, scale, sigma_middle, x, n, end, middle)
 
     return _Kernels(factor_half, forward_half, back_half, inband_half)

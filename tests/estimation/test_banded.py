@@ -83,14 +83,26 @@ def _check_against_dense(diag, lower, rhs, middle):
     A = _dense(diag, lower)
     A_inv = np.linalg.inv(A)
     x_dense = np.linalg.solve(A, rhs.ravel()).reshape(n_ep, n)
+    sd = np.sqrt(np.diagonal(A_inv)).reshape(n_ep, n)
+    # the substitutions fused into the factor's and the covariance's sweeps give the same
+    for with_covariance in (False, True):
+        d, lo = diag.copy(), lower.copy()
+        factors, y = banded.factor(d, lo, middle, rhs=rhs)
+        if with_covariance:
+            x_fused = banded.inband_covariance(d, lo, factors, y)
+            fused_cov = d, lo
+        else:
+            x_fused = banded.back_substitute(d, lo, factors, y)
+        assert np.max(np.abs(x_fused - x_dense) / sd) < 1e-8
     factors = banded.factor(diag, lower, middle)
     assert factors.middle == middle
     x = banded.solve(diag, lower, factors, rhs)
     # a second solve with the same factor (the engine's chord steps) gives the same
     assert_allclose(banded.solve(diag, lower, factors, rhs), x, rtol=0, atol=0)
-    sd = np.sqrt(np.diagonal(A_inv)).reshape(n_ep, n)
     assert np.max(np.abs(x - x_dense) / sd) < 1e-8
-    banded.inband_covariance(diag, lower, factors)
+    assert banded.inband_covariance(diag, lower, factors) is None
+    assert_allclose(fused_cov[0], diag, rtol=0, atol=0)
+    assert_allclose(fused_cov[1], lower, rtol=0, atol=0)
     for k in range(n_ep):
         blk = slice(k * n, (k + 1) * n)
         corr = sd[k][:, None] * sd[k][None, :]
