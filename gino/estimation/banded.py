@@ -188,12 +188,12 @@ def _equilibration(diag, scale, k, n):
 
 @numba.njit(cache=True, fastmath=FAST)
 def _schur_update(A, T, n):
-    """``A -= T' T``: the whole square (rank-one updates of contiguous rows), of which the
-    lower triangle is used."""
+    """``A -= T' T`` on the lower triangle (the only part used; rank-one updates of
+    contiguous rows)."""
     for m in range(n):
         for i in range(n):
             t = T[m, i]
-            for j in range(n):
+            for j in range(i + 1):
                 A[i, j] -= t * T[m, j]
 
 
