@@ -1,0 +1,67 @@
+"""The Gauss-Newton driver of seed-batch on a linear least-squares problem with a known
+solution: chord steps, and a speculative re-adjustment that does not converge in one
+step (its covariance sweep has destroyed the factor, so it must re-factor)."""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from gino.engines.seed_batch import _iterate
+from gino.estimation import banded
+
+
+def _problem(rng, n_ep=50, n=4):
+    diag = np.zeros((n_ep, n, n))
+    lower = np.zeros((n_ep - 1, n, n))
+    rhs = np.zeros((n_ep, n))
+    for k in range(n_ep - 1):
+        F = np.eye(n) + 0.2 * rng.standard_normal((n, n))
+        banded.add_transition(diag, lower, rhs, k, F, 2.0 * np.eye(n), rng.standard_normal(n))
+    for k in range(0, n_ep, 5):
+        banded.add_observation(diag, rhs, k, np.eye(n), np.eye(n), rng.standard_normal(n))
+    return diag, lower, rhs
+
+
+def _dense(diag, lower):
+    n_ep, n = diag.shape[:2]
+    A = np.zeros((n_ep * n, n_ep * n))
+    for k in range(n_ep):
+        A[k * n:(k + 1) * n, k * n:(k + 1) * n] = diag[k]
+        if k < n_ep - 1:
+            A[(k + 1) * n:(k + 2) * n, k * n:(k + 1) * n] = lower[k]
+            A[k * n:(k + 1) * n, (k + 1) * n:(k + 2) * n] = lower[k].T
+    return A
+
+
+@pytest.mark.parametrize("speculate", [False, True])
+def test_iterations_reach_the_least_squares_solution_and_its_covariance(speculate):
+    rng = np.random.default_rng(11)
+    D, L, b = _problem(rng)
+    A = _dense(D, L)
+    x_star = np.linalg.solve(A, b.ravel()).reshape(b.shape)
+    cov = np.linalg.inv(A)
+    n_ep, n = b.shape
+    diag, lower, rhs = np.empty_like(D), np.empty_like(L), np.empty_like(b)
+    x = np.zeros_like(b)
+
+    def assemble(with_matrix):
+        # linear: the normal equations of the correction at the current nominal x
+        if with_matrix:
+            diag[:], lower[:] = D, L
+        rhs[:] = (b.ravel() - A @ x.ravel()).reshape(b.shape)
+
+    def apply(delta):
+        x[...] += delta
+        return float(np.max(np.abs(delta)))
+
+    # a contraction of 0.5 assumed for the first step: it cannot stop after one step, so
+    # the speculative covariance of that step is lost and the second step re-factors
+    factors, steps, _, has_cov = _iterate(assemble, apply, diag, lower, rhs, 1e-9, 5, np.inf,
+                                          0.5, None, speculate=speculate)
+    assert steps == 2
+    assert_allclose(x, x_star, rtol=1e-9, atol=1e-12)
+    if not has_cov:
+        banded.inband_covariance(diag, lower, factors)
+    for k in range(n_ep):
+        blk = slice(k * n, (k + 1) * n)
+        assert_allclose(diag[k], cov[blk, blk], rtol=1e-8, atol=1e-12)
