@@ -11,33 +11,32 @@ from gino.estimation import banded
 
 
 def _problem(rng, n_ep=50, n=4):
+    """Block-tridiagonal normal equations of random state equations and observations, and
+    the same normal matrix formed densely from the design matrix."""
     diag = np.zeros((n_ep, n, n))
     lower = np.zeros((n_ep - 1, n, n))
     rhs = np.zeros((n_ep, n))
+    rows = []
     for k in range(n_ep - 1):
         F = np.eye(n) + 0.2 * rng.standard_normal((n, n))
         banded.add_transition(diag, lower, rhs, k, F, 2.0 * np.eye(n), rng.standard_normal(n))
+        J = np.zeros((n, n_ep * n))
+        J[:, (k + 1) * n:(k + 2) * n] = np.eye(n)
+        J[:, k * n:(k + 1) * n] = -F
+        rows.append(np.sqrt(2.0) * J)
     for k in range(0, n_ep, 5):
         banded.add_observation(diag, rhs, k, np.eye(n), np.eye(n), rng.standard_normal(n))
-    return diag, lower, rhs
-
-
-def _dense(diag, lower):
-    n_ep, n = diag.shape[:2]
-    A = np.zeros((n_ep * n, n_ep * n))
-    for k in range(n_ep):
-        A[k * n:(k + 1) * n, k * n:(k + 1) * n] = diag[k]
-        if k < n_ep - 1:
-            A[(k + 1) * n:(k + 2) * n, k * n:(k + 1) * n] = lower[k]
-            A[k * n:(k + 1) * n, (k + 1) * n:(k + 2) * n] = lower[k].T
-    return A
+        J = np.zeros((n, n_ep * n))
+        J[:, k * n:(k + 1) * n] = np.eye(n)
+        rows.append(J)
+    J = np.vstack(rows)
+    return diag, lower, rhs, J.T @ J
 
 
 @pytest.mark.parametrize("speculate", [False, True])
 def test_iterations_reach_the_least_squares_solution_and_its_covariance(speculate):
     rng = np.random.default_rng(11)
-    D, L, b = _problem(rng)
-    A = _dense(D, L)
+    D, L, b, A = _problem(rng)
     x_star = np.linalg.solve(A, b.ravel()).reshape(b.shape)
     cov = np.linalg.inv(A)
     n_ep, n = b.shape
