@@ -10,7 +10,7 @@ recursion (:mod:`gino.estimation.banded`).  Memory is ``2 N n^2`` floats for ``N
 of ``n`` states: 5 h at 100 Hz needs about 4 GB for the position model.
 
 The attitude model is non-linear: Gauss-Newton iterations correct a nominal attitude
-(the gyros integrated and put back onto each antenna attitude) until the estimated
+(the gyros integrated, re-anchored on far antenna attitudes) until the estimated
 remaining error is below :data:`GN_TOLERANCE_RAD`.  The position model is linear apart
 from gravity, linearised with its gradient: one step, a second one only when the first
 correction is large.  Small corrections are followed by chord steps that re-use the
@@ -21,7 +21,8 @@ Reliability (§4.5): data snooping -- Baarda's w-test of the antenna attitudes a
 GNSS positions (per NED component) with the residual covariance from the in-band blocks;
 the worst observation above the critical value within :data:`SNOOPING_WINDOW_S` is
 rejected (its worst component) and the solution re-adjusted, up to
-:data:`MAX_SNOOPING_ROUNDS` times.
+:data:`MAX_SNOOPING_ROUNDS` (GNSS) or :data:`MAX_ATTITUDE_SNOOPING_ROUNDS` (antenna
+attitudes) times.
 """
 
 from __future__ import annotations
@@ -144,11 +145,11 @@ def _apply_position(s, delta):
 
 
 class Workspace:
-    """Memory for the normal equations of both models, allocated once: the position
-    model reuses the pages the attitude model touched, and the pages only the position
-    model needs are touched by a background thread while the attitude model is solved
-    (first touches of gigabytes of fresh memory cost seconds of page faults; numpy
-    releases the GIL while it fills an array)."""
+    """Memory for the normal equations of both models, allocated once in small pages
+    (:mod:`gino.memory`): the position model reuses the pages the attitude model touched,
+    and the pages only the position model needs are touched by a background thread while
+    the attitude model is solved (the first touch of fresh memory costs about 0.3 s per
+    GB of page faults; numpy releases the GIL while it fills an array)."""
 
     def __init__(self, n_ep: int):
         n = max(N_ATT, N_POS)
