@@ -30,13 +30,23 @@ def _empty(n):
 
 def empty(shape) -> np.ndarray:
     """``np.empty(shape)`` (float64, C order) in small pages."""
-    shape = (shape,) if isinstance(shape, int) else tuple(shape)
+    shape = (int(shape),) if np.ndim(shape) == 0 else tuple(int(n) for n in shape)
     return _empty(math.prod(shape)).reshape(shape)
+
+
+def huge_page_switch():
+    """numpy's switch of its huge-page requests (``numpy._core.multiarray`` in numpy 2,
+    ``numpy.core.multiarray`` before), or None where numpy has none."""
+    try:
+        from numpy._core import multiarray
+    except ImportError:
+        from numpy.core import multiarray
+    return getattr(multiarray, "_set_madvise_hugepage", None)
 
 
 def use_small_pages() -> None:
     """Stop numpy from asking for transparent huge pages in this process (no effect where
     numpy does not offer the switch)."""
-    switch = getattr(np._core.multiarray, "_set_madvise_hugepage", None)
+    switch = huge_page_switch()
     if switch is not None:
         switch(False)

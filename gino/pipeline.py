@@ -153,7 +153,8 @@ def process(run, progress: ProgressFn = None, should_stop: StopFn = None,
     summary = dict(result.summary)
     summary.update(engine=result.engine, alignment=alignment.to_dict(),
                    n_imu=len(inputs.imu), n_gnss=[len(g) for g in inputs.gnss],
-                   n_outliers=len(result.outliers), warnings=list(inputs.warnings))
+                   n_outliers=len(result.outliers),
+                   warnings=list(inputs.warnings) + list(result.summary.get("warnings", ())))
     if inputs.reference is not None:
         report(progress, 0.96, "comparing with the reference")
         summary["reference"] = compare_with_reference(result.trajectory, inputs.reference)

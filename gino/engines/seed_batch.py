@@ -139,6 +139,21 @@ def _rounds(max_snooping_rounds):
         yield r == max_snooping_rounds
 
 
+def _unfinished_snooping(tested: TestedObs, critical: float, rounds: int) -> str:
+    """A warning when data snooping stopped at its last round with accepted components
+    still above the critical value (they are in the solution, not in the outliers)."""
+    if critical <= 0:
+        return ""
+    above = tested.accepted & (np.abs(tested.statistic) > critical)
+    if not above.any():
+        return ""
+    what = ", ".join(tested.sources)
+    return (f"data snooping of {what} stopped after {rounds} re-adjustments with "
+            f"{int(above.sum())} accepted component(s) still above the critical value "
+            f"{critical:.2f} (|w| up to {np.abs(tested.statistic[above]).max():.1f}): "
+            "check those epochs")
+
+
 def _apply_position(s, delta):
     s += delta
     return float(np.max(np.abs(delta[:, 0:3])))
@@ -218,9 +233,10 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
                    should_stop=None, work: Workspace | None = None):
     """Position by least squares on the banded normal equations, with data snooping."""
     n_ep = ep.time_s.size
-    a_m, W_am, C_eb = specific_force(ep, att.q_ib, att.omega, att.cov_theta,
+    a_m, R_am, C_eb = specific_force(ep, att.q_ib, att.omega, att.cov_theta,
                                      accel_variance(p, ep.dt_s))
-    specific_force_weights(W_am)
+    W_am = specific_force_weights(R_am)
+    del R_am
     obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
     tilt_var = tilt_variance(att.cov_theta)
     sd_b, sd_w = accel_error_sd(p, tilt_var), accel_error_wander_sd(p, tilt_var)
@@ -273,7 +289,11 @@ def run(inputs, initial: InitialState, processing: dict, progress=None,
     # correlation of each epoch's position with the next one's (in-band blocks)
     sd_x = np.sqrt(np.diagonal(pos.cov_pos, axis1=1, axis2=2))
     corr_next = np.diagonal(cross[:, 0:3, 0:3], axis1=1, axis2=2) / (sd_x[1:] * sd_x[:-1])
-    summary = {"n_antenna_attitudes": int(att_obs.k.size), "attitude_iterations": it_att,
+    warnings = [_unfinished_snooping(t, p.critical, rounds)
+                for t, rounds in ((gnss_tested, MAX_SNOOPING_ROUNDS),
+                                  (att_tested, MAX_ATTITUDE_SNOOPING_ROUNDS))]
+    summary = {"warnings": [w for w in warnings if w],
+               "n_antenna_attitudes": int(att_obs.k.size), "attitude_iterations": it_att,
                "position_iterations": it_pos,
                "median_position_correlation_next": float(np.median(corr_next)),
                "engine_time_s": round(time.perf_counter() - t_start, 3)}

@@ -16,7 +16,6 @@ positions; identified components are rejected and listed in the result.  See
 from __future__ import annotations
 
 import time
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -149,13 +148,11 @@ def run(inputs, initial: InitialState, processing: dict, progress=None,
     forward = traj = None
     if smoother:
         # the forward-only solution: forward position driven by the smoothed attitude
-        # is what a surveyor compares with; its attitude sigma is the forward one.  It
-        # is built in a second thread while the smoothed one is.
-        with ThreadPoolExecutor(1) as pool:
-            pending = pool.submit(solution_trajectory, ep, att_fwd, pos_fwd,
-                                  NAME + " forward")
-            traj = solution_trajectory(ep, att, pos, NAME)
-            forward = pending.result()
+        # is what a surveyor compares with; its attitude sigma is the forward one.  (Each
+        # trajectory uses both cores; numba's parallel kernels must not be entered from
+        # two threads at once with every threading layer.)
+        forward = solution_trajectory(ep, att_fwd, pos_fwd, NAME + " forward")
+        traj = solution_trajectory(ep, att, pos, NAME)
     summary = {"smoother": smoother, "n_antenna_attitudes": int(att_obs.k.size),
                "engine_time_s": round(time.perf_counter() - t_start, 3)}
     consider = consider_variance(inputs.gnss, inputs.error_model,

@@ -70,6 +70,13 @@ def _chunk_bounds(n_ep):
 
 
 @numba.njit(cache=True)
+def _crosses(bounds, c, n_ep):
+    """Whether a state equation leaves chunk ``c`` for a later epoch: not when the chunk
+    is empty (runs shorter than :data:`N_CHUNKS` epochs) or ends the run."""
+    return bounds[c] < bounds[c + 1] < n_ep
+
+
+@numba.njit(cache=True)
 def _clear(diag, lower, rhs, k, with_matrix):
     """Zero the blocks of epoch ``k`` (``diag``, ``rhs`` and ``lower`` of the same ``k``)."""
     rhs[k] = 0.0
@@ -190,8 +197,9 @@ def attitude_normals(diag, lower, rhs, dt, omega_m, has_next, q, w, b, prior_q, 
         _attitude_epochs(diag, lower, rhs, bounds[c], bounds[c + 1], True, *args)
     for c in range(N_CHUNKS - 1):
         # the state equation across a chunk boundary touches two chunks
-        k = bounds[c + 1] - 1
-        _attitude_epochs(diag, lower, rhs, k, k + 1, False, *args)
+        if _crosses(bounds, c, n_ep):
+            k = bounds[c + 1] - 1
+            _attitude_epochs(diag, lower, rhs, k, k + 1, False, *args)
     r0 = np.zeros(N_ATT)
     r0[0:3] = rotation_residual(q[0], prior_q)
     r0[3:6] = prior_w - w[0]
@@ -352,12 +360,14 @@ def _add_specific_force(diag, rhs, k, a_m, W, C, s_k, WC, with_matrix):
 
 @numba.njit(cache=True, parallel=True)
 def specific_force_weights(R_am):
-    """The weights ``R^-1`` (N, 3, 3) of the specific-force observations, in place."""
+    """The weights ``R^-1`` (N, 3, 3) of the specific-force observations, computed in
+    place of their covariances ``R_am`` (returned)."""
     bounds = _chunk_bounds(R_am.shape[0])
     eye = np.eye(3)
     for c in numba.prange(N_CHUNKS):
         for k in range(bounds[c], bounds[c + 1]):
             R_am[k] = spd_solve(R_am[k], eye)
+    return R_am
 
 
 @numba.njit(cache=True, parallel=True)
@@ -374,8 +384,9 @@ def position_normals(diag, lower, rhs, dt, a_m, W_am, C_eb, has_next, s, prior, 
     for c in numba.prange(N_CHUNKS):
         _position_epochs(diag, lower, rhs, bounds[c], bounds[c + 1], True, *args)
     for c in range(N_CHUNKS - 1):
-        k = bounds[c + 1] - 1
-        _position_epochs(diag, lower, rhs, k, k + 1, False, *args)
+        if _crosses(bounds, c, n_ep):
+            k = bounds[c + 1] - 1
+            _position_epochs(diag, lower, rhs, k, k + 1, False, *args)
     add_observation(diag, rhs, 0, np.eye(N_POS), P0_inv, prior - s[0], with_matrix)
     cache = np.zeros((5, 3))
     for j in range(obs_k.size):
@@ -419,9 +430,10 @@ def snoop(t_obs, source, e, R, Q_e, keep, critical, window_s):
     observations of the same source within ``window_s`` seconds and of every source
     within :data:`SAME_EPOCH_S` -- or, still the largest at its epoch, when the same
     component of the source's previous and next observations fails with the same sign
-    (a persistent slip such as a wrong-fix height jump, rejected in one round).  Components rejected in an earlier round whose residual
-    is now within the critical value of its prediction are taken back (the outlier that
-    masked them is gone).  ``keep`` is updated in place.
+    (a persistent slip such as a wrong-fix height jump, rejected in one round).
+    Components rejected in an earlier round whose residual is now within the critical
+    value of its prediction are taken back (the outlier that masked them is gone).
+    ``keep`` is updated in place.
     Returns the w values (J, 3) and the number of changes.
     """
     n_obs = e.shape[0]

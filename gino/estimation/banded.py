@@ -8,10 +8,12 @@ matrix is block tridiagonal (bandwidth twice the state size): ``diag[k]`` is blo
 
 * :func:`add_transition`, :func:`add_observation` accumulate the normal equations;
 * :func:`factor` equilibrates and computes a block Cholesky factor;
-* :func:`solve` solves with the factor;
+* :func:`solve` solves with the factor (:func:`factor` with a right-hand side does the
+  first substitution in its own sweep, :func:`back_substitute` the second);
 * :func:`inband_covariance` gives the blocks of ``N^-1`` inside the band -- each epoch's
   covariance and its cross-covariance with the next -- by the Erisman-Tinney (Takahashi)
-  recursion, without the full inverse.
+  recursion, without the full inverse (and, given a first substitution, the solution in
+  the same sweep).
 
 The factor is *twisted* ("burn at both ends"): the epochs before a middle epoch ``m`` are
 eliminated forwards from epoch 0, those after it backwards from epoch ``N - 1`` -- the

@@ -64,3 +64,43 @@ def test_iterations_reach_the_least_squares_solution_and_its_covariance(speculat
     for k in range(n_ep):
         blk = slice(k * n, (k + 1) * n)
         assert_allclose(diag[k], cov[blk, blk], rtol=1e-8, atol=1e-12)
+
+
+def test_a_speculative_re_adjustment_that_converges_returns_its_covariance():
+    rng = np.random.default_rng(12)
+    D, L, b, A = _problem(rng)
+    x_star = np.linalg.solve(A, b.ravel()).reshape(b.shape)
+    cov = np.linalg.inv(A)
+    n = b.shape[1]
+    diag, lower, rhs = np.empty_like(D), np.empty_like(L), np.empty_like(b)
+    x = np.zeros_like(b)
+
+    def assemble(with_matrix):
+        if with_matrix:
+            diag[:], lower[:] = D, L
+        rhs[:] = (b.ravel() - A @ x.ravel()).reshape(b.shape)
+
+    def apply(delta):
+        x[...] += delta
+        return float(np.max(np.abs(delta)))
+
+    _, steps, _, has_cov = _iterate(assemble, apply, diag, lower, rhs, 1.0, 5, np.inf, 1e-6,
+                                    None, speculate=True)
+    assert steps == 1 and has_cov
+    assert_allclose(x, x_star, rtol=1e-9, atol=1e-12)
+    for k in range(b.shape[0]):
+        blk = slice(k * n, (k + 1) * n)
+        assert_allclose(diag[k], cov[blk, blk], rtol=1e-8, atol=1e-12)
+
+
+def test_unfinished_snooping_is_reported_as_a_warning():
+    from gino.engines.seed_batch import _unfinished_snooping
+    from gino.engines.seed_result import TestedObs
+    w = np.array([[0.5, 4.0, -1.0], [2.0, 0.1, 0.2], [5.0, 0.0, 0.0]])
+    accepted = np.array([[True, True, True], [True, True, True], [False, True, True]])
+    tested = TestedObs(np.arange(3.0), np.zeros(3, np.int64), np.zeros((3, 3)),
+                       np.ones((3, 3)), accepted, w, ("ant1",), ("n", "e", "d"))
+    text = _unfinished_snooping(tested, 3.29, 8)
+    assert "ant1" in text and "1 accepted component" in text and "4.0" in text
+    assert _unfinished_snooping(tested, 4.5, 8) == ""
+    assert _unfinished_snooping(tested, 0.0, 8) == ""
