@@ -44,7 +44,7 @@ from .seed_inputs import (Epochs, antenna_attitude_obs, epochs_from_imu, gnss_ob
 from .seed_kalman import attitude_prior, position_prior, tilt_variance
 from .seed_model import N_ATT, N_POS
 from .seed_normals import (apply_attitude, attitude_nominal, attitude_normals,
-                           attitude_residuals, gnss_residuals, masked_weights,
+                           attitude_residuals, gnss_changes, gnss_residuals, masked_weights,
                            position_nominal, position_normals, snoop,
                            specific_force_weights)
 from .seed_params import (SeedParams, accel_error_sd, accel_error_wander_sd,
@@ -248,24 +248,39 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     keep = np.ones((obs.k.size, 3), bool)
     w_stat = np.zeros((obs.k.size, 3))
     iterations = 0
+    adjust = True
     for last in _rounds(MAX_SNOOPING_ROUNDS):
-        args = (ep.dt_s, a_m, W_am, C_eb, ep.has_next, s, prior, P0_inv, p.q_accel, sd_w,
-                p.tau_accel_error, q_tilt, obs.k, obs.tau, obs.z, obs.R, keep)
-        factors, n_it, _, has_cov = _iterate(
-            lambda with_matrix: position_normals(diag, lower, rhs, *args, with_matrix),
-            lambda delta: _apply_position(s, delta), diag, lower, rhs,
-            POSITION_TOLERANCE_M, MAX_POSITION_ITERATIONS, np.inf, LINEAR_CONTRACTION,
-            should_stop, speculate=iterations > 0)
-        iterations += n_it
-        if not has_cov:
-            banded.inband_covariance(diag, lower, factors)
+        if adjust:
+            args = (ep.dt_s, a_m, W_am, C_eb, ep.has_next, s, prior, P0_inv, p.q_accel,
+                    sd_w, p.tau_accel_error, q_tilt, obs.k, obs.tau, obs.z, obs.R, keep)
+            factors, n_it, _, has_cov = _iterate(
+                lambda with_matrix: position_normals(diag, lower, rhs, *args, with_matrix),
+                lambda delta: _apply_position(s, delta), diag, lower, rhs,
+                POSITION_TOLERANCE_M, MAX_POSITION_ITERATIONS, np.inf, LINEAR_CONTRACTION,
+                should_stop, speculate=iterations > 0)
+            iterations += n_it
+            if not has_cov:
+                banded.inband_covariance(diag, lower, factors)
         e, Q_e, R_n = gnss_residuals(s, diag, obs.k, obs.tau, obs.z, obs.R)
         if p.critical <= 0 or obs.k.size == 0:
             break
+        before = keep.copy()
         w_stat, new = snoop(obs.time_s, obs.antenna, e, R_n, Q_e,
                             keep.copy() if last else keep, p.critical, SNOOPING_WINDOW_S)
         if new == 0 or last:
             break
+        # the re-adjustment: the model is linear, so re-weighting the changed observations
+        # in the solution and its in-band covariance (Woodbury) is exact; re-assembled and
+        # re-factored only when that is singular
+        changed = np.flatnonzero(np.any(keep != before, axis=1))
+        H, e_changed, dW = gnss_changes(s, obs.k, obs.tau, obs.z, obs.R, changed, before,
+                                        keep)
+        delta = banded.reweight(diag, lower, obs.k[changed], H, dW, e_changed)
+        adjust = delta is None
+        if not adjust:
+            s += delta
+            iterations += 1
+        check_stop(should_stop)
     sd = np.sqrt(np.maximum(np.diagonal(Q_e, axis1=1, axis2=2), 0.0))
     tested = TestedObs(obs.time_s, obs.antenna, e, sd, keep, w_stat, obs.names, NED)
     sol = PositionSolution(s, diag[:, 0:3, 0:3].copy(), diag[:, 3:6, 3:6].copy())

@@ -414,6 +414,22 @@ def gnss_residuals(s, cov, obs_k, obs_tau, obs_z, obs_R):
     return e, Q_e, R_n
 
 
+@numba.njit(cache=True)
+def gnss_changes(s, obs_k, obs_tau, obs_z, obs_R, idx, keep_old, keep_new):
+    """For the GNSS observations ``idx`` whose kept components changed: the NED design
+    (J, 3, 12), the residual (J, 3) at ``s`` and the change of the weight (J, 3, 3)."""
+    H = np.empty((idx.size, 3, N_POS))
+    e = np.empty((idx.size, 3))
+    dW = np.empty((idx.size, 3, 3))
+    cache = np.zeros((5, 3))
+    for a in range(idx.size):
+        j = idx[a]
+        g, _ = gravity_cache(s[obs_k[j], 0:3], cache)
+        H[a], e[a], Rn = _gnss_ned(s[obs_k[j]], g, obs_z[j], obs_R[j], obs_tau[j])
+        dW[a] = _masked_weight(Rn, keep_new[j]) - _masked_weight(Rn, keep_old[j])
+    return H, e, dW
+
+
 # ----------------------------------------------------------------------------- snooping
 #: Observations of different sources closer than this (s) compete in one snooping round.
 SAME_EPOCH_S = 1.0

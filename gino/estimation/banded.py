@@ -40,7 +40,7 @@ import numba
 import numpy as np
 
 from ..errors import ProcessingError
-from .dense import matmul
+from .dense import chol_lower, chol_solve, matmul
 
 
 @numba.njit(cache=True)
@@ -637,3 +637,121 @@ def _kernels(n: int) -> _Kernels:
         _inband_half(diag, lower, scale, sigma_middle, x, n, end, middle)
 
     return _Kernels(factor_half, forward_half, back_half, inband_half)
+
+
+# ----------------------------------------------------------------------------- re-weighting
+#: Correlation with the re-weighted observation below which a column of the covariance is
+#: no longer followed along the run: the update of the solution and of the covariance
+#: beyond it is smaller than this, relative to their standard deviations.
+REWEIGHT_CORRELATION = 1e-9
+
+
+@numba.njit(cache=True)
+def _chain(diag, lower, k, u, tol, d, out):
+    """``Sigma_{t,k} u`` for ``t = k + d, k + 2d, ...`` into ``out`` rows (only counted
+    when ``out`` has none) while some state's correlation with ``u' x_k`` is at least
+    ``tol``; returns the count.  The solution of a block-tridiagonal problem is a
+    Gauss-Markov chain: ``Sigma_{t,k} = Sigma_{t,t-d} Sigma_{t-d,t-d}^-1 Sigma_{t-d,k}``."""
+    n_ep, n = diag.shape[0], diag.shape[1]
+    c = diag[k] @ u
+    s_u = math.sqrt(max(u @ c, 1e-300))
+    G = np.empty((n, n))
+    y = np.empty((n, 1))
+    count = 0
+    t = k + d
+    while 0 <= t < n_ep:
+        if not chol_lower(diag[t - d], G):
+            break
+        y[:, 0] = c
+        chol_solve(G, y)
+        c = np.zeros(n)
+        for i in range(n):
+            for j in range(n):
+                # Sigma_{t,t-1} = lower[t-1] forwards, Sigma_{t,t+1} = lower[t]' backwards
+                c[i] += (lower[t - 1, i, j] if d > 0 else lower[t, j, i]) * y[j, 0]
+        if out.shape[0]:
+            out[count] = c
+        count += 1
+        if _max_correlation(diag[t], c, s_u) < tol:
+            break
+        t += d
+    return count
+
+
+def _chain_column(diag, lower, k, u, tol):
+    """The column ``Sigma_{t,k} u`` for ``t`` in the window ``lo .. lo + len - 1`` where it
+    matters (:func:`_chain`): returns ``lo`` and the rows."""
+    n = diag.shape[1]
+    none = np.empty((0, n))
+    n_after = _chain(diag, lower, k, u, tol, 1, none)
+    n_before = _chain(diag, lower, k, u, tol, -1, none)
+    out = np.empty((n_before + 1 + n_after, n))
+    before = np.empty((n_before, n))
+    _chain(diag, lower, k, u, tol, -1, before)
+    out[:n_before] = before[::-1]
+    out[n_before] = diag[k] @ u
+    _chain(diag, lower, k, u, tol, 1, out[n_before + 1:])
+    return k - n_before, out
+
+
+@numba.njit(cache=True)
+def _max_correlation(S, c, s_u):
+    worst = 0.0
+    for i in range(c.size):
+        worst = max(worst, abs(c[i]) / (math.sqrt(max(S[i, i], 1e-300)) * s_u))
+    return worst
+
+
+def reweight(diag, lower, k_obs, H, dW, e, tol: float = REWEIGHT_CORRELATION):
+    """Change the weights of some observations of a solved problem, without re-factoring.
+
+    ``diag``, ``lower`` hold the in-band covariance of the least-squares solution
+    (:func:`inband_covariance`); observation ``i`` at epoch ``k_obs[i]`` has the design
+    ``H[i]`` (m, n) and the residual ``e[i]`` (m,) at the solution, and its weight changes
+    by ``dW[i]`` (m, m) -- a component rejected or restored by data snooping.  With
+    ``dW_i = V_i D_i V_i'`` (``D`` = +-1), ``U_i = H_i' V_i``, ``C = Sigma U`` and
+    ``M = D^-1 + U' Sigma U`` (Woodbury) the new solution is ``x + C M^-1 V' e`` and the
+    new covariance ``Sigma - C M^-1 C'``: updated in place inside the band.  The columns
+    ``C`` are chained through the in-band blocks (:func:`_chain_column`) as far as their
+    correlation exceeds ``tol``.
+
+    Returns the correction of the solution (N, n), or None when ``M`` is singular (the
+    re-weighted observations determined a state alone: re-factor instead).
+    """
+    n_ep, n = diag.shape[:2]
+    cols = []  # (epoch, u, sign, V'e)
+    for k, Hi, dWi, ei in zip(k_obs, H, dW, e):
+        lam, V = np.linalg.eigh(0.5 * (dWi + dWi.T))
+        big = np.abs(lam) > 1e-12 * max(np.abs(lam).max(), 1e-300)
+        for lam_j, v in zip(lam[big], V[:, big].T):
+            v = v * math.sqrt(abs(lam_j))
+            cols.append((int(k), Hi.T @ v, math.copysign(1.0, lam_j), float(v @ ei)))
+    delta = np.zeros((n_ep, n))
+    if not cols:
+        return delta
+    chained = [_chain_column(diag, lower, k, np.ascontiguousarray(u), tol)
+               for k, u, _, _ in cols]
+    p = len(cols)
+    M = np.diag([s for _, _, s, _ in cols])
+    for a, (k, u, _, _) in enumerate(cols):
+        for b, (lo, C) in enumerate(chained):
+            if lo <= k < lo + len(C):
+                M[a, b] += u @ C[k - lo]
+    M = 0.5 * (M + M.T)
+    if not np.all(np.isfinite(M)) or np.linalg.cond(M) > 1e12:
+        return None
+    G = np.linalg.inv(M)
+    z = G @ np.array([y for _, _, _, y in cols])
+    for a, (lo, C) in enumerate(chained):
+        delta[lo:lo + len(C)] += z[a] * C
+    for a in range(p):
+        lo_a, C_a = chained[a]
+        for b in range(p):
+            lo_b, C_b = chained[b]
+            t0, t1 = max(lo_a, lo_b), min(lo_a + len(C_a), lo_b + len(C_b))
+            if t0 >= t1:
+                continue
+            ca, cb = C_a[t0 - lo_a:t1 - lo_a], C_b[t0 - lo_b:t1 - lo_b]
+            diag[t0:t1] -= G[a, b] * ca[:, :, None] * cb[:, None, :]
+            lower[t0:t1 - 1] -= G[a, b] * ca[1:, :, None] * cb[:-1, None, :]
+    return delta

@@ -172,3 +172,55 @@ def test_a_twist_epoch_outside_the_run_is_refused():
     diag, lower = np.zeros((5, 2, 2)), np.zeros((4, 2, 2))
     with pytest.raises(ValueError, match="twist epoch 5"):
         banded.factor(diag, lower, 5)
+
+
+def _reweighted_dense(diag, lower, rhs, ks, H, dW, z):
+    A, r = _dense(diag, lower), rhs.ravel().copy()
+    n = diag.shape[1]
+    for k, Hi, dWi, zi in zip(ks, H, dW, z):
+        blk = slice(k * n, (k + 1) * n)
+        A[blk, blk] += Hi.T @ dWi @ Hi
+        r[blk] += Hi.T @ dWi @ zi
+    return np.linalg.solve(A, r).reshape(rhs.shape), np.linalg.inv(A)
+
+
+@pytest.mark.parametrize("change", ["remove", "one component", "restore"])
+def test_reweighting_equals_the_re_solved_problem(change):
+    rng = np.random.default_rng(40 + len(change))
+    n_ep, n = 300, 6
+    diag, lower, rhs = _random_system(rng, n_ep, n)
+    ks = np.array([50, 52, 200])
+    H = rng.standard_normal((3, 2, n))
+    W = np.array([np.diag([4.0, 9.0])] * 3)
+    z = rng.standard_normal((3, 2))
+    dW = {"remove": -W, "one component": W * [[-1.0, 0.0], [0.0, 0.0]], "restore": W}[change]
+    # "restore": the observations were not in the solution; the others were
+    if change != "restore":
+        for k, Hi, Wi, zi in zip(ks, H, W, z):
+            banded.add_observation(diag, rhs, k, Hi, Wi, zi)
+    x = np.linalg.solve(_dense(diag, lower), rhs.ravel()).reshape(n_ep, n)
+    x_new, cov_new = _reweighted_dense(diag, lower, rhs, ks, H, dW, z)
+    factors = banded.factor(diag, lower)
+    banded.inband_covariance(diag, lower, factors)
+    e = np.array([zi - Hi @ x[k] for k, Hi, zi in zip(ks, H, z)])
+    delta = banded.reweight(diag, lower, ks, H, dW, e)
+    sd = np.sqrt(np.diagonal(cov_new)).reshape(n_ep, n)
+    assert np.max(np.abs(x + delta - x_new) / sd) < 1e-7
+    for k in range(n_ep):
+        blk = slice(k * n, (k + 1) * n)
+        corr = sd[k][:, None] * sd[k][None, :]
+        assert np.max(np.abs(diag[k] - cov_new[blk, blk]) / corr) < 1e-8, k
+        if k < n_ep - 1:
+            nxt = slice((k + 1) * n, (k + 2) * n)
+            corr = sd[k + 1][:, None] * sd[k][None, :]
+            assert np.max(np.abs(lower[k] - cov_new[nxt, blk]) / corr) < 1e-8, k
+
+
+def test_reweighting_that_leaves_a_state_undetermined_is_refused():
+    n = 3
+    diag, lower, rhs = np.eye(n)[None] * 4.0, np.zeros((0, n, n)), np.ones((1, n))
+    factors = banded.factor(diag, lower)
+    banded.inband_covariance(diag, lower, factors)
+    # the only observation of the only epoch removed
+    assert banded.reweight(diag, lower, np.array([0]), np.eye(n)[None], -4.0 * np.eye(n)[None],
+                           np.zeros((1, n))) is None
