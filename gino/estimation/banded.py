@@ -13,7 +13,9 @@ matrix is block tridiagonal (bandwidth twice the state size): ``diag[k]`` is blo
 * :func:`inband_covariance` gives the blocks of ``N^-1`` inside the band -- each epoch's
   covariance and its cross-covariance with the next -- by the Erisman-Tinney (Takahashi)
   recursion, without the full inverse (and, given a first substitution, the solution in
-  the same sweep).
+  the same sweep);
+* :func:`reweight` updates the solution and the in-band covariance when the weights of a
+  few observations change (data snooping), without re-factoring.
 
 The factor is *twisted* ("burn at both ends"): the epochs before a middle epoch ``m`` are
 eliminated forwards from epoch 0, those after it backwards from epoch ``N - 1`` -- the
@@ -644,6 +646,9 @@ def _kernels(n: int) -> _Kernels:
 #: no longer followed along the run: the update of the solution and of the covariance
 #: beyond it is smaller than this, relative to their standard deviations.
 REWEIGHT_CORRELATION = 1e-9
+#: Memory for the covariance columns of one re-weighting, beyond which :func:`reweight`
+#: declines (a run where the correlations do not decay: re-factoring is cheaper).
+REWEIGHT_MAX_BYTES = 256 * 2 ** 20
 
 
 @numba.njit(cache=True)
@@ -678,13 +683,16 @@ def _chain(diag, lower, k, u, tol, d, out):
     return count
 
 
-def _chain_column(diag, lower, k, u, tol):
+def _column_extent(diag, lower, k, u, tol):
+    """Epochs before and after ``k`` where the column ``Sigma_{t,k} u`` matters."""
+    none = np.empty((0, diag.shape[1]))
+    return (_chain(diag, lower, k, u, tol, -1, none), _chain(diag, lower, k, u, tol, 1, none))
+
+
+def _chain_column(diag, lower, k, u, tol, n_before, n_after):
     """The column ``Sigma_{t,k} u`` for ``t`` in the window ``lo .. lo + len - 1`` where it
-    matters (:func:`_chain`): returns ``lo`` and the rows."""
+    matters (:func:`_chain`, :func:`_column_extent`): returns ``lo`` and the rows."""
     n = diag.shape[1]
-    none = np.empty((0, n))
-    n_after = _chain(diag, lower, k, u, tol, 1, none)
-    n_before = _chain(diag, lower, k, u, tol, -1, none)
     out = np.empty((n_before + 1 + n_after, n))
     before = np.empty((n_before, n))
     _chain(diag, lower, k, u, tol, -1, before)
@@ -715,8 +723,9 @@ def reweight(diag, lower, k_obs, H, dW, e, tol: float = REWEIGHT_CORRELATION):
     ``C`` are chained through the in-band blocks (:func:`_chain_column`) as far as their
     correlation exceeds ``tol``.
 
-    Returns the correction of the solution (N, n), or None when ``M`` is singular (the
-    re-weighted observations determined a state alone: re-factor instead).
+    Returns the correction of the solution (N, n), or None -- re-factor instead -- when
+    ``M`` is singular (the re-weighted observations determined a state alone) or the
+    columns would need more than :data:`REWEIGHT_MAX_BYTES`.
     """
     n_ep, n = diag.shape[:2]
     cols = []  # (epoch, u, sign, V'e)
@@ -729,8 +738,12 @@ def reweight(diag, lower, k_obs, H, dW, e, tol: float = REWEIGHT_CORRELATION):
     delta = np.zeros((n_ep, n))
     if not cols:
         return delta
-    chained = [_chain_column(diag, lower, k, np.ascontiguousarray(u), tol)
+    extents = [_column_extent(diag, lower, k, np.ascontiguousarray(u), tol)
                for k, u, _, _ in cols]
+    if sum(a + b + 1 for a, b in extents) * n * 8 > REWEIGHT_MAX_BYTES:
+        return None
+    chained = [_chain_column(diag, lower, k, np.ascontiguousarray(u), tol, *ext)
+               for (k, u, _, _), ext in zip(cols, extents)]
     p = len(cols)
     M = np.diag([s for _, _, s, _ in cols])
     for a, (k, u, _, _) in enumerate(cols):

@@ -224,3 +224,15 @@ def test_reweighting_that_leaves_a_state_undetermined_is_refused():
     # the only observation of the only epoch removed
     assert banded.reweight(diag, lower, np.array([0]), np.eye(n)[None], -4.0 * np.eye(n)[None],
                            np.zeros((1, n))) is None
+
+
+def test_reweighting_declines_when_the_covariance_columns_would_not_fit(monkeypatch):
+    rng = np.random.default_rng(9)
+    diag, lower, rhs = _random_system(rng, 200, 4)
+    factors = banded.factor(diag, lower)
+    banded.inband_covariance(diag, lower, factors)
+    before = diag.copy()
+    monkeypatch.setattr(banded, "REWEIGHT_MAX_BYTES", 8 * 4 * 5)
+    assert banded.reweight(diag, lower, np.array([100]), np.eye(4)[None, :2],
+                           -np.eye(2)[None], np.zeros((1, 2))) is None
+    assert_allclose(diag, before, rtol=0, atol=0)
