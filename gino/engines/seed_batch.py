@@ -22,7 +22,9 @@ GNSS positions (per NED component) with the residual covariance from the in-band
 the worst observation above the critical value within :data:`SNOOPING_WINDOW_S` is
 rejected (its worst component) and the solution re-adjusted, up to
 :data:`MAX_SNOOPING_ROUNDS` (GNSS) or :data:`MAX_ATTITUDE_SNOOPING_ROUNDS` (antenna
-attitudes) times.
+attitudes) times.  The linear position model is re-adjusted by re-weighting the changed
+observations in the solution and its in-band covariance (:func:`.banded.reweight`), the
+attitude model by Gauss-Newton again.
 """
 
 from __future__ import annotations
