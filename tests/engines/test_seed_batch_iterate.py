@@ -33,13 +33,10 @@ def _problem(rng, n_ep=50, n=4):
     return diag, lower, rhs, J.T @ J
 
 
-@pytest.mark.parametrize("speculate", [False, True])
-def test_iterations_reach_the_least_squares_solution_and_its_covariance(speculate):
-    rng = np.random.default_rng(11)
-    D, L, b, A = _problem(rng)
-    x_star = np.linalg.solve(A, b.ravel()).reshape(b.shape)
-    cov = np.linalg.inv(A)
-    n_ep, n = b.shape
+def _run(seed, tolerance, first_ratio, speculate):
+    """``_iterate`` on the linear problem from a zero nominal; returns the result, the
+    normal equations' workspace, the solution and the dense truth."""
+    D, L, b, A = _problem(np.random.default_rng(seed))
     diag, lower, rhs = np.empty_like(D), np.empty_like(L), np.empty_like(b)
     x = np.zeros_like(b)
 
@@ -53,44 +50,35 @@ def test_iterations_reach_the_least_squares_solution_and_its_covariance(speculat
         x[...] += delta
         return float(np.max(np.abs(delta)))
 
+    out = _iterate(assemble, apply, diag, lower, rhs, tolerance, 5, np.inf, first_ratio, None,
+                   speculate=speculate)
+    return out, diag, lower, x, np.linalg.solve(A, b.ravel()).reshape(b.shape), np.linalg.inv(A)
+
+
+def _assert_diagonal_blocks(diag, cov):
+    n = diag.shape[1]
+    for k in range(diag.shape[0]):
+        blk = slice(k * n, (k + 1) * n)
+        assert_allclose(diag[k], cov[blk, blk], rtol=1e-8, atol=1e-12)
+
+
+@pytest.mark.parametrize("speculate", [False, True])
+def test_iterations_reach_the_least_squares_solution_and_its_covariance(speculate):
     # a contraction of 0.5 assumed for the first step: it cannot stop after one step, so
     # the speculative covariance of that step is lost and the second step re-factors
-    factors, steps, _, has_cov = _iterate(assemble, apply, diag, lower, rhs, 1e-9, 5, np.inf,
-                                          0.5, None, speculate=speculate)
+    (factors, steps, _, has_cov), diag, lower, x, x_star, cov = _run(11, 1e-9, 0.5, speculate)
     assert steps == 2
     assert_allclose(x, x_star, rtol=1e-9, atol=1e-12)
     if not has_cov:
         banded.inband_covariance(diag, lower, factors)
-    for k in range(n_ep):
-        blk = slice(k * n, (k + 1) * n)
-        assert_allclose(diag[k], cov[blk, blk], rtol=1e-8, atol=1e-12)
+    _assert_diagonal_blocks(diag, cov)
 
 
 def test_a_speculative_re_adjustment_that_converges_returns_its_covariance():
-    rng = np.random.default_rng(12)
-    D, L, b, A = _problem(rng)
-    x_star = np.linalg.solve(A, b.ravel()).reshape(b.shape)
-    cov = np.linalg.inv(A)
-    n = b.shape[1]
-    diag, lower, rhs = np.empty_like(D), np.empty_like(L), np.empty_like(b)
-    x = np.zeros_like(b)
-
-    def assemble(with_matrix):
-        if with_matrix:
-            diag[:], lower[:] = D, L
-        rhs[:] = (b.ravel() - A @ x.ravel()).reshape(b.shape)
-
-    def apply(delta):
-        x[...] += delta
-        return float(np.max(np.abs(delta)))
-
-    _, steps, _, has_cov = _iterate(assemble, apply, diag, lower, rhs, 1.0, 5, np.inf, 1e-6,
-                                    None, speculate=True)
+    (_, steps, _, has_cov), diag, _, x, x_star, cov = _run(12, 1.0, 1e-6, True)
     assert steps == 1 and has_cov
     assert_allclose(x, x_star, rtol=1e-9, atol=1e-12)
-    for k in range(b.shape[0]):
-        blk = slice(k * n, (k + 1) * n)
-        assert_allclose(diag[k], cov[blk, blk], rtol=1e-8, atol=1e-12)
+    _assert_diagonal_blocks(diag, cov)
 
 
 def test_unfinished_snooping_is_reported_as_a_warning():

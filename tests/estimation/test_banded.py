@@ -78,6 +78,19 @@ def test_an_undetermined_state_is_reported_with_its_epoch():
         banded.factor(diag, lower)
 
 
+def _assert_inband(diag, lower, cov, sd):
+    """The in-band blocks equal those of the dense ``cov`` to 1e-8 of the correlation."""
+    n_ep, n = diag.shape[:2]
+    for k in range(n_ep):
+        blk = slice(k * n, (k + 1) * n)
+        corr = sd[k][:, None] * sd[k][None, :]
+        assert np.max(np.abs(diag[k] - cov[blk, blk]) / corr) < 1e-8, k
+        if k < n_ep - 1:
+            nxt = slice((k + 1) * n, (k + 2) * n)
+            corr = sd[k + 1][:, None] * sd[k][None, :]
+            assert np.max(np.abs(lower[k] - cov[nxt, blk]) / corr) < 1e-8, k
+
+
 def _check_against_dense(diag, lower, rhs, middle):
     n_ep, n = diag.shape[:2]
     A = _dense(diag, lower)
@@ -103,14 +116,7 @@ def _check_against_dense(diag, lower, rhs, middle):
     assert banded.inband_covariance(diag, lower, factors) is None
     assert_allclose(fused_cov[0], diag, rtol=0, atol=0)
     assert_allclose(fused_cov[1], lower, rtol=0, atol=0)
-    for k in range(n_ep):
-        blk = slice(k * n, (k + 1) * n)
-        corr = sd[k][:, None] * sd[k][None, :]
-        assert np.max(np.abs(diag[k] - A_inv[blk, blk]) / corr) < 1e-8, k
-        if k < n_ep - 1:
-            nxt = slice((k + 1) * n, (k + 2) * n)
-            corr = sd[k + 1][:, None] * sd[k][None, :]
-            assert np.max(np.abs(lower[k] - A_inv[nxt, blk]) / corr) < 1e-8, k
+    _assert_inband(diag, lower, A_inv, sd)
 
 
 @pytest.mark.parametrize("n", [3, 9, 12])
@@ -206,14 +212,7 @@ def test_reweighting_equals_the_re_solved_problem(change):
     delta = banded.reweight(diag, lower, ks, H, dW, e)
     sd = np.sqrt(np.diagonal(cov_new)).reshape(n_ep, n)
     assert np.max(np.abs(x + delta - x_new) / sd) < 1e-7
-    for k in range(n_ep):
-        blk = slice(k * n, (k + 1) * n)
-        corr = sd[k][:, None] * sd[k][None, :]
-        assert np.max(np.abs(diag[k] - cov_new[blk, blk]) / corr) < 1e-8, k
-        if k < n_ep - 1:
-            nxt = slice((k + 1) * n, (k + 2) * n)
-            corr = sd[k + 1][:, None] * sd[k][None, :]
-            assert np.max(np.abs(lower[k] - cov_new[nxt, blk]) / corr) < 1e-8, k
+    _assert_inband(diag, lower, cov_new, sd)
 
 
 def test_reweighting_that_leaves_a_state_undetermined_is_refused():
