@@ -652,7 +652,7 @@ REWEIGHT_MAX_BYTES = 256 * 2 ** 20
 
 
 @numba.njit(cache=True)
-def _chain(diag, lower, k, u, tol, d, out):
+def _chain(diag, lower, k, u, tol, d, out, max_count):
     """``Sigma_{t,k} u`` for ``t = k + d, k + 2d, ...`` into ``out`` rows (only counted
     when ``out`` has none) while some state's correlation with ``u' x_k`` is at least
     ``tol``; returns the count.  The solution of a block-tridiagonal problem is a
@@ -677,16 +677,18 @@ def _chain(diag, lower, k, u, tol, d, out):
         if out.shape[0]:
             out[count] = c
         count += 1
-        if _max_correlation(diag[t], c, s_u) < tol:
+        if _max_correlation(diag[t], c, s_u) < tol or count >= max_count:
             break
         t += d
     return count
 
 
-def _column_extent(diag, lower, k, u, tol):
-    """Epochs before and after ``k`` where the column ``Sigma_{t,k} u`` matters."""
+def _column_extent(diag, lower, k, u, tol, max_count):
+    """Epochs before and after ``k`` where the column ``Sigma_{t,k} u`` matters (at most
+    ``max_count`` each)."""
     none = np.empty((0, diag.shape[1]))
-    return (_chain(diag, lower, k, u, tol, -1, none), _chain(diag, lower, k, u, tol, 1, none))
+    return (_chain(diag, lower, k, u, tol, -1, none, max_count),
+            _chain(diag, lower, k, u, tol, 1, none, max_count))
 
 
 def _chain_column(diag, lower, k, u, tol, n_before, n_after):
@@ -695,10 +697,10 @@ def _chain_column(diag, lower, k, u, tol, n_before, n_after):
     n = diag.shape[1]
     out = np.empty((n_before + 1 + n_after, n))
     before = np.empty((n_before, n))
-    _chain(diag, lower, k, u, tol, -1, before)
+    _chain(diag, lower, k, u, tol, -1, before, n_before)
     out[:n_before] = before[::-1]
     out[n_before] = diag[k] @ u
-    _chain(diag, lower, k, u, tol, 1, out[n_before + 1:])
+    _chain(diag, lower, k, u, tol, 1, out[n_before + 1:], n_after)
     return k - n_before, out
 
 
@@ -724,8 +726,10 @@ def reweight(diag, lower, k_obs, H, dW, e, tol: float = REWEIGHT_CORRELATION):
     correlation exceeds ``tol``.
 
     Returns the correction of the solution (N, n), or None -- re-factor instead -- when
-    ``M`` is singular (the re-weighted observations determined a state alone) or the
-    columns would need more than :data:`REWEIGHT_MAX_BYTES`.
+    ``M`` is singular (the re-weighted observations determined a state alone), or the
+    columns would cover more epochs than the run has or need more than
+    :data:`REWEIGHT_MAX_BYTES`, or their pairwise products more than four times the run's
+    epochs (then a re-factorisation is cheaper).
     """
     n_ep, n = diag.shape[:2]
     cols = []  # (epoch, u, sign, V'e)
@@ -738,9 +742,19 @@ def reweight(diag, lower, k_obs, H, dW, e, tol: float = REWEIGHT_CORRELATION):
     delta = np.zeros((n_ep, n))
     if not cols:
         return delta
-    extents = [_column_extent(diag, lower, k, np.ascontiguousarray(u), tol)
-               for k, u, _, _ in cols]
-    if sum(a + b + 1 for a, b in extents) * n * 8 > REWEIGHT_MAX_BYTES:
+    # the columns, their products and the update cost about as much per row as a
+    # re-adjustment per epoch: decline when they would cover more than the run
+    budget = min(n_ep, REWEIGHT_MAX_BYTES // (8 * n))
+    extents = []
+    for k, u, _, _ in cols:
+        before, after = _column_extent(diag, lower, k, np.ascontiguousarray(u), tol, budget)
+        budget -= before + after + 1
+        if budget <= 0:
+            return None
+        extents.append((before, after))
+    spans = [(k - a, k + b + 1) for (k, _, _, _), (a, b) in zip(cols, extents)]
+    if sum(max(0, min(hi_a, hi_b) - max(lo_a, lo_b))
+           for lo_a, hi_a in spans for lo_b, hi_b in spans) > 4 * n_ep:
         return None
     chained = [_chain_column(diag, lower, k, np.ascontiguousarray(u), tol, *ext)
                for (k, u, _, _), ext in zip(cols, extents)]

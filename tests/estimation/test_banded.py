@@ -193,9 +193,9 @@ def _reweighted_dense(diag, lower, rhs, ks, H, dW, z):
 @pytest.mark.parametrize("change", ["remove", "one component", "restore"])
 def test_reweighting_equals_the_re_solved_problem(change):
     rng = np.random.default_rng(40 + len(change))
-    n_ep, n = 300, 6
+    n_ep, n = 1000, 4
     diag, lower, rhs = _random_system(rng, n_ep, n)
-    ks = np.array([50, 52, 200])
+    ks = np.array([300, 302, 700])
     H = rng.standard_normal((3, 2, n))
     W = np.array([np.diag([4.0, 9.0])] * 3)
     z = rng.standard_normal((3, 2))
