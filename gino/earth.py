@@ -104,14 +104,20 @@ def gravity_ecef_kernel(x, y, z):
 
 
 @numba.njit(cache=True)
-def C_ne_kernel(lat, lon):
-    """DCM (3, 3) from ECEF to local NED at geodetic latitude and longitude."""
+def C_ne_into(lat, lon, c):
+    """DCM from ECEF to local NED at geodetic latitude and longitude into ``c`` (3, 3)."""
     sl, cl = math.sin(lat), math.cos(lat)
     so, co = math.sin(lon), math.cos(lon)
-    c = np.empty((3, 3))
     c[0, 0], c[0, 1], c[0, 2] = -sl * co, -sl * so, cl
     c[1, 0], c[1, 1], c[1, 2] = -so, co, 0.0
     c[2, 0], c[2, 1], c[2, 2] = -cl * co, -cl * so, -sl
+
+
+@numba.njit(cache=True)
+def C_ne_kernel(lat, lon):
+    """DCM (3, 3) from ECEF to local NED at geodetic latitude and longitude."""
+    c = np.empty((3, 3))
+    C_ne_into(lat, lon, c)
     return c
 
 

@@ -137,11 +137,17 @@ def coriolis_transition(dt: float) -> tuple[np.ndarray, np.ndarray]:
 
 # ------------------------------------------------------------------ frames
 @numba.njit(cache=True)
+def q_ei_t(t_rel):
+    """Quaternion of ``C_ei(t)``: the Earth rotation ``-w_e t`` about z since the epoch;
+    a 4-tuple (the tuple forms of :mod:`gino.rotation`)."""
+    return (0.0, 0.0, -math.sin(0.5 * OMEGA_E * t_rel), math.cos(0.5 * OMEGA_E * t_rel))
+
+
+@numba.njit(cache=True)
 def q_ei_kernel(t_rel):
-    """Quaternion of ``C_ei(t)``: the Earth rotation ``-w_e t`` about z since the epoch."""
-    q = np.zeros(4)
-    q[2] = -math.sin(0.5 * OMEGA_E * t_rel)
-    q[3] = math.cos(0.5 * OMEGA_E * t_rel)
+    """:func:`q_ei_t` as an array (4,)."""
+    q = np.empty(4)
+    q[0], q[1], q[2], q[3] = q_ei_t(t_rel)
     return q
 
 

@@ -119,83 +119,99 @@ def propagate_quat(q, omega_rps, dt_s) -> np.ndarray:
 
 
 # --------------------------------------------------------------------- numba kernels
+# The per-epoch loops call the tuple forms (``quat_product``, ``rotvec_quat``,
+# ``quat_dcm``): they take quaternions and vectors as arrays or tuples and return tuples,
+# which stay in registers -- a small array costs a heap allocation, about as much as the
+# arithmetic of a whole epoch.  The ``*_kernel`` forms return arrays.
+
+@numba.njit(cache=True)
+def quat_product(p, q):
+    """Hamilton product ``p * q`` of scalar-last quaternions; a 4-tuple."""
+    px, py, pz, pw = p[0], p[1], p[2], p[3]
+    qx, qy, qz, qw = q[0], q[1], q[2], q[3]
+    return (pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy - px * qz + py * qw + pz * qx,
+            pw * qz + px * qy - py * qx + pz * qw,
+            pw * qw - px * qx - py * qy - pz * qz)
+
+
 @numba.njit(cache=True)
 def quat_mult_kernel(p, q):
     """Hamilton product ``p * q`` of scalar-last quaternions (4,)."""
-    px, py, pz, pw = p[0], p[1], p[2], p[3]
-    qx, qy, qz, qw = q[0], q[1], q[2], q[3]
     out = np.empty(4)
-    out[0] = pw * qx + px * qw + py * qz - pz * qy
-    out[1] = pw * qy - px * qz + py * qw + pz * qx
-    out[2] = pw * qz + px * qy - py * qx + pz * qw
-    out[3] = pw * qw - px * qx - py * qy - pz * qz
+    out[0], out[1], out[2], out[3] = quat_product(p, q)
     return out
+
+
+@numba.njit(cache=True)
+def rotvec_quat(phi):
+    """Scalar-last quaternion of the rotation vector ``phi`` (3), exact; a 4-tuple."""
+    s = math.sqrt(phi[0] * phi[0] + phi[1] * phi[1] + phi[2] * phi[2])
+    if s < 1e-8:
+        # series of sin(s/2)/s keeps full precision for tiny angles
+        k = 0.5 - s * s / 48.0
+        w = 1.0 - s * s / 8.0
+    else:
+        k = math.sin(0.5 * s) / s
+        w = math.cos(0.5 * s)
+    return (k * phi[0], k * phi[1], k * phi[2], w)
 
 
 @numba.njit(cache=True)
 def rotvec_to_quat_kernel(phi):
     """Scalar-last quaternion of the rotation vector ``phi`` (3,), exact."""
-    s = math.sqrt(phi[0] * phi[0] + phi[1] * phi[1] + phi[2] * phi[2])
     out = np.empty(4)
-    if s < 1e-8:
-        # series of sin(s/2)/s keeps full precision for tiny angles
-        k = 0.5 - s * s / 48.0
-        out[3] = 1.0 - s * s / 8.0
-    else:
-        k = math.sin(0.5 * s) / s
-        out[3] = math.cos(0.5 * s)
-    out[0] = k * phi[0]
-    out[1] = k * phi[1]
-    out[2] = k * phi[2]
+    out[0], out[1], out[2], out[3] = rotvec_quat(phi)
     return out
+
+
+@numba.njit(cache=True)
+def quat_dcm(q):
+    """DCM of a scalar-last unit quaternion; a tuple of its three rows."""
+    x, y, z, w = q[0], q[1], q[2], q[3]
+    return ((1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - z * w), 2.0 * (x * z + y * w)),
+            (2.0 * (x * y + z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - x * w)),
+            (2.0 * (x * z - y * w), 2.0 * (y * z + x * w), 1.0 - 2.0 * (x * x + y * y)))
 
 
 @numba.njit(cache=True)
 def quat_to_dcm_kernel(q):
     """DCM (3, 3) of a scalar-last unit quaternion."""
-    x, y, z, w = q[0], q[1], q[2], q[3]
+    rows = quat_dcm(q)
     c = np.empty((3, 3))
-    c[0, 0] = 1.0 - 2.0 * (y * y + z * z)
-    c[0, 1] = 2.0 * (x * y - z * w)
-    c[0, 2] = 2.0 * (x * z + y * w)
-    c[1, 0] = 2.0 * (x * y + z * w)
-    c[1, 1] = 1.0 - 2.0 * (x * x + z * z)
-    c[1, 2] = 2.0 * (y * z - x * w)
-    c[2, 0] = 2.0 * (x * z - y * w)
-    c[2, 1] = 2.0 * (y * z + x * w)
-    c[2, 2] = 1.0 - 2.0 * (x * x + y * y)
+    for i in range(3):
+        c[i, 0], c[i, 1], c[i, 2] = rows[i]
     return c
 
 
 @numba.njit(cache=True)
-def dcm_to_quat_kernel(c):
-    """Scalar-last unit quaternion of a DCM (Shepperd's method, w >= 0)."""
+def dcm_quat(c):
+    """Scalar-last unit quaternion of a DCM (Shepperd's method, w >= 0); a 4-tuple."""
     tr = c[0, 0] + c[1, 1] + c[2, 2]
-    out = np.empty(4)
     if tr > 0.0:
         s = 2.0 * math.sqrt(tr + 1.0)
-        out[3] = 0.25 * s
-        out[0] = (c[2, 1] - c[1, 2]) / s
-        out[1] = (c[0, 2] - c[2, 0]) / s
-        out[2] = (c[1, 0] - c[0, 1]) / s
+        x, y, z, w = ((c[2, 1] - c[1, 2]) / s, (c[0, 2] - c[2, 0]) / s,
+                      (c[1, 0] - c[0, 1]) / s, 0.25 * s)
     elif c[0, 0] > c[1, 1] and c[0, 0] > c[2, 2]:
         s = 2.0 * math.sqrt(1.0 + c[0, 0] - c[1, 1] - c[2, 2])
-        out[3] = (c[2, 1] - c[1, 2]) / s
-        out[0] = 0.25 * s
-        out[1] = (c[0, 1] + c[1, 0]) / s
-        out[2] = (c[0, 2] + c[2, 0]) / s
+        x, y, z, w = (0.25 * s, (c[0, 1] + c[1, 0]) / s, (c[0, 2] + c[2, 0]) / s,
+                      (c[2, 1] - c[1, 2]) / s)
     elif c[1, 1] > c[2, 2]:
         s = 2.0 * math.sqrt(1.0 + c[1, 1] - c[0, 0] - c[2, 2])
-        out[3] = (c[0, 2] - c[2, 0]) / s
-        out[0] = (c[0, 1] + c[1, 0]) / s
-        out[1] = 0.25 * s
-        out[2] = (c[1, 2] + c[2, 1]) / s
+        x, y, z, w = ((c[0, 1] + c[1, 0]) / s, 0.25 * s, (c[1, 2] + c[2, 1]) / s,
+                      (c[0, 2] - c[2, 0]) / s)
     else:
         s = 2.0 * math.sqrt(1.0 + c[2, 2] - c[0, 0] - c[1, 1])
-        out[3] = (c[1, 0] - c[0, 1]) / s
-        out[0] = (c[0, 2] + c[2, 0]) / s
-        out[1] = (c[1, 2] + c[2, 1]) / s
-        out[2] = 0.25 * s
-    if out[3] < 0.0:
-        out = -out
+        x, y, z, w = ((c[0, 2] + c[2, 0]) / s, (c[1, 2] + c[2, 1]) / s, 0.25 * s,
+                      (c[1, 0] - c[0, 1]) / s)
+    if w < 0.0:
+        return (-x, -y, -z, -w)
+    return (x, y, z, w)
+
+
+@numba.njit(cache=True)
+def dcm_to_quat_kernel(c):
+    """Scalar-last unit quaternion (4,) of a DCM (Shepperd's method, w >= 0)."""
+    out = np.empty(4)
+    out[0], out[1], out[2], out[3] = dcm_quat(c)
     return out

@@ -20,10 +20,9 @@ from ..estimation.dense import chol_lower, chol_solve, sandwich
 from ..estimation.kalman import correct
 from ..estimation.outliers import slippage_test
 from ..memory import empty
-from ..rotation import quat_mult_kernel, rotvec_to_quat_kernel
-from .seed_model import (N_ATT, N_POS, add_tilt_growth, antenna_attitude_design, attitude_noise,
-                         attitude_predicted_error, attitude_step, attitude_transition,
-                         coriolis_coefficients, gnss_design, gravity_cache, position_noise,
+from .seed_model import (N_ATT, N_POS, add_tilt_growth, antenna_attitude_design,
+                         attitude_noise_into, attitude_predicted_error_into, attitude_step,
+                         attitude_step_t, attitude_transition_into, coriolis_coefficients, gnss_design, gravity_cache, position_noise,
                          position_step, position_transition, rotation_residual)
 
 
@@ -231,11 +230,7 @@ def _two_stage(gains, apply, n_ep: int, make_buffers) -> None:
 def _apply_attitude_correction(q, w, b, dx, q_out, w_out, b_out):
     """``q exp(dx[0:3])`` (unit), ``w + dx[3:6]``, ``b + dx[6:9]`` into the outputs (which
     may be the inputs)."""
-    q_new = quat_mult_kernel(q, rotvec_to_quat_kernel(dx[0:3]))
-    norm = math.sqrt(q_new[0] * q_new[0] + q_new[1] * q_new[1] + q_new[2] * q_new[2]
-                     + q_new[3] * q_new[3])
-    for i in range(4):
-        q_out[i] = q_new[i] / norm
+    q_out[0], q_out[1], q_out[2], q_out[3] = attitude_step_t(q, dx, 1.0)
     for i in range(3):
         w_out[i] = w[i] + dx[3 + i]
         b_out[i] = b[i] + dx[6 + i]
@@ -282,17 +277,19 @@ def attitude_forward(t, dt, omega_m, has_next, q0, w0, P0, R_gyro, H_gyro, q_ome
     z = np.empty(3)
     T = np.empty((3, N_ATT))
     W = np.empty((9, N_ATT))
+    F = np.zeros((N_ATT, N_ATT))
+    Q = np.zeros((N_ATT, N_ATT))
     j = 0
     for k in range(n_ep):
         P = P_f[k]
         if k > 0:
             h = dt[k - 1]
             phi = math.exp(-h / tau_g)
-            F = attitude_transition(w, h, phi)
-            q = attitude_step(q, w, h)
+            attitude_transition_into(F, w, h, phi)
+            attitude_noise_into(Q, h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w)
+            q[0], q[1], q[2], q[3] = attitude_step_t(q, w, h)
             b *= phi
-            _predict_cov(F, attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w),
-                         3, 3, P_f[k - 1], P, T)
+            _predict_cov(F, Q, 3, 3, P_f[k - 1], P, T)
         else:
             P[:, :] = P0
         if has_next[k]:
@@ -333,15 +330,17 @@ def _attitude_gains(hi, lo, dt, q_f, w_f, b_f, P, q_omega, sd_bg, tau_g, q_rot, 
     epochs ``hi .. lo + 1`` (row ``hi - k``) of :func:`attitude_smooth`."""
     T = np.empty((3, N_ATT))
     L = np.empty((N_ATT, N_ATT))
+    F = np.zeros((N_ATT, N_ATT))
+    Q = np.zeros((N_ATT, N_ATT))
     for k in range(hi, lo, -1):
         i = hi - k
         h = dt[k]
         phi = math.exp(-h / tau_g)
-        F = attitude_transition(w_f[k], h, phi)
-        _predict_cov(F, attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w_f[k]),
-                     3, 3, P[k], P_p[i], T)
-        c[i] = attitude_predicted_error(q_f[k], w_f[k], b_f[k], q_f[k + 1], w_f[k + 1],
-                                        b_f[k + 1], h, phi)
+        attitude_transition_into(F, w_f[k], h, phi)
+        attitude_noise_into(Q, h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w_f[k])
+        _predict_cov(F, Q, 3, 3, P[k], P_p[i], T)
+        attitude_predicted_error_into(c[i], q_f[k], w_f[k], b_f[k], q_f[k + 1], w_f[k + 1],
+                                      b_f[k + 1], h, phi)
         _rts_gain(F, 3, 3, P[k], P_p[i], T, L, X[i])
 
 

@@ -19,12 +19,11 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..alignment.wahba import euler_jacobian
-from ..earth import OMEGA_E, C_en, C_ne_kernel, ecef_to_llh_kernel, llh_to_ecef
+from ..earth import OMEGA_E, C_en, C_ne_into, ecef_to_llh_kernel, llh_to_ecef
 from ..errors import ProcessingError
-from ..estimation.dense import matvec, sandwich
-from ..mechanization import q_ei_kernel
-from ..rotation import (dcm_to_quat_kernel, quat_mult_kernel, quat_to_dcm_kernel,
-                        rotvec_to_quat_kernel, skew)
+from ..estimation.dense import sandwich_into
+from ..mechanization import q_ei_t
+from ..rotation import dcm_quat, quat_dcm, quat_product, rotvec_quat, skew
 from ..types import InitialState, Trajectory
 
 #: An undetermined initial angle (sigma inf) enters the filters with this sigma (rad).
@@ -229,22 +228,26 @@ def gnss_obs(gnss, ep: Epochs, q_ib, omega, cov_theta_b) -> GnssObs:
 @numba.njit(cache=True, nogil=True)
 def _specific_force_kernel(t_rel, dt, dv_b, q_ib, omega, cov_theta_b, white_var, a_m, R, C_all,
                            k0, k1):
+    A = np.zeros((3, 3))
+    cov_e = np.empty((3, 3))
+    scratch = np.empty((3, 3))
     for k in range(k0, k1):
         half = 0.5 * dt[k]
-        q_mid = quat_mult_kernel(q_ib[k], rotvec_to_quat_kernel(omega[k] * half))
-        q_eb = quat_mult_kernel(q_ei_kernel(t_rel[k] + half), q_mid)
-        C = quat_to_dcm_kernel(q_eb)
-        a = matvec(C, dv_b[k] / dt[k])
-        cov_e = sandwich(C, cov_theta_b[k])
-        A = np.zeros((3, 3))
+        w = omega[k]
+        q_mid = quat_product(q_ib[k], rotvec_quat((w[0] * half, w[1] * half, w[2] * half)))
+        C = C_all[k]
+        rows = quat_dcm(quat_product(q_ei_t(t_rel[k] + half), q_mid))
+        for i in range(3):
+            C[i, 0], C[i, 1], C[i, 2] = rows[i]
+        a = a_m[k]
+        for i in range(3):
+            a[i] = (C[i, 0] * dv_b[k, 0] + C[i, 1] * dv_b[k, 1] + C[i, 2] * dv_b[k, 2]) / dt[k]
+        sandwich_into(C, cov_theta_b[k], scratch, cov_e)
         A[0, 1], A[0, 2], A[1, 2] = -a[2], a[1], -a[0]
         A[1, 0], A[2, 0], A[2, 1] = a[2], -a[1], a[0]
-        Rk = sandwich(A, cov_e)
+        sandwich_into(A, cov_e, scratch, R[k])
         for i in range(3):
-            Rk[i, i] += white_var[k]
-        a_m[k] = a
-        R[k] = Rk
-        C_all[k] = C
+            R[k, i, i] += white_var[k]
 
 
 class SpecificForce:
@@ -299,15 +302,19 @@ def _rotated_sd(C, P, out):
 
 
 @numba.njit(cache=True)
-def _euler_sd(C_nb, cov_theta_b, out):
+def _euler_sd(C_nb, cov_theta_b, out, M):
     """Standard deviations of roll, pitch, heading: :func:`gino.alignment.wahba.rpy_covariance` of
-    ``C_nb cov_theta_b C_bn``, with its closed-form inverse Euler Jacobian, per epoch."""
+    ``C_nb cov_theta_b C_bn``, with its closed-form inverse Euler Jacobian, per epoch
+    (``M`` is (3, 3) scratch)."""
     cp = math.sqrt(max(1.0 - C_nb[2, 0] * C_nb[2, 0], 1e-300))
     tp = -C_nb[2, 0] / cp
     h = math.atan2(C_nb[1, 0], C_nb[0, 0])
     ch, sh = math.cos(h), math.sin(h)
-    E_inv = np.array([[ch / cp, sh / cp, 0.0], [-sh, ch, 0.0], [ch * tp, sh * tp, 1.0]])
-    _rotated_sd(E_inv @ C_nb, cov_theta_b, out)
+    E_inv = ((ch / cp, sh / cp, 0.0), (-sh, ch, 0.0), (ch * tp, sh * tp, 1.0))
+    for i in range(3):
+        for j in range(3):
+            M[i, j] = E_inv[i][0] * C_nb[0, j] + E_inv[i][1] * C_nb[1, j] + E_inv[i][2] * C_nb[2, j]
+    _rotated_sd(M, cov_theta_b, out)
 
 
 #: Chunks of epochs the output is computed in, in parallel.
@@ -324,22 +331,26 @@ def _trajectory_kernel(t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_ve
     sd_vel = np.empty((n, 3))
     sd_rpy = np.empty((n, 3))
     for c in numba.prange(N_OUTPUT_CHUNKS):
+        Cne = np.empty((3, 3))
+        C_nb = np.empty((3, 3))
+        M = np.empty((3, 3))
         for k in range(n * c // N_OUTPUT_CHUNKS, n * (c + 1) // N_OUTPUT_CHUNKS):
             lat, lon, h = ecef_to_llh_kernel(pos_e[k, 0], pos_e[k, 1], pos_e[k, 2])
             llh[k, 0], llh[k, 1], llh[k, 2] = lat, lon, h
-            Cne = C_ne_kernel(lat, lon)
+            C_ne_into(lat, lon, Cne)
             for i in range(3):
                 vel_n[k, i] = (Cne[i, 0] * vel_e[k, 0] + Cne[i, 1] * vel_e[k, 1]
                                + Cne[i, 2] * vel_e[k, 2])
             _rotated_sd(Cne, cov_pos_e[k], sd_ned[k])
             _rotated_sd(Cne, cov_vel_e[k], sd_vel[k])
-            q = quat_mult_kernel(dcm_to_quat_kernel(Cne),
-                                 quat_mult_kernel(q_ei_kernel(t_rel[k]), q_ib[k]))
-            norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
-            for i in range(4):
-                q[i] /= norm
-            q_nb[k] = q
-            _euler_sd(quat_to_dcm_kernel(q), cov_theta_b[k], sd_rpy[k])
+            x, y, z, w = quat_product(dcm_quat(Cne), quat_product(q_ei_t(t_rel[k]), q_ib[k]))
+            norm = math.sqrt(x * x + y * y + z * z + w * w)
+            q = q_nb[k]
+            q[0], q[1], q[2], q[3] = x / norm, y / norm, z / norm, w / norm
+            rows = quat_dcm(q)
+            for i in range(3):
+                C_nb[i, 0], C_nb[i, 1], C_nb[i, 2] = rows[i]
+            _euler_sd(C_nb, cov_theta_b[k], sd_rpy[k], M)
     return llh, vel_n, q_nb, sd_ned, sd_vel, sd_rpy
 
 

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..earth import GM, OMEGA_E, gravity_ecef_kernel
 from ..mechanization import coriolis_transition_kernel as coriolis_coefficients
-from ..rotation import quat_mult_kernel, quat_to_dcm_kernel, rotvec_to_quat_kernel
+from ..rotation import quat_dcm, quat_product, rotvec_quat
 
 N_ATT = 9
 N_POS = 12
@@ -47,66 +47,101 @@ EPS_VEL_MPS = 1e-6
 
 
 # ----------------------------------------------------------------------------- attitude
+# The per-epoch loops use the tuple forms (``*_t``) and the ``*_into`` forms, which fill
+# arrays the loop keeps: a small array costs a heap allocation, about as much as the
+# arithmetic of a whole epoch (:mod:`gino.rotation`).
+
 @numba.njit(cache=True)
-def quat_log_kernel(q):
-    """Rotation vector (3,) of a scalar-last unit quaternion (shortest rotation)."""
+def quat_log_t(q):
+    """Rotation vector of a scalar-last unit quaternion (shortest rotation); a 3-tuple."""
     x, y, z, w = q[0], q[1], q[2], q[3]
     if w < 0.0:
         x, y, z, w = -x, -y, -z, -w
     s = math.sqrt(x * x + y * y + z * z)
-    out = np.empty(3)
     if s < 1e-12:
         k = 2.0 / w
     else:
         k = 2.0 * math.atan2(s, w) / s
-    out[0], out[1], out[2] = k * x, k * y, k * z
+    return (k * x, k * y, k * z)
+
+
+@numba.njit(cache=True)
+def quat_log_kernel(q):
+    """Rotation vector (3,) of a scalar-last unit quaternion (shortest rotation)."""
+    out = np.empty(3)
+    out[0], out[1], out[2] = quat_log_t(q)
     return out
 
 
 @numba.njit(cache=True)
-def quat_conj_kernel(q):
-    out = q.copy()
-    out[0:3] = -q[0:3]
-    return out
+def rotation_residual_t(q_ref, q):
+    """:func:`rotation_residual` as a 3-tuple."""
+    return quat_log_t(quat_product((-q_ref[0], -q_ref[1], -q_ref[2], q_ref[3]), q))
 
 
 @numba.njit(cache=True)
 def rotation_residual(q_ref, q):
     """Small body-frame rotation ``theta`` with ``q = q_ref * exp(theta)``."""
-    return quat_log_kernel(quat_mult_kernel(quat_conj_kernel(q_ref), q))
+    out = np.empty(3)
+    out[0], out[1], out[2] = rotation_residual_t(q_ref, q)
+    return out
+
+
+@numba.njit(cache=True)
+def attitude_step_t(q, omega, dt):
+    """:func:`attitude_step` as a 4-tuple."""
+    x, y, z, w = quat_product(q, rotvec_quat((omega[0] * dt, omega[1] * dt, omega[2] * dt)))
+    n = 1.0 / math.sqrt(x * x + y * y + z * z + w * w)
+    return (x * n, y * n, z * n, w * n)
 
 
 @numba.njit(cache=True)
 def attitude_step(q, omega, dt):
     """Closed-form quaternion step for a constant body rate: ``q * exp(omega dt)``."""
-    dq = rotvec_to_quat_kernel(omega * dt)
-    out = quat_mult_kernel(q, dq)
-    return out / math.sqrt(np.sum(out * out))
+    out = np.empty(4)
+    out[0], out[1], out[2], out[3] = attitude_step_t(q, omega, dt)
+    return out
 
 
 @numba.njit(cache=True)
-def attitude_transition(omega, dt, phi_g):
-    """Error transition ``F`` (9, 9) over ``dt`` at the rate ``omega``."""
-    F = np.zeros((N_ATT, N_ATT))
+def attitude_transition_into(F, omega, dt, phi_g):
+    """Write the error transition over ``dt`` at the rate ``omega`` into ``F`` (9, 9),
+    whose other entries are zero (as :func:`attitude_transition` leaves them)."""
     # R(omega dt)' maps the error at k into the body frame at k + 1
-    R = quat_to_dcm_kernel(rotvec_to_quat_kernel(omega * dt))
+    R = quat_dcm(rotvec_quat((omega[0] * dt, omega[1] * dt, omega[2] * dt)))
     # d theta / d omega = dt J_r(omega dt), J_r = I - [omega dt x] / 2 to first order
     h = 0.5 * dt * dt
     for i in range(3):
         for j in range(3):
-            F[i, j] = R[j, i]
+            F[i, j] = R[j][i]
         F[i, 3 + i] = dt
         F[3 + i, 3 + i] = 1.0
         F[6 + i, 6 + i] = phi_g
     F[0, 4], F[0, 5] = h * omega[2], -h * omega[1]
     F[1, 3], F[1, 5] = -h * omega[2], h * omega[0]
     F[2, 3], F[2, 4] = h * omega[1], -h * omega[0]
+
+
+@numba.njit(cache=True)
+def attitude_transition(omega, dt, phi_g):
+    """Error transition ``F`` (9, 9) over ``dt`` at the rate ``omega``."""
+    F = np.zeros((N_ATT, N_ATT))
+    attitude_transition_into(F, omega, dt, phi_g)
     return F
 
 
 @numba.njit(cache=True)
+def attitude_noise_t(dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega):
+    """The diagonal of :func:`attitude_noise`: the variances of the attitude, rate and
+    bias components, a 3-tuple."""
+    qt = q_rot * (omega[0] ** 2 + omega[1] ** 2 + omega[2] ** 2) * dt
+    return (EPS_THETA_RAD * EPS_THETA_RAD + qt, sd_omega_step * sd_omega_step,
+            sd_bias_g * sd_bias_g * (1.0 - phi_g * phi_g))
+
+
+@numba.njit(cache=True)
 def attitude_noise(dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega):
-    """Process covariance ``Q`` (9, 9) of one attitude step.
+    """Process covariance ``Q`` (9, 9) of one attitude step, diagonal.
 
     The gyro scale-factor and misalignment errors ``M omega`` are not states: while the
     vehicle turns they build up an attitude error proportional to the angle turned, whose
@@ -114,14 +149,25 @@ def attitude_noise(dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega):
     a random walk over a manoeuvre's duration).
     """
     Q = np.zeros((N_ATT, N_ATT))
-    qw = sd_omega_step * sd_omega_step
-    qb = sd_bias_g * sd_bias_g * (1.0 - phi_g * phi_g)
-    qt = q_rot * (omega[0] ** 2 + omega[1] ** 2 + omega[2] ** 2) * dt
-    for i in range(3):
-        Q[i, i] = EPS_THETA_RAD * EPS_THETA_RAD + qt
-        Q[3 + i, 3 + i] = qw
-        Q[6 + i, 6 + i] = qb
+    attitude_noise_into(Q, dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega)
     return Q
+
+
+@numba.njit(cache=True)
+def attitude_noise_into(Q, dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega):
+    """:func:`attitude_noise` into the diagonal of ``Q`` (9, 9), zero elsewhere."""
+    variances = attitude_noise_t(dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega)
+    for i in range(N_ATT):
+        Q[i, i] = variances[i // 3]
+
+
+@numba.njit(cache=True)
+def attitude_predicted_error_into(c, q_k, w_k, b_k, q_next, w_next, b_next, dt, phi_g):
+    """:func:`attitude_predicted_error` into ``c`` (9,)."""
+    c[0], c[1], c[2] = rotation_residual_t(q_next, attitude_step_t(q_k, w_k, dt))
+    for i in range(3):
+        c[3 + i] = w_k[i] - w_next[i]
+        c[6 + i] = phi_g * b_k[i] - b_next[i]
 
 
 @numba.njit(cache=True)
@@ -132,9 +178,7 @@ def attitude_predicted_error(q_k, w_k, b_k, q_next, w_next, b_next, dt, phi_g):
     ``delta_{k+1} - F delta_k = c``.
     """
     c = np.empty(N_ATT)
-    c[0:3] = rotation_residual(q_next, attitude_step(q_k, w_k, dt))
-    c[3:6] = w_k - w_next
-    c[6:9] = phi_g * b_k - b_next
+    attitude_predicted_error_into(c, q_k, w_k, b_k, q_next, w_next, b_next, dt, phi_g)
     return c
 
 
@@ -184,26 +228,48 @@ GRAVITY_REFRESH_M = 50.0
 
 
 @numba.njit(cache=True)
-def gravity_cache(x, cache):
-    """Normal gravity at ``x`` from ``cache`` (4, 3) = [x_ref, g_ref, grad rows...].
+def gravity_cache_into(x, cache, g):
+    """Normal gravity at ``x`` (its first three entries) into ``g`` (3,) from ``cache``
+    (5, 3) = [x_ref, g_ref, grad rows...].
 
     ``cache[0]`` is the reference point, ``cache[1]`` gravity there and ``cache[2:5]`` its
     gradient; re-evaluated when ``x`` is farther than :data:`GRAVITY_REFRESH_M`.
-    Returns ``(g, refreshed)``.
+    Returns whether it was.
     """
-    d = x - cache[0]
+    d0, d1, d2 = x[0] - cache[0, 0], x[1] - cache[0, 1], x[2] - cache[0, 2]
     refreshed = False
-    if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > GRAVITY_REFRESH_M ** 2 or cache[0, 0] == 0.0:
-        cache[0] = x
-        cache[1] = gravity_e(x)
+    if d0 * d0 + d1 * d1 + d2 * d2 > GRAVITY_REFRESH_M ** 2 or cache[0, 0] == 0.0:
+        cache[0, 0], cache[0, 1], cache[0, 2] = x[0], x[1], x[2]
+        cache[1, 0], cache[1, 1], cache[1, 2] = gravity_ecef_kernel(x[0], x[1], x[2])
         cache[2:5] = gravity_gradient(x)
-        d[:] = 0.0
+        d0, d1, d2 = 0.0, 0.0, 0.0
         refreshed = True
-    g = cache[1].copy()
     for i in range(3):
-        for j in range(3):
-            g[i] += cache[2 + i, j] * d[j]
+        g[i] = cache[1, i] + cache[2 + i, 0] * d0 + cache[2 + i, 1] * d1 + cache[2 + i, 2] * d2
+    return refreshed
+
+
+@numba.njit(cache=True)
+def gravity_cache(x, cache):
+    """:func:`gravity_cache_into` returning ``(g, refreshed)``."""
+    g = np.empty(3)
+    refreshed = gravity_cache_into(x, cache, g)
     return g, refreshed
+
+
+@numba.njit(cache=True)
+def position_step_into(out, s, A, B, g, phi_b):
+    """:func:`position_step` into ``out`` (12,)."""
+    for i in range(6):
+        t = 0.0
+        for j in range(6):
+            t += A[i, j] * s[j]
+        for j in range(3):
+            t += B[i, j] * (s[6 + j] + g[j])
+        out[i] = t
+    for i in range(3):
+        out[6 + i] = s[6 + i]
+        out[9 + i] = phi_b * s[9 + i]
 
 
 @numba.njit(cache=True)
@@ -212,16 +278,7 @@ def position_step(s, A, B, g, phi_b):
     ``A, B`` (:func:`gino.mechanization.coriolis_transition_kernel`) and the gravity ``g``
     at ``x``."""
     out = np.empty(N_POS)
-    f = s[6:9] + g
-    for i in range(6):
-        t = 0.0
-        for j in range(6):
-            t += A[i, j] * s[j]
-        for j in range(3):
-            t += B[i, j] * f[j]
-        out[i] = t
-    out[6:9] = s[6:9]
-    out[9:12] = phi_b * s[9:12]
+    position_step_into(out, s, A, B, g, phi_b)
     return out
 
 

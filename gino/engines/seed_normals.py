@@ -20,11 +20,11 @@ from ..earth import C_ne_kernel, ecef_to_llh_kernel
 from ..estimation.banded import add_observation, add_transition_diagonal, add_transition_products
 from ..estimation.dense import matmul, sandwich, spd_solve
 from ..estimation.outliers import w_statistics
-from ..rotation import quat_mult_kernel, rotvec_to_quat_kernel
 from .seed_model import (N_ATT, N_POS, add_tilt_growth, antenna_attitude_design,
-                         attitude_noise, attitude_predicted_error, attitude_step,
-                         attitude_transition, coriolis_coefficients, gnss_design,
-                         gravity_cache, position_noise, position_step, position_transition,
+                         attitude_noise_t, attitude_predicted_error_into, attitude_step,
+                         attitude_step_t, attitude_transition_into, coriolis_coefficients,
+                         gnss_design, gravity_cache, gravity_cache_into, position_noise,
+                         position_step, position_step_into, position_transition,
                          rotation_residual)
 
 
@@ -153,16 +153,18 @@ def _attitude_epochs(diag, lower, rhs, k0, k1, chunk, dt, omega_m, has_next, q, 
     """State equations (and, for a chunk, gyro observations) of the attitude model for
     the epochs ``k0 <= k < k1`` in one pass (:func:`_epoch_steps`)."""
     weight = np.empty(N_ATT)
+    F = np.zeros((N_ATT, N_ATT))
+    c = np.empty(N_ATT)
     for k in range(k0, k1):
         if _epoch_steps(diag, lower, rhs, k, k0, k1, chunk, with_matrix):
             h = dt[k]
             phi = math.exp(-h / tau_g)
-            F = attitude_transition(w[k], h, phi)
-            Q = attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w[k])
+            attitude_transition_into(F, w[k], h, phi)
+            variances = attitude_noise_t(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w[k])
             for i in range(N_ATT):
-                weight[i] = 1.0 / Q[i, i]
-            c = attitude_predicted_error(q[k], w[k], b[k], q[k + 1], w[k + 1], b[k + 1], h,
-                                         phi)
+                weight[i] = 1.0 / variances[i // 3]
+            attitude_predicted_error_into(c, q[k], w[k], b[k], q[k + 1], w[k + 1], b[k + 1],
+                                          h, phi)
             add_transition_diagonal(diag, lower, rhs, k, F, weight, c, with_matrix)
         if chunk and has_next[k]:
             # the gyro observation omega_m = omega + bias (:func:`.seed_model.gyro_design`),
@@ -219,8 +221,7 @@ def apply_attitude(q, w, b, delta):
     worst = np.zeros(N_CHUNKS)
     for c in numba.prange(N_CHUNKS):
         for k in range(bounds[c], bounds[c + 1]):
-            q_new = quat_mult_kernel(q[k], rotvec_to_quat_kernel(delta[k, 0:3]))
-            q[k] = q_new / math.sqrt(np.sum(q_new * q_new))
+            q[k, 0], q[k, 1], q[k, 2], q[k, 3] = attitude_step_t(q[k], delta[k], 1.0)
             for i in range(3):
                 w[k, i] += delta[k, 3 + i]
                 b[k, i] += delta[k, 6 + i]
@@ -297,11 +298,13 @@ def _position_epochs(diag, lower, rhs, k0, k1, chunk, dt, a_m, W_am, C_eb, has_n
     dw = np.zeros(N_POS)
     Qk = np.empty((N_POS, N_POS))
     WC = np.empty((3, 3))
+    g = np.empty(3)
+    c = np.empty(N_POS)
     phi = 1.0
     for k in range(k0, k1):
         if _epoch_steps(diag, lower, rhs, k, k0, k1, chunk, with_matrix):
             h = dt[k]
-            g, refreshed = gravity_cache(s[k, 0:3], cache)
+            refreshed = gravity_cache_into(s[k], cache, g)
             if h != h_prev:
                 h_prev = h
                 phi = math.exp(-h / tau_b)
@@ -315,7 +318,7 @@ def _position_epochs(diag, lower, rhs, k0, k1, chunk, dt, a_m, W_am, C_eb, has_n
                 F = position_transition(A, B, cache[2:5], phi)
                 WF = matmul(W, F)
                 FtWF = matmul(np.ascontiguousarray(F.T), WF)
-            c = position_step(s[k], A, B, g, phi)
+            position_step_into(c, s[k], A, B, g, phi)
             for i in range(N_POS):
                 c[i] -= s[k + 1, i]
             add_transition_products(diag, lower, rhs, k, FtWF, WF, W, c, with_matrix)
@@ -335,18 +338,21 @@ def _add_specific_force(diag, rhs, k, a_m, W, C, s_k, WC, with_matrix):
     """Add the observation ``a_m = a + C b`` (20) with weight ``W`` at epoch ``k``: the
     design ``[0 0 I C]`` (:func:`.seed_model.accel_design`) written out (``WC`` is (3, 3)
     scratch)."""
-    z = np.empty(3)
-    for i in range(3):
-        z[i] = a_m[i] - s_k[6 + i] - (C[i, 0] * s_k[9] + C[i, 1] * s_k[10] + C[i, 2] * s_k[11])
+    b0, b1, b2 = s_k[9], s_k[10], s_k[11]
+    z0 = a_m[0] - s_k[6] - (C[0, 0] * b0 + C[0, 1] * b1 + C[0, 2] * b2)
+    z1 = a_m[1] - s_k[7] - (C[1, 0] * b0 + C[1, 1] * b1 + C[1, 2] * b2)
+    z2 = a_m[2] - s_k[8] - (C[2, 0] * b0 + C[2, 1] * b1 + C[2, 2] * b2)
     for i in range(3):
         for j in range(3):
             WC[i, j] = W[i, 0] * C[0, j] + W[i, 1] * C[1, j] + W[i, 2] * C[2, j]
-    wz = np.empty(3)
+    wz0 = W[0, 0] * z0 + W[0, 1] * z1 + W[0, 2] * z2
+    wz1 = W[1, 0] * z0 + W[1, 1] * z1 + W[1, 2] * z2
+    wz2 = W[2, 0] * z0 + W[2, 1] * z1 + W[2, 2] * z2
+    rhs[k, 6] += wz0
+    rhs[k, 7] += wz1
+    rhs[k, 8] += wz2
     for i in range(3):
-        wz[i] = W[i, 0] * z[0] + W[i, 1] * z[1] + W[i, 2] * z[2]
-    for i in range(3):
-        rhs[k, 6 + i] += wz[i]
-        rhs[k, 9 + i] += C[0, i] * wz[0] + C[1, i] * wz[1] + C[2, i] * wz[2]
+        rhs[k, 9 + i] += C[0, i] * wz0 + C[1, i] * wz1 + C[2, i] * wz2
     if not with_matrix:
         return
     for i in range(3):

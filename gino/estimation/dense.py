@@ -77,14 +77,22 @@ def chol_solve(G, B):
 def sandwich(F, P):
     """``F P F'`` (symmetric), skipping the zeros of ``F`` (n, m)."""
     n, m = F.shape
-    FP = np.zeros((n, m))
+    out = np.empty((n, n))
+    sandwich_into(F, P, np.empty((n, m)), out)
+    return out
+
+
+@numba.njit(cache=True)
+def sandwich_into(F, P, FP, out):
+    """:func:`sandwich` into ``out`` (n, n), with ``FP`` (n, m) scratch."""
+    n, m = F.shape
+    FP[:, :] = 0.0
     for i in range(n):
         for a in range(m):
             f = F[i, a]
             if f != 0.0:
                 for j in range(m):
                     FP[i, j] += f * P[a, j]
-    out = np.zeros((n, n))
     for i in range(n):
         for j in range(i + 1):
             t = 0.0
@@ -94,7 +102,6 @@ def sandwich(F, P):
                     t += FP[i, a] * f
             out[i, j] = t
             out[j, i] = t
-    return out
 
 
 @numba.njit(cache=True)
