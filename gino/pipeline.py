@@ -86,9 +86,12 @@ def select_window(inputs: RunInputs, start_s: float | None, end_s: float | None)
     gnss = []
     for g in inputs.gnss:
         k = (g.time_s >= t0) & (g.time_s <= t1)
-        if k.any():
+        if k.all():
+            gnss.append(g)
+        elif k.any():
             gnss.append(g.select(k))
-    return replace(inputs, imu=imu.select(keep), gnss=tuple(gnss))
+    # a window that holds the whole record (the usual case) copies nothing
+    return replace(inputs, imu=imu if keep.all() else imu.select(keep), gnss=tuple(gnss))
 
 
 def load_inputs(run, progress: ProgressFn = None) -> RunInputs:

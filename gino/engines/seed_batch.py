@@ -46,8 +46,8 @@ from .seed_inputs import (Epochs, antenna_attitude_obs, epochs_from_imu, gnss_ob
 from .seed_kalman import attitude_prior, position_prior, tilt_variance
 from .seed_model import N_ATT, N_POS
 from .seed_normals import (apply_attitude, attitude_nominal, attitude_normals,
-                           attitude_residuals, gnss_changes, gnss_residuals, masked_weights,
-                           position_nominal, position_normals, snoop,
+                           attitude_residuals, diagonal_blocks, gnss_changes, gnss_residuals,
+                           masked_weights, position_nominal, position_normals, snoop,
                            specific_force_weights)
 from .seed_params import (SeedParams, accel_error_sd, accel_error_wander_sd,
                           accel_variance, gyro_variance, seed_params, tilt_growth)
@@ -228,7 +228,7 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
     sd = np.sqrt(np.maximum(np.diagonal(Q_e, axis1=1, axis2=2), 0.0)) if obs.k.size else e
     tested = TestedObs(obs.time_s, np.zeros(obs.k.size, np.int64), e, sd, keep, w_stat,
                        ("attitude",), BODY_AXES)
-    return AttitudeSolution(q, w, b, diag[:, 0:3, 0:3].copy()), tested, iterations
+    return AttitudeSolution(q, w, b, diagonal_blocks(diag, 0, 3)), tested, iterations
 
 
 def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
@@ -285,7 +285,7 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
         check_stop(should_stop)
     sd = np.sqrt(np.maximum(np.diagonal(Q_e, axis1=1, axis2=2), 0.0))
     tested = TestedObs(obs.time_s, obs.antenna, e, sd, keep, w_stat, obs.names, NED)
-    sol = PositionSolution(s, diag[:, 0:3, 0:3].copy(), diag[:, 3:6, 3:6].copy())
+    sol = PositionSolution(s, diagonal_blocks(diag, 0, 3), diagonal_blocks(diag, 3, 6))
     return sol, tested, iterations, lower
 
 

@@ -103,6 +103,21 @@ def _epoch_steps(diag, lower, rhs, k, k0, k1, chunk, with_matrix):
     return True
 
 
+@numba.njit(cache=True, parallel=True)
+def diagonal_blocks(diag, lo, hi):
+    """The blocks ``diag[:, lo:hi, lo:hi]`` as a new (N, m, m) array, copied in parallel
+    chunks (numpy copies such strided blocks row by row, 5 times slower)."""
+    n_ep, m = diag.shape[0], hi - lo
+    out = np.empty((n_ep, m, m))
+    bounds = _chunk_bounds(n_ep)
+    for c in numba.prange(N_CHUNKS):
+        for k in range(bounds[c], bounds[c + 1]):
+            for i in range(m):
+                for j in range(m):
+                    out[k, i, j] = diag[k, lo + i, lo + j]
+    return out
+
+
 # ----------------------------------------------------------------------------- attitude
 #: Disagreement of the integrated gyros with an antenna attitude beyond which the nominal
 #: is re-anchored on the antenna attitude: more than this (rad) and more than

@@ -107,6 +107,34 @@ def _row_bound(values: np.ndarray, decimals: np.ndarray) -> int:
     return int(np.sum(np.maximum(int_digits + decimals + 3, 4))) + 1
 
 
+#: Rows per piece of a long table: pieces are formatted on worker threads while the ones
+#: before them are written.
+PIECE_ROWS = 50_000
+
+
+def _pieces(values, decimals, sep: str):
+    """Text of ``values`` in pieces of rows, in order (formatted ahead on threads)."""
+    values = np.ascontiguousarray(values, dtype=np.float64)
+    if values.ndim != 2:
+        raise ValueError("values must be 2-D")
+    dec = np.broadcast_to(np.asarray(decimals, np.int64), (values.shape[1],)).copy()
+    bound = _row_bound(values, dec)
+    n = values.shape[0]
+    edges = np.append(np.arange(0, max(n, 1), PIECE_ROWS), n)
+
+    def one(i):
+        block = values[edges[i]:edges[i + 1]]
+        buf = np.empty(block.shape[0] * bound + 1, np.uint8)
+        used = _format_rows(block, dec, ord(sep), buf)
+        return memoryview(buf)[:used]
+
+    if edges.size <= 2:
+        yield one(0)
+        return
+    with ThreadPoolExecutor(min(os.cpu_count() or 1, 8)) as pool:
+        yield from pool.map(one, range(edges.size - 1))
+
+
 def format_table(values, decimals, sep: str = ",") -> list[memoryview]:
     """Text of ``values`` (n, k), one line per row, as a list of byte chunks.
 
@@ -118,28 +146,11 @@ def format_table(values, decimals, sep: str = ",") -> list[memoryview]:
     sep : str
         One-character field separator.
     """
-    values = np.ascontiguousarray(values, dtype=np.float64)
-    if values.ndim != 2:
-        raise ValueError("values must be 2-D")
-    dec = np.broadcast_to(np.asarray(decimals, np.int64), (values.shape[1],)).copy()
-    bound = _row_bound(values, dec)
-    n = values.shape[0]
-    threads = min(os.cpu_count() or 1, 8) if n > 20000 else 1
-    edges = np.linspace(0, n, threads + 1).astype(np.int64)
-
-    def one(i):
-        block = values[edges[i]:edges[i + 1]]
-        buf = np.empty(block.shape[0] * bound + 1, np.uint8)
-        used = _format_rows(block, dec, ord(sep), buf)
-        return memoryview(buf)[:used]
-
-    if threads == 1:
-        return [one(0)]
-    with ThreadPoolExecutor(threads) as pool:
-        return list(pool.map(one, range(threads)))
+    return list(_pieces(values, decimals, sep))
 
 
 def write_table(f, values, decimals, sep: str = ",") -> None:
-    """Write ``values`` as text rows to the binary file ``f``."""
-    for chunk in format_table(values, decimals, sep):
+    """Write ``values`` as text rows to the binary file ``f`` (each piece as soon as it is
+    formatted, while the next ones are)."""
+    for chunk in _pieces(values, decimals, sep):
         f.write(chunk)
