@@ -18,7 +18,7 @@ import numpy as np
 
 from ..earth import C_ne_kernel, ecef_to_llh_kernel
 from ..estimation.banded import add_observation, add_transition_diagonal, add_transition_products
-from ..estimation.dense import matmul, sandwich, spd_solve
+from ..estimation.dense import chol_lower, chol_solve, matmul, sandwich
 from ..estimation.outliers import w_statistics
 from .seed_model import (N_ATT, N_POS, add_tilt_growth, antenna_attitude_design,
                          attitude_noise_t, attitude_predicted_error_into, attitude_step,
@@ -151,7 +151,8 @@ def attitude_nominal(dt, omega_m, q0, obs_k, obs_tau, obs_q, obs_R):
     pending = False
     for k in range(n_ep):
         if k > 0:
-            q[k] = attitude_step(q[k - 1], omega_m[k - 1], dt[k - 1])
+            q[k, 0], q[k, 1], q[k, 2], q[k, 3] = attitude_step_t(q[k - 1], omega_m[k - 1],
+                                                                 dt[k - 1])
         while j < obs_k.size and obs_k[j] == k:
             q_obs = attitude_step(obs_q[j], omega_m[k], -obs_tau[j])
             far = _far(q[k], q_obs, obs_R[j])
@@ -384,10 +385,17 @@ def specific_force_weights(R_am):
     """The weights ``R^-1`` (N, 3, 3) of the specific-force observations, computed in
     place of their covariances ``R_am`` (returned)."""
     bounds = _chunk_bounds(R_am.shape[0])
-    eye = np.eye(3)
     for c in numba.prange(N_CHUNKS):
+        G = np.empty((3, 3))
         for k in range(bounds[c], bounds[c + 1]):
-            R_am[k] = spd_solve(R_am[k], eye)
+            R = R_am[k]
+            if not chol_lower(R, G):
+                R_am[k] = np.linalg.inv(R)
+                continue
+            for i in range(3):
+                for j in range(3):
+                    R[i, j] = 1.0 if i == j else 0.0
+            chol_solve(G, R)
     return R_am
 
 

@@ -16,7 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.ndimage import uniform_filter1d
 
 from ..errors import InputError
 from ..types import ImuData, StaticWindow
@@ -46,6 +45,8 @@ class StaticDetection:
 
 def sliding_variance(x: np.ndarray, n: int) -> np.ndarray:
     """Variance of ``x`` (n_samples, k) over a centred window of ``n`` samples, summed over axes."""
+    # imported here: scipy.ndimage costs 30 ms at start-up of every command
+    from scipy.ndimage import uniform_filter1d
     x = np.asarray(x, dtype=np.float64)
     # remove the mean first: raw counts near 32768 would lose digits in E[x^2] - E[x]^2
     x = x - x.mean(axis=0)
