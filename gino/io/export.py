@@ -18,8 +18,10 @@ start_s/end_s``, resampled to ``rate_hz`` and decimated by ``decimate_m``.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
+import numba
 import numpy as np
 
 from ..earth import llh_to_ecef
@@ -44,24 +46,42 @@ _DECIMALS = [6, 10, 10, 4, 4, 4, 4, 6, 6, 6] + [6] * 9
 EXPORT_FORMATS = ("csv", "pos-att", "sbet", "kml", "utm", "project")
 
 
+_PER_RAD = 1.0 / DEG
+
+
+@numba.njit(cache=True, parallel=True)
+def _fill_table(out, time_s, llh, vel_n, rpy, sd_ned, sd_vel, sd_rpy):
+    """Rows of :func:`trajectory_table` (in parallel: numpy writes such strided columns one
+    by one, several times slower)."""
+    n = time_s.size
+    for c in numba.prange(16):
+        for k in range(n * c // 16, n * (c + 1) // 16):
+            row = out[k]
+            row[0] = time_s[k]
+            row[1] = math.degrees(llh[k, 0])
+            row[2] = math.degrees(llh[k, 1])
+            row[3] = llh[k, 2]
+            for i in range(3):
+                row[4 + i] = vel_n[k, i]
+                row[7 + i] = math.degrees(rpy[k, i])
+            # heading in [0, 360) also after rounding to the 6 decimals written
+            if row[9] >= 360.0 - 0.5e-6:
+                row[9] = 0.0
+            for i in range(3):
+                row[10 + i] = sd_ned[k, i]
+                row[13 + i] = sd_vel[k, i]
+                row[16 + i] = sd_rpy[k, i] * _PER_RAD
+
+
 def trajectory_table(traj: Trajectory) -> np.ndarray:
     """(n, 19) values of ``trajectory.csv`` in display units (sigmas nan when unknown)."""
-    out = np.empty((len(traj), 19))
-    out[:, 0] = traj.time_s
-    np.degrees(traj.llh[:, :2], out=out[:, 1:3])
-    out[:, 3] = traj.llh[:, 2]
-    out[:, 4:7] = traj.vel_n
-    np.degrees(traj.rpy_rad, out=out[:, 7:10])
-    # heading in [0, 360) also after rounding to the 6 decimals written
-    heading = out[:, 9]
-    heading[heading >= 360.0 - 0.5e-6] = 0.0
-    for cols, sd, scale in ((slice(10, 13), traj.sd_ned_m, 1.0),
-                            (slice(13, 16), traj.sd_vel_ned_mps, 1.0),
-                            (slice(16, 19), traj.sd_rpy_rad, 1.0 / DEG)):
-        if sd is None:
-            out[:, cols] = np.nan
-        else:
-            np.multiply(sd, scale, out=out[:, cols])
+    n = len(traj)
+    unknown = np.full((n, 3), np.nan)
+    c = np.ascontiguousarray
+    sd = (unknown if a is None else c(a, dtype=np.float64)
+          for a in (traj.sd_ned_m, traj.sd_vel_ned_mps, traj.sd_rpy_rad))
+    out = np.empty((n, 19))
+    _fill_table(out, c(traj.time_s), c(traj.llh), c(traj.vel_n), traj.rpy_rad, *sd)
     return out
 
 
