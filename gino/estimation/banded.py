@@ -649,67 +649,322 @@ REWEIGHT_CORRELATION = 1e-9
 #: Memory for the covariance columns of one re-weighting, beyond which :func:`reweight`
 #: declines (a run where the correlations do not decay: re-factoring is cheaper).
 REWEIGHT_MAX_BYTES = 256 * 2 ** 20
+#: Epochs covered by the columns below which the update runs on one thread.
+REWEIGHT_PARALLEL_EPOCHS = 2000
+
+# The columns ``Sigma_{t,k} u`` are chained outwards from their epochs ``k``, all columns
+# of one direction in one sweep: the transition ``Sigma_{t,t-d} Sigma_{t-d,t-d}^-1`` is the
+# same for every column, so each epoch is factored once for all the columns passing it.
+# A sweep stores its rows epoch by epoch -- the rows of the columns at an epoch together,
+# with their column numbers -- which is the order the update needs.  The forward sweep
+# also stores each column's value at its own epoch.
+
+
+class _Sweep(NamedTuple):
+    """The rows of one direction's columns (capacity: the whole budget).
+
+    ``rows[r]`` (n,) is the value at epoch ``epoch[e]`` of column ``column[r]`` for the
+    rows ``r`` from ``end[e - 1]`` (0 for the first) to ``end[e]``."""
+
+    rows: np.ndarray
+    column: np.ndarray
+    epoch: np.ndarray
+    end: np.ndarray
+
+    @classmethod
+    def empty(cls, capacity: int, n: int) -> _Sweep:
+        return cls(np.empty((capacity, n)), np.empty(capacity, np.int64),
+                   np.empty(capacity, np.int64), np.empty(capacity, np.int64))
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _sweep(diag, lower, k, U, tol, order, d, rows, column, epoch, end, counts, me, budget,
+           max_square, n):
+    """Chain the columns ``Sigma_{t,k_c} U[c]`` in direction ``d`` while some state's
+    correlation with ``U[c]' x_{k_c}`` is at least ``tol`` (the first row below it is
+    kept); ``order`` lists the columns by epoch in that direction.  The rows go into
+    ``rows`` etc. (:class:`_Sweep`); returns how many epochs, or -1 to decline.
+
+    ``counts[me]`` and ``counts[2 + me]`` publish this sweep's rows and the sum of the
+    squared number of columns per epoch (pairwise products); ``counts[1 - me]`` and
+    ``counts[3 - me]`` are those of the other direction's sweep, running at the same time
+    (read as they grow, they only make the decline come sooner): it declines when the
+    rows reach ``budget`` or the products exceed ``max_square``."""
+    n_ep = diag.shape[0]
+    p = k.size
+    active = np.empty(p, np.int64)
+    cur = np.empty((p, n))
+    nxt = np.empty((p, n))
+    threshold = np.empty(p)
+    A = np.empty((n, n))
+    y = np.empty(n)
+    n_active = 0
+    n_epochs = 0
+    n_rows = 0
+    square = 0
+    j = 0
+    s = k[order[0]]
+    while True:
+        # the columns starting here: their own epoch's value, and their threshold
+        # c_i^2 >= tol^2 (u' Sigma_kk u) Sigma_ii for the correlation
+        first_new = n_active
+        while j < p and k[order[j]] == s:
+            c = order[j]
+            u = U[c]
+            v = cur[n_active]
+            uc = 0.0
+            for i in range(n):
+                t = 0.0
+                for m in range(n):
+                    t += diag[s, i, m] * u[m]
+                v[i] = t
+                uc += u[i] * t
+            threshold[c] = tol * tol * max(uc, 1e-300)
+            active[n_active] = c
+            n_active += 1
+            j += 1
+        n_new = n_active if d > 0 else first_new
+        if n_new:
+            square += n_new * n_new
+            if (n_rows + n_new + counts[1 - me] >= budget
+                    or square + counts[3 - me] > max_square):
+                return -1
+            for a in range(n_new):
+                rows[n_rows + a] = cur[a]
+                column[n_rows + a] = active[a]
+            n_rows += n_new
+            epoch[n_epochs] = s
+            end[n_epochs] = n_rows
+            n_epochs += 1
+            counts[me] = n_rows
+            counts[2 + me] = square
+        # the chained columns that have decayed end here
+        kept = 0
+        for a in range(n_active):
+            c = active[a]
+            alive = a >= first_new
+            if not alive:
+                for i in range(n):
+                    if cur[a, i] * cur[a, i] >= threshold[c] * max(diag[s, i, i], 1e-300):
+                        alive = True
+                        break
+            if alive:
+                if kept != a:
+                    active[kept] = c
+                    for i in range(n):
+                        cur[kept, i] = cur[a, i]
+                kept += 1
+        n_active = kept
+        nb = s + d
+        if n_active and 0 <= nb < n_ep:
+            for i in range(n):
+                for m in range(i + 1):
+                    A[i, m] = diag[s, i, m]
+            if not _cholesky(A, n):
+                n_active = 0
+        else:
+            n_active = 0
+        if n_active == 0:
+            if j == p:
+                return n_epochs
+            s = k[order[j]]
+            continue
+        # Sigma_{nb,s} = lower[s] forwards, lower[nb]' backwards
+        B = lower[s] if d > 0 else lower[nb]
+        for a in range(n_active):
+            for i in range(n):
+                y[i] = cur[a, i]
+            _lower_solve(A, y, n)
+            _upper_solve(A, y, n)
+            w = nxt[a]
+            if d > 0:
+                for i in range(n):
+                    t = 0.0
+                    for m in range(n):
+                        t += B[i, m] * y[m]
+                    w[i] = t
+            else:
+                for i in range(n):
+                    w[i] = 0.0
+                for m in range(n):
+                    ym = y[m]
+                    for i in range(n):
+                        w[i] += B[m, i] * ym
+        cur, nxt = nxt, cur
+        s = nb
 
 
 @numba.njit(cache=True)
-def _chain(diag, lower, k, u, tol, d, out, max_count):
-    """``Sigma_{t,k} u`` for ``t = k + d, k + 2d, ...`` into ``out`` rows (only counted
-    when ``out`` has none) while some state's correlation with ``u' x_k`` is at least
-    ``tol``; returns the count.  The solution of a block-tridiagonal problem is a
-    Gauss-Markov chain: ``Sigma_{t,k} = Sigma_{t,t-d} Sigma_{t-d,t-d}^-1 Sigma_{t-d,k}``."""
-    n_ep, n = diag.shape[0], diag.shape[1]
-    c = diag[k] @ u
-    s_u = math.sqrt(max(u @ c, 1e-300))
-    G = np.empty((n, n))
-    y = np.empty((n, 1))
+def _merge(fwd_epoch, fwd_end, n_fwd, bwd_epoch, bwd_end, n_bwd):
+    """The epochs of both sweeps in increasing order, each with its record in the forward
+    sweep and in the backward one (-1 if none): ``(epoch, fwd, bwd)``, and the sum of the
+    squared number of columns per epoch (the columns' pairwise products)."""
+    size = n_fwd + n_bwd
+    epoch = np.empty(size, np.int64)
+    fwd = np.empty(size, np.int64)
+    bwd = np.empty(size, np.int64)
+    square = 0
+    i, j, m = 0, n_bwd - 1, 0
+    while i < n_fwd or j >= 0:
+        tf = fwd_epoch[i] if i < n_fwd else np.iinfo(np.int64).max
+        tb = bwd_epoch[j] if j >= 0 else np.iinfo(np.int64).max
+        t = min(tf, tb)
+        count = 0
+        epoch[m] = t
+        fwd[m] = -1
+        bwd[m] = -1
+        if tf == t:
+            fwd[m] = i
+            count += fwd_end[i] - (fwd_end[i - 1] if i > 0 else 0)
+            i += 1
+        if tb == t:
+            bwd[m] = j
+            count += bwd_end[j] - (bwd_end[j - 1] if j > 0 else 0)
+            j -= 1
+        square += count * count
+        m += 1
+    return epoch[:m], fwd[:m], bwd[:m], square
+
+
+@numba.njit(cache=True, inline="always")
+def _gather(e, fwd, bwd, fwd_rows, fwd_column, fwd_end, bwd_rows, bwd_column, bwd_end,
+            ids, C):
+    """The columns at merged epoch ``e`` (:func:`_merge`): their numbers into ``ids``,
+    their rows into ``C``; returns how many."""
     count = 0
-    t = k + d
-    while 0 <= t < n_ep:
-        if not chol_lower(diag[t - d], G):
-            break
-        y[:, 0] = c
-        chol_solve(G, y)
-        c = np.zeros(n)
-        for i in range(n):
-            for j in range(n):
-                # Sigma_{t,t-1} = lower[t-1] forwards, Sigma_{t,t+1} = lower[t]' backwards
-                c[i] += (lower[t - 1, i, j] if d > 0 else lower[t, j, i]) * y[j, 0]
-        if out.shape[0]:
-            out[count] = c
-        count += 1
-        if _max_correlation(diag[t], c, s_u) < tol or count >= max_count:
-            break
-        t += d
+    for rec, rows, column, end in ((fwd[e], fwd_rows, fwd_column, fwd_end),
+                                   (bwd[e], bwd_rows, bwd_column, bwd_end)):
+        if rec >= 0:
+            for r in range(end[rec - 1] if rec > 0 else 0, end[rec]):
+                ids[count] = column[r]
+                C[count] = rows[r]
+                count += 1
     return count
 
 
-def _column_extent(diag, lower, k, u, tol, max_count):
-    """Epochs before and after ``k`` where the column ``Sigma_{t,k} u`` matters (at most
-    ``max_count`` each)."""
-    none = np.empty((0, diag.shape[1]))
-    return (_chain(diag, lower, k, u, tol, -1, none, max_count),
-            _chain(diag, lower, k, u, tol, 1, none, max_count))
+@numba.njit(cache=True, fastmath=FAST)
+def _woodbury_matrix(U, sign, k, epoch, fwd, bwd, fwd_rows, fwd_column, fwd_end, bwd_rows,
+                     bwd_column, bwd_end):
+    """``M = D^-1 + U' Sigma U`` from the columns at each column's own epoch."""
+    p, n = U.shape
+    M = np.zeros((p, p))
+    ids = np.empty(p, np.int64)
+    C = np.empty((p, n))
+    for a in range(p):
+        M[a, a] = sign[a]
+        e = np.searchsorted(epoch, k[a])
+        count = _gather(e, fwd, bwd, fwd_rows, fwd_column, fwd_end, bwd_rows, bwd_column,
+                        bwd_end, ids, C)
+        for b in range(count):
+            t = 0.0
+            for i in range(n):
+                t += U[a, i] * C[b, i]
+            M[a, ids[b]] += t
+    return M
 
 
-def _chain_column(diag, lower, k, u, tol, n_before, n_after):
-    """The column ``Sigma_{t,k} u`` for ``t`` in the window ``lo .. lo + len - 1`` where it
-    matters (:func:`_chain`, :func:`_column_extent`): returns ``lo`` and the rows."""
-    n = diag.shape[1]
-    out = np.empty((n_before + 1 + n_after, n))
-    before = np.empty((n_before, n))
-    _chain(diag, lower, k, u, tol, -1, before, n_before)
-    out[:n_before] = before[::-1]
-    out[n_before] = diag[k] @ u
-    _chain(diag, lower, k, u, tol, 1, out[n_before + 1:], n_after)
-    return k - n_before, out
+@numba.njit(cache=True, fastmath=FAST, nogil=True)
+def _update(diag, lower, delta, G, z, epoch, fwd, bwd, fwd_rows, fwd_column, fwd_end,
+            bwd_rows, bwd_column, bwd_end, first, last, n):
+    """For the merged epochs ``first .. last - 1`` (:func:`_merge`), with ``C_t`` the
+    columns at ``t``: ``delta[t] += C_t z``, ``diag[t] -= C_t G C_t'`` and
+    ``lower[t] -= C_{t+1} G C_t'`` over the columns at both ``t`` and ``t + 1``."""
+    p = G.shape[0]
+    ids = np.empty(p, np.int64)
+    C = np.empty((p, n))
+    next_ids = np.empty(p, np.int64)
+    C_next = np.empty((p, n))
+    V = np.empty((p, n))
+    # position of a column in ``C_next`` (-1: not there)
+    where = np.full(p, -1, np.int64)
+    pair = np.empty(p, np.int64)
+    gathered = False
+    count = 0
+    for e in range(first, last):
+        t = epoch[e]
+        if not gathered:
+            count = _gather(e, fwd, bwd, fwd_rows, fwd_column, fwd_end, bwd_rows,
+                            bwd_column, bwd_end, ids, C)
+        # V = G C_t' (rows: the columns)
+        for a in range(count):
+            for i in range(n):
+                V[a, i] = 0.0
+            for b in range(count):
+                g = G[ids[a], ids[b]]
+                for i in range(n):
+                    V[a, i] += g * C[b, i]
+        D = diag[t]
+        x = delta[t]
+        for a in range(count):
+            za = z[ids[a]]
+            for i in range(n):
+                x[i] += za * C[a, i]
+                ci = C[a, i]
+                for j in range(n):
+                    D[i, j] -= ci * V[a, j]
+        gathered = e + 1 < epoch.size and epoch[e + 1] == t + 1
+        if not gathered:
+            continue
+        count_next = _gather(e + 1, fwd, bwd, fwd_rows, fwd_column, fwd_end, bwd_rows,
+                             bwd_column, bwd_end, next_ids, C_next)
+        for b in range(count_next):
+            where[next_ids[b]] = b
+        # the columns at both epochs: pair[a] their place in C_next
+        both = 0
+        for a in range(count):
+            pair[a] = where[ids[a]]
+            if pair[a] >= 0:
+                both += 1
+        if both < count:
+            # V over those columns only
+            for a in range(count):
+                for i in range(n):
+                    V[a, i] = 0.0
+                if pair[a] < 0:
+                    continue
+                for b in range(count):
+                    if pair[b] >= 0:
+                        g = G[ids[a], ids[b]]
+                        for i in range(n):
+                            V[a, i] += g * C[b, i]
+        L = lower[t]
+        for a in range(count):
+            if pair[a] < 0:
+                continue
+            cn = C_next[pair[a]]
+            for i in range(n):
+                ci = cn[i]
+                for j in range(n):
+                    L[i, j] -= ci * V[a, j]
+        for b in range(count_next):
+            where[next_ids[b]] = -1
+        count = count_next
+        ids, next_ids = next_ids, ids
+        C, C_next = C_next, C
 
 
-@numba.njit(cache=True)
-def _max_correlation(S, c, s_u):
-    worst = 0.0
-    for i in range(c.size):
-        worst = max(worst, abs(c[i]) / (math.sqrt(max(S[i, i], 1e-300)) * s_u))
-    return worst
+class _ReweightKernels(NamedTuple):
+    sweep: Callable
+    update: Callable
+
+
+@functools.cache
+def _reweight_kernels(n: int) -> _ReweightKernels:
+    """:func:`_sweep` and :func:`_update` for block size ``n`` (as :func:`_kernels`)."""
+
+    @numba.njit(cache=True, nogil=True)
+    def sweep(diag, lower, k, U, tol, order, d, rows, column, epoch, end, counts, me,
+              budget, max_square):
+        return _sweep(diag, lower, k, U, tol, order, d, rows, column, epoch, end, counts, me,
+                      budget, max_square, n)
+
+    @numba.njit(cache=True, nogil=True)
+    def update(diag, lower, delta, G, z, epoch, fwd, bwd, fwd_rows, fwd_column, fwd_end,
+               bwd_rows, bwd_column, bwd_end, first, last):
+        _update(diag, lower, delta, G, z, epoch, fwd, bwd, fwd_rows, fwd_column, fwd_end,
+                bwd_rows, bwd_column, bwd_end, first, last, n)
+
+    return _ReweightKernels(sweep, update)
 
 
 def reweight(diag, lower, k_obs, H, dW, e, tol: float = REWEIGHT_CORRELATION):
@@ -722,63 +977,63 @@ def reweight(diag, lower, k_obs, H, dW, e, tol: float = REWEIGHT_CORRELATION):
     ``dW_i = V_i D_i V_i'`` (``D`` = +-1), ``U_i = H_i' V_i``, ``C = Sigma U`` and
     ``M = D^-1 + U' Sigma U`` (Woodbury) the new solution is ``x + C M^-1 V' e`` and the
     new covariance ``Sigma - C M^-1 C'``: updated in place inside the band.  The columns
-    ``C`` are chained through the in-band blocks (:func:`_chain_column`) as far as their
-    correlation exceeds ``tol``.
+    ``C`` are chained through the in-band blocks (:func:`_sweep`, both directions on two
+    threads) as far as their correlation exceeds ``tol``.
 
     Returns the correction of the solution (N, n), or None -- re-factor instead -- when
     ``M`` is singular (the re-weighted observations determined a state alone), or the
     columns would cover more epochs than the run has or need more than
     :data:`REWEIGHT_MAX_BYTES`, or their pairwise products more than four times the run's
-    epochs (then a re-factorisation is cheaper).
+    epochs (then a re-factorisation is cheaper; the chaining stops as soon as that is
+    clear).  ``diag`` and ``lower`` are untouched when it returns None.
     """
     n_ep, n = diag.shape[:2]
-    cols = []  # (epoch, u, sign, V'e)
-    for k, Hi, dWi, ei in zip(k_obs, H, dW, e):
+    k, U, sign, ve = [], [], [], []
+    for ki, Hi, dWi, ei in zip(k_obs, H, dW, e):
         lam, V = np.linalg.eigh(0.5 * (dWi + dWi.T))
         big = np.abs(lam) > 1e-12 * max(np.abs(lam).max(), 1e-300)
         for lam_j, v in zip(lam[big], V[:, big].T):
             v = v * math.sqrt(abs(lam_j))
-            cols.append((int(k), Hi.T @ v, math.copysign(1.0, lam_j), float(v @ ei)))
+            k.append(int(ki))
+            U.append(Hi.T @ v)
+            sign.append(math.copysign(1.0, lam_j))
+            ve.append(float(v @ ei))
     delta = np.zeros((n_ep, n))
-    if not cols:
+    if not k:
         return delta
+    k = np.array(k, np.int64)
+    U = np.ascontiguousarray(U, dtype=float)
     # the columns, their products and the update cost about as much per row as a
     # re-adjustment per epoch: decline when they would cover more than the run
     budget = min(n_ep, REWEIGHT_MAX_BYTES // (8 * n))
-    extents = []
-    for k, u, _, _ in cols:
-        before, after = _column_extent(diag, lower, k, np.ascontiguousarray(u), tol, budget)
-        budget -= before + after + 1
-        if budget <= 0:
-            return None
-        extents.append((before, after))
-    spans = [(k - a, k + b + 1) for (k, _, _, _), (a, b) in zip(cols, extents)]
-    if sum(max(0, min(hi_a, hi_b) - max(lo_a, lo_b))
-           for lo_a, hi_a in spans for lo_b, hi_b in spans) > 4 * n_ep:
+    order = np.argsort(k, kind="stable")
+    kernels = _reweight_kernels(n)
+    fwd, bwd = _Sweep.empty(budget, n), _Sweep.empty(budget, n)
+    counts = np.zeros(4, np.int64)
+    common = (diag, lower, k, U, float(tol))
+    limits = (budget, 4 * n_ep)
+    job = _helper().submit(kernels.sweep, *common, order, 1, *fwd, counts, 0, *limits)
+    n_bwd = kernels.sweep(*common, order[::-1].copy(), -1, *bwd, counts, 1, *limits)
+    n_fwd = job.result()
+    if n_fwd < 0 or n_bwd < 0 or counts[0] + counts[1] >= budget:
         return None
-    chained = [_chain_column(diag, lower, k, np.ascontiguousarray(u), tol, *ext)
-               for (k, u, _, _), ext in zip(cols, extents)]
-    p = len(cols)
-    M = np.diag([s for _, _, s, _ in cols])
-    for a, (k, u, _, _) in enumerate(cols):
-        for b, (lo, C) in enumerate(chained):
-            if lo <= k < lo + len(C):
-                M[a, b] += u @ C[k - lo]
+    epoch, in_fwd, in_bwd, square = _merge(fwd.epoch, fwd.end, n_fwd, bwd.epoch, bwd.end,
+                                           n_bwd)
+    if square > 4 * n_ep:
+        return None
+    rows = (fwd.rows, fwd.column, fwd.end, bwd.rows, bwd.column, bwd.end)
+    M = _woodbury_matrix(U, np.array(sign), k, epoch, in_fwd, in_bwd, *rows)
     M = 0.5 * (M + M.T)
     if not np.all(np.isfinite(M)) or np.linalg.cond(M) > 1e12:
         return None
-    G = np.linalg.inv(M)
-    z = G @ np.array([y for _, _, _, y in cols])
-    for a, (lo, C) in enumerate(chained):
-        delta[lo:lo + len(C)] += z[a] * C
-    for a in range(p):
-        lo_a, C_a = chained[a]
-        for b in range(p):
-            lo_b, C_b = chained[b]
-            t0, t1 = max(lo_a, lo_b), min(lo_a + len(C_a), lo_b + len(C_b))
-            if t0 >= t1:
-                continue
-            ca, cb = C_a[t0 - lo_a:t1 - lo_a], C_b[t0 - lo_b:t1 - lo_b]
-            diag[t0:t1] -= G[a, b] * ca[:, :, None] * cb[:, None, :]
-            lower[t0:t1 - 1] -= G[a, b] * ca[1:, :, None] * cb[:-1, None, :]
+    G = np.ascontiguousarray(np.linalg.inv(M))
+    z = G @ np.array(ve)
+    args = (diag, lower, delta, G, z, epoch, in_fwd, in_bwd, *rows)
+    size = epoch.size
+    if size < REWEIGHT_PARALLEL_EPOCHS:
+        kernels.update(*args, 0, size)
+    else:
+        job = _helper().submit(kernels.update, *args, 0, size // 2)
+        kernels.update(*args, size // 2, size)
+        job.result()
     return delta

@@ -190,18 +190,11 @@ def _reweighted_dense(diag, lower, rhs, ks, H, dW, z):
     return np.linalg.solve(A, r).reshape(rhs.shape), np.linalg.inv(A)
 
 
-@pytest.mark.parametrize("change", ["remove", "one component", "restore"])
-def test_reweighting_equals_the_re_solved_problem(change):
-    rng = np.random.default_rng(40 + len(change))
-    n_ep, n = 1000, 4
-    diag, lower, rhs = _random_system(rng, n_ep, n)
-    ks = np.array([300, 302, 700])
-    H = rng.standard_normal((3, 2, n))
-    W = np.array([np.diag([4.0, 9.0])] * 3)
-    z = rng.standard_normal((3, 2))
-    dW = {"remove": -W, "one component": W * [[-1.0, 0.0], [0.0, 0.0]], "restore": W}[change]
-    # "restore": the observations were not in the solution; the others were
-    if change != "restore":
+def _check_reweighting(diag, lower, rhs, ks, H, W, z, dW, in_solution=True):
+    """Re-weight observations ``(ks, H, W, z)`` by ``dW`` (``in_solution``: they were in
+    it with ``W``, else not at all) and compare with the dense re-solve."""
+    n_ep, n = diag.shape[:2]
+    if in_solution:
         for k, Hi, Wi, zi in zip(ks, H, W, z):
             banded.add_observation(diag, rhs, k, Hi, Wi, zi)
     x = np.linalg.solve(_dense(diag, lower), rhs.ravel()).reshape(n_ep, n)
@@ -213,6 +206,53 @@ def test_reweighting_equals_the_re_solved_problem(change):
     sd = np.sqrt(np.diagonal(cov_new)).reshape(n_ep, n)
     assert np.max(np.abs(x + delta - x_new) / sd) < 1e-7
     _assert_inband(diag, lower, cov_new, sd)
+
+
+@pytest.mark.parametrize("change", ["remove", "one component", "restore"])
+def test_reweighting_equals_the_re_solved_problem(change):
+    rng = np.random.default_rng(40 + len(change))
+    diag, lower, rhs = _random_system(rng, 1000, 4)
+    ks = np.array([300, 302, 700])
+    H = rng.standard_normal((3, 2, 4))
+    W = np.array([np.diag([4.0, 9.0])] * 3)
+    z = rng.standard_normal((3, 2))
+    dW = {"remove": -W, "one component": W * [[-1.0, 0.0], [0.0, 0.0]], "restore": W}[change]
+    # "restore": the observations were not in the solution; the others were
+    _check_reweighting(diag, lower, rhs, ks, H, W, z, dW, in_solution=change != "restore")
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_reweighting_columns_that_share_epochs_overlap_or_reach_the_ends(monkeypatch,
+                                                                         threads):
+    # the columns reach about 65 epochs either way: two observations at one epoch, one
+    # whose column starts inside theirs, and one at either end of the run
+    if threads == 2:
+        monkeypatch.setattr(banded, "REWEIGHT_PARALLEL_EPOCHS", 1)
+    rng = np.random.default_rng(12)
+    diag, lower, rhs = _random_system(rng, 600, 4)
+    ks = np.array([250, 250, 290, 0, 599])
+    H = rng.standard_normal((5, 2, 4))
+    W = np.array([np.diag([4.0, 9.0])] * 5)
+    z = rng.standard_normal((5, 2))
+    _check_reweighting(diag, lower, rhs, ks, H, W, z, W * [[-1.0, 0.0], [0.0, 0.0]])
+
+
+@pytest.mark.parametrize("components, declined", [(4, False), (6, True)])
+def test_reweighting_declines_when_the_columns_pairwise_products_exceed_four_times_the_run(
+        components, declined):
+    # columns of about 120 epochs at one epoch of a 1000-epoch run: 6 fit (about 730
+    # epochs) but their pairwise products (about 120 * 36 epochs) do not
+    rng = np.random.default_rng(40)
+    diag, lower, rhs = _random_system(rng, 1000, 4)
+    banded.inband_covariance(diag, lower, banded.factor(diag, lower))
+    before = diag.copy(), lower.copy()
+    H = rng.standard_normal((1, components, 4))
+    delta = banded.reweight(diag, lower, np.array([500]), H, 0.1 * np.eye(components)[None],
+                            np.zeros((1, components)))
+    assert (delta is None) == declined
+    if declined:
+        assert_allclose(diag, before[0], rtol=0, atol=0)
+        assert_allclose(lower, before[1], rtol=0, atol=0)
 
 
 def test_reweighting_that_leaves_a_state_undetermined_is_refused():
@@ -235,3 +275,24 @@ def test_reweighting_declines_when_the_covariance_columns_would_not_fit(monkeypa
     assert banded.reweight(diag, lower, np.array([100]), np.eye(4)[None, :2],
                            -np.eye(2)[None], np.zeros((1, 2))) is None
     assert_allclose(diag, before, rtol=0, atol=0)
+
+
+def test_a_column_sweep_stops_as_soon_as_both_directions_reach_the_budget():
+    rng = np.random.default_rng(9)
+    diag, lower, rhs = _random_system(rng, 200, 4)
+    banded.inband_covariance(diag, lower, banded.factor(diag, lower))
+    sweep = banded._reweight_kernels(4).sweep
+    rows = banded._Sweep.empty(200, 4)
+    args = (diag, lower, np.array([100]), np.eye(4)[:1].copy(), banded.REWEIGHT_CORRELATION,
+            np.array([0]), 1, *rows)
+    counts = np.zeros(4, np.int64)
+    n_epochs = sweep(*args, counts, 0, 200, 800)
+    assert 10 < n_epochs < 100 and counts[0] == n_epochs
+    # the other direction has published all but 5 rows of the budget
+    counts = np.array([0, 195, 0, 0])
+    assert sweep(*args, counts, 0, 200, 800) == -1
+    assert counts[0] == 4
+    # or pairwise products all but 5
+    counts = np.array([0, 0, 0, 795])
+    assert sweep(*args, counts, 0, 200, 800) == -1
+    assert counts[2] == 5
