@@ -655,26 +655,34 @@ REWEIGHT_PARALLEL_EPOCHS = 2000
 # The columns ``Sigma_{t,k} u`` are chained outwards from their epochs ``k``, all columns
 # of one direction in one sweep: the transition ``Sigma_{t,t-d} Sigma_{t-d,t-d}^-1`` is the
 # same for every column, so each epoch is factored once for all the columns passing it.
-# A sweep stores its rows epoch by epoch -- the rows of the columns at an epoch together,
-# with their column numbers -- which is the order the update needs.  The forward sweep
-# also stores each column's value at its own epoch.
+# The forward sweep (which also keeps each column's value at its own epoch) and the
+# backward one run on two threads and fill one buffer of rows from either end, epoch by
+# epoch -- the rows of the columns at an epoch together, with their column numbers --
+# which is the order the update needs.  The budget is shared: the sweeps decline as soon
+# as both together reach it, so the two ends never meet in a result that is used.
+# The per-epoch loops index arrays element by element: array views, or calls passing
+# many arrays, cost more there than the arithmetic.
 
 
-class _Sweep(NamedTuple):
-    """The rows of one direction's columns (capacity: the whole budget).
+class _Columns(NamedTuple):
+    """The rows of the columns of both sweeps (capacity: the budget).
 
-    ``rows[r]`` (n,) is the value at epoch ``epoch[e]`` of column ``column[r]`` for the
-    rows ``r`` from ``end[e - 1]`` (0 for the first) to ``end[e]``."""
+    The forward sweep's row ``r`` is ``rows[r]`` (n,), the backward one's
+    ``rows[capacity - 1 - r]``; ``column`` says whose.  Epoch ``epoch[e]`` of a sweep has
+    its rows ``end[e - 1]`` (0 for the first) to ``end[e]`` (forward: ``fwd_*``,
+    backward: ``bwd_*``)."""
 
     rows: np.ndarray
     column: np.ndarray
-    epoch: np.ndarray
-    end: np.ndarray
+    fwd_epoch: np.ndarray
+    fwd_end: np.ndarray
+    bwd_epoch: np.ndarray
+    bwd_end: np.ndarray
 
     @classmethod
-    def empty(cls, capacity: int, n: int) -> _Sweep:
+    def empty(cls, capacity: int, n: int) -> _Columns:
         return cls(np.empty((capacity, n)), np.empty(capacity, np.int64),
-                   np.empty(capacity, np.int64), np.empty(capacity, np.int64))
+                   *(np.empty(capacity, np.int64) for _ in range(4)))
 
 
 @numba.njit(cache=True, fastmath=FAST)
@@ -682,19 +690,20 @@ def _sweep(diag, lower, k, U, tol, order, d, rows, column, epoch, end, counts, m
            max_square, n):
     """Chain the columns ``Sigma_{t,k_c} U[c]`` in direction ``d`` while some state's
     correlation with ``U[c]' x_{k_c}`` is at least ``tol`` (the first row below it is
-    kept); ``order`` lists the columns by epoch in that direction.  The rows go into
-    ``rows`` etc. (:class:`_Sweep`); returns how many epochs, or -1 to decline.
+    kept); ``order`` lists the columns by epoch in that direction.  Row ``r`` goes into
+    ``rows[r]`` forwards, ``rows[budget - 1 - r]`` backwards, the epochs into ``epoch``
+    and ``end`` (:class:`_Columns`); returns how many epochs, or -1 to decline.
 
-    ``counts[me]`` and ``counts[2 + me]`` publish this sweep's rows and the sum of the
-    squared number of columns per epoch (pairwise products); ``counts[1 - me]`` and
-    ``counts[3 - me]`` are those of the other direction's sweep, running at the same time
-    (read as they grow, they only make the decline come sooner): it declines when the
-    rows reach ``budget`` or the products exceed ``max_square``."""
+    ``counts[me]`` and ``counts[2 + me]`` publish this sweep's rows and its sum of the
+    squared number of columns per epoch (their pairwise products); ``counts[1 - me]`` and
+    ``counts[3 - me]`` are the other sweep's, running at the same time (read as they grow,
+    they can only bring the decline sooner): it declines when the rows reach ``budget``
+    or the products exceed ``max_square``."""
     n_ep = diag.shape[0]
     p = k.size
     active = np.empty(p, np.int64)
+    # the active columns' values at s
     cur = np.empty((p, n))
-    nxt = np.empty((p, n))
     threshold = np.empty(p)
     A = np.empty((n, n))
     y = np.empty(n)
@@ -710,15 +719,13 @@ def _sweep(diag, lower, k, U, tol, order, d, rows, column, epoch, end, counts, m
         first_new = n_active
         while j < p and k[order[j]] == s:
             c = order[j]
-            u = U[c]
-            v = cur[n_active]
             uc = 0.0
             for i in range(n):
                 t = 0.0
                 for m in range(n):
-                    t += diag[s, i, m] * u[m]
-                v[i] = t
-                uc += u[i] * t
+                    t += diag[s, i, m] * U[c, m]
+                cur[n_active, i] = t
+                uc += U[c, i] * t
             threshold[c] = tol * tol * max(uc, 1e-300)
             active[n_active] = c
             n_active += 1
@@ -730,8 +737,10 @@ def _sweep(diag, lower, k, U, tol, order, d, rows, column, epoch, end, counts, m
                     or square + counts[3 - me] > max_square):
                 return -1
             for a in range(n_new):
-                rows[n_rows + a] = cur[a]
-                column[n_rows + a] = active[a]
+                r = n_rows + a if d > 0 else budget - 1 - n_rows - a
+                for i in range(n):
+                    rows[r, i] = cur[a, i]
+                column[r] = active[a]
             n_rows += n_new
             epoch[n_epochs] = s
             end[n_epochs] = n_rows
@@ -757,7 +766,9 @@ def _sweep(diag, lower, k, U, tol, order, d, rows, column, epoch, end, counts, m
         n_active = kept
         nb = s + d
         if n_active and 0 <= nb < n_ep:
-            for i in range(n):
+            # read in the sweep's direction (the hardware prefetches the next block)
+            for r in range(n):
+                i = r if d > 0 else n - 1 - r
                 for m in range(i + 1):
                     A[i, m] = diag[s, i, m]
             if not _cholesky(A, n):
@@ -769,178 +780,159 @@ def _sweep(diag, lower, k, U, tol, order, d, rows, column, epoch, end, counts, m
                 return n_epochs
             s = k[order[j]]
             continue
-        # Sigma_{nb,s} = lower[s] forwards, lower[nb]' backwards
-        B = lower[s] if d > 0 else lower[nb]
+        # Sigma_{nb,s} Sigma_ss^-1 with Sigma_{nb,s} = lower[s] forwards, lower[nb]'
+        # backwards
         for a in range(n_active):
             for i in range(n):
                 y[i] = cur[a, i]
             _lower_solve(A, y, n)
             _upper_solve(A, y, n)
-            w = nxt[a]
             if d > 0:
                 for i in range(n):
                     t = 0.0
                     for m in range(n):
-                        t += B[i, m] * y[m]
-                    w[i] = t
+                        t += lower[s, i, m] * y[m]
+                    cur[a, i] = t
             else:
                 for i in range(n):
-                    w[i] = 0.0
-                for m in range(n):
+                    cur[a, i] = 0.0
+                for r in range(n):
+                    m = n - 1 - r
                     ym = y[m]
                     for i in range(n):
-                        w[i] += B[m, i] * ym
-        cur, nxt = nxt, cur
+                        cur[a, i] += lower[nb, m, i] * ym
         s = nb
 
 
 @numba.njit(cache=True)
-def _merge(fwd_epoch, fwd_end, n_fwd, bwd_epoch, bwd_end, n_bwd):
-    """The epochs of both sweeps in increasing order, each with its record in the forward
-    sweep and in the backward one (-1 if none): ``(epoch, fwd, bwd)``, and the sum of the
-    squared number of columns per epoch (the columns' pairwise products)."""
+def _merge(fwd_epoch, fwd_end, n_fwd, bwd_epoch, bwd_end, n_bwd, capacity):
+    """The epochs of both sweeps in increasing order with the rows of each in the buffer
+    (:class:`_Columns`): ``epoch`` (m,) and ``span`` (m, 4) -- the forward sweep's rows
+    ``span[e, 0]`` to ``span[e, 1]``, the backward one's ``span[e, 2]`` to ``span[e, 3]``
+    -- and the sum of the squared number of columns per epoch (the columns' pairwise
+    products)."""
     size = n_fwd + n_bwd
     epoch = np.empty(size, np.int64)
-    fwd = np.empty(size, np.int64)
-    bwd = np.empty(size, np.int64)
+    span = np.zeros((size, 4), np.int64)
     square = 0
     i, j, m = 0, n_bwd - 1, 0
+    never = np.iinfo(np.int64).max
     while i < n_fwd or j >= 0:
-        tf = fwd_epoch[i] if i < n_fwd else np.iinfo(np.int64).max
-        tb = bwd_epoch[j] if j >= 0 else np.iinfo(np.int64).max
+        tf = fwd_epoch[i] if i < n_fwd else never
+        tb = bwd_epoch[j] if j >= 0 else never
         t = min(tf, tb)
-        count = 0
         epoch[m] = t
-        fwd[m] = -1
-        bwd[m] = -1
         if tf == t:
-            fwd[m] = i
-            count += fwd_end[i] - (fwd_end[i - 1] if i > 0 else 0)
+            span[m, 0] = fwd_end[i - 1] if i > 0 else 0
+            span[m, 1] = fwd_end[i]
             i += 1
         if tb == t:
-            bwd[m] = j
-            count += bwd_end[j] - (bwd_end[j - 1] if j > 0 else 0)
+            span[m, 2] = capacity - bwd_end[j]
+            span[m, 3] = capacity - (bwd_end[j - 1] if j > 0 else 0)
             j -= 1
+        count = span[m, 1] - span[m, 0] + span[m, 3] - span[m, 2]
         square += count * count
         m += 1
-    return epoch[:m], fwd[:m], bwd[:m], square
-
-
-@numba.njit(cache=True, inline="always")
-def _gather(e, fwd, bwd, fwd_rows, fwd_column, fwd_end, bwd_rows, bwd_column, bwd_end,
-            ids, C):
-    """The columns at merged epoch ``e`` (:func:`_merge`): their numbers into ``ids``,
-    their rows into ``C``; returns how many."""
-    count = 0
-    for rec, rows, column, end in ((fwd[e], fwd_rows, fwd_column, fwd_end),
-                                   (bwd[e], bwd_rows, bwd_column, bwd_end)):
-        if rec >= 0:
-            for r in range(end[rec - 1] if rec > 0 else 0, end[rec]):
-                ids[count] = column[r]
-                C[count] = rows[r]
-                count += 1
-    return count
+    return epoch[:m], span[:m], square
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _woodbury_matrix(U, sign, k, epoch, fwd, bwd, fwd_rows, fwd_column, fwd_end, bwd_rows,
-                     bwd_column, bwd_end):
+def _woodbury_matrix(U, sign, k, epoch, span, rows, column):
     """``M = D^-1 + U' Sigma U`` from the columns at each column's own epoch."""
     p, n = U.shape
     M = np.zeros((p, p))
-    ids = np.empty(p, np.int64)
-    C = np.empty((p, n))
     for a in range(p):
         M[a, a] = sign[a]
         e = np.searchsorted(epoch, k[a])
-        count = _gather(e, fwd, bwd, fwd_rows, fwd_column, fwd_end, bwd_rows, bwd_column,
-                        bwd_end, ids, C)
-        for b in range(count):
-            t = 0.0
-            for i in range(n):
-                t += U[a, i] * C[b, i]
-            M[a, ids[b]] += t
+        for part in range(2):
+            for r in range(span[e, 2 * part], span[e, 2 * part + 1]):
+                t = 0.0
+                for i in range(n):
+                    t += U[a, i] * rows[r, i]
+                M[a, column[r]] += t
     return M
 
 
-@numba.njit(cache=True, fastmath=FAST, nogil=True)
-def _update(diag, lower, delta, G, z, epoch, fwd, bwd, fwd_rows, fwd_column, fwd_end,
-            bwd_rows, bwd_column, bwd_end, first, last, n):
+@numba.njit(cache=True, fastmath=FAST)
+def _update(diag, lower, delta, G, z, epoch, span, rows, column, first, last, n):
     """For the merged epochs ``first .. last - 1`` (:func:`_merge`), with ``C_t`` the
     columns at ``t``: ``delta[t] += C_t z``, ``diag[t] -= C_t G C_t'`` and
     ``lower[t] -= C_{t+1} G C_t'`` over the columns at both ``t`` and ``t + 1``."""
     p = G.shape[0]
-    ids = np.empty(p, np.int64)
-    C = np.empty((p, n))
-    next_ids = np.empty(p, np.int64)
-    C_next = np.empty((p, n))
+    size = epoch.size
+    # the rows (and column numbers) at merged epoch e in slot q, at e + 1 in slot 1 - q
+    at = np.empty((2, p), np.int64)
+    ids = np.empty((2, p), np.int64)
+    count = np.zeros(2, np.int64)
     V = np.empty((p, n))
-    # position of a column in ``C_next`` (-1: not there)
+    # the place of a column at e + 1 (-1: not there), and of those at e
     where = np.full(p, -1, np.int64)
     pair = np.empty(p, np.int64)
-    gathered = False
-    count = 0
-    for e in range(first, last):
+    q = 1
+    for e in range(first - 1, last):
+        q = 1 - q
+        if e + 1 < size:
+            c = 0
+            for part in range(2):
+                for r in range(span[e + 1, 2 * part], span[e + 1, 2 * part + 1]):
+                    at[1 - q, c] = r
+                    ids[1 - q, c] = column[r]
+                    c += 1
+            count[1 - q] = c
+        if e < first:
+            continue
         t = epoch[e]
-        if not gathered:
-            count = _gather(e, fwd, bwd, fwd_rows, fwd_column, fwd_end, bwd_rows,
-                            bwd_column, bwd_end, ids, C)
+        n_at = count[q]
         # V = G C_t' (rows: the columns)
-        for a in range(count):
+        for a in range(n_at):
             for i in range(n):
                 V[a, i] = 0.0
-            for b in range(count):
-                g = G[ids[a], ids[b]]
+            for b in range(n_at):
+                g = G[ids[q, a], ids[q, b]]
+                rb = at[q, b]
                 for i in range(n):
-                    V[a, i] += g * C[b, i]
-        D = diag[t]
-        x = delta[t]
-        for a in range(count):
-            za = z[ids[a]]
+                    V[a, i] += g * rows[rb, i]
+        for a in range(n_at):
+            za = z[ids[q, a]]
+            ra = at[q, a]
             for i in range(n):
-                x[i] += za * C[a, i]
-                ci = C[a, i]
+                ci = rows[ra, i]
+                delta[t, i] += za * ci
                 for j in range(n):
-                    D[i, j] -= ci * V[a, j]
-        gathered = e + 1 < epoch.size and epoch[e + 1] == t + 1
-        if not gathered:
+                    diag[t, i, j] -= ci * V[a, j]
+        if not (e + 1 < size and epoch[e + 1] == t + 1):
             continue
-        count_next = _gather(e + 1, fwd, bwd, fwd_rows, fwd_column, fwd_end, bwd_rows,
-                             bwd_column, bwd_end, next_ids, C_next)
-        for b in range(count_next):
-            where[next_ids[b]] = b
-        # the columns at both epochs: pair[a] their place in C_next
+        n_next = count[1 - q]
+        for b in range(n_next):
+            where[ids[1 - q, b]] = b
         both = 0
-        for a in range(count):
-            pair[a] = where[ids[a]]
+        for a in range(n_at):
+            pair[a] = where[ids[q, a]]
             if pair[a] >= 0:
                 both += 1
-        if both < count:
-            # V over those columns only
-            for a in range(count):
+        if both < n_at:
+            # V over the columns at both epochs only
+            for a in range(n_at):
                 for i in range(n):
                     V[a, i] = 0.0
                 if pair[a] < 0:
                     continue
-                for b in range(count):
+                for b in range(n_at):
                     if pair[b] >= 0:
-                        g = G[ids[a], ids[b]]
+                        g = G[ids[q, a], ids[q, b]]
+                        rb = at[q, b]
                         for i in range(n):
-                            V[a, i] += g * C[b, i]
-        L = lower[t]
-        for a in range(count):
+                            V[a, i] += g * rows[rb, i]
+        for a in range(n_at):
             if pair[a] < 0:
                 continue
-            cn = C_next[pair[a]]
+            rn = at[1 - q, pair[a]]
             for i in range(n):
-                ci = cn[i]
+                ci = rows[rn, i]
                 for j in range(n):
-                    L[i, j] -= ci * V[a, j]
-        for b in range(count_next):
-            where[next_ids[b]] = -1
-        count = count_next
-        ids, next_ids = next_ids, ids
-        C, C_next = C_next, C
+                    lower[t, i, j] -= ci * V[a, j]
+        for b in range(n_next):
+            where[ids[1 - q, b]] = -1
 
 
 class _ReweightKernels(NamedTuple):
@@ -959,10 +951,8 @@ def _reweight_kernels(n: int) -> _ReweightKernels:
                       budget, max_square, n)
 
     @numba.njit(cache=True, nogil=True)
-    def update(diag, lower, delta, G, z, epoch, fwd, bwd, fwd_rows, fwd_column, fwd_end,
-               bwd_rows, bwd_column, bwd_end, first, last):
-        _update(diag, lower, delta, G, z, epoch, fwd, bwd, fwd_rows, fwd_column, fwd_end,
-                bwd_rows, bwd_column, bwd_end, first, last, n)
+    def update(diag, lower, delta, G, z, epoch, span, rows, column, first, last):
+        _update(diag, lower, delta, G, z, epoch, span, rows, column, first, last, n)
 
     return _ReweightKernels(sweep, update)
 
@@ -1008,27 +998,28 @@ def reweight(diag, lower, k_obs, H, dW, e, tol: float = REWEIGHT_CORRELATION):
     budget = min(n_ep, REWEIGHT_MAX_BYTES // (8 * n))
     order = np.argsort(k, kind="stable")
     kernels = _reweight_kernels(n)
-    fwd, bwd = _Sweep.empty(budget, n), _Sweep.empty(budget, n)
+    cols = _Columns.empty(budget, n)
     counts = np.zeros(4, np.int64)
     common = (diag, lower, k, U, float(tol))
     limits = (budget, 4 * n_ep)
-    job = _helper().submit(kernels.sweep, *common, order, 1, *fwd, counts, 0, *limits)
-    n_bwd = kernels.sweep(*common, order[::-1].copy(), -1, *bwd, counts, 1, *limits)
+    job = _helper().submit(kernels.sweep, *common, order, 1, cols.rows, cols.column,
+                           cols.fwd_epoch, cols.fwd_end, counts, 0, *limits)
+    n_bwd = kernels.sweep(*common, order[::-1].copy(), -1, cols.rows, cols.column,
+                          cols.bwd_epoch, cols.bwd_end, counts, 1, *limits)
     n_fwd = job.result()
     if n_fwd < 0 or n_bwd < 0 or counts[0] + counts[1] >= budget:
         return None
-    epoch, in_fwd, in_bwd, square = _merge(fwd.epoch, fwd.end, n_fwd, bwd.epoch, bwd.end,
-                                           n_bwd)
+    epoch, span, square = _merge(cols.fwd_epoch, cols.fwd_end, n_fwd, cols.bwd_epoch,
+                                 cols.bwd_end, n_bwd, budget)
     if square > 4 * n_ep:
         return None
-    rows = (fwd.rows, fwd.column, fwd.end, bwd.rows, bwd.column, bwd.end)
-    M = _woodbury_matrix(U, np.array(sign), k, epoch, in_fwd, in_bwd, *rows)
+    M = _woodbury_matrix(U, np.array(sign), k, epoch, span, cols.rows, cols.column)
     M = 0.5 * (M + M.T)
     if not np.all(np.isfinite(M)) or np.linalg.cond(M) > 1e12:
         return None
     G = np.ascontiguousarray(np.linalg.inv(M))
     z = G @ np.array(ve)
-    args = (diag, lower, delta, G, z, epoch, in_fwd, in_bwd, *rows)
+    args = (diag, lower, delta, G, z, epoch, span, cols.rows, cols.column)
     size = epoch.size
     if size < REWEIGHT_PARALLEL_EPOCHS:
         kernels.update(*args, 0, size)

@@ -282,9 +282,9 @@ def test_a_column_sweep_stops_as_soon_as_both_directions_reach_the_budget():
     diag, lower, rhs = _random_system(rng, 200, 4)
     banded.inband_covariance(diag, lower, banded.factor(diag, lower))
     sweep = banded._reweight_kernels(4).sweep
-    rows = banded._Sweep.empty(200, 4)
+    cols = banded._Columns.empty(200, 4)
     args = (diag, lower, np.array([100]), np.eye(4)[:1].copy(), banded.REWEIGHT_CORRELATION,
-            np.array([0]), 1, *rows)
+            np.array([0]), 1, cols.rows, cols.column, cols.fwd_epoch, cols.fwd_end)
     counts = np.zeros(4, np.int64)
     n_epochs = sweep(*args, counts, 0, 200, 800)
     assert 10 < n_epochs < 100 and counts[0] == n_epochs
