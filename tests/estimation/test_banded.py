@@ -237,18 +237,24 @@ def test_reweighting_columns_that_share_epochs_overlap_or_reach_the_ends(monkeyp
     _check_reweighting(diag, lower, rhs, ks, H, W, z, W * [[-1.0, 0.0], [0.0, 0.0]])
 
 
-@pytest.mark.parametrize("components, declined", [(4, False), (6, True)])
+@pytest.mark.parametrize("n_ep, ks, components, declined", [
+    (1000, [500], 4, False),
+    (1000, [500], 6, True),
+    (1200, [570, 630], 4, True),
+])
 def test_reweighting_declines_when_the_columns_pairwise_products_exceed_four_times_the_run(
-        components, declined):
-    # columns of about 120 epochs at one epoch of a 1000-epoch run: 6 fit (about 730
-    # epochs) but their pairwise products (about 120 * 36 epochs) do not
+        n_ep, ks, components, declined):
+    # columns of about 120 epochs: 6 at one epoch of a 1000-epoch run fit (about 730
+    # epochs) but their pairwise products (about 120 * 36 epochs) do not; 4 and 4, 60
+    # epochs apart, where the first ones' forward halves overlap the others' backward
+    # halves (seen only when both sweeps are done)
     rng = np.random.default_rng(40)
-    diag, lower, rhs = _random_system(rng, 1000, 4)
+    diag, lower, rhs = _random_system(rng, n_ep, 4)
     banded.inband_covariance(diag, lower, banded.factor(diag, lower))
     before = diag.copy(), lower.copy()
-    H = rng.standard_normal((1, components, 4))
-    delta = banded.reweight(diag, lower, np.array([500]), H, 0.1 * np.eye(components)[None],
-                            np.zeros((1, components)))
+    H = rng.standard_normal((len(ks), components, 4))
+    dW = 0.1 * np.array([np.eye(components)] * len(ks))
+    delta = banded.reweight(diag, lower, np.array(ks), H, dW, np.zeros((len(ks), components)))
     assert (delta is None) == declined
     if declined:
         assert_allclose(diag, before[0], rtol=0, atol=0)
