@@ -649,67 +649,312 @@ REWEIGHT_CORRELATION = 1e-9
 #: Memory for the covariance columns of one re-weighting, beyond which :func:`reweight`
 #: declines (a run where the correlations do not decay: re-factoring is cheaper).
 REWEIGHT_MAX_BYTES = 256 * 2 ** 20
+#: Epochs covered by the columns below which the update runs on one thread.
+REWEIGHT_PARALLEL_EPOCHS = 2000
+
+# The columns ``Sigma_{t,k} u`` are chained outwards from their epochs ``k``, all columns
+# of one direction in one sweep: the transition ``Sigma_{t,t-d} Sigma_{t-d,t-d}^-1`` is the
+# same for every column, so each epoch is factored once for all the columns passing it.
+# The forward sweep (which also keeps each column's value at its own epoch) and the
+# backward one run on two threads and fill one buffer of rows from either end, epoch by
+# epoch -- the rows of the columns at an epoch together, with their column numbers --
+# which is the order the update needs.  The budget is shared: the sweeps decline as soon
+# as both together reach it, so the two ends never meet in a result that is used.
+# The per-epoch loops index arrays element by element: array views, or calls passing
+# many arrays, cost more there than the arithmetic.
+
+
+class _Columns(NamedTuple):
+    """The rows of the columns of both sweeps (capacity: the budget).
+
+    The forward sweep's row ``r`` is ``rows[r]`` (n,), the backward one's
+    ``rows[capacity - 1 - r]``; ``column`` says whose.  Epoch ``epoch[e]`` of a sweep has
+    its rows ``end[e - 1]`` (0 for the first) to ``end[e]`` (forward: ``fwd_*``,
+    backward: ``bwd_*``)."""
+
+    rows: np.ndarray
+    column: np.ndarray
+    fwd_epoch: np.ndarray
+    fwd_end: np.ndarray
+    bwd_epoch: np.ndarray
+    bwd_end: np.ndarray
+
+    @classmethod
+    def empty(cls, capacity: int, n: int) -> _Columns:
+        return cls(np.empty((capacity, n)), np.empty(capacity, np.int64),
+                   *(np.empty(capacity, np.int64) for _ in range(4)))
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _sweep(diag, lower, k, U, tol, order, d, rows, column, epoch, end, counts, me, budget,
+           max_square, n):
+    """Chain the columns ``Sigma_{t,k_c} U[c]`` in direction ``d`` while some state's
+    correlation with ``U[c]' x_{k_c}`` is at least ``tol`` (the first row below it is
+    kept); ``order`` lists the columns by epoch in that direction.  Row ``r`` goes into
+    ``rows[r]`` forwards, ``rows[budget - 1 - r]`` backwards, the epochs into ``epoch``
+    and ``end`` (:class:`_Columns`); returns how many epochs, or -1 to decline.
+
+    ``counts[me]`` and ``counts[2 + me]`` publish this sweep's rows and its sum of the
+    squared number of columns per epoch (their pairwise products); ``counts[1 - me]`` and
+    ``counts[3 - me]`` are the other sweep's, running at the same time (read as they grow,
+    they can only bring the decline sooner): it declines when the rows reach ``budget``
+    or the products exceed ``max_square``."""
+    n_ep = diag.shape[0]
+    p = k.size
+    active = np.empty(p, np.int64)
+    # the active columns' values at s
+    cur = np.empty((p, n))
+    threshold = np.empty(p)
+    A = np.empty((n, n))
+    y = np.empty(n)
+    n_active = 0
+    n_epochs = 0
+    n_rows = 0
+    square = 0
+    j = 0
+    s = k[order[0]]
+    while True:
+        # the columns starting here: their own epoch's value, and their threshold
+        # c_i^2 >= tol^2 (u' Sigma_kk u) Sigma_ii for the correlation
+        first_new = n_active
+        while j < p and k[order[j]] == s:
+            c = order[j]
+            uc = 0.0
+            for i in range(n):
+                t = 0.0
+                for m in range(n):
+                    t += diag[s, i, m] * U[c, m]
+                cur[n_active, i] = t
+                uc += U[c, i] * t
+            threshold[c] = tol * tol * max(uc, 1e-300)
+            active[n_active] = c
+            n_active += 1
+            j += 1
+        n_new = n_active if d > 0 else first_new
+        if n_new:
+            square += n_new * n_new
+            if (n_rows + n_new + counts[1 - me] >= budget
+                    or square + counts[3 - me] > max_square):
+                return -1
+            for a in range(n_new):
+                r = n_rows + a if d > 0 else budget - 1 - n_rows - a
+                for i in range(n):
+                    rows[r, i] = cur[a, i]
+                column[r] = active[a]
+            n_rows += n_new
+            epoch[n_epochs] = s
+            end[n_epochs] = n_rows
+            n_epochs += 1
+            counts[me] = n_rows
+            counts[2 + me] = square
+        # the chained columns that have decayed end here
+        kept = 0
+        for a in range(n_active):
+            c = active[a]
+            alive = a >= first_new
+            if not alive:
+                for i in range(n):
+                    if cur[a, i] * cur[a, i] >= threshold[c] * max(diag[s, i, i], 1e-300):
+                        alive = True
+                        break
+            if alive:
+                if kept != a:
+                    active[kept] = c
+                    for i in range(n):
+                        cur[kept, i] = cur[a, i]
+                kept += 1
+        n_active = kept
+        nb = s + d
+        if n_active and 0 <= nb < n_ep:
+            # read in the sweep's direction (the hardware prefetches the next block)
+            for r in range(n):
+                i = r if d > 0 else n - 1 - r
+                for m in range(i + 1):
+                    A[i, m] = diag[s, i, m]
+            if not _cholesky(A, n):
+                n_active = 0
+        else:
+            n_active = 0
+        if n_active == 0:
+            if j == p:
+                return n_epochs
+            s = k[order[j]]
+            continue
+        # Sigma_{nb,s} Sigma_ss^-1 with Sigma_{nb,s} = lower[s] forwards, lower[nb]'
+        # backwards
+        for a in range(n_active):
+            for i in range(n):
+                y[i] = cur[a, i]
+            _lower_solve(A, y, n)
+            _upper_solve(A, y, n)
+            if d > 0:
+                for i in range(n):
+                    t = 0.0
+                    for m in range(n):
+                        t += lower[s, i, m] * y[m]
+                    cur[a, i] = t
+            else:
+                for i in range(n):
+                    cur[a, i] = 0.0
+                for r in range(n):
+                    m = n - 1 - r
+                    ym = y[m]
+                    for i in range(n):
+                        cur[a, i] += lower[nb, m, i] * ym
+        s = nb
 
 
 @numba.njit(cache=True)
-def _chain(diag, lower, k, u, tol, d, out, max_count):
-    """``Sigma_{t,k} u`` for ``t = k + d, k + 2d, ...`` into ``out`` rows (only counted
-    when ``out`` has none) while some state's correlation with ``u' x_k`` is at least
-    ``tol``; returns the count.  The solution of a block-tridiagonal problem is a
-    Gauss-Markov chain: ``Sigma_{t,k} = Sigma_{t,t-d} Sigma_{t-d,t-d}^-1 Sigma_{t-d,k}``."""
-    n_ep, n = diag.shape[0], diag.shape[1]
-    c = diag[k] @ u
-    s_u = math.sqrt(max(u @ c, 1e-300))
-    G = np.empty((n, n))
-    y = np.empty((n, 1))
-    count = 0
-    t = k + d
-    while 0 <= t < n_ep:
-        if not chol_lower(diag[t - d], G):
-            break
-        y[:, 0] = c
-        chol_solve(G, y)
-        c = np.zeros(n)
-        for i in range(n):
-            for j in range(n):
-                # Sigma_{t,t-1} = lower[t-1] forwards, Sigma_{t,t+1} = lower[t]' backwards
-                c[i] += (lower[t - 1, i, j] if d > 0 else lower[t, j, i]) * y[j, 0]
-        if out.shape[0]:
-            out[count] = c
-        count += 1
-        if _max_correlation(diag[t], c, s_u) < tol or count >= max_count:
-            break
-        t += d
-    return count
+def _merge(fwd_epoch, fwd_end, n_fwd, bwd_epoch, bwd_end, n_bwd, capacity):
+    """The epochs of both sweeps in increasing order with the rows of each in the buffer
+    (:class:`_Columns`): ``epoch`` (m,) and ``span`` (m, 4) -- the forward sweep's rows
+    ``span[e, 0]`` to ``span[e, 1]``, the backward one's ``span[e, 2]`` to ``span[e, 3]``
+    -- and the sum of the squared number of columns per epoch (the columns' pairwise
+    products)."""
+    size = n_fwd + n_bwd
+    epoch = np.empty(size, np.int64)
+    span = np.zeros((size, 4), np.int64)
+    square = 0
+    i, j, m = 0, n_bwd - 1, 0
+    never = np.iinfo(np.int64).max
+    while i < n_fwd or j >= 0:
+        tf = fwd_epoch[i] if i < n_fwd else never
+        tb = bwd_epoch[j] if j >= 0 else never
+        t = min(tf, tb)
+        epoch[m] = t
+        if tf == t:
+            span[m, 0] = fwd_end[i - 1] if i > 0 else 0
+            span[m, 1] = fwd_end[i]
+            i += 1
+        if tb == t:
+            span[m, 2] = capacity - bwd_end[j]
+            span[m, 3] = capacity - (bwd_end[j - 1] if j > 0 else 0)
+            j -= 1
+        count = span[m, 1] - span[m, 0] + span[m, 3] - span[m, 2]
+        square += count * count
+        m += 1
+    return epoch[:m], span[:m], square
 
 
-def _column_extent(diag, lower, k, u, tol, max_count):
-    """Epochs before and after ``k`` where the column ``Sigma_{t,k} u`` matters (at most
-    ``max_count`` each)."""
-    none = np.empty((0, diag.shape[1]))
-    return (_chain(diag, lower, k, u, tol, -1, none, max_count),
-            _chain(diag, lower, k, u, tol, 1, none, max_count))
+@numba.njit(cache=True, fastmath=FAST)
+def _woodbury_matrix(U, sign, k, epoch, span, rows, column):
+    """``M = D^-1 + U' Sigma U`` from the columns at each column's own epoch."""
+    p, n = U.shape
+    M = np.zeros((p, p))
+    for a in range(p):
+        M[a, a] = sign[a]
+        e = np.searchsorted(epoch, k[a])
+        for part in range(2):
+            for r in range(span[e, 2 * part], span[e, 2 * part + 1]):
+                t = 0.0
+                for i in range(n):
+                    t += U[a, i] * rows[r, i]
+                M[a, column[r]] += t
+    return M
 
 
-def _chain_column(diag, lower, k, u, tol, n_before, n_after):
-    """The column ``Sigma_{t,k} u`` for ``t`` in the window ``lo .. lo + len - 1`` where it
-    matters (:func:`_chain`, :func:`_column_extent`): returns ``lo`` and the rows."""
-    n = diag.shape[1]
-    out = np.empty((n_before + 1 + n_after, n))
-    before = np.empty((n_before, n))
-    _chain(diag, lower, k, u, tol, -1, before, n_before)
-    out[:n_before] = before[::-1]
-    out[n_before] = diag[k] @ u
-    _chain(diag, lower, k, u, tol, 1, out[n_before + 1:], n_after)
-    return k - n_before, out
+@numba.njit(cache=True, fastmath=FAST)
+def _update(diag, lower, delta, G, z, epoch, span, rows, column, first, last, n):
+    """For the merged epochs ``first .. last - 1`` (:func:`_merge`), with ``C_t`` the
+    columns at ``t``: ``delta[t] += C_t z``, ``diag[t] -= C_t G C_t'`` and
+    ``lower[t] -= C_{t+1} G C_t'`` over the columns at both ``t`` and ``t + 1``."""
+    p = G.shape[0]
+    size = epoch.size
+    # the rows (and column numbers) at merged epoch e in slot q, at e + 1 in slot 1 - q
+    at = np.empty((2, p), np.int64)
+    ids = np.empty((2, p), np.int64)
+    count = np.zeros(2, np.int64)
+    V = np.empty((p, n))
+    # the place of a column at e + 1 (-1: not there), and of those at e
+    where = np.full(p, -1, np.int64)
+    pair = np.empty(p, np.int64)
+    q = 1
+    for e in range(first - 1, last):
+        q = 1 - q
+        if e + 1 < size:
+            c = 0
+            for part in range(2):
+                for r in range(span[e + 1, 2 * part], span[e + 1, 2 * part + 1]):
+                    at[1 - q, c] = r
+                    ids[1 - q, c] = column[r]
+                    c += 1
+            count[1 - q] = c
+        if e < first:
+            continue
+        t = epoch[e]
+        n_at = count[q]
+        # V = G C_t' (rows: the columns)
+        for a in range(n_at):
+            for i in range(n):
+                V[a, i] = 0.0
+            for b in range(n_at):
+                g = G[ids[q, a], ids[q, b]]
+                rb = at[q, b]
+                for i in range(n):
+                    V[a, i] += g * rows[rb, i]
+        for a in range(n_at):
+            za = z[ids[q, a]]
+            ra = at[q, a]
+            for i in range(n):
+                ci = rows[ra, i]
+                delta[t, i] += za * ci
+                for j in range(n):
+                    diag[t, i, j] -= ci * V[a, j]
+        if not (e + 1 < size and epoch[e + 1] == t + 1):
+            continue
+        n_next = count[1 - q]
+        for b in range(n_next):
+            where[ids[1 - q, b]] = b
+        both = 0
+        for a in range(n_at):
+            pair[a] = where[ids[q, a]]
+            if pair[a] >= 0:
+                both += 1
+        if both < n_at:
+            # V over the columns at both epochs only
+            for a in range(n_at):
+                for i in range(n):
+                    V[a, i] = 0.0
+                if pair[a] < 0:
+                    continue
+                for b in range(n_at):
+                    if pair[b] >= 0:
+                        g = G[ids[q, a], ids[q, b]]
+                        rb = at[q, b]
+                        for i in range(n):
+                            V[a, i] += g * rows[rb, i]
+        for a in range(n_at):
+            if pair[a] < 0:
+                continue
+            rn = at[1 - q, pair[a]]
+            for i in range(n):
+                ci = rows[rn, i]
+                for j in range(n):
+                    lower[t, i, j] -= ci * V[a, j]
+        for b in range(n_next):
+            where[ids[1 - q, b]] = -1
 
 
-@numba.njit(cache=True)
-def _max_correlation(S, c, s_u):
-    worst = 0.0
-    for i in range(c.size):
-        worst = max(worst, abs(c[i]) / (math.sqrt(max(S[i, i], 1e-300)) * s_u))
-    return worst
+class _ReweightKernels(NamedTuple):
+    sweep: Callable
+    update: Callable
+
+
+@functools.cache
+def _reweight_kernels(n: int) -> _ReweightKernels:
+    """:func:`_sweep` and :func:`_update` for block size ``n`` (as :func:`_kernels`)."""
+
+    @numba.njit(cache=True, nogil=True)
+    def sweep(diag, lower, k, U, tol, order, d, rows, column, epoch, end, counts, me,
+              budget, max_square):
+        return _sweep(diag, lower, k, U, tol, order, d, rows, column, epoch, end, counts, me,
+                      budget, max_square, n)
+
+    @numba.njit(cache=True, nogil=True)
+    def update(diag, lower, delta, G, z, epoch, span, rows, column, first, last):
+        _update(diag, lower, delta, G, z, epoch, span, rows, column, first, last, n)
+
+    return _ReweightKernels(sweep, update)
 
 
 def reweight(diag, lower, k_obs, H, dW, e, tol: float = REWEIGHT_CORRELATION):
@@ -722,63 +967,64 @@ def reweight(diag, lower, k_obs, H, dW, e, tol: float = REWEIGHT_CORRELATION):
     ``dW_i = V_i D_i V_i'`` (``D`` = +-1), ``U_i = H_i' V_i``, ``C = Sigma U`` and
     ``M = D^-1 + U' Sigma U`` (Woodbury) the new solution is ``x + C M^-1 V' e`` and the
     new covariance ``Sigma - C M^-1 C'``: updated in place inside the band.  The columns
-    ``C`` are chained through the in-band blocks (:func:`_chain_column`) as far as their
-    correlation exceeds ``tol``.
+    ``C`` are chained through the in-band blocks (:func:`_sweep`, both directions on two
+    threads) as far as their correlation exceeds ``tol``.
 
     Returns the correction of the solution (N, n), or None -- re-factor instead -- when
     ``M`` is singular (the re-weighted observations determined a state alone), or the
     columns would cover more epochs than the run has or need more than
     :data:`REWEIGHT_MAX_BYTES`, or their pairwise products more than four times the run's
-    epochs (then a re-factorisation is cheaper).
+    epochs (then a re-factorisation is cheaper; the chaining stops as soon as that is
+    clear).  ``diag`` and ``lower`` are untouched when it returns None.
     """
     n_ep, n = diag.shape[:2]
-    cols = []  # (epoch, u, sign, V'e)
-    for k, Hi, dWi, ei in zip(k_obs, H, dW, e):
+    k, U, sign, ve = [], [], [], []
+    for ki, Hi, dWi, ei in zip(k_obs, H, dW, e):
         lam, V = np.linalg.eigh(0.5 * (dWi + dWi.T))
         big = np.abs(lam) > 1e-12 * max(np.abs(lam).max(), 1e-300)
         for lam_j, v in zip(lam[big], V[:, big].T):
             v = v * math.sqrt(abs(lam_j))
-            cols.append((int(k), Hi.T @ v, math.copysign(1.0, lam_j), float(v @ ei)))
+            k.append(int(ki))
+            U.append(Hi.T @ v)
+            sign.append(math.copysign(1.0, lam_j))
+            ve.append(float(v @ ei))
     delta = np.zeros((n_ep, n))
-    if not cols:
+    if not k:
         return delta
+    k = np.array(k, np.int64)
+    U = np.ascontiguousarray(U, dtype=float)
     # the columns, their products and the update cost about as much per row as a
     # re-adjustment per epoch: decline when they would cover more than the run
     budget = min(n_ep, REWEIGHT_MAX_BYTES // (8 * n))
-    extents = []
-    for k, u, _, _ in cols:
-        before, after = _column_extent(diag, lower, k, np.ascontiguousarray(u), tol, budget)
-        budget -= before + after + 1
-        if budget <= 0:
-            return None
-        extents.append((before, after))
-    spans = [(k - a, k + b + 1) for (k, _, _, _), (a, b) in zip(cols, extents)]
-    if sum(max(0, min(hi_a, hi_b) - max(lo_a, lo_b))
-           for lo_a, hi_a in spans for lo_b, hi_b in spans) > 4 * n_ep:
+    order = np.argsort(k, kind="stable")
+    kernels = _reweight_kernels(n)
+    cols = _Columns.empty(budget, n)
+    counts = np.zeros(4, np.int64)
+    common = (diag, lower, k, U, float(tol))
+    limits = (budget, 4 * n_ep)
+    job = _helper().submit(kernels.sweep, *common, order, 1, cols.rows, cols.column,
+                           cols.fwd_epoch, cols.fwd_end, counts, 0, *limits)
+    n_bwd = kernels.sweep(*common, order[::-1].copy(), -1, cols.rows, cols.column,
+                          cols.bwd_epoch, cols.bwd_end, counts, 1, *limits)
+    n_fwd = job.result()
+    if n_fwd < 0 or n_bwd < 0 or counts[0] + counts[1] >= budget:
         return None
-    chained = [_chain_column(diag, lower, k, np.ascontiguousarray(u), tol, *ext)
-               for (k, u, _, _), ext in zip(cols, extents)]
-    p = len(cols)
-    M = np.diag([s for _, _, s, _ in cols])
-    for a, (k, u, _, _) in enumerate(cols):
-        for b, (lo, C) in enumerate(chained):
-            if lo <= k < lo + len(C):
-                M[a, b] += u @ C[k - lo]
+    epoch, span, square = _merge(cols.fwd_epoch, cols.fwd_end, n_fwd, cols.bwd_epoch,
+                                 cols.bwd_end, n_bwd, budget)
+    if square > 4 * n_ep:
+        return None
+    M = _woodbury_matrix(U, np.array(sign), k, epoch, span, cols.rows, cols.column)
     M = 0.5 * (M + M.T)
     if not np.all(np.isfinite(M)) or np.linalg.cond(M) > 1e12:
         return None
-    G = np.linalg.inv(M)
-    z = G @ np.array([y for _, _, _, y in cols])
-    for a, (lo, C) in enumerate(chained):
-        delta[lo:lo + len(C)] += z[a] * C
-    for a in range(p):
-        lo_a, C_a = chained[a]
-        for b in range(p):
-            lo_b, C_b = chained[b]
-            t0, t1 = max(lo_a, lo_b), min(lo_a + len(C_a), lo_b + len(C_b))
-            if t0 >= t1:
-                continue
-            ca, cb = C_a[t0 - lo_a:t1 - lo_a], C_b[t0 - lo_b:t1 - lo_b]
-            diag[t0:t1] -= G[a, b] * ca[:, :, None] * cb[:, None, :]
-            lower[t0:t1 - 1] -= G[a, b] * ca[1:, :, None] * cb[:-1, None, :]
+    G = np.ascontiguousarray(np.linalg.inv(M))
+    z = G @ np.array(ve)
+    args = (diag, lower, delta, G, z, epoch, span, cols.rows, cols.column)
+    size = epoch.size
+    if size < REWEIGHT_PARALLEL_EPOCHS:
+        kernels.update(*args, 0, size)
+    else:
+        job = _helper().submit(kernels.update, *args, 0, size // 2)
+        kernels.update(*args, size // 2, size)
+        job.result()
     return delta
