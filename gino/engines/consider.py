@@ -23,7 +23,6 @@ of the next.  Two error sources break that and would leave the reported sigma to
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 
@@ -71,12 +70,3 @@ def consider_variance(gnss, error_model, corr_fraction: float,
         out[0:3] = (corr_fraction * sd) ** 2 * corr_time_s / (corr_time_s + dt)
     out[6:9] = 0.5 * error_model.gyro_misalignment_rad ** 2
     return out
-
-
-def with_consider(trajectory, variance: np.ndarray):
-    """``trajectory`` with ``variance`` (9,) added to its position, velocity and attitude
-    variances."""
-    return replace(trajectory,
-                   sd_ned_m=np.sqrt(trajectory.sd_ned_m ** 2 + variance[0:3]),
-                   sd_vel_ned_mps=np.sqrt(trajectory.sd_vel_ned_mps ** 2 + variance[3:6]),
-                   sd_rpy_rad=np.sqrt(trajectory.sd_rpy_rad ** 2 + variance[6:9]))

@@ -289,8 +289,9 @@ def specific_force(ep: Epochs, q_ib, omega, cov_theta_b, white_var):
 
 # ----------------------------------------------------------------------------- output
 @numba.njit(cache=True)
-def _rotated_sd(C, P, out):
-    """Square roots of the diagonal of ``C P C'`` (3x3) into ``out`` (3,)."""
+def _rotated_sd(C, P, out, extra):
+    """Square roots of the diagonal of ``C P C'`` (3x3) plus the variances ``extra`` (3,)
+    into ``out`` (3,)."""
     for i in range(3):
         t = 0.0
         for a in range(3):
@@ -298,14 +299,14 @@ def _rotated_sd(C, P, out):
             for b in range(3):
                 u += P[a, b] * C[i, b]
             t += C[i, a] * u
-        out[i] = math.sqrt(max(t, 0.0))
+        out[i] = math.sqrt(max(t, 0.0) + extra[i])
 
 
 @numba.njit(cache=True)
-def _euler_sd(C_nb, cov_theta_b, out, M):
+def _euler_sd(C_nb, cov_theta_b, out, M, extra):
     """Standard deviations of roll, pitch, heading: :func:`gino.alignment.wahba.rpy_covariance` of
-    ``C_nb cov_theta_b C_bn``, with its closed-form inverse Euler Jacobian, per epoch
-    (``M`` is (3, 3) scratch)."""
+    ``C_nb cov_theta_b C_bn``, with its closed-form inverse Euler Jacobian, per epoch,
+    plus the variances ``extra`` (3,) (``M`` is (3, 3) scratch)."""
     cp = math.sqrt(max(1.0 - C_nb[2, 0] * C_nb[2, 0], 1e-300))
     tp = -C_nb[2, 0] / cp
     h = math.atan2(C_nb[1, 0], C_nb[0, 0])
@@ -314,7 +315,7 @@ def _euler_sd(C_nb, cov_theta_b, out, M):
     for i in range(3):
         for j in range(3):
             M[i, j] = E_inv[i][0] * C_nb[0, j] + E_inv[i][1] * C_nb[1, j] + E_inv[i][2] * C_nb[2, j]
-    _rotated_sd(M, cov_theta_b, out)
+    _rotated_sd(M, cov_theta_b, out, extra)
 
 
 #: Chunks of epochs the output is computed in, in parallel.
@@ -322,7 +323,7 @@ N_OUTPUT_CHUNKS = 16
 
 
 @numba.njit(cache=True, parallel=True)
-def _trajectory_kernel(t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_vel_e):
+def _trajectory_kernel(t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_vel_e, consider):
     n = t_rel.size
     llh = np.empty((n, 3))
     vel_n = np.empty((n, 3))
@@ -341,8 +342,8 @@ def _trajectory_kernel(t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_ve
             for i in range(3):
                 vel_n[k, i] = (Cne[i, 0] * vel_e[k, 0] + Cne[i, 1] * vel_e[k, 1]
                                + Cne[i, 2] * vel_e[k, 2])
-            _rotated_sd(Cne, cov_pos_e[k], sd_ned[k])
-            _rotated_sd(Cne, cov_vel_e[k], sd_vel[k])
+            _rotated_sd(Cne, cov_pos_e[k], sd_ned[k], consider[0:3])
+            _rotated_sd(Cne, cov_vel_e[k], sd_vel[k], consider[3:6])
             x, y, z, w = quat_product(dcm_quat(Cne), quat_product(q_ei_t(t_rel[k]), q_ib[k]))
             norm = math.sqrt(x * x + y * y + z * z + w * w)
             q = q_nb[k]
@@ -350,19 +351,21 @@ def _trajectory_kernel(t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_ve
             rows = quat_dcm(q)
             for i in range(3):
                 C_nb[i, 0], C_nb[i, 1], C_nb[i, 2] = rows[i]
-            _euler_sd(C_nb, cov_theta_b[k], sd_rpy[k], M)
+            _euler_sd(C_nb, cov_theta_b[k], sd_rpy[k], M, consider[6:9])
     return llh, vel_n, q_nb, sd_ned, sd_vel, sd_rpy
 
 
 def trajectory(ep: Epochs, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_vel_e,
-               name: str) -> Trajectory:
-    """A :class:`Trajectory` (IMU origin, NED) from the ECEF states and covariances."""
+               name: str, consider=None) -> Trajectory:
+    """A :class:`Trajectory` (IMU origin, NED) from the ECEF states and covariances, with
+    the variances ``consider`` (9,: NED position, NED velocity, roll pitch heading) added
+    to the standard deviations (:mod:`.consider`)."""
     if not np.all(np.isfinite(pos_e)):
         raise ProcessingError("the seed engine diverged (non-finite position); check the "
                               "initial state and the IMU error model")
     c = np.ascontiguousarray
     llh, vel_n, q_nb, sd_ned, sd_vel, sd_rpy = _trajectory_kernel(
         ep.time_s - ep.t0, c(q_ib), c(cov_theta_b), c(pos_e), c(vel_e), c(cov_pos_e),
-        c(cov_vel_e))
+        c(cov_vel_e), np.zeros(9) if consider is None else c(consider, dtype=np.float64))
     return Trajectory(time_s=ep.time_s, llh=llh, vel_n=vel_n, q_nb=q_nb, sd_ned_m=sd_ned,
                       sd_vel_ned_mps=sd_vel, sd_rpy_rad=sd_rpy, name=name)

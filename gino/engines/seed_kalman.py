@@ -145,17 +145,17 @@ def run(inputs, initial: InitialState, processing: dict, progress=None,
     del buffer, force
     check_stop(should_stop)
     report(progress, 0.9, "result")
+    consider = consider_variance(inputs.gnss, inputs.error_model,
+                                 *gnss_correlation(processing))
     forward = traj = None
     if smoother:
         # the forward-only solution: forward position driven by the smoothed attitude
         # is what a surveyor compares with; its attitude sigma is the forward one.  (Each
         # trajectory uses both cores; numba's parallel kernels must not be entered from
         # two threads at once with every threading layer.)
-        forward = solution_trajectory(ep, att_fwd, pos_fwd, NAME + " forward")
-        traj = solution_trajectory(ep, att, pos, NAME)
+        forward = solution_trajectory(ep, att_fwd, pos_fwd, NAME + " forward", consider)
+        traj = solution_trajectory(ep, att, pos, NAME, consider)
     summary = {"smoother": smoother, "n_antenna_attitudes": int(att_obs.k.size),
                "engine_time_s": round(time.perf_counter() - t_start, 3)}
-    consider = consider_variance(inputs.gnss, inputs.error_model,
-                                 *gnss_correlation(processing))
     return build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested], "slippage",
                         forward, summary, consider, traj)

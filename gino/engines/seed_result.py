@@ -8,7 +8,6 @@ import numpy as np
 
 from ..result import InnovationSeries, Outlier, Result
 from ..types import InitialState, Trajectory
-from .consider import with_consider
 from .seed_inputs import Epochs, trajectory
 
 NED = ("N", "E", "D")
@@ -68,23 +67,22 @@ class TestedObs:
 
 
 def solution_trajectory(ep: Epochs, att: AttitudeSolution, pos: PositionSolution,
-                        name: str) -> Trajectory:
+                        name: str, consider: np.ndarray) -> Trajectory:
+    """The trajectory of a solution, with the variances ``consider`` (9,) added
+    (:mod:`.consider`)."""
     return trajectory(ep, att.q_ib, att.cov_theta, pos.state[:, 0:3], pos.state[:, 3:6],
-                      pos.cov_pos, pos.cov_vel, name)
+                      pos.cov_pos, pos.cov_vel, name, consider)
 
 
 def build_result(engine: str, ep: Epochs, initial: InitialState, att: AttitudeSolution,
                  pos: PositionSolution, tested: list[TestedObs], test: str,
                  forward: Trajectory | None, summary: dict, consider: np.ndarray,
                  traj: Trajectory | None = None) -> Result:
-    """The :class:`Result` of a seed engine (``traj``: the solution's trajectory when
-    already built by :func:`solution_trajectory`).  ``consider`` (9,) is added to the
-    variances of both solutions (:mod:`.consider`)."""
+    """The :class:`Result` of a seed engine; ``traj`` is the solution's trajectory when
+    already built (``forward`` and ``traj`` by :func:`solution_trajectory` with the same
+    ``consider`` (9,), which is added to the variances, :mod:`.consider`)."""
     if traj is None:
-        traj = solution_trajectory(ep, att, pos, engine)
-    traj = with_consider(traj, consider)
-    if forward is not None:
-        forward = with_consider(forward, consider)
+        traj = solution_trajectory(ep, att, pos, engine, consider)
     innovations, outliers = {}, []
     for t in tested:
         innovations.update(t.series())
