@@ -40,6 +40,10 @@ from typing import Callable, NamedTuple
 
 import numba
 import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from ..errors import ProcessingError
 from .dense import chol_lower, chol_solve, matmul
@@ -177,6 +181,144 @@ def _both_halves(kernel, n_ep, middle, *args):
     return job.result(), second
 
 
+# Row primitives.  numba leaves the SLP vectoriser off and fully unrolls the loops of
+# compile-time length n before the loop vectoriser sees them, so the block kernels below
+# would run scalar; these two emit the vector code for a row of n doubles directly
+# (lanes of _LANES and a scalar remainder), the accumulators in registers.
+
+_LANES = 4
+_F64 = ir.DoubleType()
+_I32 = ir.IntType(32)
+
+
+def _is_row_array(a):
+    return isinstance(a, types.Array) and a.layout == "C" and a.dtype == types.float64
+
+
+def _chunks(n):
+    """(first element, width) of the vectors and scalars covering a row of ``n``."""
+    whole = n - n % _LANES
+    return [(i, _LANES) for i in range(0, whole, _LANES)] + [(i, 1) for i in range(whole, n)]
+
+
+def _vector_type(width):
+    return _F64 if width == 1 else ir.VectorType(_F64, width)
+
+
+def _element(context, builder, arr_type, arr, offset):
+    data = context.make_array(arr_type)(context, builder, arr).data
+    return builder.gep(data, [offset], inbounds=True, source_etype=_F64)
+
+
+def _load(builder, ptr, start, width):
+    p = builder.gep(ptr, [ir.Constant(ir.IntType(64), start)],
+                    inbounds=True, source_etype=_F64)
+    return builder.load(builder.bitcast(p, _vector_type(width).as_pointer()), align=8)
+
+
+def _store(builder, value, ptr, start, width):
+    p = builder.gep(ptr, [ir.Constant(ir.IntType(64), start)], inbounds=True, source_etype=_F64)
+    builder.store(value, builder.bitcast(p, _vector_type(width).as_pointer()), align=8)
+
+
+def _splat(builder, value, width):
+    if width == 1:
+        return value
+    vt = ir.VectorType(_F64, width)
+    v = builder.insert_element(ir.Constant(vt, ir.Undefined), value, ir.Constant(_I32, 0))
+    return builder.shuffle_vector(v, ir.Constant(vt, ir.Undefined),
+                                  ir.Constant(ir.VectorType(_I32, width), [0] * width))
+
+
+def _fma(builder, a, b, c, width):
+    t = _vector_type(width)
+    name = "llvm.fma.f64" if width == 1 else f"llvm.fma.v{width}f64"
+    return builder.call(cgutils.get_or_insert_function(
+        builder.module, ir.FunctionType(t, [t, t, t]), name), [a, b, c])
+
+
+@intrinsic
+def _row_combination(typingctx, y, yo, z, zo, a, ao, a_step, x, xo, x_step, m0, m1, alpha,
+                     beta, n):
+    """``y[yo:yo+n] = beta (z[zo:zo+n] + alpha sum_{m0 <= m < m1} a[ao + m a_step]
+    x[xo + m x_step : + n])`` on the flat elements of C-contiguous float64 arrays, ``n`` a
+    compile-time constant (no bounds checks: the kernels' indices stay inside blocks)."""
+    if not (all(map(_is_row_array, (y, z, a, x))) and isinstance(n, types.IntegerLiteral)):
+        return None
+    chunks = _chunks(n.literal_value)
+    sig = types.void(y, yo, z, zo, a, ao, a_step, x, xo, x_step, m0, m1, alpha, beta, n)
+
+    def codegen(context, builder, signature, args):
+        t = signature.args
+        ints = [context.cast(builder, args[i], t[i], types.intp) for i in (1, 3, 5, 6, 8, 9, 10, 11)]
+        yo_, zo_, ao_, as_, xo_, xs_, m0_, m1_ = ints
+        alpha_ = context.cast(builder, args[12], t[12], types.float64)
+        beta_ = context.cast(builder, args[13], t[13], types.float64)
+        a_row = _element(context, builder, t[4], args[4], ao_)
+        x_row = _element(context, builder, t[7], args[7], xo_)
+        entry = builder.block
+        head = builder.append_basic_block("rows.head")
+        body = builder.append_basic_block("rows.body")
+        done = builder.append_basic_block("rows.done")
+        builder.branch(head)
+        builder.position_at_end(head)
+        m = builder.phi(m0_.type)
+        m.add_incoming(m0_, entry)
+        acc = []
+        for _, w in chunks:
+            phi = builder.phi(_vector_type(w))
+            phi.add_incoming(ir.Constant(_vector_type(w), None), entry)
+            acc.append(phi)
+        builder.cbranch(builder.icmp_signed("<", m, m1_), body, done)
+        builder.position_at_end(body)
+        coef = builder.load(builder.gep(a_row, [builder.mul(m, as_)], inbounds=True,
+                                        source_etype=_F64), align=8)
+        xm = builder.gep(x_row, [builder.mul(m, xs_)], inbounds=True, source_etype=_F64)
+        for phi, (start, w) in zip(acc, chunks):
+            phi.add_incoming(_fma(builder, _splat(builder, coef, w), _load(builder, xm, start, w),
+                                  phi, w), body)
+        m.add_incoming(builder.add(m, ir.Constant(m.type, 1)), body)
+        builder.branch(head)
+        builder.position_at_end(done)
+        z_row = _element(context, builder, t[2], args[2], zo_)
+        y_row = _element(context, builder, t[0], args[0], yo_)
+        results = []
+        for phi, (start, w) in zip(acc, chunks):
+            r = _fma(builder, _splat(builder, alpha_, w), phi, _load(builder, z_row, start, w), w)
+            results.append(builder.fmul(r, _splat(builder, beta_, w)))
+        for r, (start, w) in zip(results, chunks):
+            _store(builder, r, y_row, start, w)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def _row_product(typingctx, y, yo, z, zo, x, xo, beta, n):
+    """``y[yo:yo+n] = beta z[zo:zo+n] * x[xo:xo+n]`` (elementwise; as
+    :func:`_row_combination`)."""
+    if not (all(map(_is_row_array, (y, z, x))) and isinstance(n, types.IntegerLiteral)):
+        return None
+    chunks = _chunks(n.literal_value)
+    sig = types.void(y, yo, z, zo, x, xo, beta, n)
+
+    def codegen(context, builder, signature, args):
+        t = signature.args
+        yo_, zo_, xo_ = (context.cast(builder, args[i], t[i], types.intp) for i in (1, 3, 5))
+        beta_ = context.cast(builder, args[6], t[6], types.float64)
+        y_row = _element(context, builder, t[0], args[0], yo_)
+        z_row = _element(context, builder, t[2], args[2], zo_)
+        x_row = _element(context, builder, t[4], args[4], xo_)
+        results = [builder.fmul(builder.fmul(_load(builder, z_row, s, w),
+                                             _load(builder, x_row, s, w)), _splat(builder, beta_, w))
+                   for s, w in chunks]
+        for r, (s, w) in zip(results, chunks):
+            _store(builder, r, y_row, s, w)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
 @numba.njit(cache=True)
 def _equilibration(diag, scale, k, n):
     for i in range(n):
@@ -184,48 +326,53 @@ def _equilibration(diag, scale, k, n):
         scale[k, i] = 1.0 / math.sqrt(d) if d > 0.0 else 1.0
 
 
-# Block kernels.  Only the lower triangles of the factor's diagonal blocks are used, their
-# diagonals hold the reciprocals ``1 / G_jj`` (multiplications instead of divisions), and
-# the coupling block ``T`` of an epoch with its neighbour towards the twist is stored so
-# that every inner loop runs along contiguous rows.
+# Block kernels.  The factor's diagonal blocks hold ``G`` in the lower triangle (and ``G'``
+# in the upper one, the rows :func:`_cholesky` works on), with the reciprocals
+# ``1 / G_jj`` on the diagonal (multiplications instead of divisions); the coupling block
+# ``T`` of an epoch with its neighbour towards the twist is stored so that every product
+# runs along contiguous rows (:func:`_row_combination`).
 
 
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def _equilibrate_block(A, s, n):
+    for i in range(n):
+        _row_product(A, i * n, A, i * n, s, 0, s[i], n)
+
+
+@numba.njit(cache=True, fastmath=FAST, inline="always")
 def _schur_update(A, T, n):
-    """``A -= T' T`` on the lower triangle (the only part used; rank-one updates of
-    contiguous rows)."""
-    for m in range(n):
-        for i in range(n):
-            t = T[m, i]
-            for j in range(i + 1):
-                A[i, j] -= t * T[m, j]
+    """``A -= T' T`` (full rows; the two triangles agree to rounding)."""
+    for i in range(n):
+        _row_combination(A, i * n, A, i * n, T, i, n, T, 0, n, 0, n, -1.0, 1.0, n)
 
 
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, inline="always")
 def _cholesky(A, n):
-    """Cholesky factor in the lower triangle of ``A`` with reciprocal diagonal; False when
-    ``A`` is not positive definite."""
+    """Cholesky factor of the symmetric ``A`` in place (``G`` in the lower triangle, ``G'``
+    in the upper one, reciprocal diagonal); False when ``A`` is not positive definite.
+
+    Row by row of ``U = G'``: ``U_j = (A_j - sum_{m<j} U_mj U_m) / U_jj`` over whole
+    rows (the part left of the diagonal is scratch, overwritten by ``G`` at the end)."""
     for j in range(n):
+        _row_combination(A, j * n, A, j * n, A, j, n, A, 0, n, 0, j, -1.0, 1.0, n)
         t = A[j, j]
-        for m in range(j):
-            t -= A[j, m] * A[j, m]
         if not t > 0.0:
             return False
         inv = 1.0 / math.sqrt(t)
+        for c in range(j + 1, n):
+            A[j, c] *= inv
         A[j, j] = inv
+    for j in range(n):
         for i in range(j + 1, n):
-            t = A[i, j]
-            for m in range(j):
-                t -= A[i, m] * A[j, m]
-            A[i, j] = t * inv
+            A[i, j] = A[j, i]
     return True
 
 
-@numba.njit(cache=True, fastmath=FAST)
-def _equilibrate_block(A, s, n):
-    for i in range(n):
-        for j in range(n):
-            A[i, j] *= s[i] * s[j]
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def _lower_solve_rows(G, T, n):
+    """``T = G^-1 T`` (reciprocal diagonal), row by row."""
+    for j in range(n):
+        _row_combination(T, j * n, T, j * n, G, j * n, 1, T, 0, n, 0, j, -1.0, G[j, j], n)
 
 
 @numba.njit(cache=True, fastmath=FAST)
@@ -269,26 +416,16 @@ def _factor_half(diag, lower, scale, rhs, x, n, end, middle):
                     T[j, i] = a * s1[i] * s[j]
         else:
             for i in range(n):
-                for j in range(n):
-                    T[i, j] *= s[i] * s1[j]
-        # G^-1 B' by forward substitution, row by row
-        for j in range(n):
-            for m in range(j):
-                g = A[j, m]
-                for c in range(n):
-                    T[j, c] -= g * T[m, c]
-            inv = A[j, j]
-            for c in range(n):
-                T[j, c] *= inv
+                _row_product(T, i * n, T, i * n, s1, 0, s[i], n)
+        _lower_solve_rows(A, T, n)
         k = nb
     return -1
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _factor_twist(diag, lower, scale, middle):
+def _factor_twist(diag, lower, scale, n, middle):
     """Factor the twist block (equilibration already in ``scale``); False if not
     positive definite."""
-    n = diag.shape[1]
     A = diag[middle]
     _equilibrate_block(A, scale[middle], n)
     if middle > 0:
@@ -340,7 +477,7 @@ def factor(diag, lower, middle: int | None = None, rhs=None):
     y = np.empty((n_ep, n)) if with_rhs else rhs
     halves = _both_halves(_kernels(n).factor_half, n_ep, m, diag, lower, scale, rhs, y)
     bad = [k for k in halves if k >= 0]
-    if not bad and not _factor_twist(diag, lower, scale, m):
+    if not bad and not _kernels(n).factor_twist(diag, lower, scale, m):
         bad = [m]
     if bad:
         raise ProcessingError(
@@ -353,7 +490,7 @@ def factor(diag, lower, middle: int | None = None, rhs=None):
     return factors, y
 
 
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, inline="always")
 def _lower_solve(G, y, n):
     """``y = G^-1 y`` (reciprocal diagonal)."""
     for i in range(n):
@@ -363,7 +500,7 @@ def _lower_solve(G, y, n):
         y[i] = t * G[i, i]
 
 
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, inline="always")
 def _upper_solve(G, y, n):
     """``y = G^-T y`` (reciprocal diagonal)."""
     for i in range(n - 1, -1, -1):
@@ -373,13 +510,13 @@ def _upper_solve(G, y, n):
         y[i] = t * G[i, i]
 
 
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, inline="always")
 def _load_rhs(y, rhs, s, n):
     for i in range(n):
         y[i] = rhs[i] * s[i]
 
 
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, inline="always")
 def _subtract_transposed(y, T, x, n):
     """``y -= T' x``."""
     for m in range(n):
@@ -388,7 +525,7 @@ def _subtract_transposed(y, T, x, n):
             y[i] -= T[m, i] * xm
 
 
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, inline="always")
 def _forward_epoch(diag, lower, scale, rhs, x, n, k, d, end):
     """First substitution at epoch ``k`` of the half from ``end`` (direction ``d``)."""
     y = x[k]
@@ -408,7 +545,7 @@ def _forward_half(diag, lower, scale, rhs, x, n, end, middle):
         k += d
 
 
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, inline="always")
 def _back_epoch(diag, lower, scale, x, n, k, d, middle):
     """Second substitution at epoch ``k`` (its neighbour ``k + d`` towards the twist
     done), and ``x[k + d]`` back from equilibrated coordinates (but ``x[middle]``)."""
@@ -477,36 +614,35 @@ def back_substitute(diag, lower, factors: Factor, y):
     return y
 
 
-@numba.njit(cache=True, fastmath=FAST)
-def _inverse_gram(G, Ginv, out, n):
-    """``out = (G G')^-1 = G^-T G^-1`` for a factor block ``G`` of :func:`_cholesky`
-    (reciprocal diagonal); ``Ginv`` is scratch."""
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def _inverse_gram(G, X, eye, zero, out, n):
+    """``out = (G G')^-1 = X' X`` with ``X = G^-1`` for a factor block ``G`` of
+    :func:`_cholesky` (``X`` is scratch, lower triangular with zeros above the diagonal;
+    ``eye`` the identity, ``zero`` a row of zeros)."""
     for j in range(n):
-        Ginv[j, j] = G[j, j]
-        for i in range(j + 1, n):
-            t = 0.0
-            for m in range(j, i):
-                t -= G[i, m] * Ginv[m, j]
-            Ginv[i, j] = t * G[i, i]
+        _row_combination(X, j * n, eye, j * n, G, j * n, 1, X, 0, n, 0, j, -1.0, G[j, j], n)
     for i in range(n):
-        for j in range(i + 1):
-            t = 0.0
-            for m in range(i, n):
-                t += Ginv[m, i] * Ginv[m, j]
-            out[i, j] = t
-            out[j, i] = t
+        _row_combination(out, i * n, zero, 0, X, i, n, X, 0, n, i, n, 1.0, 1.0, n)
+
+
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def _mirror_lower(S, n):
+    """Copy the lower triangle of ``S`` onto the upper one (exact symmetry)."""
+    for i in range(n):
+        for j in range(i):
+            S[j, i] = S[i, j]
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _inband_twist(diag, scale, middle, sigma):
+def _inband_twist(diag, scale, sigma, n, middle):
     """``sigma = cov(x_middle)`` in equilibrated coordinates, and scaled back into
     ``diag[middle]``."""
-    n = diag.shape[1]
-    _inverse_gram(diag[middle], np.empty((n, n)), sigma, n)
+    _inverse_gram(diag[middle], np.empty((n, n)), np.eye(n), np.zeros(n), sigma, n)
+    _mirror_lower(sigma, n)
     s = scale[middle]
+    D = diag[middle]
     for i in range(n):
-        for j in range(n):
-            diag[middle, i, j] = sigma[i, j] * s[i] * s[j]
+        _row_product(D, i * n, sigma, i * n, s, 0, s[i], n)
 
 
 @numba.njit(cache=True, fastmath=FAST)
@@ -518,9 +654,14 @@ def _inband_half(diag, lower, scale, sigma_middle, x, n, end, middle):
         return
     d = 1 if middle > end else -1
     substitute = x.shape[0] > 0
-    Ginv = np.empty((n, n))
+    X = np.empty((n, n))
+    eye = np.eye(n)
+    zero = np.zeros(n)
     W = np.empty((n, n))
-    cross = np.empty((n, n))
+    Wt = np.empty((n, n))
+    # the coupling covariance in the orientation of its lower slot: cov(x_k, x_{k+d})'
+    # forwards, cov(x_k, x_{k+d}) backwards
+    C = np.empty((n, n))
     # the recursion runs in equilibrated coordinates: sigma_next keeps them, diag gets
     # the scaled-back blocks
     sigma_next = sigma_middle.copy()
@@ -533,45 +674,40 @@ def _inband_half(diag, lower, scale, sigma_middle, x, n, end, middle):
         T = lower[k if d > 0 else k - 1]
         # W = G^-T T by back substitution, row by row
         for i in range(n - 1, -1, -1):
-            for c in range(n):
-                W[i, c] = T[i, c]
-            for m in range(i + 1, n):
-                g = G[m, i]
-                for c in range(n):
-                    W[i, c] -= g * W[m, c]
-            inv = G[i, i]
-            for c in range(n):
-                W[i, c] *= inv
-        # cross = cov(x_k, x_{k+d}) = -W Sigma_{k+d}
+            _row_combination(W, i * n, T, i * n, G, i, n, W, 0, n, i + 1, n, -1.0, G[i, i], n)
         for i in range(n):
-            for c in range(n):
-                cross[i, c] = 0.0
-            for m in range(n):
-                w = W[i, m]
-                for c in range(n):
-                    cross[i, c] -= w * sigma_next[m, c]
-        _inverse_gram(G, Ginv, sigma, n)
-        for i in range(n):
-            for j in range(i + 1):
-                t = 0.0
-                for m in range(n):
-                    t += cross[i, m] * W[j, m]
-                v = sigma[i, j] - t
-                sigma[i, j] = v
-                sigma[j, i] = v
+            for j in range(n):
+                Wt[j, i] = W[i, j]
+        # cov(x_k, x_{k+d}) = -W Sigma_{k+d}
+        if d > 0:
+            for i in range(n):
+                _row_combination(C, i * n, zero, 0, sigma_next, i * n, 1, Wt, 0, n, 0, n,
+                                 -1.0, 1.0, n)
+        else:
+            for i in range(n):
+                _row_combination(C, i * n, zero, 0, W, i * n, 1, sigma_next, 0, n, 0, n,
+                                 -1.0, 1.0, n)
+        # Sigma_kk = (G G')^-1 + W Sigma_{k+d} W'
+        _inverse_gram(G, X, eye, zero, sigma, n)
+        if d > 0:
+            for i in range(n):
+                _row_combination(sigma, i * n, sigma, i * n, C, i, n, Wt, 0, n, 0, n, -1.0,
+                                 1.0, n)
+        else:
+            for i in range(n):
+                _row_combination(sigma, i * n, sigma, i * n, C, i * n, 1, Wt, 0, n, 0, n,
+                                 -1.0, 1.0, n)
+        _mirror_lower(sigma, n)
         s = scale[k]
         s1 = scale[k + d]
         for i in range(n):
-            for j in range(n):
-                diag[k, i, j] = sigma[i, j] * s[i] * s[j]
+            _row_product(G, i * n, sigma, i * n, s, 0, s[i], n)
         if d > 0:
             for i in range(n):
-                for j in range(n):
-                    T[i, j] = cross[j, i] * s1[i] * s[j]
+                _row_product(T, i * n, C, i * n, s, 0, s1[i], n)
         else:
             for i in range(n):
-                for j in range(n):
-                    T[i, j] = cross[i, j] * s[i] * s1[j]
+                _row_product(T, i * n, C, i * n, s1, 0, s[i], n)
         if k == end:
             break
         sigma, sigma_next = sigma_next, sigma
@@ -600,7 +736,7 @@ def inband_covariance(diag, lower, factors: Factor, y=None):
     if y is not None:
         _upper_solve(diag[m], y[m], n)
     sigma = np.empty((n, n))
-    _inband_twist(diag, factors.scale, m, sigma)
+    _kernels(n).inband_twist(diag, factors.scale, sigma, m)
     _both_halves(_kernels(n).inband_half, n_ep, m, diag, lower, factors.scale, sigma, x)
     if y is None:
         return None
@@ -610,9 +746,11 @@ def inband_covariance(diag, lower, factors: Factor, y=None):
 
 class _Kernels(NamedTuple):
     factor_half: Callable
+    factor_twist: Callable
     forward_half: Callable
     back_half: Callable
     inband_half: Callable
+    inband_twist: Callable
 
 
 @functools.cache
@@ -626,6 +764,10 @@ def _kernels(n: int) -> _Kernels:
     def factor_half(diag, lower, scale, rhs, x, end, middle):
         return _factor_half(diag, lower, scale, rhs, x, n, end, middle)
 
+    @numba.njit(cache=True)
+    def factor_twist(diag, lower, scale, middle):
+        return _factor_twist(diag, lower, scale, n, middle)
+
     @numba.njit(cache=True, nogil=True)
     def forward_half(diag, lower, scale, rhs, x, end, middle):
         _forward_half(diag, lower, scale, rhs, x, n, end, middle)
@@ -638,7 +780,12 @@ def _kernels(n: int) -> _Kernels:
     def inband_half(diag, lower, scale, sigma_middle, x, end, middle):
         _inband_half(diag, lower, scale, sigma_middle, x, n, end, middle)
 
-    return _Kernels(factor_half, forward_half, back_half, inband_half)
+    @numba.njit(cache=True)
+    def inband_twist(diag, scale, sigma, middle):
+        _inband_twist(diag, scale, sigma, n, middle)
+
+    return _Kernels(factor_half, factor_twist, forward_half, back_half, inband_half,
+                    inband_twist)
 
 
 # ----------------------------------------------------------------------------- re-weighting
