@@ -196,9 +196,14 @@ def _is_row_array(a):
 
 
 def _chunks(n):
-    """(first element, width) of the vectors and scalars covering a row of ``n``."""
-    whole = n - n % _LANES
-    return [(i, _LANES) for i in range(0, whole, _LANES)] + [(i, 1) for i in range(whole, n)]
+    """(first element, width) of the vectors (widest first) covering a row of ``n``."""
+    chunks, start, width = [], 0, _LANES
+    while start < n:
+        while width > n - start:
+            width //= 2
+        chunks.append((start, width))
+        start += width
+    return chunks
 
 
 def _vector_type(width):
@@ -347,20 +352,30 @@ def _schur_update(A, T, n):
 
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
-def _cholesky(A, n):
+def _row_scale(Y, yo, Z, zo, beta, n):
+    """``Y[yo:yo+n] = beta Z[zo:zo+n]`` (flat rows)."""
+    _row_combination(Y, yo, Z, zo, Z, 0, 0, Z, 0, 0, 0, 0, 0.0, beta, n)
+
+
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def _cholesky(A, V, n):
     """Cholesky factor of the symmetric ``A`` in place (``G`` in the lower triangle, ``G'``
     in the upper one, reciprocal diagonal); False when ``A`` is not positive definite.
+    ``V`` is scratch.
 
-    Row by row of ``U = G'``: ``U_j = (A_j - sum_{m<j} U_mj U_m) / U_jj`` over whole
-    rows (the part left of the diagonal is scratch, overwritten by ``G`` at the end)."""
+    By rows of ``R = D L'`` (``A = L D L'``, ``L`` unit lower triangular):
+    ``R_j = A_j - sum_{m<j} R_mj V_m`` with ``V_m = R_m / d_m`` over whole rows (left of
+    the diagonal is scratch); then ``G' = D^-1/2 R``.  Only a division per row is on the
+    dependency chain from row to row, the square roots are not."""
     for j in range(n):
-        _row_combination(A, j * n, A, j * n, A, j, n, A, 0, n, 0, j, -1.0, 1.0, n)
-        t = A[j, j]
-        if not t > 0.0:
+        _row_combination(A, j * n, A, j * n, A, j, n, V, 0, n, 0, j, -1.0, 1.0, n)
+        d = A[j, j]
+        if not d > 0.0:
             return False
-        inv = 1.0 / math.sqrt(t)
-        for c in range(j + 1, n):
-            A[j, c] *= inv
+        _row_scale(V, j * n, A, j * n, 1.0 / d, n)
+    for j in range(n):
+        inv = 1.0 / math.sqrt(A[j, j])
+        _row_scale(A, j * n, A, j * n, inv, n)
         A[j, j] = inv
     for j in range(n):
         for i in range(j + 1, n):
@@ -390,6 +405,7 @@ def _factor_half(diag, lower, scale, rhs, x, n, end, middle):
     if end == middle:
         return -1
     d = 1 if middle > end else -1
+    V = np.empty((n, n))
     _equilibration(diag, scale, end, n)
     k = end
     while k != middle:
@@ -401,7 +417,7 @@ def _factor_half(diag, lower, scale, rhs, x, n, end, middle):
         _equilibrate_block(A, s, n)
         if k != end:
             _schur_update(A, lower[k - 1 if d > 0 else k], n)
-        if not _cholesky(A, n):
+        if not _cholesky(A, V, n):
             return k
         if rhs.shape[0]:
             _forward_epoch(diag, lower, scale, rhs, x, n, k, d, end)
@@ -432,7 +448,7 @@ def _factor_twist(diag, lower, scale, n, middle):
         _schur_update(A, lower[middle - 1], n)
     if middle < diag.shape[0] - 1:
         _schur_update(A, lower[middle], n)
-    return _cholesky(A, n)
+    return _cholesky(A, np.empty((n, n)), n)
 
 
 def factor(diag, lower, middle: int | None = None, rhs=None):
@@ -486,7 +502,7 @@ def factor(diag, lower, middle: int | None = None, rhs=None):
     factors = Factor(scale, m)
     if not with_rhs:
         return factors
-    _forward_twist(diag, lower, scale, rhs, y, m)
+    _kernels(n).forward_twist(diag, lower, scale, rhs, y, m)
     return factors, y
 
 
@@ -519,10 +535,7 @@ def _load_rhs(y, rhs, s, n):
 @numba.njit(cache=True, fastmath=FAST, inline="always")
 def _subtract_transposed(y, T, x, n):
     """``y -= T' x``."""
-    for m in range(n):
-        xm = x[m]
-        for i in range(n):
-            y[i] -= T[m, i] * xm
+    _row_combination(y, 0, y, 0, x, 0, 1, T, 0, n, 0, n, -1.0, 1.0, n)
 
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
@@ -581,9 +594,9 @@ def _back_half(diag, lower, scale, x, n, end, middle):
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _forward_twist(diag, lower, scale, rhs, x, middle):
+def _forward_twist(diag, lower, scale, rhs, x, n, middle):
     """First substitution at the twist epoch (both halves done)."""
-    n_ep, n = x.shape
+    n_ep = x.shape[0]
     y = x[middle]
     _load_rhs(y, rhs[middle], scale[middle], n)
     if middle > 0:
@@ -599,7 +612,7 @@ def solve(diag, lower, factors: Factor, rhs):
     x = np.empty((n_ep, n))
     _both_halves(_kernels(n).forward_half, n_ep, factors.middle, diag, lower, factors.scale,
                  rhs, x)
-    _forward_twist(diag, lower, factors.scale, rhs, x, factors.middle)
+    _kernels(n).forward_twist(diag, lower, factors.scale, rhs, x, factors.middle)
     return back_substitute(diag, lower, factors, x)
 
 
@@ -748,6 +761,7 @@ class _Kernels(NamedTuple):
     factor_half: Callable
     factor_twist: Callable
     forward_half: Callable
+    forward_twist: Callable
     back_half: Callable
     inband_half: Callable
     inband_twist: Callable
@@ -772,6 +786,10 @@ def _kernels(n: int) -> _Kernels:
     def forward_half(diag, lower, scale, rhs, x, end, middle):
         _forward_half(diag, lower, scale, rhs, x, n, end, middle)
 
+    @numba.njit(cache=True)
+    def forward_twist(diag, lower, scale, rhs, x, middle):
+        _forward_twist(diag, lower, scale, rhs, x, n, middle)
+
     @numba.njit(cache=True, nogil=True)
     def back_half(diag, lower, scale, x, end, middle):
         _back_half(diag, lower, scale, x, n, end, middle)
@@ -784,8 +802,8 @@ def _kernels(n: int) -> _Kernels:
     def inband_twist(diag, scale, sigma, middle):
         _inband_twist(diag, scale, sigma, n, middle)
 
-    return _Kernels(factor_half, factor_twist, forward_half, back_half, inband_half,
-                    inband_twist)
+    return _Kernels(factor_half, factor_twist, forward_half, forward_twist, back_half,
+                    inband_half, inband_twist)
 
 
 # ----------------------------------------------------------------------------- re-weighting
