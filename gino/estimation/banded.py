@@ -244,55 +244,89 @@ def _fma(builder, a, b, c, width):
 
 @intrinsic
 def _row_combination(typingctx, y, yo, z, zo, a, ao, a_step, x, xo, x_step, m0, m1, alpha,
-                     beta, n):
+                     beta, n, c0, c1):
     """``y[yo:yo+n] = beta (z[zo:zo+n] + alpha sum_{m0 <= m < m1} a[ao + m a_step]
     x[xo + m x_step : + n])`` on the flat elements of C-contiguous float64 arrays, ``n`` a
-    compile-time constant (no bounds checks: the kernels' indices stay inside blocks)."""
+    compile-time constant (no bounds checks: the kernels' indices stay inside blocks).
+
+    Only the vectors of the row that meet the columns ``c0 .. c1 - 1`` are computed (the
+    others keep their values): one of ``c0``, ``c1`` may vary, for a row of a triangle."""
     if not (all(map(_is_row_array, (y, z, a, x))) and isinstance(n, types.IntegerLiteral)):
         return None
-    chunks = _chunks(n.literal_value)
-    sig = types.void(y, yo, z, zo, a, ao, a_step, x, xo, x_step, m0, m1, alpha, beta, n)
+    width = n.literal_value
+    chunks = _chunks(width)
+    fixed = [isinstance(c, types.IntegerLiteral) for c in (c0, c1)]
+    if not any(fixed):
+        return None
+    sig = types.void(y, yo, z, zo, a, ao, a_step, x, xo, x_step, m0, m1, alpha, beta, n, c0,
+                     c1)
 
     def codegen(context, builder, signature, args):
         t = signature.args
-        ints = [context.cast(builder, args[i], t[i], types.intp) for i in (1, 3, 5, 6, 8, 9, 10, 11)]
-        yo_, zo_, ao_, as_, xo_, xs_, m0_, m1_ = ints
+        ints = [context.cast(builder, args[i], t[i], types.intp)
+                for i in (1, 3, 5, 6, 8, 9, 10, 11, 15, 16)]
+        yo_, zo_, ao_, as_, xo_, xs_, m0_, m1_, c0_, c1_ = ints
         alpha_ = context.cast(builder, args[12], t[12], types.float64)
         beta_ = context.cast(builder, args[13], t[13], types.float64)
         a_row = _element(context, builder, t[4], args[4], ao_)
         x_row = _element(context, builder, t[7], args[7], xo_)
-        entry = builder.block
-        head = builder.append_basic_block("rows.head")
-        body = builder.append_basic_block("rows.body")
-        done = builder.append_basic_block("rows.done")
-        builder.branch(head)
-        builder.position_at_end(head)
-        m = builder.phi(m0_.type)
-        m.add_incoming(m0_, entry)
-        acc = []
-        for _, w in chunks:
-            phi = builder.phi(_vector_type(w))
-            phi.add_incoming(ir.Constant(_vector_type(w), None), entry)
-            acc.append(phi)
-        builder.cbranch(builder.icmp_signed("<", m, m1_), body, done)
-        builder.position_at_end(body)
-        coef = builder.load(builder.gep(a_row, [builder.mul(m, as_)], inbounds=True,
-                                        source_etype=_F64), align=8)
-        xm = builder.gep(x_row, [builder.mul(m, xs_)], inbounds=True, source_etype=_F64)
-        for phi, (start, w) in zip(acc, chunks):
-            phi.add_incoming(_fma(builder, _splat(builder, coef, w), _load(builder, xm, start, w),
-                                  phi, w), body)
-        m.add_incoming(builder.add(m, ir.Constant(m.type, 1)), body)
-        builder.branch(head)
-        builder.position_at_end(done)
         z_row = _element(context, builder, t[2], args[2], zo_)
         y_row = _element(context, builder, t[0], args[0], yo_)
-        results = []
-        for phi, (start, w) in zip(acc, chunks):
-            r = _fma(builder, _splat(builder, alpha_, w), phi, _load(builder, z_row, start, w), w)
-            results.append(builder.fmul(r, _splat(builder, beta_, w)))
-        for r, (start, w) in zip(results, chunks):
-            _store(builder, r, y_row, start, w)
+
+        def emit(part):
+            entry = builder.block
+            head = builder.append_basic_block("rows.head")
+            body = builder.append_basic_block("rows.body")
+            done = builder.append_basic_block("rows.done")
+            builder.branch(head)
+            builder.position_at_end(head)
+            m = builder.phi(m0_.type)
+            m.add_incoming(m0_, entry)
+            acc = []
+            for _, w in part:
+                phi = builder.phi(_vector_type(w))
+                phi.add_incoming(ir.Constant(_vector_type(w), None), entry)
+                acc.append(phi)
+            builder.cbranch(builder.icmp_signed("<", m, m1_), body, done)
+            builder.position_at_end(body)
+            coef = builder.load(builder.gep(a_row, [builder.mul(m, as_)], inbounds=True,
+                                            source_etype=_F64), align=8)
+            xm = builder.gep(x_row, [builder.mul(m, xs_)], inbounds=True, source_etype=_F64)
+            for phi, (start, w) in zip(acc, part):
+                phi.add_incoming(_fma(builder, _splat(builder, coef, w),
+                                      _load(builder, xm, start, w), phi, w), body)
+            m.add_incoming(builder.add(m, ir.Constant(m.type, 1)), body)
+            builder.branch(head)
+            builder.position_at_end(done)
+            results = []
+            for total, (start, w) in zip(acc, part):
+                r = _fma(builder, _splat(builder, alpha_, w), total,
+                         _load(builder, z_row, start, w), w)
+                results.append(builder.fmul(r, _splat(builder, beta_, w)))
+            for r, (start, w) in zip(results, part):
+                _store(builder, r, y_row, start, w)
+
+        if all(fixed):
+            lo, hi = t[15].literal_value, t[16].literal_value
+            emit([(s, w) for s, w in chunks if s < hi and s + w > lo])
+            return context.get_dummy_value()
+        # one version per number of vectors left out, chosen by the varying bound
+        varying = c0_ if not fixed[0] else c1_
+        skipped = ir.Constant(varying.type, 0)
+        for s, w in chunks[1:]:
+            edge = ir.Constant(varying.type, s)
+            past = (builder.icmp_signed(">=", varying, edge) if not fixed[0]
+                    else builder.icmp_signed("<=", varying, edge))
+            skipped = builder.add(skipped, builder.zext(past, varying.type))
+        end = builder.append_basic_block("rows.end")
+        switch = builder.switch(skipped, end)
+        for q in range(len(chunks)):
+            case = builder.append_basic_block(f"rows.skip{q}")
+            switch.add_case(q, case)
+            builder.position_at_end(case)
+            emit(chunks[q:] if not fixed[0] else chunks[:len(chunks) - q])
+            builder.branch(end)
+        builder.position_at_end(end)
         return context.get_dummy_value()
 
     return sig, codegen
@@ -324,6 +358,42 @@ def _row_product(typingctx, y, yo, z, zo, x, xo, beta, n):
     return sig, codegen
 
 
+@intrinsic
+def _prefetch(typingctx, a, offset):
+    """Ask for the cache line of the flat element ``a[offset]`` (for writing)."""
+    if not _is_row_array(a):
+        return None
+    sig = types.void(a, offset)
+
+    def codegen(context, builder, signature, args):
+        off = context.cast(builder, args[1], signature.args[1], types.intp)
+        p = builder.bitcast(_element(context, builder, signature.args[0], args[0], off),
+                            ir.IntType(8).as_pointer())
+        f = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(ir.VoidType(), [p.type, _I32, _I32, _I32]),
+            "llvm.prefetch.p0")
+        builder.call(f, [p, ir.Constant(_I32, 1), ir.Constant(_I32, 3), ir.Constant(_I32, 1)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+#: Epochs ahead whose blocks the half kernels prefetch: the hardware prefetchers follow the
+#: sweeps towards lower addresses (blocks descending, rows inside them ascending) poorly.
+PREFETCH_AHEAD = 2
+
+
+@numba.njit(cache=True, inline="always")
+def _prefetch_blocks(diag, lower, k, n):
+    """Prefetch ``diag[k]`` and ``lower[k]`` (when they exist)."""
+    if 0 <= k < diag.shape[0]:
+        for e in range(0, n * n, 8):
+            _prefetch(diag, k * n * n + e)
+    if 0 <= k < lower.shape[0]:
+        for e in range(0, n * n, 8):
+            _prefetch(lower, k * n * n + e)
+
+
 @numba.njit(cache=True)
 def _equilibration(diag, scale, k, n):
     for i in range(n):
@@ -346,29 +416,29 @@ def _equilibrate_block(A, s, n):
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
 def _schur_update(A, T, n):
-    """``A -= T' T`` (full rows; the two triangles agree to rounding)."""
+    """``A -= T' T`` on the upper triangle (what :func:`_cholesky` reads)."""
     for i in range(n):
-        _row_combination(A, i * n, A, i * n, T, i, n, T, 0, n, 0, n, -1.0, 1.0, n)
+        _row_combination(A, i * n, A, i * n, T, i, n, T, 0, n, 0, n, -1.0, 1.0, n, i, n)
 
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
 def _row_scale(Y, yo, Z, zo, beta, n):
     """``Y[yo:yo+n] = beta Z[zo:zo+n]`` (flat rows)."""
-    _row_combination(Y, yo, Z, zo, Z, 0, 0, Z, 0, 0, 0, 0, 0.0, beta, n)
+    _row_combination(Y, yo, Z, zo, Z, 0, 0, Z, 0, 0, 0, 0, 0.0, beta, n, 0, n)
 
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
 def _cholesky(A, V, n):
-    """Cholesky factor of the symmetric ``A`` in place (``G`` in the lower triangle, ``G'``
-    in the upper one, reciprocal diagonal); False when ``A`` is not positive definite.
-    ``V`` is scratch.
+    """Cholesky factor of the symmetric ``A`` (read from its upper triangle) in place
+    (``G`` in the lower triangle, ``G'`` in the upper one, reciprocal diagonal); False when
+    ``A`` is not positive definite.  ``V`` is scratch.
 
     By rows of ``R = D L'`` (``A = L D L'``, ``L`` unit lower triangular):
-    ``R_j = A_j - sum_{m<j} R_mj V_m`` with ``V_m = R_m / d_m`` over whole rows (left of
-    the diagonal is scratch); then ``G' = D^-1/2 R``.  Only a division per row is on the
+    ``R_j = A_j - sum_{m<j} R_mj V_m`` with ``V_m = R_m / d_m`` from the diagonal on
+    (left of it, in whole vectors, is scratch); then ``G' = D^-1/2 R``.  Only a division per row is on the
     dependency chain from row to row, the square roots are not."""
     for j in range(n):
-        _row_combination(A, j * n, A, j * n, A, j, n, V, 0, n, 0, j, -1.0, 1.0, n)
+        _row_combination(A, j * n, A, j * n, A, j, n, V, 0, n, 0, j, -1.0, 1.0, n, j, n)
         d = A[j, j]
         if not d > 0.0:
             return False
@@ -387,7 +457,8 @@ def _cholesky(A, V, n):
 def _lower_solve_rows(G, T, n):
     """``T = G^-1 T`` (reciprocal diagonal), row by row."""
     for j in range(n):
-        _row_combination(T, j * n, T, j * n, G, j * n, 1, T, 0, n, 0, j, -1.0, G[j, j], n)
+        _row_combination(T, j * n, T, j * n, G, j * n, 1, T, 0, n, 0, j, -1.0, G[j, j], n,
+                         0, n)
 
 
 @numba.njit(cache=True, fastmath=FAST)
@@ -410,6 +481,7 @@ def _factor_half(diag, lower, scale, rhs, x, n, end, middle):
     k = end
     while k != middle:
         nb = k + d
+        _prefetch_blocks(diag, lower, k + PREFETCH_AHEAD * d, n)
         if nb != middle:
             _equilibration(diag, scale, nb, n)
         A = diag[k]
@@ -535,7 +607,7 @@ def _load_rhs(y, rhs, s, n):
 @numba.njit(cache=True, fastmath=FAST, inline="always")
 def _subtract_transposed(y, T, x, n):
     """``y -= T' x``."""
-    _row_combination(y, 0, y, 0, x, 0, 1, T, 0, n, 0, n, -1.0, 1.0, n)
+    _row_combination(y, 0, y, 0, x, 0, 1, T, 0, n, 0, n, -1.0, 1.0, n, 0, n)
 
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
@@ -554,6 +626,7 @@ def _forward_half(diag, lower, scale, rhs, x, n, end, middle):
     d = 1 if middle > end else -1
     k = end
     while k != middle:
+        _prefetch_blocks(diag, lower, k + PREFETCH_AHEAD * d, n)
         _forward_epoch(diag, lower, scale, rhs, x, n, k, d, end)
         k += d
 
@@ -585,6 +658,7 @@ def _back_half(diag, lower, scale, x, n, end, middle):
     d = 1 if middle > end else -1
     k = middle - d
     while True:
+        _prefetch_blocks(diag, lower, k - PREFETCH_AHEAD * d, n)
         _back_epoch(diag, lower, scale, x, n, k, d, middle)
         if k == end:
             break
@@ -629,13 +703,14 @@ def back_substitute(diag, lower, factors: Factor, y):
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
 def _inverse_gram(G, X, eye, zero, out, n):
-    """``out = (G G')^-1 = X' X`` with ``X = G^-1`` for a factor block ``G`` of
-    :func:`_cholesky` (``X`` is scratch, lower triangular with zeros above the diagonal;
-    ``eye`` the identity, ``zero`` a row of zeros)."""
+    """The lower triangle of ``out = (G G')^-1 = X' X`` with ``X = G^-1`` for a factor
+    block ``G`` of :func:`_cholesky` (``X`` is scratch that must come with zeros above the
+    diagonal, which stay; ``eye`` the identity, ``zero`` a row of zeros)."""
     for j in range(n):
-        _row_combination(X, j * n, eye, j * n, G, j * n, 1, X, 0, n, 0, j, -1.0, G[j, j], n)
+        _row_combination(X, j * n, eye, j * n, G, j * n, 1, X, 0, n, 0, j, -1.0, G[j, j], n,
+                         0, j + 1)
     for i in range(n):
-        _row_combination(out, i * n, zero, 0, X, i, n, X, 0, n, i, n, 1.0, 1.0, n)
+        _row_combination(out, i * n, zero, 0, X, i, n, X, 0, n, i, n, 1.0, 1.0, n, 0, i + 1)
 
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
@@ -650,7 +725,7 @@ def _mirror_lower(S, n):
 def _inband_twist(diag, scale, sigma, n, middle):
     """``sigma = cov(x_middle)`` in equilibrated coordinates, and scaled back into
     ``diag[middle]``."""
-    _inverse_gram(diag[middle], np.empty((n, n)), np.eye(n), np.zeros(n), sigma, n)
+    _inverse_gram(diag[middle], np.zeros((n, n)), np.eye(n), np.zeros(n), sigma, n)
     _mirror_lower(sigma, n)
     s = scale[middle]
     D = diag[middle]
@@ -667,7 +742,7 @@ def _inband_half(diag, lower, scale, sigma_middle, x, n, end, middle):
         return
     d = 1 if middle > end else -1
     substitute = x.shape[0] > 0
-    X = np.empty((n, n))
+    X = np.zeros((n, n))
     eye = np.eye(n)
     zero = np.zeros(n)
     W = np.empty((n, n))
@@ -681,13 +756,15 @@ def _inband_half(diag, lower, scale, sigma_middle, x, n, end, middle):
     sigma = np.empty((n, n))
     k = middle - d
     while True:
+        _prefetch_blocks(diag, lower, k - PREFETCH_AHEAD * d, n)
         if substitute:
             _back_epoch(diag, lower, scale, x, n, k, d, middle)
         G = diag[k]
         T = lower[k if d > 0 else k - 1]
         # W = G^-T T by back substitution, row by row
         for i in range(n - 1, -1, -1):
-            _row_combination(W, i * n, T, i * n, G, i, n, W, 0, n, i + 1, n, -1.0, G[i, i], n)
+            _row_combination(W, i * n, T, i * n, G, i, n, W, 0, n, i + 1, n, -1.0, G[i, i], n,
+                             0, n)
         for i in range(n):
             for j in range(n):
                 Wt[j, i] = W[i, j]
@@ -695,21 +772,21 @@ def _inband_half(diag, lower, scale, sigma_middle, x, n, end, middle):
         if d > 0:
             for i in range(n):
                 _row_combination(C, i * n, zero, 0, sigma_next, i * n, 1, Wt, 0, n, 0, n,
-                                 -1.0, 1.0, n)
+                                 -1.0, 1.0, n, 0, n)
         else:
             for i in range(n):
                 _row_combination(C, i * n, zero, 0, W, i * n, 1, sigma_next, 0, n, 0, n,
-                                 -1.0, 1.0, n)
+                                 -1.0, 1.0, n, 0, n)
         # Sigma_kk = (G G')^-1 + W Sigma_{k+d} W'
         _inverse_gram(G, X, eye, zero, sigma, n)
         if d > 0:
             for i in range(n):
                 _row_combination(sigma, i * n, sigma, i * n, C, i, n, Wt, 0, n, 0, n, -1.0,
-                                 1.0, n)
+                                 1.0, n, 0, i + 1)
         else:
             for i in range(n):
                 _row_combination(sigma, i * n, sigma, i * n, C, i * n, 1, Wt, 0, n, 0, n,
-                                 -1.0, 1.0, n)
+                                 -1.0, 1.0, n, 0, i + 1)
         _mirror_lower(sigma, n)
         s = scale[k]
         s1 = scale[k + d]
