@@ -5,9 +5,12 @@ For each block size a random well-conditioned SPD block-tridiagonal normal matri
 epochs is built (as the engines build theirs: a state equation between every pair of
 epochs, an observation at every epoch); ``factor``, ``solve`` and ``inband_covariance``
 are timed best-of-R on fresh copies of it (the two paths interleaved), and the two
-paths' results compared.
+paths' results compared.  With ``--kernels`` it prints instead the CPU time of one thread
+in each half kernel over all N epochs, in both directions (what a kernel change is
+measured by: it does not depend on the other jobs on the machine as wall time does).
 
-Usage: ``python bench/bench_banded.py [--epochs 720001] [--sizes 9 12] [--repeat 5]``
+Usage: ``python bench/bench_banded.py [--epochs 720001] [--sizes 9 12] [--repeat 5]
+[--kernels]``
 """
 
 from __future__ import annotations
@@ -65,11 +68,55 @@ def time_paths(diag0, lower0, rhs, middles, repeat):
     return best, results
 
 
+def kernel_times(diag0, lower0, rhs, repeat):
+    """Best-of-``repeat`` single-thread CPU seconds of each half kernel run over all the
+    epochs (``middle`` at the far end), forwards (``fw``, from epoch 0) and backwards
+    (``bw``); the factor and the in-band covariance also with their fused substitution."""
+    n_ep, n = rhs.shape
+    kern = banded._kernels(n)
+    diag, lower = np.empty_like(diag0), np.empty_like(lower0)
+    best = {}
+
+    def timed(name, direction, fn, *args):
+        t0 = time.thread_time()
+        out = fn(*args)
+        t = time.thread_time() - t0
+        best[name, direction] = min(best.get((name, direction), np.inf), t)
+        return out
+
+    for _ in range(repeat):
+        for end, middle, direction in ((0, n_ep - 1, "fw"), (n_ep - 1, 0, "bw")):
+            for fused in (False, True):
+                np.copyto(diag, diag0)
+                np.copyto(lower, lower0)
+                scale = np.empty((n_ep, n))
+                kern.equilibration(diag, scale, middle)
+                r = rhs if fused else np.empty((0, n))
+                y = np.empty((n_ep, n)) if fused else r
+                bad = timed("factor+rhs" if fused else "factor", direction, kern.factor_half,
+                            diag, lower, scale, r, y, end, middle)
+                assert bad < 0 and kern.factor_twist(diag, lower, scale, middle)
+                if fused:
+                    kern.forward_twist(diag, lower, scale, rhs, y, middle)
+                    timed("forward", direction, kern.forward_half, diag, lower, scale, rhs,
+                          np.empty((n_ep, n)), end, middle)
+                    banded._upper_solve(diag[middle], y[middle], n)
+                    timed("back", direction, kern.back_half, diag, lower, scale, y.copy(),
+                          end, middle)
+                sigma = np.empty((n, n))
+                kern.inband_twist(diag, scale, sigma, middle)
+                timed("inband+x" if fused else "inband", direction, kern.inband_half, diag,
+                      lower, scale, sigma, y, end, middle)
+    return best
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--epochs", type=int, default=720_001)
     ap.add_argument("--sizes", type=int, nargs="+", default=[9, 12])
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--kernels", action="store_true",
+                    help="single-thread CPU time of each half kernel instead")
     args = ap.parse_args()
     # compile (or load) every specialisation first
     for n in args.sizes:
@@ -79,6 +126,14 @@ def main():
             f = banded.factor(dc, lc, middle)
             banded.solve(dc, lc, f, r)
             banded.inband_covariance(dc, lc, f)
+    if args.kernels:
+        print(f"N = {args.epochs} epochs, CPU s of one thread, best of {args.repeat}")
+        print(f"{'n':>3} {'kernel':<11} {'fw':>6} {'bw':>6}")
+        for n in args.sizes:
+            best = kernel_times(*normal_matrix(args.epochs, n), args.repeat)
+            for name in ("factor", "factor+rhs", "forward", "back", "inband", "inband+x"):
+                print(f"{n:>3} {name:<11} {best[name, 'fw']:6.3f} {best[name, 'bw']:6.3f}")
+        return
     print(f"N = {args.epochs} epochs, best of {args.repeat}; twisted at "
           f"N // 2 on two threads, one-sided on one; load average {os.getloadavg()[0]:.2f} "
           f"on {os.cpu_count()} cores (other jobs make the twisted path look slower)")

@@ -359,6 +359,43 @@ def _row_product(typingctx, y, yo, z, zo, x, xo, beta, n):
 
 
 @intrinsic
+def _inverse_sqrt_diagonal(typingctx, y, yo, a, ao, n):
+    """``y[yo + i] = 1 / sqrt(a[ao + i (n + 1)])`` -- of the diagonal of an n x n block at
+    flat ``ao`` -- where that is positive, else 1 (vectors of square roots and divisions)."""
+    if not (_is_row_array(y) and _is_row_array(a) and isinstance(n, types.IntegerLiteral)):
+        return None
+    width = n.literal_value
+    sig = types.void(y, yo, a, ao, n)
+
+    def codegen(context, builder, signature, args):
+        t = signature.args
+        yo_, ao_ = (context.cast(builder, args[i], t[i], types.intp) for i in (1, 3))
+        a_blk = _element(context, builder, t[2], args[2], ao_)
+        y_row = _element(context, builder, t[0], args[0], yo_)
+        results = []
+        for start, w in _chunks(width):
+            vt = _vector_type(w)
+            v = ir.Constant(vt, ir.Undefined)
+            for lane in range(w):
+                i = start + lane
+                d = builder.load(builder.gep(a_blk, [ir.Constant(ir.IntType(64), i * (width + 1))],
+                                             inbounds=True, source_etype=_F64), align=8)
+                v = d if w == 1 else builder.insert_element(v, d, ir.Constant(_I32, lane))
+            name = "llvm.sqrt.f64" if w == 1 else f"llvm.sqrt.v{w}f64"
+            root = builder.call(cgutils.get_or_insert_function(
+                builder.module, ir.FunctionType(vt, [vt]), name), [v])
+            inv = builder.fdiv(_splat(builder, ir.Constant(_F64, 1.0), w), root)
+            one = _splat(builder, ir.Constant(_F64, 1.0), w)
+            results.append((builder.select(builder.fcmp_ordered(">", v, ir.Constant(vt, None)),
+                                           inv, one), start, w))
+        for r, start, w in results:
+            _store(builder, r, y_row, start, w)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
 def _prefetch(typingctx, a, offset):
     """Ask for the cache line of the flat element ``a[offset]`` (for writing)."""
     if not _is_row_array(a):
@@ -394,11 +431,9 @@ def _prefetch_blocks(diag, lower, k, n):
             _prefetch(lower, k * n * n + e)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _equilibration(diag, scale, k, n):
-    for i in range(n):
-        d = diag[k, i, i]
-        scale[k, i] = 1.0 / math.sqrt(d) if d > 0.0 else 1.0
+    _inverse_sqrt_diagonal(scale, k * n, diag, k * n * n, n)
 
 
 # Block kernels.  The factor's diagonal blocks hold ``G`` in the lower triangle (and ``G'``
@@ -443,8 +478,9 @@ def _cholesky(A, V, n):
         if not d > 0.0:
             return False
         _row_scale(V, j * n, A, j * n, 1.0 / d, n)
+    _inverse_sqrt_diagonal(V, 0, A, 0, n)
     for j in range(n):
-        inv = 1.0 / math.sqrt(A[j, j])
+        inv = V[0, j]
         _row_scale(A, j * n, A, j * n, inv, n)
         A[j, j] = inv
     for j in range(n):
@@ -559,7 +595,7 @@ def factor(diag, lower, middle: int | None = None, rhs=None):
     n_ep, n = diag.shape[:2]
     m = _middle(n_ep, middle)
     scale = np.empty((n_ep, n))
-    _equilibration(diag, scale, m, n)
+    _kernels(n).equilibration(diag, scale, m)
     with_rhs = rhs is not None
     rhs = rhs if with_rhs else np.empty((0, n))
     y = np.empty((n_ep, n)) if with_rhs else rhs
@@ -835,6 +871,7 @@ def inband_covariance(diag, lower, factors: Factor, y=None):
 
 
 class _Kernels(NamedTuple):
+    equilibration: Callable
     factor_half: Callable
     factor_twist: Callable
     forward_half: Callable
@@ -850,6 +887,10 @@ def _kernels(n: int) -> _Kernels:
     loops are unrolled and vectorised for the sizes in use (one compiled and cached
     version per size).  ``n`` is bound in a closure rather than passed through
     ``numba.literally``, whose dispatch re-types the call (milliseconds) every time."""
+
+    @numba.njit(cache=True)
+    def equilibration(diag, scale, k):
+        _equilibration(diag, scale, k, n)
 
     @numba.njit(cache=True, nogil=True)
     def factor_half(diag, lower, scale, rhs, x, end, middle):
@@ -879,7 +920,7 @@ def _kernels(n: int) -> _Kernels:
     def inband_twist(diag, scale, sigma, middle):
         _inband_twist(diag, scale, sigma, n, middle)
 
-    return _Kernels(factor_half, factor_twist, forward_half, forward_twist, back_half,
+    return _Kernels(equilibration, factor_half, factor_twist, forward_half, forward_twist, back_half,
                     inband_half, inband_twist)
 
 

@@ -235,3 +235,64 @@ def test_reweighting_declines_when_the_covariance_columns_would_not_fit(monkeypa
     assert banded.reweight(diag, lower, np.array([100]), np.eye(4)[None, :2],
                            -np.eye(2)[None], np.zeros((1, 2))) is None
     assert_allclose(diag, before, rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("n", [3, 9, 12])
+def test_the_factor_blocks_are_the_dense_cholesky_factor_with_reciprocal_diagonal(n):
+    rng = np.random.default_rng(60 + n)
+    diag, lower, _ = _random_system(rng, 12, n, magnitudes=True)
+    n_ep = diag.shape[0]
+    A = _dense(diag, lower)
+    factors = banded.factor(diag, lower, n_ep - 1)
+    s = factors.scale.ravel()
+    L = np.linalg.cholesky(A * s[:, None] * s[None, :])
+    for k in range(n_ep):
+        blk = slice(k * n, (k + 1) * n)
+        G = np.tril(diag[k], -1) + np.diag(1.0 / np.diagonal(diag[k]))
+        assert_allclose(G, L[blk, blk], rtol=1e-10, atol=1e-12)
+        if k < n_ep - 1:
+            # the coupling block is stored as S_k' = G_k^-1 B' (B = block (k+1, k))
+            nxt = slice((k + 1) * n, (k + 2) * n)
+            assert_allclose(lower[k], L[nxt, blk].T, rtol=1e-10, atol=1e-12)
+
+
+def _row_combination_runner(n, window):
+    """Every row ``i`` of ``y`` by :func:`banded._row_combination` with the term range
+    ``m0 .. m1`` and the columns of the upper (``window="upper"``: ``i ..``), lower
+    (``..  i``) or whole row."""
+    import numba
+
+    @numba.njit
+    def run(y, z, a, x, m0, m1, alpha, beta):
+        for i in range(n):
+            if window == 0:
+                banded._row_combination(y, i * n, z, i * n, a, i, n, x, 0, n, m0, m1, alpha,
+                                        beta, n, 0, n)
+            elif window == 1:
+                banded._row_combination(y, i * n, z, i * n, a, i, n, x, 0, n, m0, m1, alpha,
+                                        beta, n, i, n)
+            else:
+                banded._row_combination(y, i * n, z, i * n, a, i, n, x, 0, n, m0, m1, alpha,
+                                        beta, n, 0, i + 1)
+
+    return run
+
+
+@pytest.mark.parametrize("n", [3, 9, 12])
+@pytest.mark.parametrize("window", [0, 1, 2])
+def test_the_row_primitive_computes_its_columns_and_leaves_the_vectors_outside(n, window):
+    rng = np.random.default_rng(n + 10 * window)
+    z, a, x = (rng.standard_normal((n, n)) for _ in range(3))
+    run = _row_combination_runner(n, window)
+    for m0, m1 in ((0, n), (1, n - 1), (2, 2)):
+        y = np.full((n, n), 7.0)
+        run(y, z, a, x, m0, m1, -0.5, 3.0)
+        expected = 3.0 * (z - 0.5 * a[m0:m1].T @ x[m0:m1])
+        for i in range(n):
+            cols = {0: range(n), 1: range(i, n), 2: range(i + 1)}[window]
+            assert_allclose(y[i, list(cols)], expected[i, list(cols)], rtol=1e-13, atol=1e-13)
+            # vectors wholly outside the columns are not written
+            untouched = [c for start, w in banded._chunks(n)
+                         if start + w <= cols[0] or start > cols[-1]
+                         for c in range(start, start + w)]
+            assert np.all(y[i, untouched] == 7.0)
