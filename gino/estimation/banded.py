@@ -738,13 +738,18 @@ def back_substitute(diag, lower, factors: Factor, y):
 
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
-def _inverse_gram(G, X, eye, zero, out, n):
-    """The lower triangle of ``out = (G G')^-1 = X' X`` with ``X = G^-1`` for a factor
-    block ``G`` of :func:`_cholesky` (``X`` is scratch that must come with zeros above the
-    diagonal, which stay; ``eye`` the identity, ``zero`` a row of zeros)."""
+def _inverse_lower(G, X, eye, n):
+    """``X = G^-1`` for a factor block ``G`` of :func:`_cholesky` (``X`` must come with
+    zeros above the diagonal, which stay; ``eye`` is the identity)."""
     for j in range(n):
         _row_combination(X, j * n, eye, j * n, G, j * n, 1, X, 0, n, 0, j, -1.0, G[j, j], n,
                          0, j + 1)
+
+
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def _inverse_gram(X, zero, out, n):
+    """The lower triangle of ``out = (G G')^-1 = X' X`` from ``X = G^-1``
+    (:func:`_inverse_lower`; ``zero`` is a row of zeros)."""
     for i in range(n):
         _row_combination(out, i * n, zero, 0, X, i, n, X, 0, n, i, n, 1.0, 1.0, n, 0, i + 1)
 
@@ -761,7 +766,9 @@ def _mirror_lower(S, n):
 def _inband_twist(diag, scale, sigma, n, middle):
     """``sigma = cov(x_middle)`` in equilibrated coordinates, and scaled back into
     ``diag[middle]``."""
-    _inverse_gram(diag[middle], np.zeros((n, n)), np.eye(n), np.zeros(n), sigma, n)
+    X = np.zeros((n, n))
+    _inverse_lower(diag[middle], X, np.eye(n), n)
+    _inverse_gram(X, np.zeros(n), sigma, n)
     _mirror_lower(sigma, n)
     s = scale[middle]
     D = diag[middle]
@@ -781,7 +788,6 @@ def _inband_half(diag, lower, scale, sigma_middle, x, n, end, middle):
     X = np.zeros((n, n))
     eye = np.eye(n)
     zero = np.zeros(n)
-    W = np.empty((n, n))
     Wt = np.empty((n, n))
     # the coupling covariance in the orientation of its lower slot: cov(x_k, x_{k+d})'
     # forwards, cov(x_k, x_{k+d}) backwards
@@ -797,13 +803,10 @@ def _inband_half(diag, lower, scale, sigma_middle, x, n, end, middle):
             _back_epoch(diag, lower, scale, x, n, k, d, middle)
         G = diag[k]
         T = lower[k if d > 0 else k - 1]
-        # W = G^-T T by back substitution, row by row
-        for i in range(n - 1, -1, -1):
-            _row_combination(W, i * n, T, i * n, G, i, n, W, 0, n, i + 1, n, -1.0, G[i, i], n,
-                             0, n)
-        for i in range(n):
-            for j in range(n):
-                Wt[j, i] = W[i, j]
+        # W' = T' G^-1 = T' X, by rows (W = G^-T T)
+        _inverse_lower(G, X, eye, n)
+        for c in range(n):
+            _row_combination(Wt, c * n, zero, 0, T, c, n, X, 0, n, 0, n, 1.0, 1.0, n, 0, n)
         # cov(x_k, x_{k+d}) = -W Sigma_{k+d}
         if d > 0:
             for i in range(n):
@@ -811,10 +814,10 @@ def _inband_half(diag, lower, scale, sigma_middle, x, n, end, middle):
                                  -1.0, 1.0, n, 0, n)
         else:
             for i in range(n):
-                _row_combination(C, i * n, zero, 0, W, i * n, 1, sigma_next, 0, n, 0, n,
+                _row_combination(C, i * n, zero, 0, Wt, i, n, sigma_next, 0, n, 0, n,
                                  -1.0, 1.0, n, 0, n)
         # Sigma_kk = (G G')^-1 + W Sigma_{k+d} W'
-        _inverse_gram(G, X, eye, zero, sigma, n)
+        _inverse_gram(X, zero, sigma, n)
         if d > 0:
             for i in range(n):
                 _row_combination(sigma, i * n, sigma, i * n, C, i, n, Wt, 0, n, 0, n, -1.0,
