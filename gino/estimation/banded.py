@@ -186,7 +186,7 @@ def _both_halves(kernel, n_ep, middle, *args):
 # would run scalar; these two emit the vector code for a row of n doubles directly
 # (lanes of _LANES and a scalar remainder), the accumulators in registers.
 
-_LANES = 4
+_LANES = 8
 _F64 = ir.DoubleType()
 _I32 = ir.IntType(32)
 
