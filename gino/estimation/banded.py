@@ -183,8 +183,9 @@ def _both_halves(kernel, n_ep, middle, *args):
 
 # Row primitives.  numba leaves the SLP vectoriser off and fully unrolls the loops of
 # compile-time length n before the loop vectoriser sees them, so the block kernels below
-# would run scalar; these two emit the vector code for a row of n doubles directly
-# (lanes of _LANES and a scalar remainder), the accumulators in registers.
+# would run scalar; these emit the vector code for a row of n doubles directly (vectors of
+# _LANES doubles, then halves down to the remainder -- split again by LLVM where the
+# registers are narrower), the accumulators in registers.
 
 _LANES = 8
 _F64 = ir.DoubleType()
