@@ -887,10 +887,11 @@ class _Kernels(NamedTuple):
 
 @functools.cache
 def _kernels(n: int) -> _Kernels:
-    """The half kernels for block size ``n``, a compile-time constant there: the small
-    loops are unrolled and vectorised for the sizes in use (one compiled and cached
-    version per size).  ``n`` is bound in a closure rather than passed through
-    ``numba.literally``, whose dispatch re-types the call (milliseconds) every time."""
+    """The kernels for block size ``n``, a compile-time constant there (the row
+    primitives need it): the small loops are unrolled and vectorised for the sizes in use
+    (one compiled and cached version per size).  ``n`` is bound in a closure rather than
+    passed through ``numba.literally``, whose dispatch re-types the call (milliseconds)
+    every time."""
 
     @numba.njit(cache=True)
     def equilibration(diag, scale, k):
