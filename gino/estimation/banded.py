@@ -40,6 +40,10 @@ from typing import Callable, NamedTuple
 
 import numba
 import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from ..errors import ProcessingError
 from .dense import chol_lower, chol_solve, matmul
@@ -177,55 +181,321 @@ def _both_halves(kernel, n_ep, middle, *args):
     return job.result(), second
 
 
-@numba.njit(cache=True)
+# Row primitives.  numba leaves the SLP vectoriser off and fully unrolls the loops of
+# compile-time length n before the loop vectoriser sees them, so the block kernels below
+# would run scalar; these emit the vector code for a row of n doubles directly (vectors of
+# _LANES doubles, then halves down to the remainder -- split again by LLVM where the
+# registers are narrower), the accumulators in registers.
+
+_LANES = 8
+_F64 = ir.DoubleType()
+_I32 = ir.IntType(32)
+
+
+def _is_row_array(a):
+    return isinstance(a, types.Array) and a.layout == "C" and a.dtype == types.float64
+
+
+def _chunks(n):
+    """(first element, width) of the vectors (widest first) covering a row of ``n``."""
+    chunks, start, width = [], 0, _LANES
+    while start < n:
+        while width > n - start:
+            width //= 2
+        chunks.append((start, width))
+        start += width
+    return chunks
+
+
+def _vector_type(width):
+    return _F64 if width == 1 else ir.VectorType(_F64, width)
+
+
+def _element(context, builder, arr_type, arr, offset):
+    data = context.make_array(arr_type)(context, builder, arr).data
+    return builder.gep(data, [offset], inbounds=True, source_etype=_F64)
+
+
+def _load(builder, ptr, start, width):
+    p = builder.gep(ptr, [ir.Constant(ir.IntType(64), start)],
+                    inbounds=True, source_etype=_F64)
+    return builder.load(builder.bitcast(p, _vector_type(width).as_pointer()), align=8)
+
+
+def _store(builder, value, ptr, start, width):
+    p = builder.gep(ptr, [ir.Constant(ir.IntType(64), start)], inbounds=True, source_etype=_F64)
+    builder.store(value, builder.bitcast(p, _vector_type(width).as_pointer()), align=8)
+
+
+def _splat(builder, value, width):
+    if width == 1:
+        return value
+    vt = ir.VectorType(_F64, width)
+    v = builder.insert_element(ir.Constant(vt, ir.Undefined), value, ir.Constant(_I32, 0))
+    return builder.shuffle_vector(v, ir.Constant(vt, ir.Undefined),
+                                  ir.Constant(ir.VectorType(_I32, width), [0] * width))
+
+
+def _fma(builder, a, b, c, width):
+    t = _vector_type(width)
+    name = "llvm.fma.f64" if width == 1 else f"llvm.fma.v{width}f64"
+    return builder.call(cgutils.get_or_insert_function(
+        builder.module, ir.FunctionType(t, [t, t, t]), name), [a, b, c])
+
+
+@intrinsic
+def _row_combination(typingctx, y, yo, z, zo, a, ao, a_step, x, xo, x_step, m0, m1, alpha,
+                     beta, n, c0, c1):
+    """``y[yo:yo+n] = beta (z[zo:zo+n] + alpha sum_{m0 <= m < m1} a[ao + m a_step]
+    x[xo + m x_step : + n])`` on the flat elements of C-contiguous float64 arrays, ``n`` a
+    compile-time constant (no bounds checks: the kernels' indices stay inside blocks).
+
+    Only the vectors of the row that meet the columns ``c0 .. c1 - 1`` are computed (the
+    others keep their values): one of ``c0``, ``c1`` may vary, for a row of a triangle."""
+    if not (all(map(_is_row_array, (y, z, a, x))) and isinstance(n, types.IntegerLiteral)):
+        return None
+    width = n.literal_value
+    chunks = _chunks(width)
+    fixed = [isinstance(c, types.IntegerLiteral) for c in (c0, c1)]
+    if not any(fixed):
+        return None
+    sig = types.void(y, yo, z, zo, a, ao, a_step, x, xo, x_step, m0, m1, alpha, beta, n, c0,
+                     c1)
+
+    def codegen(context, builder, signature, args):
+        t = signature.args
+        ints = [context.cast(builder, args[i], t[i], types.intp)
+                for i in (1, 3, 5, 6, 8, 9, 10, 11, 15, 16)]
+        yo_, zo_, ao_, as_, xo_, xs_, m0_, m1_, c0_, c1_ = ints
+        alpha_ = context.cast(builder, args[12], t[12], types.float64)
+        beta_ = context.cast(builder, args[13], t[13], types.float64)
+        a_row = _element(context, builder, t[4], args[4], ao_)
+        x_row = _element(context, builder, t[7], args[7], xo_)
+        z_row = _element(context, builder, t[2], args[2], zo_)
+        y_row = _element(context, builder, t[0], args[0], yo_)
+
+        def emit(part):
+            entry = builder.block
+            head = builder.append_basic_block("rows.head")
+            body = builder.append_basic_block("rows.body")
+            done = builder.append_basic_block("rows.done")
+            builder.branch(head)
+            builder.position_at_end(head)
+            m = builder.phi(m0_.type)
+            m.add_incoming(m0_, entry)
+            acc = []
+            for _, w in part:
+                phi = builder.phi(_vector_type(w))
+                phi.add_incoming(ir.Constant(_vector_type(w), None), entry)
+                acc.append(phi)
+            builder.cbranch(builder.icmp_signed("<", m, m1_), body, done)
+            builder.position_at_end(body)
+            coef = builder.load(builder.gep(a_row, [builder.mul(m, as_)], inbounds=True,
+                                            source_etype=_F64), align=8)
+            xm = builder.gep(x_row, [builder.mul(m, xs_)], inbounds=True, source_etype=_F64)
+            for phi, (start, w) in zip(acc, part):
+                phi.add_incoming(_fma(builder, _splat(builder, coef, w),
+                                      _load(builder, xm, start, w), phi, w), body)
+            m.add_incoming(builder.add(m, ir.Constant(m.type, 1)), body)
+            builder.branch(head)
+            builder.position_at_end(done)
+            results = []
+            for total, (start, w) in zip(acc, part):
+                r = _fma(builder, _splat(builder, alpha_, w), total,
+                         _load(builder, z_row, start, w), w)
+                results.append(builder.fmul(r, _splat(builder, beta_, w)))
+            for r, (start, w) in zip(results, part):
+                _store(builder, r, y_row, start, w)
+
+        if all(fixed):
+            lo, hi = t[15].literal_value, t[16].literal_value
+            emit([(s, w) for s, w in chunks if s < hi and s + w > lo])
+            return context.get_dummy_value()
+        # one version per number of vectors left out, chosen by the varying bound
+        varying = c0_ if not fixed[0] else c1_
+        skipped = ir.Constant(varying.type, 0)
+        for s, w in chunks[1:]:
+            edge = ir.Constant(varying.type, s)
+            past = (builder.icmp_signed(">=", varying, edge) if not fixed[0]
+                    else builder.icmp_signed("<=", varying, edge))
+            skipped = builder.add(skipped, builder.zext(past, varying.type))
+        end = builder.append_basic_block("rows.end")
+        switch = builder.switch(skipped, end)
+        for q in range(len(chunks)):
+            case = builder.append_basic_block(f"rows.skip{q}")
+            switch.add_case(q, case)
+            builder.position_at_end(case)
+            emit(chunks[q:] if not fixed[0] else chunks[:len(chunks) - q])
+            builder.branch(end)
+        builder.position_at_end(end)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def _row_product(typingctx, y, yo, z, zo, x, xo, beta, n):
+    """``y[yo:yo+n] = beta z[zo:zo+n] * x[xo:xo+n]`` (elementwise; as
+    :func:`_row_combination`)."""
+    if not (all(map(_is_row_array, (y, z, x))) and isinstance(n, types.IntegerLiteral)):
+        return None
+    chunks = _chunks(n.literal_value)
+    sig = types.void(y, yo, z, zo, x, xo, beta, n)
+
+    def codegen(context, builder, signature, args):
+        t = signature.args
+        yo_, zo_, xo_ = (context.cast(builder, args[i], t[i], types.intp) for i in (1, 3, 5))
+        beta_ = context.cast(builder, args[6], t[6], types.float64)
+        y_row = _element(context, builder, t[0], args[0], yo_)
+        z_row = _element(context, builder, t[2], args[2], zo_)
+        x_row = _element(context, builder, t[4], args[4], xo_)
+        results = [builder.fmul(builder.fmul(_load(builder, z_row, s, w),
+                                             _load(builder, x_row, s, w)), _splat(builder, beta_, w))
+                   for s, w in chunks]
+        for r, (s, w) in zip(results, chunks):
+            _store(builder, r, y_row, s, w)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def _inverse_sqrt_diagonal(typingctx, y, yo, a, ao, n):
+    """``y[yo + i] = 1 / sqrt(a[ao + i (n + 1)])`` -- of the diagonal of an n x n block at
+    flat ``ao`` -- where that is positive, else 1 (vectors of square roots and divisions)."""
+    if not (_is_row_array(y) and _is_row_array(a) and isinstance(n, types.IntegerLiteral)):
+        return None
+    width = n.literal_value
+    sig = types.void(y, yo, a, ao, n)
+
+    def codegen(context, builder, signature, args):
+        t = signature.args
+        yo_, ao_ = (context.cast(builder, args[i], t[i], types.intp) for i in (1, 3))
+        a_blk = _element(context, builder, t[2], args[2], ao_)
+        y_row = _element(context, builder, t[0], args[0], yo_)
+        results = []
+        for start, w in _chunks(width):
+            vt = _vector_type(w)
+            v = ir.Constant(vt, ir.Undefined)
+            for lane in range(w):
+                i = start + lane
+                d = builder.load(builder.gep(a_blk, [ir.Constant(ir.IntType(64), i * (width + 1))],
+                                             inbounds=True, source_etype=_F64), align=8)
+                v = d if w == 1 else builder.insert_element(v, d, ir.Constant(_I32, lane))
+            name = "llvm.sqrt.f64" if w == 1 else f"llvm.sqrt.v{w}f64"
+            root = builder.call(cgutils.get_or_insert_function(
+                builder.module, ir.FunctionType(vt, [vt]), name), [v])
+            inv = builder.fdiv(_splat(builder, ir.Constant(_F64, 1.0), w), root)
+            one = _splat(builder, ir.Constant(_F64, 1.0), w)
+            results.append((builder.select(builder.fcmp_ordered(">", v, ir.Constant(vt, None)),
+                                           inv, one), start, w))
+        for r, start, w in results:
+            _store(builder, r, y_row, start, w)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def _prefetch(typingctx, a, offset):
+    """Ask for the cache line of the flat element ``a[offset]`` (for writing)."""
+    if not _is_row_array(a):
+        return None
+    sig = types.void(a, offset)
+
+    def codegen(context, builder, signature, args):
+        off = context.cast(builder, args[1], signature.args[1], types.intp)
+        p = builder.bitcast(_element(context, builder, signature.args[0], args[0], off),
+                            ir.IntType(8).as_pointer())
+        f = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(ir.VoidType(), [p.type, _I32, _I32, _I32]),
+            "llvm.prefetch.p0")
+        builder.call(f, [p, ir.Constant(_I32, 1), ir.Constant(_I32, 3), ir.Constant(_I32, 1)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+#: Epochs ahead whose blocks the half kernels prefetch: the hardware prefetchers follow the
+#: sweeps towards lower addresses (blocks descending, rows inside them ascending) poorly.
+PREFETCH_AHEAD = 2
+
+
+@numba.njit(cache=True, inline="always")
+def _prefetch_blocks(diag, lower, k, n):
+    """Prefetch ``diag[k]`` and ``lower[k]`` (when they exist)."""
+    if 0 <= k < diag.shape[0]:
+        for e in range(0, n * n, 8):
+            _prefetch(diag, k * n * n + e)
+    if 0 <= k < lower.shape[0]:
+        for e in range(0, n * n, 8):
+            _prefetch(lower, k * n * n + e)
+
+
+@numba.njit(cache=True, inline="always")
 def _equilibration(diag, scale, k, n):
+    _inverse_sqrt_diagonal(scale, k * n, diag, k * n * n, n)
+
+
+# Block kernels.  The factor's diagonal blocks hold ``G`` in the lower triangle (and ``G'``
+# in the upper one, the rows :func:`_cholesky` works on), with the reciprocals
+# ``1 / G_jj`` on the diagonal (multiplications instead of divisions); the coupling block
+# ``T`` of an epoch with its neighbour towards the twist is stored so that every product
+# runs along contiguous rows (:func:`_row_combination`).
+
+
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def _equilibrate_block(A, s, n):
     for i in range(n):
-        d = diag[k, i, i]
-        scale[k, i] = 1.0 / math.sqrt(d) if d > 0.0 else 1.0
+        _row_product(A, i * n, A, i * n, s, 0, s[i], n)
 
 
-# Block kernels.  Only the lower triangles of the factor's diagonal blocks are used, their
-# diagonals hold the reciprocals ``1 / G_jj`` (multiplications instead of divisions), and
-# the coupling block ``T`` of an epoch with its neighbour towards the twist is stored so
-# that every inner loop runs along contiguous rows.
-
-
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, inline="always")
 def _schur_update(A, T, n):
-    """``A -= T' T`` on the lower triangle (the only part used; rank-one updates of
-    contiguous rows)."""
-    for m in range(n):
-        for i in range(n):
-            t = T[m, i]
-            for j in range(i + 1):
-                A[i, j] -= t * T[m, j]
+    """``A -= T' T`` on the upper triangle (what :func:`_cholesky` reads)."""
+    for i in range(n):
+        _row_combination(A, i * n, A, i * n, T, i, n, T, 0, n, 0, n, -1.0, 1.0, n, i, n)
 
 
-@numba.njit(cache=True, fastmath=FAST)
-def _cholesky(A, n):
-    """Cholesky factor in the lower triangle of ``A`` with reciprocal diagonal; False when
-    ``A`` is not positive definite."""
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def _row_scale(Y, yo, Z, zo, beta, n):
+    """``Y[yo:yo+n] = beta Z[zo:zo+n]`` (flat rows)."""
+    _row_combination(Y, yo, Z, zo, Z, 0, 0, Z, 0, 0, 0, 0, 0.0, beta, n, 0, n)
+
+
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def _cholesky(A, V, n):
+    """Cholesky factor of the symmetric ``A`` (read from its upper triangle) in place
+    (``G`` in the lower triangle, ``G'`` in the upper one, reciprocal diagonal); False when
+    ``A`` is not positive definite.  ``V`` is scratch.
+
+    By rows of ``R = D L'`` (``A = L D L'``, ``L`` unit lower triangular):
+    ``R_j = A_j - sum_{m<j} R_mj V_m`` with ``V_m = R_m / d_m`` from the diagonal on
+    (left of it, in whole vectors, is scratch); then ``G' = D^-1/2 R``.  Only a division per row is on the
+    dependency chain from row to row, the square roots are not."""
     for j in range(n):
-        t = A[j, j]
-        for m in range(j):
-            t -= A[j, m] * A[j, m]
-        if not t > 0.0:
+        _row_combination(A, j * n, A, j * n, A, j, n, V, 0, n, 0, j, -1.0, 1.0, n, j, n)
+        d = A[j, j]
+        if not d > 0.0:
             return False
-        inv = 1.0 / math.sqrt(t)
+        _row_scale(V, j * n, A, j * n, 1.0 / d, n)
+    _inverse_sqrt_diagonal(V, 0, A, 0, n)
+    for j in range(n):
+        inv = V[0, j]
+        _row_scale(A, j * n, A, j * n, inv, n)
         A[j, j] = inv
+    for j in range(n):
         for i in range(j + 1, n):
-            t = A[i, j]
-            for m in range(j):
-                t -= A[i, m] * A[j, m]
-            A[i, j] = t * inv
+            A[i, j] = A[j, i]
     return True
 
 
-@numba.njit(cache=True, fastmath=FAST)
-def _equilibrate_block(A, s, n):
-    for i in range(n):
-        for j in range(n):
-            A[i, j] *= s[i] * s[j]
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def _lower_solve_rows(G, T, n):
+    """``T = G^-1 T`` (reciprocal diagonal), row by row."""
+    for j in range(n):
+        _row_combination(T, j * n, T, j * n, G, j * n, 1, T, 0, n, 0, j, -1.0, G[j, j], n,
+                         0, n)
 
 
 @numba.njit(cache=True, fastmath=FAST)
@@ -243,10 +513,12 @@ def _factor_half(diag, lower, scale, rhs, x, n, end, middle):
     if end == middle:
         return -1
     d = 1 if middle > end else -1
+    V = np.empty((n, n))
     _equilibration(diag, scale, end, n)
     k = end
     while k != middle:
         nb = k + d
+        _prefetch_blocks(diag, lower, k + PREFETCH_AHEAD * d, n)
         if nb != middle:
             _equilibration(diag, scale, nb, n)
         A = diag[k]
@@ -254,7 +526,7 @@ def _factor_half(diag, lower, scale, rhs, x, n, end, middle):
         _equilibrate_block(A, s, n)
         if k != end:
             _schur_update(A, lower[k - 1 if d > 0 else k], n)
-        if not _cholesky(A, n):
+        if not _cholesky(A, V, n):
             return k
         if rhs.shape[0]:
             _forward_epoch(diag, lower, scale, rhs, x, n, k, d, end)
@@ -269,33 +541,23 @@ def _factor_half(diag, lower, scale, rhs, x, n, end, middle):
                     T[j, i] = a * s1[i] * s[j]
         else:
             for i in range(n):
-                for j in range(n):
-                    T[i, j] *= s[i] * s1[j]
-        # G^-1 B' by forward substitution, row by row
-        for j in range(n):
-            for m in range(j):
-                g = A[j, m]
-                for c in range(n):
-                    T[j, c] -= g * T[m, c]
-            inv = A[j, j]
-            for c in range(n):
-                T[j, c] *= inv
+                _row_product(T, i * n, T, i * n, s1, 0, s[i], n)
+        _lower_solve_rows(A, T, n)
         k = nb
     return -1
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _factor_twist(diag, lower, scale, middle):
+def _factor_twist(diag, lower, scale, n, middle):
     """Factor the twist block (equilibration already in ``scale``); False if not
     positive definite."""
-    n = diag.shape[1]
     A = diag[middle]
     _equilibrate_block(A, scale[middle], n)
     if middle > 0:
         _schur_update(A, lower[middle - 1], n)
     if middle < diag.shape[0] - 1:
         _schur_update(A, lower[middle], n)
-    return _cholesky(A, n)
+    return _cholesky(A, np.empty((n, n)), n)
 
 
 def factor(diag, lower, middle: int | None = None, rhs=None):
@@ -334,13 +596,13 @@ def factor(diag, lower, middle: int | None = None, rhs=None):
     n_ep, n = diag.shape[:2]
     m = _middle(n_ep, middle)
     scale = np.empty((n_ep, n))
-    _equilibration(diag, scale, m, n)
+    _kernels(n).equilibration(diag, scale, m)
     with_rhs = rhs is not None
     rhs = rhs if with_rhs else np.empty((0, n))
     y = np.empty((n_ep, n)) if with_rhs else rhs
     halves = _both_halves(_kernels(n).factor_half, n_ep, m, diag, lower, scale, rhs, y)
     bad = [k for k in halves if k >= 0]
-    if not bad and not _factor_twist(diag, lower, scale, m):
+    if not bad and not _kernels(n).factor_twist(diag, lower, scale, m):
         bad = [m]
     if bad:
         raise ProcessingError(
@@ -349,11 +611,11 @@ def factor(diag, lower, middle: int | None = None, rhs=None):
     factors = Factor(scale, m)
     if not with_rhs:
         return factors
-    _forward_twist(diag, lower, scale, rhs, y, m)
+    _kernels(n).forward_twist(diag, lower, scale, rhs, y, m)
     return factors, y
 
 
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, inline="always")
 def _lower_solve(G, y, n):
     """``y = G^-1 y`` (reciprocal diagonal)."""
     for i in range(n):
@@ -363,7 +625,7 @@ def _lower_solve(G, y, n):
         y[i] = t * G[i, i]
 
 
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, inline="always")
 def _upper_solve(G, y, n):
     """``y = G^-T y`` (reciprocal diagonal)."""
     for i in range(n - 1, -1, -1):
@@ -373,22 +635,19 @@ def _upper_solve(G, y, n):
         y[i] = t * G[i, i]
 
 
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, inline="always")
 def _load_rhs(y, rhs, s, n):
     for i in range(n):
         y[i] = rhs[i] * s[i]
 
 
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, inline="always")
 def _subtract_transposed(y, T, x, n):
     """``y -= T' x``."""
-    for m in range(n):
-        xm = x[m]
-        for i in range(n):
-            y[i] -= T[m, i] * xm
+    _row_combination(y, 0, y, 0, x, 0, 1, T, 0, n, 0, n, -1.0, 1.0, n, 0, n)
 
 
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, inline="always")
 def _forward_epoch(diag, lower, scale, rhs, x, n, k, d, end):
     """First substitution at epoch ``k`` of the half from ``end`` (direction ``d``)."""
     y = x[k]
@@ -404,11 +663,12 @@ def _forward_half(diag, lower, scale, rhs, x, n, end, middle):
     d = 1 if middle > end else -1
     k = end
     while k != middle:
+        _prefetch_blocks(diag, lower, k + PREFETCH_AHEAD * d, n)
         _forward_epoch(diag, lower, scale, rhs, x, n, k, d, end)
         k += d
 
 
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, inline="always")
 def _back_epoch(diag, lower, scale, x, n, k, d, middle):
     """Second substitution at epoch ``k`` (its neighbour ``k + d`` towards the twist
     done), and ``x[k + d]`` back from equilibrated coordinates (but ``x[middle]``)."""
@@ -435,6 +695,7 @@ def _back_half(diag, lower, scale, x, n, end, middle):
     d = 1 if middle > end else -1
     k = middle - d
     while True:
+        _prefetch_blocks(diag, lower, k - PREFETCH_AHEAD * d, n)
         _back_epoch(diag, lower, scale, x, n, k, d, middle)
         if k == end:
             break
@@ -444,9 +705,9 @@ def _back_half(diag, lower, scale, x, n, end, middle):
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _forward_twist(diag, lower, scale, rhs, x, middle):
+def _forward_twist(diag, lower, scale, rhs, x, n, middle):
     """First substitution at the twist epoch (both halves done)."""
-    n_ep, n = x.shape
+    n_ep = x.shape[0]
     y = x[middle]
     _load_rhs(y, rhs[middle], scale[middle], n)
     if middle > 0:
@@ -462,7 +723,7 @@ def solve(diag, lower, factors: Factor, rhs):
     x = np.empty((n_ep, n))
     _both_halves(_kernels(n).forward_half, n_ep, factors.middle, diag, lower, factors.scale,
                  rhs, x)
-    _forward_twist(diag, lower, factors.scale, rhs, x, factors.middle)
+    _kernels(n).forward_twist(diag, lower, factors.scale, rhs, x, factors.middle)
     return back_substitute(diag, lower, factors, x)
 
 
@@ -477,36 +738,43 @@ def back_substitute(diag, lower, factors: Factor, y):
     return y
 
 
-@numba.njit(cache=True, fastmath=FAST)
-def _inverse_gram(G, Ginv, out, n):
-    """``out = (G G')^-1 = G^-T G^-1`` for a factor block ``G`` of :func:`_cholesky`
-    (reciprocal diagonal); ``Ginv`` is scratch."""
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def _inverse_lower(G, X, eye, n):
+    """``X = G^-1`` for a factor block ``G`` of :func:`_cholesky` (``X`` must come with
+    zeros above the diagonal, which stay; ``eye`` is the identity)."""
     for j in range(n):
-        Ginv[j, j] = G[j, j]
-        for i in range(j + 1, n):
-            t = 0.0
-            for m in range(j, i):
-                t -= G[i, m] * Ginv[m, j]
-            Ginv[i, j] = t * G[i, i]
+        _row_combination(X, j * n, eye, j * n, G, j * n, 1, X, 0, n, 0, j, -1.0, G[j, j], n,
+                         0, j + 1)
+
+
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def _inverse_gram(X, zero, out, n):
+    """The lower triangle of ``out = (G G')^-1 = X' X`` from ``X = G^-1``
+    (:func:`_inverse_lower`; ``zero`` is a row of zeros)."""
     for i in range(n):
-        for j in range(i + 1):
-            t = 0.0
-            for m in range(i, n):
-                t += Ginv[m, i] * Ginv[m, j]
-            out[i, j] = t
-            out[j, i] = t
+        _row_combination(out, i * n, zero, 0, X, i, n, X, 0, n, i, n, 1.0, 1.0, n, 0, i + 1)
+
+
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def _mirror_lower(S, n):
+    """Copy the lower triangle of ``S`` onto the upper one (exact symmetry)."""
+    for i in range(n):
+        for j in range(i):
+            S[j, i] = S[i, j]
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _inband_twist(diag, scale, middle, sigma):
+def _inband_twist(diag, scale, sigma, n, middle):
     """``sigma = cov(x_middle)`` in equilibrated coordinates, and scaled back into
     ``diag[middle]``."""
-    n = diag.shape[1]
-    _inverse_gram(diag[middle], np.empty((n, n)), sigma, n)
+    X = np.zeros((n, n))
+    _inverse_lower(diag[middle], X, np.eye(n), n)
+    _inverse_gram(X, np.zeros(n), sigma, n)
+    _mirror_lower(sigma, n)
     s = scale[middle]
+    D = diag[middle]
     for i in range(n):
-        for j in range(n):
-            diag[middle, i, j] = sigma[i, j] * s[i] * s[j]
+        _row_product(D, i * n, sigma, i * n, s, 0, s[i], n)
 
 
 @numba.njit(cache=True, fastmath=FAST)
@@ -518,60 +786,58 @@ def _inband_half(diag, lower, scale, sigma_middle, x, n, end, middle):
         return
     d = 1 if middle > end else -1
     substitute = x.shape[0] > 0
-    Ginv = np.empty((n, n))
-    W = np.empty((n, n))
-    cross = np.empty((n, n))
+    X = np.zeros((n, n))
+    eye = np.eye(n)
+    zero = np.zeros(n)
+    Wt = np.empty((n, n))
+    # the coupling covariance in the orientation of its lower slot: cov(x_k, x_{k+d})'
+    # forwards, cov(x_k, x_{k+d}) backwards
+    C = np.empty((n, n))
     # the recursion runs in equilibrated coordinates: sigma_next keeps them, diag gets
     # the scaled-back blocks
     sigma_next = sigma_middle.copy()
     sigma = np.empty((n, n))
     k = middle - d
     while True:
+        _prefetch_blocks(diag, lower, k - PREFETCH_AHEAD * d, n)
         if substitute:
             _back_epoch(diag, lower, scale, x, n, k, d, middle)
         G = diag[k]
         T = lower[k if d > 0 else k - 1]
-        # W = G^-T T by back substitution, row by row
-        for i in range(n - 1, -1, -1):
-            for c in range(n):
-                W[i, c] = T[i, c]
-            for m in range(i + 1, n):
-                g = G[m, i]
-                for c in range(n):
-                    W[i, c] -= g * W[m, c]
-            inv = G[i, i]
-            for c in range(n):
-                W[i, c] *= inv
-        # cross = cov(x_k, x_{k+d}) = -W Sigma_{k+d}
-        for i in range(n):
-            for c in range(n):
-                cross[i, c] = 0.0
-            for m in range(n):
-                w = W[i, m]
-                for c in range(n):
-                    cross[i, c] -= w * sigma_next[m, c]
-        _inverse_gram(G, Ginv, sigma, n)
-        for i in range(n):
-            for j in range(i + 1):
-                t = 0.0
-                for m in range(n):
-                    t += cross[i, m] * W[j, m]
-                v = sigma[i, j] - t
-                sigma[i, j] = v
-                sigma[j, i] = v
+        # W' = T' G^-1 = T' X, by rows (W = G^-T T)
+        _inverse_lower(G, X, eye, n)
+        for c in range(n):
+            _row_combination(Wt, c * n, zero, 0, T, c, n, X, 0, n, 0, n, 1.0, 1.0, n, 0, n)
+        # cov(x_k, x_{k+d}) = -W Sigma_{k+d}
+        if d > 0:
+            for i in range(n):
+                _row_combination(C, i * n, zero, 0, sigma_next, i * n, 1, Wt, 0, n, 0, n,
+                                 -1.0, 1.0, n, 0, n)
+        else:
+            for i in range(n):
+                _row_combination(C, i * n, zero, 0, Wt, i, n, sigma_next, 0, n, 0, n,
+                                 -1.0, 1.0, n, 0, n)
+        # Sigma_kk = (G G')^-1 + W Sigma_{k+d} W'
+        _inverse_gram(X, zero, sigma, n)
+        if d > 0:
+            for i in range(n):
+                _row_combination(sigma, i * n, sigma, i * n, C, i, n, Wt, 0, n, 0, n, -1.0,
+                                 1.0, n, 0, i + 1)
+        else:
+            for i in range(n):
+                _row_combination(sigma, i * n, sigma, i * n, C, i * n, 1, Wt, 0, n, 0, n,
+                                 -1.0, 1.0, n, 0, i + 1)
+        _mirror_lower(sigma, n)
         s = scale[k]
         s1 = scale[k + d]
         for i in range(n):
-            for j in range(n):
-                diag[k, i, j] = sigma[i, j] * s[i] * s[j]
+            _row_product(G, i * n, sigma, i * n, s, 0, s[i], n)
         if d > 0:
             for i in range(n):
-                for j in range(n):
-                    T[i, j] = cross[j, i] * s1[i] * s[j]
+                _row_product(T, i * n, C, i * n, s, 0, s1[i], n)
         else:
             for i in range(n):
-                for j in range(n):
-                    T[i, j] = cross[i, j] * s[i] * s1[j]
+                _row_product(T, i * n, C, i * n, s1, 0, s[i], n)
         if k == end:
             break
         sigma, sigma_next = sigma_next, sigma
@@ -600,7 +866,7 @@ def inband_covariance(diag, lower, factors: Factor, y=None):
     if y is not None:
         _upper_solve(diag[m], y[m], n)
     sigma = np.empty((n, n))
-    _inband_twist(diag, factors.scale, m, sigma)
+    _kernels(n).inband_twist(diag, factors.scale, sigma, m)
     _both_halves(_kernels(n).inband_half, n_ep, m, diag, lower, factors.scale, sigma, x)
     if y is None:
         return None
@@ -609,26 +875,43 @@ def inband_covariance(diag, lower, factors: Factor, y=None):
 
 
 class _Kernels(NamedTuple):
+    equilibration: Callable
     factor_half: Callable
+    factor_twist: Callable
     forward_half: Callable
+    forward_twist: Callable
     back_half: Callable
     inband_half: Callable
+    inband_twist: Callable
 
 
 @functools.cache
 def _kernels(n: int) -> _Kernels:
-    """The half kernels for block size ``n``, a compile-time constant there: the small
-    loops are unrolled and vectorised for the sizes in use (one compiled and cached
-    version per size).  ``n`` is bound in a closure rather than passed through
-    ``numba.literally``, whose dispatch re-types the call (milliseconds) every time."""
+    """The kernels for block size ``n``, a compile-time constant there (the row
+    primitives need it): the small loops are unrolled and vectorised for the sizes in use
+    (one compiled and cached version per size).  ``n`` is bound in a closure rather than
+    passed through ``numba.literally``, whose dispatch re-types the call (milliseconds)
+    every time."""
+
+    @numba.njit(cache=True)
+    def equilibration(diag, scale, k):
+        _equilibration(diag, scale, k, n)
 
     @numba.njit(cache=True, nogil=True)
     def factor_half(diag, lower, scale, rhs, x, end, middle):
         return _factor_half(diag, lower, scale, rhs, x, n, end, middle)
 
+    @numba.njit(cache=True)
+    def factor_twist(diag, lower, scale, middle):
+        return _factor_twist(diag, lower, scale, n, middle)
+
     @numba.njit(cache=True, nogil=True)
     def forward_half(diag, lower, scale, rhs, x, end, middle):
         _forward_half(diag, lower, scale, rhs, x, n, end, middle)
+
+    @numba.njit(cache=True)
+    def forward_twist(diag, lower, scale, rhs, x, middle):
+        _forward_twist(diag, lower, scale, rhs, x, n, middle)
 
     @numba.njit(cache=True, nogil=True)
     def back_half(diag, lower, scale, x, end, middle):
@@ -638,7 +921,12 @@ def _kernels(n: int) -> _Kernels:
     def inband_half(diag, lower, scale, sigma_middle, x, end, middle):
         _inband_half(diag, lower, scale, sigma_middle, x, n, end, middle)
 
-    return _Kernels(factor_half, forward_half, back_half, inband_half)
+    @numba.njit(cache=True)
+    def inband_twist(diag, scale, sigma, middle):
+        _inband_twist(diag, scale, sigma, n, middle)
+
+    return _Kernels(equilibration, factor_half, factor_twist, forward_half, forward_twist, back_half,
+                    inband_half, inband_twist)
 
 
 # ----------------------------------------------------------------------------- re-weighting
@@ -706,6 +994,7 @@ def _sweep(diag, lower, k, U, tol, order, d, rows, column, epoch, end, counts, m
     cur = np.empty((p, n))
     threshold = np.empty(p)
     A = np.empty((n, n))
+    V = np.empty((n, n))
     y = np.empty(n)
     n_active = 0
     n_epochs = 0
@@ -769,9 +1058,9 @@ def _sweep(diag, lower, k, U, tol, order, d, rows, column, epoch, end, counts, m
             # read in the sweep's direction (the hardware prefetches the next block)
             for r in range(n):
                 i = r if d > 0 else n - 1 - r
-                for m in range(i + 1):
+                for m in range(n):
                     A[i, m] = diag[s, i, m]
-            if not _cholesky(A, n):
+            if not _cholesky(A, V, n):
                 n_active = 0
         else:
             n_active = 0
