@@ -279,7 +279,7 @@ class Trajectory:
         q = np.array(self.q_nb, dtype=np.float64)
         if q.ndim != 2 or q.shape != (n, 4):
             raise InputError(f"Trajectory.q_nb must have shape ({n}, 4), got {q.shape}")
-        norm = np.linalg.norm(q, axis=1)
+        norm = np.sqrt(np.einsum("ij,ij->i", q, q))
         if not np.all(np.isfinite(norm)) or np.any(np.abs(norm - 1.0) > 1e-6):
             raise InputError("Trajectory.q_nb must hold unit quaternions")
         object.__setattr__(self, "q_nb", _array("Trajectory.q_nb", q / norm[:, None], (4,), n))

@@ -228,7 +228,8 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
     sd = np.sqrt(np.maximum(np.diagonal(Q_e, axis1=1, axis2=2), 0.0)) if obs.k.size else e
     tested = TestedObs(obs.time_s, np.zeros(obs.k.size, np.int64), e, sd, keep, w_stat,
                        ("attitude",), BODY_AXES)
-    return AttitudeSolution(q, w, b, diagonal_blocks(diag, 0, 3)), tested, iterations
+    cov_theta, = diagonal_blocks(diag, np.array([0]), 3)
+    return AttitudeSolution(q, w, b, cov_theta), tested, iterations
 
 
 def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
@@ -285,7 +286,8 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
         check_stop(should_stop)
     sd = np.sqrt(np.maximum(np.diagonal(Q_e, axis1=1, axis2=2), 0.0))
     tested = TestedObs(obs.time_s, obs.antenna, e, sd, keep, w_stat, obs.names, NED)
-    sol = PositionSolution(s, diagonal_blocks(diag, 0, 3), diagonal_blocks(diag, 3, 6))
+    cov_pos, cov_vel = diagonal_blocks(diag, np.array([0, 3]), 3)
+    sol = PositionSolution(s, cov_pos, cov_vel)
     return sol, tested, iterations, lower
 
 

@@ -104,17 +104,20 @@ def _epoch_steps(diag, lower, rhs, k, k0, k1, chunk, with_matrix):
 
 
 @numba.njit(cache=True, parallel=True)
-def diagonal_blocks(diag, lo, hi):
-    """The blocks ``diag[:, lo:hi, lo:hi]`` as a new (N, m, m) array, copied in parallel
-    chunks (numpy copies such strided blocks row by row, 5 times slower)."""
-    n_ep, m = diag.shape[0], hi - lo
-    out = np.empty((n_ep, m, m))
+def diagonal_blocks(diag, starts, m):
+    """The blocks ``diag[:, a:a + m, a:a + m]`` for each ``a`` of ``starts``, as new
+    (N, m, m) arrays, copied in one pass of parallel chunks (numpy copies such strided
+    blocks row by row, 5 times slower)."""
+    n_ep = diag.shape[0]
+    out = [np.empty((n_ep, m, m)) for _ in range(starts.size)]
     bounds = _chunk_bounds(n_ep)
     for c in numba.prange(N_CHUNKS):
         for k in range(bounds[c], bounds[c + 1]):
-            for i in range(m):
-                for j in range(m):
-                    out[k, i, j] = diag[k, lo + i, lo + j]
+            for b in range(starts.size):
+                a = starts[b]
+                for i in range(m):
+                    for j in range(m):
+                        out[b][k, i, j] = diag[k, a + i, a + j]
     return out
 
 
@@ -260,17 +263,17 @@ def attitude_residuals(q, w, cov, obs_k, obs_tau, obs_q, obs_R):
 
 
 # ----------------------------------------------------------------------------- position
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def position_nominal(t, dt, a_m, s0, obs_k, obs_tau, obs_z):
     """A first nominal ``[x, v, a, b]``: the GNSS positions interpolated linearly (the
     closed-form propagation of ``a_m`` before the first and after the last one)."""
     n_ep = t.size
     s = np.zeros((n_ep, N_POS))
     s[:, 6:9] = a_m
-    cache = np.zeros((5, 3))
     n_obs = obs_k.size
     if n_obs < 2:
         s[0] = s0
+        cache = np.zeros((5, 3))
         for k in range(1, n_ep):
             A, B = coriolis_coefficients(dt[k - 1])
             g, _ = gravity_cache(s[k - 1, 0:3], cache)
@@ -278,10 +281,15 @@ def position_nominal(t, dt, a_m, s0, obs_k, obs_tau, obs_z):
             s[k, 6:9] = a_m[k]
         return s
     t_obs = t[obs_k] + obs_tau
-    for i in range(3):
-        s[:, i] = np.interp(t, t_obs, obs_z[:, i])
-    for k in range(n_ep - 1):
-        s[k, 3:6] = (s[k + 1, 0:3] - s[k, 0:3]) / dt[k]
+    bounds = _chunk_bounds(n_ep)
+    for c in numba.prange(N_CHUNKS):
+        k0, k1 = bounds[c], bounds[c + 1]
+        for i in range(3):
+            s[k0:k1, i] = np.interp(t[k0:k1], t_obs, obs_z[:, i])
+    for c in numba.prange(N_CHUNKS):
+        for k in range(bounds[c], min(bounds[c + 1], n_ep - 1)):
+            for i in range(3):
+                s[k, 3 + i] = (s[k + 1, i] - s[k, i]) / dt[k]
     s[n_ep - 1, 3:6] = s[n_ep - 2, 3:6]
     return s
 
