@@ -15,7 +15,7 @@ import pkgutil
 import sys
 
 from . import __version__, commands
-from .memory import use_small_pages
+from .memory import keep_freed_memory, use_small_pages
 from .errors import Cancelled, FileFormatError, GinoError, InputError, RunFileError
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERNAL, EXIT_CANCELLED = 0, 1, 2, 3, 130
@@ -41,6 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     use_small_pages()
+    keep_freed_memory()
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "_run", None):

@@ -13,10 +13,19 @@ huge pages and 0.33 s with small pages, and ``gino process`` on 1 h of 200 Hz da
 * :func:`use_small_pages` turns the request off for every numpy array of the process.
   The ``gino`` command and the GUI call it at start-up; a program that uses the library
   can call it too.
+
+Freed memory: the C library (glibc) returns every block above 32 MB to the kernel when
+it is freed, and maps a fresh one for the next array, whose pages fault in again.  An
+engine makes and frees arrays of tens to hundreds of MB many times (solutions, scratch,
+the output table and its text), so the ``gino`` command asks the C library to keep freed
+memory for the next arrays (:func:`keep_freed_memory`): on 1 h of 200 Hz data with
+``seed-batch``, 0.6 s less system time and ``gino process`` 0.4 s faster, for 5 % more
+peak memory.  The GUI, a long-lived process, keeps the default.
 """
 
 from __future__ import annotations
 
+import ctypes
 import math
 
 import numba
@@ -50,3 +59,22 @@ def use_small_pages() -> None:
     switch = huge_page_switch()
     if switch is not None:
         switch(False)
+
+
+#: ``mallopt`` parameters of glibc (malloc.h).
+M_TRIM_THRESHOLD = -1
+M_MMAP_MAX = -4
+
+
+def keep_freed_memory() -> bool:
+    """Make the C library's allocator serve every array from its heap and keep what is
+    freed for the next arrays, instead of mapping fresh memory for each large one and
+    returning it when freed (glibc's ``mallopt``).  Returns False, changing nothing, where
+    the C library has no ``mallopt``."""
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):
+        return False
+    mallopt.argtypes = [ctypes.c_int, ctypes.c_int]
+    mallopt.restype = ctypes.c_int
+    return bool(mallopt(M_MMAP_MAX, 0)) and bool(mallopt(M_TRIM_THRESHOLD, 2 ** 31 - 1))

@@ -1,4 +1,9 @@
+import platform
+import subprocess
+import sys
+
 import numpy as np
+import pytest
 
 from gino.memory import empty, huge_page_switch, use_small_pages
 
@@ -22,3 +27,30 @@ def test_use_small_pages_turns_numpy_huge_page_requests_off():
         assert switch(False) is False
     finally:
         switch(before)
+
+
+_REALLOCATE = """
+import resource, sys
+import numpy as np
+from gino.memory import keep_freed_memory, use_small_pages
+use_small_pages()
+if sys.argv[1] == "keep":
+    assert keep_freed_memory()
+a = np.ones(2 ** 24)
+del a
+before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+b = np.ones(2 ** 24)
+print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
+"""
+
+
+@pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="mallopt is glibc's")
+def test_keep_freed_memory_serves_a_new_array_from_freed_pages_without_faulting_them_again():
+    def faults(mode):
+        out = subprocess.run([sys.executable, "-c", _REALLOCATE, mode], capture_output=True,
+                             text=True, check=True)
+        return int(out.stdout)
+
+    pages = 2 ** 24 * 8 // 4096  # the 128 MB array
+    assert faults("default") > 0.9 * pages
+    assert faults("keep") < 0.01 * pages
