@@ -207,11 +207,3 @@ def dcm_quat(c):
     if w < 0.0:
         return (-x, -y, -z, -w)
     return (x, y, z, w)
-
-
-@numba.njit(cache=True)
-def dcm_to_quat_kernel(c):
-    """Scalar-last unit quaternion (4,) of a DCM (Shepperd's method, w >= 0)."""
-    out = np.empty(4)
-    out[0], out[1], out[2], out[3] = dcm_quat(c)
-    return out

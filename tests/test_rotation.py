@@ -70,7 +70,7 @@ def test_numba_kernels_agree_with_scipy():
                         atol=1e-14)
         c = rot.quat_to_dcm_kernel(p)
         assert_allclose(c, Rotation.from_quat(p).as_matrix(), atol=1e-14)
-        back = rot.dcm_to_quat_kernel(c)
+        back = np.array(rot.dcm_quat(c))
         assert_allclose(abs(np.dot(back, p)), 1.0, atol=1e-14)
         phi = rng.normal(size=3) * 10 ** rng.uniform(-12, 0)
         assert_allclose(rot.rotvec_to_quat_kernel(phi), Rotation.from_rotvec(phi).as_quat(),

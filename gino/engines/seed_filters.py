@@ -366,7 +366,7 @@ def attitude_smooth(dt, q_f, w_f, b_f, P, q_omega, sd_bg, tau_g, q_rot, smoothed
 
     The forward errors are zero after each reset, so the smoothed error w.r.t. the
     filtered nominal obeys ``e_k = J_k (e_{k+1} - c_k)`` with ``c_k`` the filtered nominal
-    at ``k + 1`` seen from the propagated one (:func:`attitude_predicted_error`).
+    at ``k + 1`` seen from the propagated one (:func:`attitude_predicted_error_into`).
     ``smoothed(k0, k1, q, omega, cov)``, optional, is called as the epochs ``k0 .. k1 - 1``
     are done (while the next gains are being computed).
     Returns the smoothed ``q``, ``omega``, ``bias`` and attitude covariance (N, 3, 3).

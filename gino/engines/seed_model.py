@@ -66,14 +66,6 @@ def quat_log_t(q):
 
 
 @numba.njit(cache=True)
-def quat_log_kernel(q):
-    """Rotation vector (3,) of a scalar-last unit quaternion (shortest rotation)."""
-    out = np.empty(3)
-    out[0], out[1], out[2] = quat_log_t(q)
-    return out
-
-
-@numba.njit(cache=True)
 def rotation_residual_t(q_ref, q):
     """:func:`rotation_residual` as a 3-tuple."""
     return quat_log_t(quat_product((-q_ref[0], -q_ref[1], -q_ref[2], q_ref[3]), q))
@@ -132,7 +124,7 @@ def attitude_transition(omega, dt, phi_g):
 
 @numba.njit(cache=True)
 def attitude_noise_t(dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega):
-    """The diagonal of :func:`attitude_noise`: the variances of the attitude, rate and
+    """The diagonal of :func:`attitude_noise_into`: the variances of the attitude, rate and
     bias components, a 3-tuple."""
     qt = q_rot * (omega[0] ** 2 + omega[1] ** 2 + omega[2] ** 2) * dt
     return (EPS_THETA_RAD * EPS_THETA_RAD + qt, sd_omega_step * sd_omega_step,
@@ -140,22 +132,15 @@ def attitude_noise_t(dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega):
 
 
 @numba.njit(cache=True)
-def attitude_noise(dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega):
-    """Process covariance ``Q`` (9, 9) of one attitude step, diagonal.
+def attitude_noise_into(Q, dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega):
+    """Process covariance of one attitude step into the diagonal of ``Q`` (9, 9), zero
+    elsewhere.
 
     The gyro scale-factor and misalignment errors ``M omega`` are not states: while the
     vehicle turns they build up an attitude error proportional to the angle turned, whose
     variance grows by ``q_rot |omega|^2 dt`` (``q_rot``, s, from :func:`.seed_params`;
     a random walk over a manoeuvre's duration).
     """
-    Q = np.zeros((N_ATT, N_ATT))
-    attitude_noise_into(Q, dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega)
-    return Q
-
-
-@numba.njit(cache=True)
-def attitude_noise_into(Q, dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega):
-    """:func:`attitude_noise` into the diagonal of ``Q`` (9, 9), zero elsewhere."""
     variances = attitude_noise_t(dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega)
     for i in range(N_ATT):
         Q[i, i] = variances[i // 3]
@@ -163,23 +148,16 @@ def attitude_noise_into(Q, dt, sd_omega_step, sd_bias_g, phi_g, q_rot, omega):
 
 @numba.njit(cache=True)
 def attitude_predicted_error_into(c, q_k, w_k, b_k, q_next, w_next, b_next, dt, phi_g):
-    """:func:`attitude_predicted_error` into ``c`` (9,)."""
-    c[0], c[1], c[2] = rotation_residual_t(q_next, attitude_step_t(q_k, w_k, dt))
-    for i in range(3):
-        c[3 + i] = w_k[i] - w_next[i]
-        c[6 + i] = phi_g * b_k[i] - b_next[i]
-
-
-@numba.njit(cache=True)
-def attitude_predicted_error(q_k, w_k, b_k, q_next, w_next, b_next, dt, phi_g):
-    """Error of the nominal at ``k + 1`` w.r.t. the propagated nominal of ``k``.
+    """Error of the nominal at ``k + 1`` w.r.t. the propagated nominal of ``k``, into
+    ``c`` (9,).
 
     ``c = f(nominal_k) - nominal_{k+1}`` in error coordinates: the state equation reads
     ``delta_{k+1} - F delta_k = c``.
     """
-    c = np.empty(N_ATT)
-    attitude_predicted_error_into(c, q_k, w_k, b_k, q_next, w_next, b_next, dt, phi_g)
-    return c
+    c[0], c[1], c[2] = rotation_residual_t(q_next, attitude_step_t(q_k, w_k, dt))
+    for i in range(3):
+        c[3 + i] = w_k[i] - w_next[i]
+        c[6 + i] = phi_g * b_k[i] - b_next[i]
 
 
 def gyro_design() -> np.ndarray:

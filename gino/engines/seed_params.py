@@ -20,7 +20,7 @@ ACCEL_ERROR_TAU_S = 1000.0
 GRAVITY_MPS2 = 9.81
 #: Duration (s) of a typical manoeuvre (a turn), over which the gyro scale-factor and
 #: misalignment errors ``M omega`` build up coherently into an attitude error (see
-#: ``seed_model.attitude_noise``).
+#: ``seed_model.attitude_noise_into``).
 MANOEUVRE_S = 5.0
 #: Typical horizontal acceleration (m/s^2) of a vehicle's manoeuvres: the accelerometer
 #: scale-factor and misalignment errors times it make ``b`` wander.

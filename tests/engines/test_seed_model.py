@@ -4,10 +4,10 @@ import numpy as np
 from numpy.testing import assert_allclose
 
 from gino.earth import llh_to_ecef
-from gino.engines.seed_model import (attitude_predicted_error, attitude_step,
+from gino.engines.seed_model import (attitude_predicted_error_into, attitude_step,
                                      attitude_transition, coriolis_coefficients, gravity_e,
                                      gravity_gradient, position_step, position_transition,
-                                     quat_log_kernel, rotation_residual)
+                                     quat_log_t, rotation_residual)
 from gino.rotation import quat_mult_kernel, rotvec_to_quat_kernel
 
 
@@ -17,7 +17,7 @@ def test_rotation_residual_inverts_the_exponential():
     theta = rng.normal(size=3) * 0.3
     assert_allclose(rotation_residual(q, quat_mult_kernel(q, rotvec_to_quat_kernel(theta))),
                     theta, atol=1e-12)
-    assert_allclose(quat_log_kernel(-rotvec_to_quat_kernel(theta)), theta, atol=1e-12)
+    assert_allclose(quat_log_t(-rotvec_to_quat_kernel(theta)), theta, atol=1e-12)
 
 
 def test_attitude_transition_is_the_jacobian_of_the_closed_form_step():
@@ -34,8 +34,9 @@ def test_attitude_transition_is_the_jacobian_of_the_closed_form_step():
         d[i] = eps
         qp = quat_mult_kernel(q, rotvec_to_quat_kernel(d[0:3]))
         # error of the propagated perturbed state w.r.t. the propagated nominal
-        c = -attitude_predicted_error(qp, w + d[3:6], b + d[6:9], q1, w1, b1, dt, phi)
-        assert_allclose(-c, F[:, i] * eps, atol=2e-11)
+        c = np.empty(9)
+        attitude_predicted_error_into(c, qp, w + d[3:6], b + d[6:9], q1, w1, b1, dt, phi)
+        assert_allclose(c, F[:, i] * eps, atol=2e-11)
 
 
 def test_position_transition_is_the_jacobian_of_the_closed_form_step():

@@ -44,8 +44,10 @@ def _attitude_reference(n, args):
         h = dt[k]
         phi = math.exp(-h / tau_g)
         F = sm.attitude_transition(w[k], h, phi)
-        Q = sm.attitude_noise(h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w[k])
-        c = sm.attitude_predicted_error(q[k], w[k], b[k], q[k + 1], w[k + 1], b[k + 1], h, phi)
+        Q, c = np.zeros((9, 9)), np.empty(9)
+        sm.attitude_noise_into(Q, h, math.sqrt(q_omega * h), sd_bg, phi, q_rot, w[k])
+        sm.attitude_predicted_error_into(c, q[k], w[k], b[k], q[k + 1], w[k + 1], b[k + 1], h,
+                                         phi)
         banded.add_transition_diagonal(D, L, r, k, F, 1.0 / np.diag(Q), c)
     for k in np.flatnonzero(has_next):
         banded.add_observation(D, r, k, sm.gyro_design(), gyro_weight * np.eye(3),
