@@ -40,13 +40,9 @@ from typing import Callable, NamedTuple
 
 import numba
 import numpy as np
-from llvmlite import ir
-from numba import types
-from numba.core import cgutils
-from numba.extending import intrinsic
-
 from ..errors import ProcessingError
 from .dense import chol_lower, chol_solve, matmul
+from .rowvec import inverse_sqrt_diagonal, prefetch, row_combination, row_product
 
 
 @numba.njit(cache=True)
@@ -181,241 +177,6 @@ def _both_halves(kernel, n_ep, middle, *args):
     return job.result(), second
 
 
-# Row primitives.  numba leaves the SLP vectoriser off and fully unrolls the loops of
-# compile-time length n before the loop vectoriser sees them, so the block kernels below
-# would run scalar; these emit the vector code for a row of n doubles directly (vectors of
-# _LANES doubles, then halves down to the remainder -- split again by LLVM where the
-# registers are narrower), the accumulators in registers.
-
-_LANES = 8
-_F64 = ir.DoubleType()
-_I32 = ir.IntType(32)
-
-
-def _is_row_array(a):
-    return isinstance(a, types.Array) and a.layout == "C" and a.dtype == types.float64
-
-
-def _chunks(n):
-    """(first element, width) of the vectors (widest first) covering a row of ``n``."""
-    chunks, start, width = [], 0, _LANES
-    while start < n:
-        while width > n - start:
-            width //= 2
-        chunks.append((start, width))
-        start += width
-    return chunks
-
-
-def _vector_type(width):
-    return _F64 if width == 1 else ir.VectorType(_F64, width)
-
-
-def _element(context, builder, arr_type, arr, offset):
-    data = context.make_array(arr_type)(context, builder, arr).data
-    return builder.gep(data, [offset], inbounds=True, source_etype=_F64)
-
-
-def _load(builder, ptr, start, width):
-    p = builder.gep(ptr, [ir.Constant(ir.IntType(64), start)],
-                    inbounds=True, source_etype=_F64)
-    return builder.load(builder.bitcast(p, _vector_type(width).as_pointer()), align=8)
-
-
-def _store(builder, value, ptr, start, width):
-    p = builder.gep(ptr, [ir.Constant(ir.IntType(64), start)], inbounds=True, source_etype=_F64)
-    builder.store(value, builder.bitcast(p, _vector_type(width).as_pointer()), align=8)
-
-
-def _splat(builder, value, width):
-    if width == 1:
-        return value
-    vt = ir.VectorType(_F64, width)
-    v = builder.insert_element(ir.Constant(vt, ir.Undefined), value, ir.Constant(_I32, 0))
-    return builder.shuffle_vector(v, ir.Constant(vt, ir.Undefined),
-                                  ir.Constant(ir.VectorType(_I32, width), [0] * width))
-
-
-def _fma(builder, a, b, c, width):
-    t = _vector_type(width)
-    name = "llvm.fma.f64" if width == 1 else f"llvm.fma.v{width}f64"
-    return builder.call(cgutils.get_or_insert_function(
-        builder.module, ir.FunctionType(t, [t, t, t]), name), [a, b, c])
-
-
-@intrinsic
-def _row_combination(typingctx, y, yo, z, zo, a, ao, a_step, x, xo, x_step, m0, m1, alpha,
-                     beta, n, c0, c1):
-    """``y[yo:yo+n] = beta (z[zo:zo+n] + alpha sum_{m0 <= m < m1} a[ao + m a_step]
-    x[xo + m x_step : + n])`` on the flat elements of C-contiguous float64 arrays, ``n`` a
-    compile-time constant (no bounds checks: the kernels' indices stay inside blocks).
-
-    Only the vectors of the row that meet the columns ``c0 .. c1 - 1`` are computed (the
-    others keep their values): one of ``c0``, ``c1`` may vary, for a row of a triangle."""
-    if not (all(map(_is_row_array, (y, z, a, x))) and isinstance(n, types.IntegerLiteral)):
-        return None
-    width = n.literal_value
-    chunks = _chunks(width)
-    fixed = [isinstance(c, types.IntegerLiteral) for c in (c0, c1)]
-    if not any(fixed):
-        return None
-    sig = types.void(y, yo, z, zo, a, ao, a_step, x, xo, x_step, m0, m1, alpha, beta, n, c0,
-                     c1)
-
-    def codegen(context, builder, signature, args):
-        t = signature.args
-        ints = [context.cast(builder, args[i], t[i], types.intp)
-                for i in (1, 3, 5, 6, 8, 9, 10, 11, 15, 16)]
-        yo_, zo_, ao_, as_, xo_, xs_, m0_, m1_, c0_, c1_ = ints
-        alpha_ = context.cast(builder, args[12], t[12], types.float64)
-        beta_ = context.cast(builder, args[13], t[13], types.float64)
-        a_row = _element(context, builder, t[4], args[4], ao_)
-        x_row = _element(context, builder, t[7], args[7], xo_)
-        z_row = _element(context, builder, t[2], args[2], zo_)
-        y_row = _element(context, builder, t[0], args[0], yo_)
-
-        def emit(part):
-            entry = builder.block
-            head = builder.append_basic_block("rows.head")
-            body = builder.append_basic_block("rows.body")
-            done = builder.append_basic_block("rows.done")
-            builder.branch(head)
-            builder.position_at_end(head)
-            m = builder.phi(m0_.type)
-            m.add_incoming(m0_, entry)
-            acc = []
-            for _, w in part:
-                phi = builder.phi(_vector_type(w))
-                phi.add_incoming(ir.Constant(_vector_type(w), None), entry)
-                acc.append(phi)
-            builder.cbranch(builder.icmp_signed("<", m, m1_), body, done)
-            builder.position_at_end(body)
-            coef = builder.load(builder.gep(a_row, [builder.mul(m, as_)], inbounds=True,
-                                            source_etype=_F64), align=8)
-            xm = builder.gep(x_row, [builder.mul(m, xs_)], inbounds=True, source_etype=_F64)
-            for phi, (start, w) in zip(acc, part):
-                phi.add_incoming(_fma(builder, _splat(builder, coef, w),
-                                      _load(builder, xm, start, w), phi, w), body)
-            m.add_incoming(builder.add(m, ir.Constant(m.type, 1)), body)
-            builder.branch(head)
-            builder.position_at_end(done)
-            results = []
-            for total, (start, w) in zip(acc, part):
-                r = _fma(builder, _splat(builder, alpha_, w), total,
-                         _load(builder, z_row, start, w), w)
-                results.append(builder.fmul(r, _splat(builder, beta_, w)))
-            for r, (start, w) in zip(results, part):
-                _store(builder, r, y_row, start, w)
-
-        if all(fixed):
-            lo, hi = t[15].literal_value, t[16].literal_value
-            emit([(s, w) for s, w in chunks if s < hi and s + w > lo])
-            return context.get_dummy_value()
-        # one version per number of vectors left out, chosen by the varying bound
-        varying = c0_ if not fixed[0] else c1_
-        skipped = ir.Constant(varying.type, 0)
-        for s, w in chunks[1:]:
-            edge = ir.Constant(varying.type, s)
-            past = (builder.icmp_signed(">=", varying, edge) if not fixed[0]
-                    else builder.icmp_signed("<=", varying, edge))
-            skipped = builder.add(skipped, builder.zext(past, varying.type))
-        end = builder.append_basic_block("rows.end")
-        switch = builder.switch(skipped, end)
-        for q in range(len(chunks)):
-            case = builder.append_basic_block(f"rows.skip{q}")
-            switch.add_case(q, case)
-            builder.position_at_end(case)
-            emit(chunks[q:] if not fixed[0] else chunks[:len(chunks) - q])
-            builder.branch(end)
-        builder.position_at_end(end)
-        return context.get_dummy_value()
-
-    return sig, codegen
-
-
-@intrinsic
-def _row_product(typingctx, y, yo, z, zo, x, xo, beta, n):
-    """``y[yo:yo+n] = beta z[zo:zo+n] * x[xo:xo+n]`` (elementwise; as
-    :func:`_row_combination`)."""
-    if not (all(map(_is_row_array, (y, z, x))) and isinstance(n, types.IntegerLiteral)):
-        return None
-    chunks = _chunks(n.literal_value)
-    sig = types.void(y, yo, z, zo, x, xo, beta, n)
-
-    def codegen(context, builder, signature, args):
-        t = signature.args
-        yo_, zo_, xo_ = (context.cast(builder, args[i], t[i], types.intp) for i in (1, 3, 5))
-        beta_ = context.cast(builder, args[6], t[6], types.float64)
-        y_row = _element(context, builder, t[0], args[0], yo_)
-        z_row = _element(context, builder, t[2], args[2], zo_)
-        x_row = _element(context, builder, t[4], args[4], xo_)
-        results = [builder.fmul(builder.fmul(_load(builder, z_row, s, w),
-                                             _load(builder, x_row, s, w)), _splat(builder, beta_, w))
-                   for s, w in chunks]
-        for r, (s, w) in zip(results, chunks):
-            _store(builder, r, y_row, s, w)
-        return context.get_dummy_value()
-
-    return sig, codegen
-
-
-@intrinsic
-def _inverse_sqrt_diagonal(typingctx, y, yo, a, ao, n):
-    """``y[yo + i] = 1 / sqrt(a[ao + i (n + 1)])`` -- of the diagonal of an n x n block at
-    flat ``ao`` -- where that is positive, else 1 (vectors of square roots and divisions)."""
-    if not (_is_row_array(y) and _is_row_array(a) and isinstance(n, types.IntegerLiteral)):
-        return None
-    width = n.literal_value
-    sig = types.void(y, yo, a, ao, n)
-
-    def codegen(context, builder, signature, args):
-        t = signature.args
-        yo_, ao_ = (context.cast(builder, args[i], t[i], types.intp) for i in (1, 3))
-        a_blk = _element(context, builder, t[2], args[2], ao_)
-        y_row = _element(context, builder, t[0], args[0], yo_)
-        results = []
-        for start, w in _chunks(width):
-            vt = _vector_type(w)
-            v = ir.Constant(vt, ir.Undefined)
-            for lane in range(w):
-                i = start + lane
-                d = builder.load(builder.gep(a_blk, [ir.Constant(ir.IntType(64), i * (width + 1))],
-                                             inbounds=True, source_etype=_F64), align=8)
-                v = d if w == 1 else builder.insert_element(v, d, ir.Constant(_I32, lane))
-            name = "llvm.sqrt.f64" if w == 1 else f"llvm.sqrt.v{w}f64"
-            root = builder.call(cgutils.get_or_insert_function(
-                builder.module, ir.FunctionType(vt, [vt]), name), [v])
-            inv = builder.fdiv(_splat(builder, ir.Constant(_F64, 1.0), w), root)
-            one = _splat(builder, ir.Constant(_F64, 1.0), w)
-            results.append((builder.select(builder.fcmp_ordered(">", v, ir.Constant(vt, None)),
-                                           inv, one), start, w))
-        for r, start, w in results:
-            _store(builder, r, y_row, start, w)
-        return context.get_dummy_value()
-
-    return sig, codegen
-
-
-@intrinsic
-def _prefetch(typingctx, a, offset):
-    """Ask for the cache line of the flat element ``a[offset]`` (for writing)."""
-    if not _is_row_array(a):
-        return None
-    sig = types.void(a, offset)
-
-    def codegen(context, builder, signature, args):
-        off = context.cast(builder, args[1], signature.args[1], types.intp)
-        p = builder.bitcast(_element(context, builder, signature.args[0], args[0], off),
-                            ir.IntType(8).as_pointer())
-        f = cgutils.get_or_insert_function(
-            builder.module, ir.FunctionType(ir.VoidType(), [p.type, _I32, _I32, _I32]),
-            "llvm.prefetch.p0")
-        builder.call(f, [p, ir.Constant(_I32, 1), ir.Constant(_I32, 3), ir.Constant(_I32, 1)])
-        return context.get_dummy_value()
-
-    return sig, codegen
-
-
 #: Epochs ahead whose blocks the half kernels prefetch: the hardware prefetchers follow the
 #: sweeps towards lower addresses (blocks descending, rows inside them ascending) poorly.
 PREFETCH_AHEAD = 2
@@ -426,41 +187,41 @@ def _prefetch_blocks(diag, lower, k, n):
     """Prefetch ``diag[k]`` and ``lower[k]`` (when they exist)."""
     if 0 <= k < diag.shape[0]:
         for e in range(0, n * n, 8):
-            _prefetch(diag, k * n * n + e)
+            prefetch(diag, k * n * n + e)
     if 0 <= k < lower.shape[0]:
         for e in range(0, n * n, 8):
-            _prefetch(lower, k * n * n + e)
+            prefetch(lower, k * n * n + e)
 
 
 @numba.njit(cache=True, inline="always")
 def _equilibration(diag, scale, k, n):
-    _inverse_sqrt_diagonal(scale, k * n, diag, k * n * n, n)
+    inverse_sqrt_diagonal(scale, k * n, diag, k * n * n, n)
 
 
 # Block kernels.  The factor's diagonal blocks hold ``G`` in the lower triangle (and ``G'``
 # in the upper one, the rows :func:`_cholesky` works on), with the reciprocals
 # ``1 / G_jj`` on the diagonal (multiplications instead of divisions); the coupling block
 # ``T`` of an epoch with its neighbour towards the twist is stored so that every product
-# runs along contiguous rows (:func:`_row_combination`).
+# runs along contiguous rows (:func:`row_combination`).
 
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
 def _equilibrate_block(A, s, n):
     for i in range(n):
-        _row_product(A, i * n, A, i * n, s, 0, s[i], n)
+        row_product(A, i * n, A, i * n, s, 0, s[i], n)
 
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
 def _schur_update(A, T, n):
     """``A -= T' T`` on the upper triangle (what :func:`_cholesky` reads)."""
     for i in range(n):
-        _row_combination(A, i * n, A, i * n, T, i, n, T, 0, n, 0, n, -1.0, 1.0, n, i, n)
+        row_combination(A, i * n, A, i * n, T, i, n, T, 0, n, 0, n, -1.0, 1.0, n, i, n)
 
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
 def _row_scale(Y, yo, Z, zo, beta, n):
     """``Y[yo:yo+n] = beta Z[zo:zo+n]`` (flat rows)."""
-    _row_combination(Y, yo, Z, zo, Z, 0, 0, Z, 0, 0, 0, 0, 0.0, beta, n, 0, n)
+    row_combination(Y, yo, Z, zo, Z, 0, 0, Z, 0, 0, 0, 0, 0.0, beta, n, 0, n)
 
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
@@ -474,12 +235,12 @@ def _cholesky(A, V, n):
     (left of it, in whole vectors, is scratch); then ``G' = D^-1/2 R``.  Only a division per row is on the
     dependency chain from row to row, the square roots are not."""
     for j in range(n):
-        _row_combination(A, j * n, A, j * n, A, j, n, V, 0, n, 0, j, -1.0, 1.0, n, j, n)
+        row_combination(A, j * n, A, j * n, A, j, n, V, 0, n, 0, j, -1.0, 1.0, n, j, n)
         d = A[j, j]
         if not d > 0.0:
             return False
         _row_scale(V, j * n, A, j * n, 1.0 / d, n)
-    _inverse_sqrt_diagonal(V, 0, A, 0, n)
+    inverse_sqrt_diagonal(V, 0, A, 0, n)
     for j in range(n):
         inv = V[0, j]
         _row_scale(A, j * n, A, j * n, inv, n)
@@ -494,7 +255,7 @@ def _cholesky(A, V, n):
 def _lower_solve_rows(G, T, n):
     """``T = G^-1 T`` (reciprocal diagonal), row by row."""
     for j in range(n):
-        _row_combination(T, j * n, T, j * n, G, j * n, 1, T, 0, n, 0, j, -1.0, G[j, j], n,
+        row_combination(T, j * n, T, j * n, G, j * n, 1, T, 0, n, 0, j, -1.0, G[j, j], n,
                          0, n)
 
 
@@ -541,7 +302,7 @@ def _factor_half(diag, lower, scale, rhs, x, n, end, middle):
                     T[j, i] = a * s1[i] * s[j]
         else:
             for i in range(n):
-                _row_product(T, i * n, T, i * n, s1, 0, s[i], n)
+                row_product(T, i * n, T, i * n, s1, 0, s[i], n)
         _lower_solve_rows(A, T, n)
         k = nb
     return -1
@@ -644,7 +405,7 @@ def _load_rhs(y, rhs, s, n):
 @numba.njit(cache=True, fastmath=FAST, inline="always")
 def _subtract_transposed(y, T, x, n):
     """``y -= T' x``."""
-    _row_combination(y, 0, y, 0, x, 0, 1, T, 0, n, 0, n, -1.0, 1.0, n, 0, n)
+    row_combination(y, 0, y, 0, x, 0, 1, T, 0, n, 0, n, -1.0, 1.0, n, 0, n)
 
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
@@ -743,7 +504,7 @@ def _inverse_lower(G, X, eye, n):
     """``X = G^-1`` for a factor block ``G`` of :func:`_cholesky` (``X`` must come with
     zeros above the diagonal, which stay; ``eye`` is the identity)."""
     for j in range(n):
-        _row_combination(X, j * n, eye, j * n, G, j * n, 1, X, 0, n, 0, j, -1.0, G[j, j], n,
+        row_combination(X, j * n, eye, j * n, G, j * n, 1, X, 0, n, 0, j, -1.0, G[j, j], n,
                          0, j + 1)
 
 
@@ -752,7 +513,7 @@ def _inverse_gram(X, zero, out, n):
     """The lower triangle of ``out = (G G')^-1 = X' X`` from ``X = G^-1``
     (:func:`_inverse_lower`; ``zero`` is a row of zeros)."""
     for i in range(n):
-        _row_combination(out, i * n, zero, 0, X, i, n, X, 0, n, i, n, 1.0, 1.0, n, 0, i + 1)
+        row_combination(out, i * n, zero, 0, X, i, n, X, 0, n, i, n, 1.0, 1.0, n, 0, i + 1)
 
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
@@ -774,7 +535,7 @@ def _inband_twist(diag, scale, sigma, n, middle):
     s = scale[middle]
     D = diag[middle]
     for i in range(n):
-        _row_product(D, i * n, sigma, i * n, s, 0, s[i], n)
+        row_product(D, i * n, sigma, i * n, s, 0, s[i], n)
 
 
 @numba.njit(cache=True, fastmath=FAST)
@@ -807,37 +568,37 @@ def _inband_half(diag, lower, scale, sigma_middle, x, n, end, middle):
         # W' = T' G^-1 = T' X, by rows (W = G^-T T)
         _inverse_lower(G, X, eye, n)
         for c in range(n):
-            _row_combination(Wt, c * n, zero, 0, T, c, n, X, 0, n, 0, n, 1.0, 1.0, n, 0, n)
+            row_combination(Wt, c * n, zero, 0, T, c, n, X, 0, n, 0, n, 1.0, 1.0, n, 0, n)
         # cov(x_k, x_{k+d}) = -W Sigma_{k+d}
         if d > 0:
             for i in range(n):
-                _row_combination(C, i * n, zero, 0, sigma_next, i * n, 1, Wt, 0, n, 0, n,
+                row_combination(C, i * n, zero, 0, sigma_next, i * n, 1, Wt, 0, n, 0, n,
                                  -1.0, 1.0, n, 0, n)
         else:
             for i in range(n):
-                _row_combination(C, i * n, zero, 0, Wt, i, n, sigma_next, 0, n, 0, n,
+                row_combination(C, i * n, zero, 0, Wt, i, n, sigma_next, 0, n, 0, n,
                                  -1.0, 1.0, n, 0, n)
         # Sigma_kk = (G G')^-1 + W Sigma_{k+d} W'
         _inverse_gram(X, zero, sigma, n)
         if d > 0:
             for i in range(n):
-                _row_combination(sigma, i * n, sigma, i * n, C, i, n, Wt, 0, n, 0, n, -1.0,
+                row_combination(sigma, i * n, sigma, i * n, C, i, n, Wt, 0, n, 0, n, -1.0,
                                  1.0, n, 0, i + 1)
         else:
             for i in range(n):
-                _row_combination(sigma, i * n, sigma, i * n, C, i * n, 1, Wt, 0, n, 0, n,
+                row_combination(sigma, i * n, sigma, i * n, C, i * n, 1, Wt, 0, n, 0, n,
                                  -1.0, 1.0, n, 0, i + 1)
         _mirror_lower(sigma, n)
         s = scale[k]
         s1 = scale[k + d]
         for i in range(n):
-            _row_product(G, i * n, sigma, i * n, s, 0, s[i], n)
+            row_product(G, i * n, sigma, i * n, s, 0, s[i], n)
         if d > 0:
             for i in range(n):
-                _row_product(T, i * n, C, i * n, s, 0, s1[i], n)
+                row_product(T, i * n, C, i * n, s, 0, s1[i], n)
         else:
             for i in range(n):
-                _row_product(T, i * n, C, i * n, s1, 0, s[i], n)
+                row_product(T, i * n, C, i * n, s1, 0, s[i], n)
         if k == end:
             break
         sigma, sigma_next = sigma_next, sigma

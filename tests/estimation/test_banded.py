@@ -7,7 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from gino.errors import ProcessingError
-from gino.estimation import banded
+from gino.estimation import banded, rowvec
 
 
 #: every OBS_EVERY-th epoch has an observation (the others only their state equations)
@@ -324,7 +324,7 @@ def test_the_factor_blocks_are_the_dense_cholesky_factor_with_reciprocal_diagona
 
 
 def _row_combination_runner(n, window):
-    """Every row ``i`` of ``y`` by :func:`banded._row_combination` with the term range
+    """Every row ``i`` of ``y`` by :func:`rowvec.row_combination` with the term range
     ``m0 .. m1`` and the columns of the upper (``window="upper"``: ``i ..``), lower
     (``..  i``) or whole row."""
     import numba
@@ -333,13 +333,13 @@ def _row_combination_runner(n, window):
     def run(y, z, a, x, m0, m1, alpha, beta):
         for i in range(n):
             if window == 0:
-                banded._row_combination(y, i * n, z, i * n, a, i, n, x, 0, n, m0, m1, alpha,
+                rowvec.row_combination(y, i * n, z, i * n, a, i, n, x, 0, n, m0, m1, alpha,
                                         beta, n, 0, n)
             elif window == 1:
-                banded._row_combination(y, i * n, z, i * n, a, i, n, x, 0, n, m0, m1, alpha,
+                rowvec.row_combination(y, i * n, z, i * n, a, i, n, x, 0, n, m0, m1, alpha,
                                         beta, n, i, n)
             else:
-                banded._row_combination(y, i * n, z, i * n, a, i, n, x, 0, n, m0, m1, alpha,
+                rowvec.row_combination(y, i * n, z, i * n, a, i, n, x, 0, n, m0, m1, alpha,
                                         beta, n, 0, i + 1)
 
     return run
@@ -359,7 +359,7 @@ def test_the_row_primitive_computes_its_columns_and_leaves_the_vectors_outside(n
             cols = {0: range(n), 1: range(i, n), 2: range(i + 1)}[window]
             assert_allclose(y[i, list(cols)], expected[i, list(cols)], rtol=1e-13, atol=1e-13)
             # vectors wholly outside the columns are not written
-            untouched = [c for start, w in banded._chunks(n)
+            untouched = [c for start, w in rowvec.chunks(n)
                          if start + w <= cols[0] or start > cols[-1]
                          for c in range(start, start + w)]
             assert np.all(y[i, untouched] == 7.0)
