@@ -274,7 +274,7 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
             break
         # the re-adjustment: the model is linear, so re-weighting the changed observations
         # in the solution and its in-band covariance (Woodbury) is exact; re-assembled and
-        # re-factored only when that is singular
+        # re-factored when that is singular or would cost more (banded.reweight declines)
         changed = np.flatnonzero(np.any(keep != before, axis=1))
         H, e_changed, dW = gnss_changes(s, obs.k, obs.tau, obs.z, obs.R, changed, before,
                                         keep)

@@ -22,8 +22,9 @@ from ..estimation.outliers import slippage_test
 from ..memory import empty
 from .seed_model import (N_ATT, N_POS, add_tilt_growth, antenna_attitude_design,
                          attitude_noise_into, attitude_predicted_error_into, attitude_step,
-                         attitude_step_t, attitude_transition_into, coriolis_coefficients, gnss_design, gravity_cache, position_noise,
-                         position_step, position_transition, rotation_residual)
+                         attitude_step_t, attitude_transition_into, coriolis_coefficients,
+                         gnss_design, gravity_cache, position_noise, position_step,
+                         position_transition, rotation_residual)
 
 
 # The transitions of both filters are ``F = [[G, 0, 0], [0, I_c, 0], [0, 0, phi I]]`` with

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..earth import C_ne_kernel, ecef_to_llh_kernel
 from ..estimation.banded import add_observation, add_transition_diagonal, add_transition_products
-from ..estimation.dense import chol_lower, chol_solve, matmul, sandwich
+from ..estimation.dense import matmul, sandwich, spd_solve_into
 from ..estimation.outliers import w_statistics
 from .seed_model import (N_ATT, N_POS, add_tilt_growth, antenna_attitude_design,
                          attitude_noise_t, attitude_predicted_error_into, attitude_step,
@@ -106,18 +106,16 @@ def _epoch_steps(diag, lower, rhs, k, k0, k1, chunk, with_matrix):
 @numba.njit(cache=True, parallel=True)
 def diagonal_blocks(diag, starts, m):
     """The blocks ``diag[:, a:a + m, a:a + m]`` for each ``a`` of ``starts``, as new
-    (N, m, m) arrays, copied in one pass of parallel chunks (numpy copies such strided
-    blocks row by row, 5 times slower)."""
+    (N, m, m) arrays, copied in one parallel pass (numpy copies such strided blocks row
+    by row, 5 times slower)."""
     n_ep = diag.shape[0]
     out = [np.empty((n_ep, m, m)) for _ in range(starts.size)]
-    bounds = _chunk_bounds(n_ep)
-    for c in numba.prange(N_CHUNKS):
-        for k in range(bounds[c], bounds[c + 1]):
-            for b in range(starts.size):
-                a = starts[b]
-                for i in range(m):
-                    for j in range(m):
-                        out[b][k, i, j] = diag[k, a + i, a + j]
+    for k in numba.prange(n_ep):
+        for b in range(starts.size):
+            a = starts[b]
+            for i in range(m):
+                for j in range(m):
+                    out[b][k, i, j] = diag[k, a + i, a + j]
     return out
 
 
@@ -286,10 +284,9 @@ def position_nominal(t, dt, a_m, s0, obs_k, obs_tau, obs_z):
         k0, k1 = bounds[c], bounds[c + 1]
         for i in range(3):
             s[k0:k1, i] = np.interp(t[k0:k1], t_obs, obs_z[:, i])
-    for c in numba.prange(N_CHUNKS):
-        for k in range(bounds[c], min(bounds[c + 1], n_ep - 1)):
-            for i in range(3):
-                s[k, 3 + i] = (s[k + 1, i] - s[k, i]) / dt[k]
+    for k in numba.prange(n_ep - 1):
+        for i in range(3):
+            s[k, 3 + i] = (s[k + 1, i] - s[k, i]) / dt[k]
     s[n_ep - 1, 3:6] = s[n_ep - 2, 3:6]
     return s
 
@@ -394,16 +391,15 @@ def specific_force_weights(R_am):
     place of their covariances ``R_am`` (returned)."""
     bounds = _chunk_bounds(R_am.shape[0])
     for c in numba.prange(N_CHUNKS):
+        A = np.empty((3, 3))
         G = np.empty((3, 3))
         for k in range(bounds[c], bounds[c + 1]):
-            R = R_am[k]
-            if not chol_lower(R, G):
-                R_am[k] = np.linalg.inv(R)
-                continue
+            W = R_am[k]
+            A[:, :] = W
             for i in range(3):
                 for j in range(3):
-                    R[i, j] = 1.0 if i == j else 0.0
-            chol_solve(G, R)
+                    W[i, j] = 1.0 if i == j else 0.0
+            spd_solve_into(A, W, G)
     return R_am
 
 

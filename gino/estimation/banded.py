@@ -40,8 +40,9 @@ from typing import Callable, NamedTuple
 
 import numba
 import numpy as np
+
 from ..errors import ProcessingError
-from .dense import chol_lower, chol_solve, matmul
+from .dense import matmul
 from .rowvec import inverse_sqrt_diagonal, prefetch, row_combination, row_product
 
 
@@ -232,8 +233,8 @@ def _cholesky(A, V, n):
 
     By rows of ``R = D L'`` (``A = L D L'``, ``L`` unit lower triangular):
     ``R_j = A_j - sum_{m<j} R_mj V_m`` with ``V_m = R_m / d_m`` from the diagonal on
-    (left of it, in whole vectors, is scratch); then ``G' = D^-1/2 R``.  Only a division per row is on the
-    dependency chain from row to row, the square roots are not."""
+    (left of it, in whole vectors, is scratch); then ``G' = D^-1/2 R``.  Only a division
+    per row is on the dependency chain from row to row, the square roots are not."""
     for j in range(n):
         row_combination(A, j * n, A, j * n, A, j, n, V, 0, n, 0, j, -1.0, 1.0, n, j, n)
         d = A[j, j]
@@ -686,8 +687,8 @@ def _kernels(n: int) -> _Kernels:
     def inband_twist(diag, scale, sigma, middle):
         _inband_twist(diag, scale, sigma, n, middle)
 
-    return _Kernels(equilibration, factor_half, factor_twist, forward_half, forward_twist, back_half,
-                    inband_half, inband_twist)
+    return _Kernels(equilibration, factor_half, factor_twist, forward_half, forward_twist,
+                    back_half, inband_half, inband_twist)
 
 
 # ----------------------------------------------------------------------------- re-weighting
@@ -903,6 +904,24 @@ def _woodbury_matrix(U, sign, k, epoch, span, rows, column):
     return M
 
 
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def _weighted_columns(V, G, ids, at, q, rows, n_at, use, n):
+    """``V[a] = sum_b G[c_a, c_b] C_b`` over the columns ``b`` at an epoch with ``use[b]``
+    (zero rows where not ``use[a]``): ``C_b`` is ``rows[at[q, b]]``, ``c_b`` is
+    ``ids[q, b]`` (:func:`_update`)."""
+    for a in range(n_at):
+        for i in range(n):
+            V[a, i] = 0.0
+        if not use[a]:
+            continue
+        for b in range(n_at):
+            if use[b]:
+                g = G[ids[q, a], ids[q, b]]
+                rb = at[q, b]
+                for i in range(n):
+                    V[a, i] += g * rows[rb, i]
+
+
 @numba.njit(cache=True, fastmath=FAST)
 def _update(diag, lower, delta, G, z, epoch, span, rows, column, first, last, n):
     """For the merged epochs ``first .. last - 1`` (:func:`_merge`), with ``C_t`` the
@@ -918,6 +937,7 @@ def _update(diag, lower, delta, G, z, epoch, span, rows, column, first, last, n)
     # the place of a column at e + 1 (-1: not there), and of those at e
     where = np.full(p, -1, np.int64)
     pair = np.empty(p, np.int64)
+    use = np.empty(p, np.bool_)
     q = 1
     for e in range(first - 1, last):
         q = 1 - q
@@ -934,14 +954,8 @@ def _update(diag, lower, delta, G, z, epoch, span, rows, column, first, last, n)
         t = epoch[e]
         n_at = count[q]
         # V = G C_t' (rows: the columns)
-        for a in range(n_at):
-            for i in range(n):
-                V[a, i] = 0.0
-            for b in range(n_at):
-                g = G[ids[q, a], ids[q, b]]
-                rb = at[q, b]
-                for i in range(n):
-                    V[a, i] += g * rows[rb, i]
+        use[:n_at] = True
+        _weighted_columns(V, G, ids, at, q, rows, n_at, use, n)
         for a in range(n_at):
             za = z[ids[q, a]]
             ra = at[q, a]
@@ -963,16 +977,8 @@ def _update(diag, lower, delta, G, z, epoch, span, rows, column, first, last, n)
         if both < n_at:
             # V over the columns at both epochs only
             for a in range(n_at):
-                for i in range(n):
-                    V[a, i] = 0.0
-                if pair[a] < 0:
-                    continue
-                for b in range(n_at):
-                    if pair[b] >= 0:
-                        g = G[ids[q, a], ids[q, b]]
-                        rb = at[q, b]
-                        for i in range(n):
-                            V[a, i] += g * rows[rb, i]
+                use[a] = pair[a] >= 0
+            _weighted_columns(V, G, ids, at, q, rows, n_at, use, n)
         for a in range(n_at):
             if pair[a] < 0:
                 continue

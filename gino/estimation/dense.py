@@ -135,9 +135,17 @@ def matvec(A, x):
 def spd_solve(A, B):
     """``A^-1 B`` for symmetric positive definite ``A`` (n, n) and ``B`` (n, m)."""
     n = A.shape[0]
-    G = np.empty((n, n))
-    if not chol_lower(A, G):
-        return np.linalg.solve(A, B)
     X = B.copy()
-    chol_solve(G, X)
+    spd_solve_into(A, X, np.empty((n, n)))
     return X
+
+
+@numba.njit(cache=True)
+def spd_solve_into(A, X, G):
+    """``X = A^-1 X`` in place (``X`` (n, m) not sharing memory with ``A``), with ``G``
+    (n, n) scratch for the Cholesky factor; a general solve when ``A`` is not positive
+    definite."""
+    if chol_lower(A, G):
+        chol_solve(G, X)
+    else:
+        X[:, :] = np.linalg.solve(A, X)

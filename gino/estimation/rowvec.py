@@ -179,7 +179,8 @@ def row_product(typingctx, y, yo, z, zo, x, xo, beta, n):
         z_row = _element(context, builder, t[2], args[2], zo_)
         x_row = _element(context, builder, t[4], args[4], xo_)
         results = [builder.fmul(builder.fmul(_load(builder, z_row, s, w),
-                                             _load(builder, x_row, s, w)), _splat(builder, beta_, w))
+                                             _load(builder, x_row, s, w)),
+                                _splat(builder, beta_, w))
                    for s, w in pieces]
         for r, (s, w) in zip(results, pieces):
             _store(builder, r, y_row, s, w)

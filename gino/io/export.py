@@ -53,24 +53,22 @@ _PER_RAD = 1.0 / DEG
 def _fill_table(out, time_s, llh, vel_n, rpy, sd_ned, sd_vel, sd_rpy):
     """Rows of :func:`trajectory_table` (in parallel: numpy writes such strided columns one
     by one, several times slower)."""
-    n = time_s.size
-    for c in numba.prange(16):
-        for k in range(n * c // 16, n * (c + 1) // 16):
-            row = out[k]
-            row[0] = time_s[k]
-            row[1] = math.degrees(llh[k, 0])
-            row[2] = math.degrees(llh[k, 1])
-            row[3] = llh[k, 2]
-            for i in range(3):
-                row[4 + i] = vel_n[k, i]
-                row[7 + i] = math.degrees(rpy[k, i])
-            # heading in [0, 360) also after rounding to the 6 decimals written
-            if row[9] >= 360.0 - 0.5e-6:
-                row[9] = 0.0
-            for i in range(3):
-                row[10 + i] = sd_ned[k, i]
-                row[13 + i] = sd_vel[k, i]
-                row[16 + i] = sd_rpy[k, i] * _PER_RAD
+    for k in numba.prange(time_s.size):
+        row = out[k]
+        row[0] = time_s[k]
+        row[1] = math.degrees(llh[k, 0])
+        row[2] = math.degrees(llh[k, 1])
+        row[3] = llh[k, 2]
+        for i in range(3):
+            row[4 + i] = vel_n[k, i]
+            row[7 + i] = math.degrees(rpy[k, i])
+        # heading in [0, 360) also after rounding to the 6 decimals written
+        if row[9] >= 360.0 - 0.5e-6:
+            row[9] = 0.0
+        for i in range(3):
+            row[10 + i] = sd_ned[k, i]
+            row[13 + i] = sd_vel[k, i]
+            row[16 + i] = sd_rpy[k, i] * _PER_RAD
 
 
 def trajectory_table(traj: Trajectory) -> np.ndarray:
