@@ -7,38 +7,73 @@ module is the one place where those keys become an SI :class:`gino.types.ImuErro
 
 from __future__ import annotations
 
-import difflib
-import math
 import tomllib
+from collections.abc import Mapping
 from functools import lru_cache
 from pathlib import Path
 
 from . import units as u
 from .errors import RunFileError
+from .settings import Options, declare, setting
 from .types import ImuErrorModel
 
 GRADES_FILE = Path(__file__).resolve().parents[1] / "resources" / "imu_grades.toml"
 
+#: The error terms: run-file key (display unit in the name), ImuErrorModel field, factor
+#: to SI, unit, label, upper bound.  :class:`ErrorOverrides` is declared from this table.
+TERMS = (
+    ("gyro_bias_deg_h", "gyro_bias_rps", u.DEG_H, "deg/h", "gyro turn-on bias", 1e6),
+    ("gyro_arw_deg_sqrth", "gyro_arw_rad_sqrts", u.DEG_SQRTH, "deg/sqrt(h)",
+     "angle random walk", 1e4),
+    ("gyro_bias_instability_deg_h", "gyro_bias_instability_rps", u.DEG_H, "deg/h",
+     "gyro bias instability", 1e6),
+    ("gyro_bias_corr_time_s", "gyro_bias_corr_time_s", 1.0, "s",
+     "gyro bias correlation time", 1e12),
+    ("gyro_scale_ppm", "gyro_scale", u.PPM, "ppm", "gyro scale factor", 1e6),
+    ("gyro_misalignment_arcsec", "gyro_misalignment_rad", u.ARCSEC, "arcsec",
+     "gyro axis misalignment", 1e6),
+    ("gyro_quantization_rad", "gyro_quantization_rad", 1.0, "rad", "gyro quantisation", 1.0),
+    ("gyro_temp_coeff_deg_h_per_c", "gyro_temp_coeff_rps_per_c", u.DEG_H, "deg/h/C",
+     "gyro bias temperature coefficient", 1e6),
+    ("accel_bias_mgal", "accel_bias_mps2", u.MGAL, "mGal", "accelerometer turn-on bias", 1e7),
+    ("accel_vrw_mps_sqrth", "accel_vrw_mps_sqrts", u.MPS_SQRTH, "m/s/sqrt(h)",
+     "velocity random walk", 1e4),
+    ("accel_bias_instability_mgal", "accel_bias_instability_mps2", u.MGAL, "mGal",
+     "accelerometer bias instability", 1e7),
+    ("accel_bias_corr_time_s", "accel_bias_corr_time_s", 1.0, "s",
+     "accelerometer bias correlation time", 1e12),
+    ("accel_scale_ppm", "accel_scale", u.PPM, "ppm", "accelerometer scale factor", 1e6),
+    ("accel_misalignment_arcsec", "accel_misalignment_rad", u.ARCSEC, "arcsec",
+     "accelerometer axis misalignment", 1e6),
+    ("accel_quantization_mps", "accel_quantization_mps", 1.0, "m/s",
+     "accelerometer quantisation", 10.0),
+    ("accel_temp_coeff_mgal_per_c", "accel_temp_coeff_mps2_per_c", u.MGAL, "mGal/C",
+     "accelerometer bias temperature coefficient", 1e7),
+    ("outlier_rate_hz", "outlier_rate_hz", 1.0, "Hz", "rate of sensor outliers", 1e4),
+)
 #: display key -> (ImuErrorModel field, factor to SI)
-KEYS: dict[str, tuple[str, float]] = {
-    "gyro_bias_deg_h": ("gyro_bias_rps", u.DEG_H),
-    "gyro_arw_deg_sqrth": ("gyro_arw_rad_sqrts", u.DEG_SQRTH),
-    "gyro_bias_instability_deg_h": ("gyro_bias_instability_rps", u.DEG_H),
-    "gyro_bias_corr_time_s": ("gyro_bias_corr_time_s", 1.0),
-    "gyro_scale_ppm": ("gyro_scale", u.PPM),
-    "gyro_misalignment_arcsec": ("gyro_misalignment_rad", u.ARCSEC),
-    "gyro_quantization_rad": ("gyro_quantization_rad", 1.0),
-    "gyro_temp_coeff_deg_h_per_c": ("gyro_temp_coeff_rps_per_c", u.DEG_H),
-    "accel_bias_mgal": ("accel_bias_mps2", u.MGAL),
-    "accel_vrw_mps_sqrth": ("accel_vrw_mps_sqrts", u.MPS_SQRTH),
-    "accel_bias_instability_mgal": ("accel_bias_instability_mps2", u.MGAL),
-    "accel_bias_corr_time_s": ("accel_bias_corr_time_s", 1.0),
-    "accel_scale_ppm": ("accel_scale", u.PPM),
-    "accel_misalignment_arcsec": ("accel_misalignment_rad", u.ARCSEC),
-    "accel_quantization_mps": ("accel_quantization_mps", 1.0),
-    "accel_temp_coeff_mgal_per_c": ("accel_temp_coeff_mps2_per_c", u.MGAL),
-    "outlier_rate_hz": ("outlier_rate_hz", 1.0),
-}
+KEYS: dict[str, tuple[str, float]] = {t[0]: (t[1], t[2]) for t in TERMS}
+
+
+def _declare_overrides():
+    notes = {"bias": "1-sigma", "instability": "steady 1-sigma of the first-order "
+             "Gauss-Markov part", "corr_time": "correlation time of that part"}
+
+    def helptext(key):
+        return next((v for k, v in notes.items() if k in key), "1-sigma")
+
+    ns = {"__annotations__": {t[0]: "float | None" for t in TERMS},
+          "__doc__": "``[imu.errors]``: values overriding the grade's, display units.",
+          "__module__": __name__}
+    for key, _, _, unit, label, hi in TERMS:
+        positive = key.endswith("corr_time_s")
+        ns[key] = setting(None, unit=unit, lo=0.0, lo_open=positive, hi=hi,
+                          label=label[0].upper() + label[1:], help=helptext(key))
+    return declare("imu.errors")(type("ErrorOverrides", (Options,), ns))
+
+
+#: The declaration of ``[imu.errors]`` (every key optional: absent = the grade's value).
+ErrorOverrides = _declare_overrides()
 _INFO_KEYS = ("description",)
 
 
@@ -51,10 +86,6 @@ def _profiles() -> dict[str, dict]:
         raise RunFileError(f"IMU grade profiles not found: {GRADES_FILE}") from exc
     except tomllib.TOMLDecodeError as exc:
         raise RunFileError(f"{GRADES_FILE}: {exc}") from exc
-    for name, table in data.items():
-        missing = sorted(set(KEYS) - set(table))
-        if missing:
-            raise RunFileError(f"{GRADES_FILE}: grade [{name}] lacks {', '.join(missing)}")
     return data
 
 
@@ -72,52 +103,42 @@ def grade_table(name: str) -> dict:
     return dict(profiles[name])
 
 
-def _to_model(values: dict, name: str, where: str) -> ImuErrorModel:
+def _to_model(values: Mapping[str, float], name: str) -> ImuErrorModel:
+    """The SI model of display-unit ``values`` (keys of :data:`KEYS`, validated)."""
     kwargs = {}
     for key, value in values.items():
-        if key in _INFO_KEYS:
-            continue
-        if key not in KEYS:
-            close = difflib.get_close_matches(key, KEYS, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
-            raise RunFileError(f"{where}.{key}: unknown error-model key{hint}; valid keys: "
-                               f"{', '.join(KEYS)}")
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise RunFileError(f"{where}.{key}: expected a number, got {value!r}")
-        value = float(value)
-        if math.isnan(value) or value < 0:
-            raise RunFileError(f"{where}.{key}: expected a number >= 0, got {value!r}")
-        if key.endswith("corr_time_s") and value <= 0:
-            raise RunFileError(f"{where}.{key}: correlation time must be > 0, got {value!r}")
         field, factor = KEYS[key]
-        kwargs[field] = value * factor
+        kwargs[field] = float(value) * factor
     return ImuErrorModel(name=name, **kwargs)
+
+
+def _profile_values(name: str) -> dict[str, float]:
+    table = {k: v for k, v in grade_table(name).items() if k not in _INFO_KEYS}
+    where = f"{GRADES_FILE}: [{name}]"
+    values = ErrorOverrides.from_table(table, where).to_table()
+    missing = sorted(set(KEYS) - set(values))
+    if missing:
+        raise RunFileError(f"{where} lacks {', '.join(missing)}")
+    return values
 
 
 def load_grade(name: str) -> ImuErrorModel:
     """The SI error model of grade ``name`` (``strategic``, ``navigation``, ``tactical``,
     ``mems``).  Raises :class:`gino.errors.RunFileError` for an unknown name."""
-    return _to_model(grade_table(name), name, f"grade {name}")
+    return _to_model(_profile_values(name), name)
 
 
-def error_model(imu_section: dict) -> ImuErrorModel:
-    """The error model a run file's ``[imu]`` table describes.
-
-    The profile named by ``grade`` (``tactical`` when absent) with the ``[imu.errors]``
-    keys, in display units, overriding it.  Unknown keys, non-numbers and negative
-    values raise :class:`gino.errors.RunFileError` naming ``imu.errors.<key>``.
-    """
-    grade = imu_section.get("grade", "tactical")
-    if not isinstance(grade, str):
-        raise RunFileError(f"imu.grade: expected a grade name, got {grade!r}")
-    table = grade_table(grade)
-    overrides = imu_section.get("errors") or {}
-    if not isinstance(overrides, dict):
-        raise RunFileError(f"imu.errors: expected a table of error-model keys, got {overrides!r}")
-    _to_model(overrides, grade, "imu.errors")      # names a bad override as the user wrote it
-    table.update(overrides)
-    name = grade if not overrides else f"{grade} (modified)"
-    return _to_model(table, name, "imu.errors")
+def error_model(grade: str = "tactical",
+                overrides: ErrorOverrides | Mapping | None = None) -> ImuErrorModel:
+    """The error model of grade ``grade`` with ``overrides`` (``[imu.errors]``: its
+    options, or a table validated here) replacing its values.  A run's is
+    ``error_model(run.imu.grade, run.imu.errors)``."""
+    if overrides is not None and not isinstance(overrides, ErrorOverrides):
+        overrides = ErrorOverrides.from_table(overrides, "imu.errors")
+    values = _profile_values(grade)
+    changed = {} if overrides is None else overrides.to_table()
+    values.update(changed)
+    return _to_model(values, grade if not changed else f"{grade} (modified)")
 
 
 def to_display(model: ImuErrorModel) -> dict[str, float]:

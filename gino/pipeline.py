@@ -116,19 +116,19 @@ def load_inputs(run, progress: ProgressFn = None) -> RunInputs:
     warnings = [f"{Path(r.path).name}: {w}" if r.path else w
                 for r in (imu_report, *gnss_reports) for w in r.warnings]
     warnings += gio.check_spans(imu_raw, gnss_all)
+    warnings = list(run.warnings) + warnings
     reference = gio.read_reference(run)
     report(progress, 0.6, "preprocessing IMU")
     imu = prepare_imu(imu_raw, run)
     proc = run.processing
-    outages = tuple((float(a), float(b)) for a, b in proc.get("gnss_outages", ()))
+    outages = proc.gnss_outages
     gnss = tuple(g for g in (remove_outages(g, outages) for g in gnss_all) if g is not None)
-    windows = tuple(StaticWindow(float(a), float(b), "given")
-                    for a, b in run.data.get("static", {}).get("windows", ()))
-    inputs = RunInputs(imu=imu, gnss=gnss, error_model=error_model(run.imu),
-                       static_windows=windows, imu_raw=imu_raw, gnss_all=gnss_all,
-                       reference=reference, gnss_outages=outages,
+    model = error_model(run.imu.grade, run.imu.errors)
+    inputs = RunInputs(imu=imu, gnss=gnss, error_model=model,
+                       static_windows=tuple(run.static.static_windows()), imu_raw=imu_raw,
+                       gnss_all=gnss_all, reference=reference, gnss_outages=outages,
                        warnings=tuple(warnings))
-    inputs = select_window(inputs, proc.get("start_s"), proc.get("end_s"))
+    inputs = select_window(inputs, proc.start_s, proc.end_s)
     report(progress, 1.0, "inputs ready")
     return inputs
 
@@ -149,8 +149,8 @@ def process(run, progress: ProgressFn = None, should_stop: StopFn = None,
     report(progress, 0.1, "aligning")
     alignment = align(inputs, run)
     check_stop(should_stop)
-    engine = get_engine(run.processing["engine"])
-    result = engine(inputs, alignment.initial, run.processing,
+    engine = get_engine(run.engine)
+    result = engine(inputs, alignment.initial, run.engine_options,
                     sub_progress(progress, 0.15, 0.95), should_stop)
     check_rejections(result, inputs)
     summary = dict(result.summary)
@@ -186,7 +186,7 @@ def check_rejections(result: Result, inputs: RunInputs) -> None:
 
 def output_dir(run, out_dir=None) -> Path:
     """The output folder: ``out_dir`` when given, else ``[output] dir`` of the run file."""
-    return Path(out_dir) if out_dir is not None else run.resolve(run.output.get("dir", "out"))
+    return Path(out_dir) if out_dir is not None else run.resolve(run.output.dir)
 
 
 def check_output_dir(out: Path) -> None:
@@ -221,12 +221,12 @@ def write_outputs(result: Result, run, out_dir=None, inputs: RunInputs | None = 
 
     out = output_dir(run, out_dir)
     check_output_dir(out)
-    formats = run.output.get("formats", ["csv"])
+    formats = run.output.formats
     out.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(prefix=".gino-output.", dir=out))
     try:
-        staged = export(result.trajectory, stage, formats,
-                        rate_hz=float(run.output.get("rate_hz", 0.0)), options=run.output)
+        staged = export(result.trajectory, stage, formats, rate_hz=run.output.rate_hz,
+                        options=run.output)
         if "project" in formats:
             from .project import save_project
             staged.append(save_project(stage / "project.h5", run, inputs=inputs,

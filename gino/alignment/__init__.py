@@ -20,18 +20,27 @@ Every method returns an :class:`AlignmentReport` whose ``initial`` is the
 
 from __future__ import annotations
 
-from ..errors import AlignmentError
 from ..progress import ProgressFn, StopFn, check_stop
 from ..progress import report as report_progress
+from ..settings import Registry
+from . import antennas, coarse, given, kinematic
 from .antennas import AntennaAttitude, antennas_alignment, three_antenna_attitude
 from .coarse import coarse_attitude, static_coarse_alignment
-from .given import DEFAULT_SD, given_alignment
+from .given import GivenOptions, given_alignment
 from .kinematic import kinematic_alignment, straight_stretches
 from .report import AlignmentReport
 
-__all__ = ["AlignmentReport", "AntennaAttitude", "antennas_alignment", "three_antenna_attitude",
-           "DEFAULT_SD", "align", "coarse_attitude", "given_alignment",
-           "kinematic_alignment", "static_coarse_alignment", "straight_stretches"]
+#: ``[alignment] method``: every method declares itself (``METHOD``) beside its code.
+METHODS = Registry("alignment.method",
+                   [given.METHOD, coarse.METHOD, antennas.METHOD, kinematic.METHOD],
+                   default="static-coarse")
+_RUN = {"static-coarse": static_coarse_alignment, "antennas": antennas_alignment,
+        "kinematic": kinematic_alignment}
+
+__all__ = ["METHODS", "AlignmentReport", "AntennaAttitude", "antennas_alignment",
+           "three_antenna_attitude", "GivenOptions", "align", "coarse_attitude",
+           "given_alignment", "kinematic_alignment", "static_coarse_alignment",
+           "straight_stretches"]
 
 
 def align(inputs, run, progress: ProgressFn = None, should_stop: StopFn = None) -> AlignmentReport:
@@ -42,7 +51,7 @@ def align(inputs, run, progress: ProgressFn = None, should_stop: StopFn = None) 
     inputs : gino.pipeline.RunInputs
         Loaded and preprocessed data (IMU inside the processing window).
     run : gino.runfile.RunConfig
-        The validated run (``run.alignment``, ``run.processing`` are used).
+        The validated run (its alignment options and processing start are used).
     progress, should_stop : callable, optional
         Progress and cancel callbacks.
 
@@ -52,19 +61,12 @@ def align(inputs, run, progress: ProgressFn = None, should_stop: StopFn = None) 
         When the method cannot give a trustworthy state (e.g. a heading the gyros cannot
         see); the message says why and what to use instead.
     """
-    cfg = run.alignment
-    method = cfg.get("method", "static-coarse")   # the run-file default
+    method, cfg = run.alignment_method, run.alignment
     check_stop(should_stop)
     report_progress(progress, 0.0, f"alignment: {method}")
     if method == "given":
-        result = given_alignment(cfg, run.processing, inputs.imu.time_s)
-    elif method == "static-coarse":
-        result = static_coarse_alignment(inputs, cfg)
-    elif method == "antennas":
-        result = antennas_alignment(inputs, cfg)
-    elif method == "kinematic":
-        result = kinematic_alignment(inputs, cfg)
+        result = given_alignment(cfg, run.processing.start_s, inputs.imu.time_s)
     else:
-        raise AlignmentError(f"alignment.method {method!r} is not available")
+        result = _RUN[method](inputs, cfg)
     report_progress(progress, 1.0, "alignment done")
     return result

@@ -32,12 +32,14 @@ from scipy.special import chdtri
 from ..earth import C_en, C_ne, ecef_to_llh, llh_to_ecef
 from ..errors import AlignmentError, InputError
 from ..rotation import rotation_to_rpy, rpy_to_dcm, skew
+from ..settings import Choice, declare, setting
+from ..settings.ranges import ANGLE_DEG, LEVER_M
 from ..units import DEG
 from .position import (MAX_INTERPOLATION_GAP_S, MAX_LINEAR_GAP_S, antenna_pos_e_at,
                        antenna_velocity_n, imu_velocity_at)
 from .report import AlignmentReport, make_report
 from .wahba import davenport_quat, mean_rotation, rpy_covariance, sensitivity
-from .windows import given_window
+from .windows import AlignmentWindow, given_window
 
 #: A solution closer than this to the epoch is used without interpolation (s).
 MATCH_TOLERANCE_S = 0.005
@@ -230,7 +232,27 @@ def _missing_antennas(gnss, t_s) -> str:
             f"{MAX_LINEAR_GAP_S:g} s without)")
 
 
-def antennas_alignment(inputs, cfg: dict) -> AlignmentReport:
+@declare("alignment")
+class AntennasOptions(AlignmentWindow):
+    """``[alignment]`` keys of method ``antennas``."""
+
+    antenna_b: tuple[tuple[float, float, float], ...] | None = setting(
+        None, kind="vecs3", unit="m", **LEVER_M, label="Antenna coordinates", gui=False,
+        help="the antennas' positions in the vehicle (antenna) frame, in [[gnss]] order; "
+             "absent: their lever arms (vehicle frame = body frame)")
+    vehicle_to_body_rpy_deg: tuple[float, float, float] | None = setting(
+        None, kind="vec3", unit="deg", **ANGLE_DEG, label="Vehicle-to-IMU rotation",
+        help="the calibrated rotation from the antenna frame to the IMU body frame (roll, "
+             "pitch, yaw), from gino boresight")
+
+
+METHOD = Choice("antennas", "Three antennas",
+                "attitude from three GNSS antennas with known positions on the vehicle "
+                "(thesis §3, §6.1): works standing or moving, needs three antennas",
+                AntennasOptions, facts={"min_antennas": 3})
+
+
+def antennas_alignment(inputs, cfg: AntennasOptions) -> AlignmentReport:
     """``method = "antennas"``: the three-antenna attitude at the first usable IMU epoch.
 
     The state is at the first IMU epoch of the window (``[alignment] start_s/end_s``, default
@@ -245,8 +267,8 @@ def antennas_alignment(inputs, cfg: dict) -> AlignmentReport:
     """
     imu = inputs.imu
     window = given_window(cfg, imu) or (float(imu.time_s[0]), float(imu.time_s[-1]))
-    C_bv = (rpy_to_dcm(np.radians(cfg["vehicle_to_body_rpy_deg"]))
-            if "vehicle_to_body_rpy_deg" in cfg else None)
+    C_bv = (None if cfg.vehicle_to_body_rpy_deg is None
+            else rpy_to_dcm(np.radians(cfg.vehicle_to_body_rpy_deg)))
     gnss = inputs.gnss
     t_imu = imu.time_s[(imu.time_s >= window[0]) & (imu.time_s <= window[1])]
     # candidate epochs: the IMU epochs next to the first antenna's solutions, or to any
@@ -260,7 +282,7 @@ def antennas_alignment(inputs, cfg: dict) -> AlignmentReport:
         raise AlignmentError(f"antennas alignment: no IMU and GNSS data in the window "
                              f"[{window[0]:.3f}, {window[1]:.3f}] s")
     cand = np.unique(t_imu[np.clip(np.searchsorted(t_imu, t_ant), 0, t_imu.size - 1)])
-    att = three_antenna_attitude(gnss, cand, antenna_v=cfg.get("antenna_b"), C_bv=C_bv)
+    att = three_antenna_attitude(gnss, cand, antenna_v=cfg.antenna_b, C_bv=C_bv)
     if not att.used.any():
         reason = ("every epoch failed the rigid-geometry test (check the lever arms)"
                   if att.available.any() else _missing_antennas(gnss, cand))
@@ -288,7 +310,7 @@ def antennas_alignment(inputs, cfg: dict) -> AlignmentReport:
     vel, sd_vel = imu_velocity_at(gnss, t, C_nb, w_b[min(i, len(imu) - 1)])
 
     warnings = []
-    r_v = _antenna_coordinates(gnss, cfg.get("antenna_b"))
+    r_v = _antenna_coordinates(gnss, cfg.antenna_b)
     base = np.linalg.norm(r_v[:, None] - r_v[None], axis=-1)[np.triu_indices(len(gnss), 1)]
     if sd[2] > WEAK_HEADING_SD_RAD:
         warnings.append(f"weak antenna geometry: heading sigma {np.degrees(sd[2]):.2f} deg "

@@ -46,12 +46,13 @@ from scipy.spatial.transform import Rotation
 from ..earth import C_ne, OMEGA_E, OMEGA_IE_E, gravity_e, llh_to_ecef
 from ..errors import AlignmentError, InputError
 from ..rotation import quat_to_rpy, rotation_to_rpy, skew
+from ..settings import Choice, declare
 from ..types import ImuErrorModel
 from ..units import DEG, DEG_H
 from .position import imu_position_static
 from .report import AlignmentReport, make_report
 from .wahba import davenport_quat, rpy_covariance, sensitivity
-from .windows import static_warnings, static_window
+from .windows import AlignmentWindow, static_warnings, static_window
 
 #: Heading sigma above which the static heading is refused (the gyros cannot see north).
 MAX_HEADING_SD_RAD = 10.0 * DEG
@@ -233,7 +234,18 @@ def heading_refusal(llh: np.ndarray, sd_gyro_rps: np.ndarray, duration_s: float,
 STATIC_VEL_SD_MPS = 0.01
 
 
-def static_coarse_alignment(inputs, cfg: dict) -> AlignmentReport:
+@declare("alignment")
+class StaticCoarseOptions(AlignmentWindow):
+    """``[alignment]`` keys of method ``static-coarse``: its window only."""
+
+
+METHOD = Choice("static-coarse", "Coarse self-alignment (static)",
+                "roll, pitch and heading from gravity and the Earth rate in a static window "
+                "(thesis §3); heading needs a gyro that senses the Earth rate",
+                StaticCoarseOptions)
+
+
+def static_coarse_alignment(inputs, cfg: StaticCoarseOptions) -> AlignmentReport:
     """``method = "static-coarse"``: :func:`coarse_attitude` on the run's static window.
 
     The state is at the first IMU epoch of the window; the position is the GNSS mean over the

@@ -40,12 +40,13 @@ from scipy.spatial.transform import Rotation
 from ..earth import gravity_n
 from ..errors import AlignmentError, InputError
 from ..rotation import quat_mult_kernel, rotation_to_rpy, rotvec_to_quat_kernel, wrap_pi
+from ..settings import Choice, declare, setting
 from ..units import DEG
 from .coarse import mean_error_variance
 from .position import antenna_velocity_n, antenna_velocity_sd, imu_position_at, imu_velocity_at
 from .report import AlignmentReport, make_report
 from .wahba import rpy_covariance, sensitivity, solve_rotation
-from .windows import given_window
+from .windows import AlignmentWindow, given_window
 
 #: Default speed above which the course gives the heading (m/s), ``[alignment] min_speed_mps``.
 MIN_SPEED_MPS = 5.0
@@ -135,7 +136,23 @@ def _gyro_bias_before(inputs, t0: float) -> tuple[np.ndarray, float]:
     return rates.mean(axis=0), sd
 
 
-def kinematic_alignment(inputs, cfg: dict) -> AlignmentReport:
+@declare("alignment")
+class KinematicOptions(AlignmentWindow):
+    """``[alignment]`` keys of method ``kinematic``."""
+
+    min_speed_mps: float = setting(MIN_SPEED_MPS, unit="m/s", lo=0.0, hi=1000.0, lo_open=True,
+                                   label="Minimum speed",
+                                   help="speed above which the heading is taken from the "
+                                        "GNSS course over ground")
+
+
+METHOD = Choice("kinematic", "Kinematic (in motion)",
+                "roll and pitch from the accelerometers, heading from the GNSS course on a "
+                "straight stretch: for consumer IMUs whose gyros cannot sense the Earth rate",
+                KinematicOptions, facts={"min_antennas": 1})
+
+
+def kinematic_alignment(inputs, cfg: KinematicOptions) -> AlignmentReport:
     """``method = "kinematic"``: the attitude on the first straight stretch (module docstring).
 
     The state is at the first IMU epoch of the stretch; position and velocity come from the
@@ -146,7 +163,7 @@ def kinematic_alignment(inputs, cfg: dict) -> AlignmentReport:
         raise AlignmentError("kinematic alignment needs GNSS; the run has no antenna data")
     g = inputs.gnss[0]
     window = given_window(cfg, imu) or (float(imu.time_s[0]), float(imu.time_s[-1]))
-    min_speed = float(cfg.get("min_speed_mps", MIN_SPEED_MPS))
+    min_speed = cfg.min_speed_mps
     k = (g.time_s >= window[0]) & (g.time_s <= window[1])
     tg, vel, sdv = g.time_s[k], antenna_velocity_n(g)[k], antenna_velocity_sd(g)[k]
     stretches = straight_stretches(tg, vel, min_speed)

@@ -7,6 +7,8 @@ import math
 import numpy as np
 
 from ..errors import AlignmentError, InputError
+from ..settings import Options, declare, setting
+from ..settings.ranges import TIME_S
 from ..types import ImuData, ImuErrorModel
 
 #: Shortest static window accepted when windows are found automatically (s).
@@ -17,12 +19,28 @@ RECOMMENDED_STATIC_S = 60.0
 MOTION_FACTOR = 3.0
 
 
-def given_window(cfg: dict, imu: ImuData) -> tuple[float, float] | None:
+@declare("alignment")
+class AlignmentWindow(Options):
+    """The optional window of the methods that look for their data themselves."""
+
+    start_s: float | None = setting(None, unit="s", **TIME_S, label="Window start",
+                                    help="start of the data the alignment uses; absent: "
+                                         "found automatically")
+    end_s: float | None = setting(None, unit="s", **TIME_S, label="Window end",
+                                  help="end of the data the alignment uses")
+
+    def check(self, where: str) -> None:
+        if self.start_s is not None and self.end_s is not None and not self.start_s < self.end_s:
+            from ..settings.check import fail
+            fail(f"{where}.end_s", "must be after start_s")
+
+
+def given_window(cfg: AlignmentWindow, imu: ImuData) -> tuple[float, float] | None:
     """``[alignment] start_s/end_s`` clipped to the IMU record, or None when absent."""
-    if "start_s" not in cfg and "end_s" not in cfg:
+    if cfg.start_s is None and cfg.end_s is None:
         return None
-    t0 = float(cfg.get("start_s", imu.time_s[0]))
-    t1 = float(cfg.get("end_s", imu.time_s[-1]))
+    t0 = float(imu.time_s[0] if cfg.start_s is None else cfg.start_s)
+    t1 = float(imu.time_s[-1] if cfg.end_s is None else cfg.end_s)
     lo, hi = max(t0, imu.time_s[0]), min(t1, imu.time_s[-1])
     if not lo < hi:
         raise InputError(f"alignment window [{t0}, {t1}] s is outside the IMU record "
@@ -30,7 +48,8 @@ def given_window(cfg: dict, imu: ImuData) -> tuple[float, float] | None:
     return lo, hi
 
 
-def static_window(cfg: dict, imu: ImuData, static_windows=()) -> tuple[tuple[float, float], str]:
+def static_window(cfg: AlignmentWindow, imu: ImuData,
+                  static_windows=()) -> tuple[tuple[float, float], str]:
     """The static window for ``static-coarse`` and where it came from.
 
     In order: ``[alignment] start_s/end_s``; the first ``[static] windows`` entry of at least

@@ -74,18 +74,11 @@ def read_raw_imu(cfg):
     return gio.read_imu(cfg)
 
 
-def given_windows(cfg):
-    return () if cfg is None else cfg.data.get("static", {}).get("windows", ())
-
-
 def static_windows(cfg, imu, **options):
     """``[static] windows`` of the run, or detected ones when there are none."""
     from ..preprocess.static import detect_static_windows
-    from ..types import StaticWindow
-    given = given_windows(cfg)
-    if given:
-        return [StaticWindow(float(a), float(b), "given") for a, b in given]
-    return detect_static_windows(imu, **options)
+    given = [] if cfg is None else cfg.static.static_windows()
+    return given or detect_static_windows(imu, **options)
 
 
 def nest(dotted: str, table: dict) -> dict:
@@ -151,9 +144,9 @@ def finish(args, result: dict, text: str) -> int:
 
 def site_lat_h(cfg, lat_deg, h_m):
     """Latitude (rad) and height of the session: the option, else ``[alignment]``."""
-    al = {} if cfg is None else cfg.alignment
-    lat = lat_deg if lat_deg is not None else al.get("lat_deg")
-    h = h_m if h_m is not None else al.get("h_m", 0.0)
+    al = None if cfg is None else cfg.alignment
+    lat = lat_deg if lat_deg is not None else getattr(al, "lat_deg", None)
+    h = h_m if h_m is not None else getattr(al, "h_m", None) or 0.0
     if lat is None:
         raise InputError("the six-face calibration needs the latitude of the session: give "
                          "--lat-deg or [alignment] lat_deg")

@@ -21,14 +21,12 @@ def add_arguments(p):
 
 
 def run(args) -> int:
+    from ..preprocess import prepare_imu
     from ..preprocess.allan import allan_imu
-    from ..preprocess.calibration import parse_calibration
     from ..runfile import load_run
 
     cfg = load_run(args.run)
-    imu = pp.read_raw_imu(cfg)
-    cal = parse_calibration(cfg.imu.get("calibration"))
-    imu = imu if cal is None else cal.apply(imu)
+    imu = prepare_imu(pp.read_raw_imu(cfg), cfg, "calibrated")
     if args.start_s is not None or args.end_s is not None:
         imu = imu.between(-float("inf") if args.start_s is None else args.start_s,
                           float("inf") if args.end_s is None else args.end_s)

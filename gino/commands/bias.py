@@ -22,14 +22,12 @@ def add_arguments(p):
 
 
 def run(args) -> int:
+    from ..preprocess import prepare_imu
     from ..preprocess.bias import fit_bias
-    from ..preprocess.calibration import parse_calibration
     from ..runfile import load_run
 
     cfg = load_run(args.run)
-    imu = pp.read_raw_imu(cfg)
-    cal = parse_calibration(cfg.imu.get("calibration"))
-    imu = imu if cal is None else cal.apply(imu)
+    imu = prepare_imu(pp.read_raw_imu(cfg), cfg, "calibrated")
     windows = pp.static_windows(cfg, imu)
     sensors = tuple(s.strip() for s in args.sensors.split(","))
     model = fit_bias(imu, windows, args.variable, sensors, args.max_degree, args.test, args.alpha)

@@ -69,7 +69,7 @@ def run(args) -> int:
         work = cfg.updated({"reference": {"file": str(Path(args.trajectory).resolve()),
                                           "format": args.format}})
     inputs = load_inputs(work)
-    antenna_v = cfg.alignment.get("antenna_b")
+    antenna_v = getattr(cfg.alignment, "antenna_b", None)
     if inputs.reference is not None:
         cal, source = calibrate(inputs.gnss, inputs.reference, antenna_v), "trajectory"
     elif len(inputs.gnss) >= 3:

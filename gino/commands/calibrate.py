@@ -39,7 +39,7 @@ def run(args) -> int:
     windows = pp.static_windows(cfg, imu)
     if args.method == "six-face":
         lat, h = pp.site_lat_h(cfg, args.lat_deg, args.h_m)
-        model = None if cfg is None else error_model(cfg.imu)
+        model = None if cfg is None else error_model(cfg.imu.grade, cfg.imu.errors)
         cal = six_face(imu, windows, lat, h, error_model=model, pulses=args.pulses)
         stats = {"faces": cal.stats["faces"], "gravity_mps2": cal.stats["gravity_mps2"],
                  "gyro_scale_resolved": cal.stats["gyro_scale_resolved"]}
@@ -52,7 +52,7 @@ def run(args) -> int:
         else:
             g = G0
         scale = None if args.nominal_scale == "auto" else float(args.nominal_scale)
-        res = multi_position(imu, windows if pp.given_windows(cfg) else None,
+        res = multi_position(imu, windows if cfg is not None and cfg.static.windows else None,
                              gravity_mps2=g, nominal_offset=args.nominal_offset,
                              nominal_scale=scale, calibrate_gyro=not args.no_gyro)
         cal = res.calibration

@@ -29,7 +29,7 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from ..preprocess.calibration import parse_calibration
+    from ..preprocess import prepare_imu
     from ..preprocess.denoise import denoise_imu, design_lowpass, parse_denoise, wavelet_bands
     from ..preprocess.static import window_mask
     from ..runfile import load_run
@@ -41,10 +41,8 @@ def run(args) -> int:
         v = getattr(args, key)
         if v is not None:
             table[key] = v
-    imu = pp.read_raw_imu(cfg)
+    imu = prepare_imu(pp.read_raw_imu(cfg), cfg, "debiased")
     den = parse_denoise(table, imu.rate_hz)
-    cal = parse_calibration(cfg.imu.get("calibration"))
-    imu = imu if cal is None else cal.apply(imu)
     out = denoise_imu(imu, den)
     windows = pp.static_windows(cfg, imu)
     mask = window_mask(imu.time_s, windows)

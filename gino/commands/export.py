@@ -64,14 +64,12 @@ def load_trajectory(source):
 def run(args) -> int:
     from ..errors import InputError
     from ..io.export import write_outputs
+    from ..io.output_options import OutputOptions
     if args.rate < 0 or args.decimate_m < 0:
         raise InputError("--rate and --decimate-m must be >= 0")
     traj = load_trajectory(args.source)
-    options = {"decimate_m": args.decimate_m, "epsg": args.epsg, "crs": args.crs}
-    if args.start is not None:
-        options["start_s"] = args.start
-    if args.end is not None:
-        options["end_s"] = args.end
+    options = OutputOptions(decimate_m=args.decimate_m, epsg=args.epsg, crs=args.crs,
+                            start_s=args.start, end_s=args.end)
     paths = write_outputs(traj, args.out, args.formats, rate_hz=args.rate, options=options)
     if args.json:
         print(json.dumps({"outputs": [str(p) for p in paths], "epochs_in": len(traj)}))

@@ -46,7 +46,7 @@ def run(args) -> int:
         heading = np.full(att.time_s.shape, np.nan)
         heading[att.used] = quat_to_rpy(att.q_nb[att.used])[:, 2]
         res = sync_heading(imu, att.time_s, heading, args.max_lag_s)
-    applied = float(cfg.imu.get("time_offset_s", 0.0))
+    applied = cfg.imu.time_offset_s
     total = applied + res.offset_s
     table = {"imu": {"time_offset_s": total}}
     path = pp.write_toml(pp.out_path(args, cfg, "sync.toml"), table,

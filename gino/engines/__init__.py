@@ -1,29 +1,31 @@
-"""Integration engines.  Each module defines
+"""Integration engines.  Each engine module declares
 
-``run(inputs, initial, processing, progress=None, should_stop=None) -> gino.result.Result``
+``ENGINE``
+    its :class:`gino.settings.Choice`: run-file name, label, help, the options class of its
+    ``[processing]`` keys, and facts (``min_antennas``, ``attitude_antennas``);
+``run(inputs, initial, options, progress=None, should_stop=None) -> gino.result.Result``
+    where ``inputs`` is a :class:`gino.pipeline.RunInputs`, ``initial`` the
+    :class:`gino.types.InitialState` from alignment and ``options`` its frozen options.
 
-where ``inputs`` is a :class:`gino.pipeline.RunInputs`, ``initial`` the
-:class:`gino.types.InitialState` from alignment and ``processing`` the validated
-``[processing]`` table of the run file (engine-specific keys included).
+:data:`ENGINES` is the registry of ``[processing] engine``; :class:`ProcessingWindow` the
+keys every engine shares.
 """
 
 from __future__ import annotations
 
-import importlib
+from ..settings import Registry
+from . import eskf, free_inertial, seed_batch, seed_kalman
+from .options import ProcessingWindow
 
-from ..errors import RunFileError
-
-ENGINES = {
-    "eskf": "gino.engines.eskf",
-    "seed-kalman": "gino.engines.seed_kalman",
-    "seed-batch": "gino.engines.seed_batch",
-    "free-inertial": "gino.engines.free_inertial",
-}
+ENGINES = Registry("processing.engine",
+                   [eskf.ENGINE, seed_kalman.ENGINE, seed_batch.ENGINE, free_inertial.ENGINE],
+                   default="eskf")
+_MODULES = {m.ENGINE.name: m for m in (eskf, seed_kalman, seed_batch, free_inertial)}
 
 
 def get_engine(name: str):
     """The ``run`` function of engine ``name``."""
-    if name not in ENGINES:
-        raise RunFileError(f"processing.engine: unknown engine {name!r}; "
-                           f"choose one of {', '.join(ENGINES)}")
-    return importlib.import_module(ENGINES[name]).run
+    return _MODULES[ENGINES.get(name).name].run
+
+
+__all__ = ["ENGINES", "ProcessingWindow", "get_engine"]

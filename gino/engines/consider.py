@@ -22,11 +22,10 @@ of the next.  Two error sources break that and would leave the reported sigma to
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
-from ..errors import RunFileError
+from ..settings import Not, Options, declare, setting
 from ..types import Q_FIX
 
 #: Defaults of the time-correlated part of the GNSS position error: about half of the
@@ -36,16 +35,18 @@ GNSS_CORR_FRACTION = 0.5
 GNSS_CORR_TIME_S = 120.0
 
 
-def gnss_correlation(processing: dict) -> tuple[float, float]:
-    """``(fraction, correlation time s)`` from ``[processing]``, validated."""
-    out = []
-    for key, default, hi in (("gnss_corr_fraction", GNSS_CORR_FRACTION, 1.0),
-                             ("gnss_corr_time_s", GNSS_CORR_TIME_S, math.inf)):
-        value = processing.get(key)
-        if value is not None and not 0.0 <= value < hi:
-            raise RunFileError(f"processing.{key}: must be in [0, {hi}), got {value}")
-        out.append(float(default if value is None else value))
-    return out[0], out[1]
+@declare("processing")
+class ConsiderOptions(Options):
+    gnss_corr_fraction: float = setting(
+        GNSS_CORR_FRACTION, lo=0.0, hi=1.0, hi_open=True, advanced=True,
+        label="Correlated GNSS fraction",
+        help="fraction of the GNSS sigma that is correlated over minutes (multipath, "
+             "atmosphere) and added to the reported sigma as a consider variance; 0: white")
+    gnss_corr_time_s: float = setting(
+        GNSS_CORR_TIME_S, unit="s", lo=0.0, hi=1.0e6, advanced=True,
+        label="Its correlation time",
+        needs={"gnss_corr_fraction": Not(0.0)},
+        help="correlation time of that part of the GNSS error")
 
 
 def consider_variance(gnss, error_model, corr_fraction: float,

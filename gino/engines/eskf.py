@@ -36,16 +36,17 @@ import numpy as np
 
 from ..earth import C_en
 from ..mechanization import initial_ecef
-from ..errors import InputError, RunFileError
+from ..errors import InputError
 from ..progress import check_stop, report
+from ..settings import Choice, declare, setting
 from ..result import InnovationSeries, Outlier, Result
 from ..types import Trajectory
 from . import eskf_measurements as meas
-from .consider import consider_variance, gnss_correlation
+from .consider import ConsiderOptions, consider_variance
 from .eskf_kernels import ecef_to_navigation, forward_chunk, ned_difference, sigma9
 from .eskf_smoother import node_sigmas, rts, smooth_epochs
+from .options import AntennaAttitudeOption, SmootherOption
 
-NAME = "eskf"
 
 #: Covariance propagation block (s): the error dynamics are linearised once per block
 #: (observations end a block early; 0.1, 0.2 and 0.5 s give the same peer-benchmark errors).
@@ -59,11 +60,6 @@ NHC_RATE_HZ = 2.0
 #: noise floor, because a smooth stop shows almost no extra variance in its last metres
 #: (the preprocessing defaults, meant for alignment, let those in).
 STATIC_DETECTION = dict(window_s=2.0, threshold_factor=2.0, margin_s=0.5)
-#: Defaults of the measurement sigmas (m/s).
-ZUPT_SD_MPS = 0.01
-NHC_SD_MPS = 0.1
-#: Default significance of the innovation test.
-OUTLIER_ALPHA = 1e-4
 #: Consecutive rejections of one observation type after which the next is accepted.
 MAX_REJECT = 10
 #: IMU epochs per compiled call of the forward pass and the output conversion, and nodes
@@ -97,30 +93,49 @@ def _noise(model) -> np.ndarray:
                      qbg, qba, itg, ita])
 
 
-def _options(processing: dict) -> dict:
-    states = int(processing.get("states", 21))
-    if states not in (15, 21):
-        raise RunFileError(f"processing.states: must be 15 or 21, got {states}")
-    test = processing.get("outlier_test", "chi2")
-    if test not in ("chi2", "none"):
-        raise RunFileError(f"processing.outlier_test: engine eskf tests innovations with "
-                           f"'chi2' (or 'none'), got {test!r}")
-    alpha = processing.get("outlier_alpha", OUTLIER_ALPHA)
-    if not 0.0 < alpha < 1.0:
-        raise RunFileError(f"processing.outlier_alpha: must be in (0, 1), got {alpha}")
-    corr_fraction, corr_time_s = gnss_correlation(processing)
-    return dict(states=states, smoother=bool(processing.get("smoother", True)),
-                zupt=bool(processing.get("zupt", False)),
-                zaru=bool(processing.get("zaru", True)),
-                nhc=bool(processing.get("nhc", False)),
-                zupt_sd=float(processing.get("zupt_sd_mps", ZUPT_SD_MPS)),
-                nhc_sd=float(processing.get("nhc_sd_mps", NHC_SD_MPS)),
-                alpha=None if test == "none" else alpha,
-                gating=processing.get("gating_chi2"),
-                gnss_velocity=bool(processing.get("gnss_velocity", False)),
-                gnss_corr_fraction=corr_fraction, gnss_corr_time_s=corr_time_s,
-                antenna_attitude=bool(processing.get("use_antenna_attitude", True)))
+@declare("processing")
+class EskfOptions(ConsiderOptions, AntennaAttitudeOption, SmootherOption):
+    """``[processing]`` keys of engine ``eskf``."""
 
+    states: int = setting(21, choices=(15, 21), label="States",
+                          help="15: position, velocity, attitude, gyro and accelerometer "
+                               "biases; 21: also their scale factors")
+    zupt: bool = setting(False, label="Zero-velocity updates",
+                         help="zero velocity in the static windows (the run's [static] "
+                              "windows and the stops found in the IMU record)")
+    zaru: bool = setting(True, needs={"zupt": True}, label="Zero angular-rate updates",
+                         help="with ZUPT, zero angular rate in the same windows")
+    zupt_sd_mps: float = setting(0.01, unit="m/s", lo=0.0, hi=10.0, lo_open=True,
+                                 needs={"zupt": True}, advanced=True, label="ZUPT sigma",
+                                 help="sigma of a zero-velocity observation")
+    nhc: bool = setting(False, label="Non-holonomic constraint",
+                        help="a land vehicle does not move sideways or vertically in its "
+                             "own frame")
+    nhc_sd_mps: float = setting(0.1, unit="m/s", lo=0.0, hi=10.0, lo_open=True,
+                                needs={"nhc": True}, advanced=True, label="NHC sigma",
+                                help="sigma of the lateral and vertical velocity")
+    outlier_test: str = setting("chi2", choices=("none", "chi2"), label="Outlier test",
+                                help="chi2: chi-square test of each observation's "
+                                     "innovation; rejected ones are reported")
+    outlier_alpha: float = setting(1e-4, lo=0.0, hi=1.0, lo_open=True, hi_open=True,
+                                   needs={"outlier_test": "chi2"}, advanced=True,
+                                   label="Significance level",
+                                   help="probability of rejecting a good observation")
+    gating_chi2: float | None = setting(None, lo=0.0, hi=1.0e6, lo_open=True,
+                                        needs={"outlier_test": "chi2"}, advanced=True,
+                                        label="Chi-square gate",
+                                        help="a fixed gate on the normalised innovation "
+                                             "squared instead of the one of the "
+                                             "significance level")
+    gnss_velocity: bool = setting(False, label="GNSS velocity",
+                                  help="use the GNSS velocity when the file has it")
+
+
+ENGINE = Choice("eskf", "Error-state Kalman filter and smoother",
+                "a 15- or 21-state error-state filter with an RTS smoother, ZUPT and NHC: the "
+                "usual choice, for one to three antennas", EskfOptions,
+                facts={"min_antennas": 1})
+NAME = ENGINE.name
 
 def _static_windows(inputs, enabled: bool):
     windows = list(inputs.static_windows)
@@ -132,29 +147,30 @@ def _static_windows(inputs, enabled: bool):
 
 def _gnss_parts(inputs, opts):
     """Antenna positions, or with three antennas their joint position and attitude."""
-    if opts["antenna_attitude"] and len(inputs.gnss) >= 3:
+    if opts.use_antenna_attitude and len(inputs.gnss) >= 3:
         from ..alignment import three_antenna_attitude
         att = three_antenna_attitude(inputs.gnss)
         return meas.antenna_parts(inputs.gnss, att)
-    return meas.gnss_parts(inputs.gnss, opts["gnss_velocity"])
+    return meas.gnss_parts(inputs.gnss, opts.gnss_velocity)
 
 
 def schedule_for(inputs, opts, t0: float, t1: float) -> meas.Schedule:
     """All observations of a run inside ``(t0, t1]``."""
     imu = inputs.imu
-    windows = _static_windows(inputs, opts["zupt"])
+    windows = _static_windows(inputs, opts.zupt)
     parts = _gnss_parts(inputs, opts)
-    if opts["zupt"] and windows:
+    if opts.zupt and windows:
         gyro, _ = imu.rates()
-        parts += meas.static_parts(imu.time_s, gyro, windows, ZUPT_RATE_HZ, opts["zupt_sd"],
-                                   inputs.error_model.gyro_arw_rad_sqrts, opts["zaru"])
-    if opts["nhc"]:
-        parts += meas.nhc_parts(imu.time_s, windows, NHC_RATE_HZ, opts["nhc_sd"])
+        parts += meas.static_parts(imu.time_s, gyro, windows, ZUPT_RATE_HZ, opts.zupt_sd_mps,
+                                   inputs.error_model.gyro_arw_rad_sqrts, opts.zaru)
+    if opts.nhc:
+        parts += meas.nhc_parts(imu.time_s, windows, NHC_RATE_HZ, opts.nhc_sd_mps)
     parts = [(tt[(tt > t0) & (tt <= t1)], kind, pay[(tt > t0) & (tt <= t1)], src)
              for tt, kind, pay, src in parts]
-    sched = meas.build_schedule(parts, opts["alpha"])
-    if opts["gating"] is not None and opts["alpha"] is not None:
-        sched.gate[sched.gate > 0] = float(opts["gating"])
+    alpha = None if opts.outlier_test == "none" else opts.outlier_alpha
+    sched = meas.build_schedule(parts, alpha)
+    if opts.gating_chi2 is not None and alpha is not None:
+        sched.gate[sched.gate > 0] = opts.gating_chi2
     return sched
 
 
@@ -210,11 +226,10 @@ def _outliers(sched, inn_nis, inn_ok, used) -> tuple:
                          float(inn_nis[i]), "chi2") for i in rows)
 
 
-def run(inputs, initial, processing: dict, progress=None, should_stop=None) -> Result:
-    """Process ``inputs`` from ``initial``; see the module docstring for the options."""
+def run(inputs, initial, opts: EskfOptions, progress=None, should_stop=None) -> Result:
+    """Process ``inputs`` from ``initial`` with the options ``opts`` (module docstring)."""
     t_start = time.perf_counter()
-    opts = _options(processing)
-    nx = opts["states"]
+    nx = opts.states
     imu = inputs.imu
     i0 = int(np.searchsorted(imu.time_s, initial.time_s - 1e-6))
     if i0 >= len(imu) - 1:
@@ -279,7 +294,7 @@ def run(inputs, initial, processing: dict, progress=None, should_stop=None) -> R
     node_Phi[0] = np.eye(nx)
     ist[1] = 1
 
-    weight_fwd = 0.8 if opts["smoother"] else 0.95
+    weight_fwd = 0.8 if opts.smoother else 0.95
     for k0 in range(1, n, CHUNK):
         check_stop(should_stop)
         report(progress, weight_fwd * k0 / n, "forward filter")
@@ -292,8 +307,8 @@ def run(inputs, initial, processing: dict, progress=None, should_stop=None) -> R
     n_nodes = int(ist[1])
     t_forward = time.perf_counter() - t_start
     used = inn_k >= 0
-    consider = consider_variance(inputs.gnss, inputs.error_model, opts["gnss_corr_fraction"],
-                                 opts["gnss_corr_time_s"])
+    consider = consider_variance(inputs.gnss, inputs.error_model, opts.gnss_corr_fraction,
+                                 opts.gnss_corr_time_s)
     forward = _to_trajectory(t, out_r, out_v, out_q, out_sig, "eskf forward", consider,
                              should_stop)
 
@@ -302,7 +317,7 @@ def run(inputs, initial, processing: dict, progress=None, should_stop=None) -> R
                    n_observations={name: int(((sched.kind == k) & used).sum())
                                    for k, name in enumerate(meas.TYPE_NAMES)
                                    if ((sched.kind == k) & used).any()})
-    if opts["smoother"]:
+    if opts.smoother:
         check_stop(should_stop)
         report(progress, weight_fwd, "smoother")
         dxs, Ps = rts(node_Ppred, node_Ppost, node_Phi, node_delta, n_nodes, scale,
@@ -340,5 +355,5 @@ def run(inputs, initial, processing: dict, progress=None, should_stop=None) -> R
     summary["n_rejected"] = len(outliers)
     report(progress, 1.0, "eskf done")
     return Result(engine=NAME, trajectory=trajectory, initial=initial,
-                  forward=forward if opts["smoother"] else None, outliers=outliers,
+                  forward=forward if opts.smoother else None, outliers=outliers,
                   innovations=innovations, series=series, summary=summary)

@@ -11,8 +11,7 @@ exactly over blocks of :data:`BLOCK_S` seconds (linearised at each block's middl
 errors the model does not describe (misalignment, temperature, quantisation, spikes) are
 not in it.
 
-``[processing]`` keys used: ``coning_sculling`` (default true) - the two-sample coning and
-sculling corrections of :mod:`gino.mechanization`.
+Its one ``[processing]`` key is declared by :class:`FreeInertialOptions`.
 """
 
 from __future__ import annotations
@@ -26,6 +25,7 @@ from ..earth import C_en, llh_to_ecef, ned_offset
 from ..mechanization import mechanize
 from ..progress import check_stop, report, sub_progress
 from ..result import Result
+from ..settings import Choice, Options, declare, setting
 from .eskf import _noise, initial_covariance
 from .eskf_kernels import sigma9
 from .eskf_model import discretise_propagate, fill_F, fill_Qc
@@ -80,9 +80,25 @@ def propagate_sigma(traj, imu, initial, model, block_s: float = BLOCK_S, should_
     return sd[:, 0:3], sd[:, 3:6], sd[:, 6:9]
 
 
-def run(inputs, initial, processing: dict, progress=None, should_stop=None) -> Result:
+@declare("processing")
+class FreeInertialOptions(Options):
+    """``[processing]`` keys of engine ``free-inertial``."""
+
+    coning_sculling: bool = setting(True, label="Coning and sculling corrections",
+                                    help="two-sample coning and sculling corrections of the "
+                                         "increments (gino.mechanization)")
+
+
+ENGINE = Choice("free-inertial", "Free inertial (no GNSS)",
+                "the IMU alone from the aligned start: shows its drift and checks the data "
+                "and the alignment; GNSS is ignored", FreeInertialOptions,
+                facts={"min_antennas": 0})
+
+
+def run(inputs, initial, opts: FreeInertialOptions, progress=None,
+        should_stop=None) -> Result:
     """Mechanize ``inputs.imu`` from ``initial``; see the module docstring."""
-    compensate = bool(processing.get("coning_sculling", True))
+    compensate = opts.coning_sculling
     traj = mechanize(inputs.imu, initial, compensate=compensate,
                      progress=sub_progress(progress, 0.0, 0.8), should_stop=should_stop)
     report(progress, 0.8, "propagating the covariance")
@@ -98,4 +114,4 @@ def run(inputs, initial, processing: dict, progress=None, should_stop=None) -> R
         "end_speed_mps": float(np.linalg.norm(traj.vel_n[-1])),
     }
     report(progress, 1.0, "free-inertial done")
-    return Result(engine="free-inertial", trajectory=traj, initial=initial, summary=summary)
+    return Result(engine=ENGINE.name, trajectory=traj, initial=initial, summary=summary)

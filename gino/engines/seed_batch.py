@@ -39,8 +39,9 @@ from ..estimation import banded
 from ..memory import empty
 from ..progress import check_stop, report
 from ..result import Result
+from ..settings import Choice
 from ..types import InitialState
-from .consider import consider_variance, gnss_correlation
+from .consider import consider_variance
 from .seed_inputs import (Epochs, antenna_attitude_obs, epochs_from_imu, gnss_obs,
                           specific_force)
 from .seed_kalman import attitude_prior, position_prior, tilt_variance
@@ -49,11 +50,18 @@ from .seed_normals import (apply_attitude, attitude_nominal, attitude_normals,
                            attitude_residuals, diagonal_blocks, gnss_changes, gnss_residuals,
                            masked_weights, position_nominal, position_normals, snoop,
                            specific_force_weights)
-from .seed_params import (SeedParams, accel_error_sd, accel_error_wander_sd,
-                          accel_variance, gyro_variance, seed_params, tilt_growth)
+from .seed_params import (SeedBatchOptions, SeedParams, accel_error_sd,
+                          accel_error_wander_sd, accel_variance, gyro_variance, seed_params,
+                          tilt_growth)
 from .seed_result import BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs, build_result
 
-NAME = "seed-batch"
+ENGINE = Choice("seed-batch", "Thesis: batch least squares (banded)",
+                "the thesis' batch least-squares solution (§4.2) with its in-band covariance "
+                "and data snooping; the attitude needs three antennas", SeedBatchOptions,
+                facts={"min_antennas": 1, "attitude_antennas": 3})
+
+
+NAME = ENGINE.name
 GN_TOLERANCE_RAD = 1e-5
 MAX_GN_ITERATIONS = 8
 POSITION_TOLERANCE_M = 1e-3
@@ -291,14 +299,14 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     return sol, tested, iterations, lower
 
 
-def run(inputs, initial: InitialState, processing: dict, progress=None,
+def run(inputs, initial: InitialState, opts: SeedBatchOptions, progress=None,
         should_stop=None) -> Result:
     """Process a run with the batch least-squares solution."""
     t_start = time.perf_counter()
     ep = epochs_from_imu(inputs.imu, initial.time_s)
-    p = seed_params(inputs.error_model, processing, float(np.median(ep.dt_s)))
+    p = seed_params(inputs.error_model, opts, float(np.median(ep.dt_s)))
     report(progress, 0.0, "batch attitude")
-    att_obs = antenna_attitude_obs(inputs, ep, processing)
+    att_obs = antenna_attitude_obs(inputs, ep, opts)
     work = Workspace(ep.time_s.size)
     att, att_tested, it_att = batch_attitude(ep, initial, p, att_obs, should_stop, work)
     report(progress, 0.45, "batch position")
@@ -318,8 +326,8 @@ def run(inputs, initial: InitialState, processing: dict, progress=None,
                "engine_time_s": round(time.perf_counter() - t_start, 3)}
     del cross, work
     consider = consider_variance(inputs.gnss, inputs.error_model,
-                                 *gnss_correlation(processing))
-    result = build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested], "w-test",
-                          None, summary, consider)
+                                 opts.gnss_corr_fraction, opts.gnss_corr_time_s)
+    result = build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested],
+                          opts.outlier_test, None, summary, consider)
     corr = np.vstack([corr_next, corr_next[-1:]])
     return replace(result, series={**result.series, "position_corr_next": corr})

@@ -151,9 +151,10 @@ def attitude_obs(ep: Epochs, time_s, q_nb, llh, cov_theta_n, sd_floor_rad: float
                        np.ascontiguousarray(rot_ib.as_quat()), np.ascontiguousarray(R))
 
 
-def antenna_attitude_obs(inputs, ep: Epochs, processing: dict) -> AttitudeObs:
-    """The three-antenna attitude measurements of a run, when it has three antennas."""
-    if len(inputs.gnss) < 3 or not processing.get("use_antenna_attitude", True):
+def antenna_attitude_obs(inputs, ep: Epochs, opts) -> AttitudeObs:
+    """The three-antenna attitude measurements of a run, when it has three antennas
+    (``opts``: the engine's :class:`~.seed_params.SeedOptions`)."""
+    if len(inputs.gnss) < 3 or not opts.use_antenna_attitude:
         return AttitudeObs.empty()
     from ..alignment.antennas import three_antenna_attitude
 
@@ -165,8 +166,8 @@ def antenna_attitude_obs(inputs, ep: Epochs, processing: dict) -> AttitudeObs:
     if len(att) == 0:
         return AttitudeObs.empty()
     cov = att.cov_theta_n
-    if "attitude_sd_deg" in processing:
-        cov = np.broadcast_to(np.radians(processing["attitude_sd_deg"]) ** 2 * np.eye(3),
+    if opts.attitude_sd_deg is not None:
+        cov = np.broadcast_to(np.radians(opts.attitude_sd_deg) ** 2 * np.eye(3),
                               cov.shape)
     return attitude_obs(ep, att.time_s, att.q_nb, att.llh, cov)
 

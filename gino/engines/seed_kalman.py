@@ -22,19 +22,25 @@ import numpy as np
 from ..memory import empty
 from ..progress import check_stop, report
 from ..result import Result
+from ..settings import Choice
 from ..types import InitialState
-from .consider import consider_variance, gnss_correlation
+from .consider import consider_variance
 from .seed_filters import (attitude_forward, attitude_smooth, position_forward,
                            position_smooth)
 from .seed_inputs import (Epochs, SpecificForce, antenna_attitude_obs, epochs_from_imu,
                           gnss_obs, initial_attitude, initial_position, specific_force)
 from .seed_model import N_ATT, N_POS, gyro_design
-from .seed_params import (SeedParams, accel_error_sd, accel_error_wander_sd,
-                          accel_variance, gyro_variance, seed_params, tilt_growth)
+from .seed_params import (SeedKalmanOptions, SeedParams, accel_error_sd,
+                          accel_error_wander_sd, accel_variance, gyro_variance, seed_params,
+                          tilt_growth)
 from .seed_result import (BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs,
                           build_result, solution_trajectory)
 
-NAME = "seed-kalman"
+ENGINE = Choice("seed-kalman", "Thesis: decoupled attitude and position filters",
+                "the thesis' decoupled attitude and position Kalman filters and smoother "
+                "(§4.4); the attitude needs three antennas", SeedKalmanOptions,
+                facts={"min_antennas": 1, "attitude_antennas": 3})
+NAME = ENGINE.name
 
 
 def attitude_prior(initial: InitialState, p: SeedParams):
@@ -125,15 +131,15 @@ def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     return PositionSolution(s, cov_pos, cov_vel), forward, tested
 
 
-def run(inputs, initial: InitialState, processing: dict, progress=None,
+def run(inputs, initial: InitialState, opts: SeedKalmanOptions, progress=None,
         should_stop=None) -> Result:
     """Process a run with the decoupled Kalman filters (and smoothers)."""
     t_start = time.perf_counter()
-    smoother = bool(processing.get("smoother", True))
+    smoother = opts.smoother
     ep = epochs_from_imu(inputs.imu, initial.time_s)
-    p = seed_params(inputs.error_model, processing, float(np.median(ep.dt_s)))
+    p = seed_params(inputs.error_model, opts, float(np.median(ep.dt_s)))
     report(progress, 0.0, "attitude filter")
-    att_obs = antenna_attitude_obs(inputs, ep, processing)
+    att_obs = antenna_attitude_obs(inputs, ep, opts)
     buffer = covariance_buffer(ep.time_s.size)
     force = SpecificForce(ep, accel_variance(p, ep.dt_s)) if smoother else None
     att, att_fwd, att_tested = kalman_attitude(ep, initial, p, att_obs, smoother, buffer,
@@ -146,7 +152,7 @@ def run(inputs, initial: InitialState, processing: dict, progress=None,
     check_stop(should_stop)
     report(progress, 0.9, "result")
     consider = consider_variance(inputs.gnss, inputs.error_model,
-                                 *gnss_correlation(processing))
+                                 opts.gnss_corr_fraction, opts.gnss_corr_time_s)
     forward = traj = None
     if smoother:
         # the forward-only solution: forward position driven by the smoothed attitude
@@ -157,5 +163,5 @@ def run(inputs, initial: InitialState, processing: dict, progress=None,
         traj = solution_trajectory(ep, att, pos, NAME, consider)
     summary = {"smoother": smoother, "n_antenna_attitudes": int(att_obs.k.size),
                "engine_time_s": round(time.perf_counter() - t_start, 3)}
-    return build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested], "slippage",
-                        forward, summary, consider, traj)
+    return build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested],
+                        opts.outlier_test, forward, summary, consider, traj)

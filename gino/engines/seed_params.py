@@ -8,7 +8,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..estimation.outliers import critical_value
+from ..settings import declare, setting
 from ..types import ImuErrorModel
+from .consider import ConsiderOptions
+from .options import AntennaAttitudeOption, SmootherOption
 
 #: Default vehicle dynamics: white angular acceleration (rad/s^2/sqrt(Hz)) and white jerk
 #: (m/s^3/sqrt(Hz)) densities, large enough for speed bumps and kerbs, so that the rate
@@ -25,8 +28,51 @@ MANOEUVRE_S = 5.0
 #: Typical horizontal acceleration (m/s^2) of a vehicle's manoeuvres: the accelerometer
 #: scale-factor and misalignment errors times it make ``b`` wander.
 MANOEUVRE_ACCEL_MPS2 = 1.0
-#: Default significance level of the outlier tests (per component).
-DEFAULT_ALPHA = 0.001
+
+
+@declare("processing")
+class SeedOptions(ConsiderOptions, AntennaAttitudeOption):
+    """``[processing]`` keys common to the thesis engines ``seed-kalman`` and
+    ``seed-batch`` (each adds its outlier test)."""
+
+    outlier_alpha: float = setting(0.001, lo=0.0, hi=1.0, lo_open=True, hi_open=True,
+                                   advanced=True, label="Significance level",
+                                   help="probability of rejecting a good observation "
+                                        "component")
+    attitude_sd_deg: float | None = setting(
+        None, unit="deg", lo=0.0, hi=180.0, lo_open=True, advanced=True,
+        needs={"use_antenna_attitude": True}, label="Antenna attitude sigma",
+        help="sigma of a three-antenna attitude, replacing the one propagated from the "
+             "antennas' position sigmas")
+    omega_process_sd_rps: float | None = setting(
+        None, unit="rad/s", lo=0.0, hi=100.0, lo_open=True, advanced=True,
+        label="Angular-rate process sigma",
+        help="random-walk sigma of the angular rate per step (attitude filter); default: "
+             "vehicle dynamics of 3 rad/s^2/sqrt(Hz)")
+    accel_process_sd_mps2: float | None = setting(
+        None, unit="m/s^2", lo=0.0, hi=1000.0, lo_open=True, advanced=True,
+        label="Acceleration process sigma",
+        help="random-walk sigma of the acceleration per step (position filter); default: "
+             "vehicle dynamics of 10 m/s^3/sqrt(Hz)")
+
+
+@declare("processing")
+class SeedKalmanOptions(SeedOptions, SmootherOption):
+    """``[processing]`` keys of engine ``seed-kalman``."""
+
+    outlier_test: str = setting("slippage", choices=("none", "slippage"),
+                                label="Outlier test",
+                                help="slippage: the recursive slippage test of Teunissen "
+                                     "and Salzmann on each epoch's innovations")
+
+
+@declare("processing")
+class SeedBatchOptions(SeedOptions):
+    """``[processing]`` keys of engine ``seed-batch``."""
+
+    outlier_test: str = setting("w-test", choices=("none", "w-test"), label="Outlier test",
+                                help="w-test: data snooping, Baarda's w-test of the "
+                                     "residuals, worst observation removed and re-adjusted")
 
 
 @dataclass(frozen=True)
@@ -77,15 +123,12 @@ def _gm_density(sd: float, tau_s: float) -> float:
     return sd * sd / 3600.0 if math.isinf(tau_s) else 2.0 * sd * sd / tau_s
 
 
-def seed_params(model: ImuErrorModel, processing: dict, dt_s: float) -> SeedParams:
+def seed_params(model: ImuErrorModel, opts: SeedOptions, dt_s: float) -> SeedParams:
     """Parameters for a run sampled every ``dt_s`` seconds."""
-    sd_w = processing.get("omega_process_sd_rps")
-    sd_a = processing.get("accel_process_sd_mps2")
+    sd_w, sd_a = opts.omega_process_sd_rps, opts.accel_process_sd_mps2
     q_omega = sd_w ** 2 / dt_s if sd_w else ANGULAR_ACCEL_DENSITY ** 2
     q_accel = sd_a ** 2 / dt_s if sd_a else JERK_DENSITY ** 2
-    test = processing.get("outlier_test", "slippage")
-    alpha = processing.get("outlier_alpha") or DEFAULT_ALPHA
-    critical = 0.0 if test == "none" else critical_value(alpha)
+    critical = 0.0 if opts.outlier_test == "none" else critical_value(opts.outlier_alpha)
     return SeedParams(
         q_omega=q_omega, q_accel=q_accel,
         sd_gyro_bias=math.hypot(model.gyro_bias_rps, model.gyro_bias_instability_rps),

@@ -22,6 +22,8 @@ from ..rotation import rpy_to_dcm
 from ..types import GnssData, ImuData, Trajectory
 from ..units import DEG
 from .checks import LoadReport, check_imu_units, check_overlap, check_rate
+from .formats import GNSS_FORMATS, IMU_FORMATS, REFERENCE_FORMATS, format_of_detected
+from .options import QUALITY_CODES
 
 #: Sensor axes (run file ``[imu] frame``) -> FRD: ``v_frd = M @ v_sensor``.
 FRAME_TO_FRD = {
@@ -29,15 +31,21 @@ FRAME_TO_FRD = {
     "flu": np.diag([1.0, -1.0, -1.0]),
     "rfu": np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]),
 }
-QUALITY_CODES = {"unknown": 0, "fix": 1, "float": 2, "sbas": 3, "dgps": 4, "single": 5,
-                 "ppp": 6}
 
 
-def _file(run, table: dict, key: str, where: str):
-    path = run.resolve(table[key])
+def _file(run, name: str, where: str):
+    """The absolute path of a run-file file name (``where``: its key), which must exist."""
+    path = run.resolve(name)
     if not path.exists():
-        raise FileFormatError(f"file not found ({where}.{key} = {table[key]!r})", str(path))
+        raise FileFormatError(f"file not found ({where} = {name!r})", str(path))
     return path
+
+
+def _detected(kind: str, path) -> str:
+    """The format of ``path`` as :mod:`.formats` names it for a file of ``kind``."""
+    from .detect import detect_format
+    found = detect_format(path)
+    return format_of_detected(kind, found) or found
 
 
 def sensor_to_body(imu: ImuData, frame: str = "frd", rpy_deg=(0.0, 0.0, 0.0)) -> ImuData:
@@ -55,64 +63,56 @@ def sensor_to_body(imu: ImuData, frame: str = "frd", rpy_deg=(0.0, 0.0, 0.0)) ->
 def read_imu(run, report: LoadReport | None = None) -> ImuData:
     """The IMU samples a run names: read, time offset added, axes rotated to the FRD body
     frame, rate and units checked."""
-    from .detect import detect_format
     cfg = run.imu
-    path = _file(run, cfg, "file", "imu")
+    path = _file(run, cfg.file, "imu.file")
     rep = report if report is not None else LoadReport()
-    fmt = cfg["format"]
+    fmt = cfg.format
     if fmt == "auto":
-        found = detect_format(path)
-        fmt = {"kfgins-imu": "kfgins", "imr": "imr"}.get(found, "csv")
-        if fmt == "csv" and "csv" not in cfg:
+        found = _detected("imu", path)
+        fmt = found if found in IMU_FORMATS else "csv"
+        if fmt == "csv" and cfg.csv is None:
             raise RunFileError(f"imu.format: {path.name} is not a KF-GINS or IMR file "
                                f"(detected: {found}); describe it with format = 'csv' and "
                                f"an [imu.csv] table")
     if fmt == "kfgins":
         from . import kfgins
         imu = kfgins.read_imu(path, rep)
-        if cfg["kind"] == "rate":
+        if cfg.kind == "rate":
             imu = replace(imu, kind="rate")
             rep.units.update(gyro="rad/s", accel="m/s^2")
     elif fmt == "imr":
         from . import imr
         imu = imr.read_imr(path, rep)
-        if cfg["kind"] not in ("auto", imu.kind):
-            raise RunFileError(f"imu.kind: {cfg['kind']!r} but the IMR header of {path.name} "
+        if cfg.kind not in ("auto", imu.kind):
+            raise RunFileError(f"imu.kind: {cfg.kind!r} but the IMR header of {path.name} "
                                f"says {imu.kind}")
     else:
         from . import text
-        imu = text.read_imu_csv(path, cfg["csv"], kind=cfg["kind"], folder=run.folder,
+        imu = text.read_imu_csv(path, cfg.csv, kind=cfg.kind, folder=run.folder,
                                 report=rep)
-    if cfg["time_offset_s"]:
-        imu = replace(imu, time_s=imu.time_s + cfg["time_offset_s"])
+    if cfg.time_offset_s:
+        imu = replace(imu, time_s=imu.time_s + cfg.time_offset_s)
         rep.t0_s, rep.t1_s = float(imu.time_s[0]), float(imu.time_s[-1])
-    imu = sensor_to_body(imu, cfg["frame"], cfg["sensor_to_body_rpy_deg"])
-    check_rate(imu.rate_hz, cfg["rate_hz"], str(path))
-    if cfg["unit_checks"]:
+    imu = sensor_to_body(imu, cfg.frame, cfg.sensor_to_body_rpy_deg)
+    check_rate(imu.rate_hz, cfg.rate_hz, str(path))
+    if cfg.unit_checks:
+        from ..grades import error_model
         g, a = imu.rates()
         check_imu_units(g, a, 1.0 / imu.rate_hz, str(path), rep,
-                        gyro_bias_rps=_grade_gyro_bias(cfg))
+                        gyro_bias_rps=error_model(cfg.grade, cfg.errors).gyro_bias_rps)
     return imu
 
 
-def _grade_gyro_bias(imu_section: dict) -> float:
-    """The run's 1-sigma gyro turn-on bias (rad/s): its grade with [imu.errors] applied."""
-    from ..grades import error_model
-    return error_model(imu_section).gyro_bias_rps
-
-
-def _read_gnss_file(path, fmt: str, cfg: dict, run, rep: LoadReport,
+def _read_gnss_file(path, fmt: str, cfg, run, rep: LoadReport,
                     where: str = "gnss") -> GnssData:
-    from .detect import detect_format
     if fmt == "auto":
-        found = detect_format(path)
-        fmt = {"rtklib-pos": "rtklib-pos", "kfgins-gnss": "kfgins",
-               "kfgins-nav": "nav"}.get(found, "csv")
-        if fmt == "csv" and "csv" not in cfg:
+        found = _detected("gnss", path)
+        fmt = found if found in GNSS_FORMATS else "csv"
+        if fmt == "csv" and cfg.csv is None:
             raise RunFileError(f"{where}.format: {path.name} is not an RTKLIB .pos or KF-GINS "
                                f"file (detected: {found}); describe it with format = 'csv' "
                                f"and a [gnss.csv] table")
-    lever, name = cfg["lever_arm_m"], cfg["name"]
+    lever, name = cfg.lever_arm_m, cfg.name
     if fmt == "rtklib-pos":
         from .rtklib import read_pos
         return read_pos(path, rep, lever, name)
@@ -121,36 +121,36 @@ def _read_gnss_file(path, fmt: str, cfg: dict, run, rep: LoadReport,
         return read_gnss(path, rep, lever, name)
     if fmt == "nav":
         from .kfgins import read_nav
-        if "sd_m" not in cfg:
+        if cfg.sd_m is None:
             raise RunFileError(f"{where}.sd_m: a .nav file has no sigmas; give sd_m = [n, e, "
                                f"d] in its [[gnss]] table")
         traj = read_nav(path, rep)
         return GnssData(time_s=traj.time_s, llh=traj.llh,
-                        sd_ned_m=np.tile(cfg["sd_m"], (len(traj), 1)), vel_ned_mps=traj.vel_n,
+                        sd_ned_m=np.tile(cfg.sd_m, (len(traj), 1)), vel_ned_mps=traj.vel_n,
                         lever_arm_b=lever, name=name, source=str(path))
     from .text import read_gnss_csv
-    return read_gnss_csv(path, cfg["csv"], folder=run.folder, report=rep, lever_arm_b=lever,
+    return read_gnss_csv(path, cfg.csv, folder=run.folder, report=rep, lever_arm_b=lever,
                          name=name)
 
 
-def apply_quality(gnss: GnssData, cfg: dict, rep: LoadReport) -> GnssData:
-    """Keep the qualities of ``cfg['qualities']``, scale sigmas by quality, replace them by
-    ``sd_m`` when given."""
-    allowed = [QUALITY_CODES[q] for q in cfg["qualities"]]
+def apply_quality(gnss: GnssData, cfg, rep: LoadReport) -> GnssData:
+    """Keep the qualities of ``cfg.qualities`` (a :class:`~.options.GnssOptions`), scale
+    sigmas by quality, replace them by ``cfg.sd_m`` when given."""
+    allowed = [QUALITY_CODES[q] for q in cfg.qualities]
     keep = np.isin(gnss.quality, allowed)
     if not keep.all():
         if not keep.any():
             raise InputError(f"{gnss.name}: no epoch of {gnss.source} has a quality in "
-                             f"{cfg['qualities']}")
-        rep.warn(f"{int((~keep).sum())} epochs dropped: quality not in {cfg['qualities']}")
+                             f"{list(cfg.qualities)}")
+        rep.warn(f"{int((~keep).sum())} epochs dropped: quality not in {list(cfg.qualities)}")
         rep.dropped += int((~keep).sum())
         gnss = gnss.select(keep)
     sd = gnss.sd_ned_m
-    if "sd_m" in cfg:
-        sd = np.tile(np.asarray(cfg["sd_m"], float), (len(gnss), 1))
-    if cfg.get("sd_scale"):
+    if cfg.sd_m is not None:
+        sd = np.tile(np.asarray(cfg.sd_m, float), (len(gnss), 1))
+    if cfg.sd_scale:
         factor = np.ones(len(gnss))
-        for qname, f in cfg["sd_scale"].items():
+        for qname, f in cfg.sd_scale.items():
             factor[gnss.quality == QUALITY_CODES[qname]] = f
         sd = sd * factor[:, None]
     return gnss if sd is gnss.sd_ned_m else replace(gnss, sd_ned_m=sd)
@@ -163,9 +163,9 @@ def read_gnss(run, reports: list | None = None) -> tuple[GnssData, ...]:
     """
     out = []
     for i, cfg in enumerate(run.gnss):
-        path = _file(run, cfg, "file", f"gnss[{i + 1}]")
+        path = _file(run, cfg.file, f"gnss[{i + 1}].file")
         rep = LoadReport()
-        g = apply_quality(_read_gnss_file(path, cfg["format"], cfg, run, rep,
+        g = apply_quality(_read_gnss_file(path, cfg.format, cfg, run, rep,
                                           f"gnss[{i + 1}]"), cfg, rep)
         out.append(g)
         if reports is not None:
@@ -175,15 +175,14 @@ def read_gnss(run, reports: list | None = None) -> tuple[GnssData, ...]:
 
 def read_reference(run) -> Trajectory | None:
     """The reference trajectory of ``[reference]``, or None."""
-    from .detect import detect_format
     cfg = run.reference
     if cfg is None:
         return None
-    path = _file(run, cfg, "file", "reference")
-    fmt = cfg["format"]
+    path = _file(run, cfg.file, "reference.file")
+    fmt = cfg.format
     if fmt == "auto":
-        found = detect_format(path)
-        fmt = {"kfgins-nav": "nav", "sbet": "sbet", "trajectory-csv": "trajectory-csv"}.get(found)
+        found = _detected("reference", path)
+        fmt = found if found in REFERENCE_FORMATS else None
         if fmt is None:
             raise RunFileError(f"reference.format: {path.name} is not a .nav, SBET or GINO "
                                f"trajectory.csv file (detected: {found})")
@@ -192,13 +191,14 @@ def read_reference(run) -> Trajectory | None:
         traj = read_nav(path)
     elif fmt == "sbet":
         from .sbet import read_sbet
-        msg = _file(run, cfg, "smrmsg_file", "reference") if "smrmsg_file" in cfg else None
+        msg = (None if cfg.smrmsg_file is None
+               else _file(run, cfg.smrmsg_file, "reference.smrmsg_file"))
         traj = read_sbet(path, msg)
     else:
         from .export import read_trajectory_csv
         traj = read_trajectory_csv(path)
-    if cfg["time_offset_s"]:
-        traj = replace(traj, time_s=traj.time_s + cfg["time_offset_s"])
+    if cfg.time_offset_s:
+        traj = replace(traj, time_s=traj.time_s + cfg.time_offset_s)
     return traj
 
 
@@ -208,5 +208,5 @@ def check_spans(imu: ImuData, gnss) -> list[str]:
                          {g.name: (float(g.time_s[0]), float(g.time_s[-1])) for g in gnss})
 
 
-__all__ = ["LoadReport", "read_imu", "read_gnss", "read_reference", "sensor_to_body",
-           "check_spans", "apply_quality"]
+__all__ = ["LoadReport", "QUALITY_CODES", "read_imu", "read_gnss", "read_reference",
+           "sensor_to_body", "check_spans", "apply_quality"]

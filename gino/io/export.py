@@ -32,6 +32,7 @@ from ..units import DEG
 from ._format import format_table, write_table
 from .atomic import atomic_write
 from .checks import check_time
+from .output_options import OUTPUT_FORMATS, OutputOptions
 from .resample import prepare
 from .sbet import write_sbet
 from ._scan import T_NUMBER, T_NUMBER_OR_NAN
@@ -43,7 +44,7 @@ TRAJECTORY_COLUMNS = ("time_s", "lat_deg", "lon_deg", "h_m", "vn_mps", "ve_mps",
                       "sd_heading_deg")
 TRAJECTORY_HEADER = ",".join(TRAJECTORY_COLUMNS)
 _DECIMALS = [6, 10, 10, 4, 4, 4, 4, 6, 6, 6] + [6] * 9
-EXPORT_FORMATS = ("csv", "pos-att", "sbet", "kml", "utm", "project")
+EXPORT_FORMATS = OUTPUT_FORMATS.names()
 
 
 _PER_RAD = 1.0 / DEG
@@ -224,7 +225,7 @@ def write_projected(path, traj: Trajectory, epsg: int = 0, crs_text: str | None 
 
 
 def write_outputs(trajectory: Trajectory, out_dir, formats, rate_hz: float = 0.0,
-                  options: dict | None = None) -> list[Path]:
+                  options: OutputOptions | dict | None = None) -> list[Path]:
     """Write ``trajectory.csv`` and the chosen formats into ``out_dir``.
 
     Parameters
@@ -237,8 +238,9 @@ def write_outputs(trajectory: Trajectory, out_dir, formats, rate_hz: float = 0.0
         here; see the module docstring).
     rate_hz : float
         Output rate; 0 = every epoch.
-    options : dict, optional
-        ``[output]`` keys ``start_s``, ``end_s``, ``decimate_m``, ``epsg``, ``crs``.
+    options : OutputOptions or dict, optional
+        The ``[output]`` options (``start_s``, ``end_s``, ``decimate_m``, ``epsg``,
+        ``crs`` are used); a dict is validated as an ``[output]`` table.
 
     Returns
     -------
@@ -250,7 +252,8 @@ def write_outputs(trajectory: Trajectory, out_dir, formats, rate_hz: float = 0.0
     if unknown:
         raise InputError(f"output.formats: unknown format {unknown[0]!r}; expected any of "
                          f"{', '.join(EXPORT_FORMATS)}")
-    opts = dict(options or {})
+    opts = (options if isinstance(options, OutputOptions)
+            else OutputOptions.from_table(dict(options or {}), "output"))
     traj = prepare(trajectory, rate_hz, opts)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -263,5 +266,5 @@ def write_outputs(trajectory: Trajectory, out_dir, formats, rate_hz: float = 0.0
         paths.append(write_kml(out / "trajectory.kml", traj, traj.name or "GINO trajectory"))
     if "utm" in formats:
         paths.append(write_projected(out / "trajectory_utm.csv", traj,
-                                     int(opts.get("epsg", 0) or 0), opts.get("crs")))
+                                     opts.epsg, opts.crs))
     return paths

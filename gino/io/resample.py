@@ -87,9 +87,11 @@ def decimate_distance(traj: Trajectory, step_m: float) -> Trajectory:
     return traj.select(keep)
 
 
-def prepare(traj: Trajectory, rate_hz: float = 0.0, options: dict | None = None) -> Trajectory:
-    """Time range, then rate, then distance decimation, from ``[output]`` options."""
-    opts = options or {}
-    traj = select_time(traj, opts.get("start_s"), opts.get("end_s"))
+def prepare(traj: Trajectory, rate_hz: float = 0.0, options=None) -> Trajectory:
+    """Time range, then rate, then distance decimation, from the ``[output]`` options
+    (:class:`gino.io.output_options.OutputOptions`; None: all epochs)."""
+    if options is None:
+        return resample(traj, rate_hz)
+    traj = select_time(traj, options.start_s, options.end_s)
     traj = resample(traj, rate_hz)
-    return decimate_distance(traj, float(opts.get("decimate_m", 0.0) or 0.0))
+    return decimate_distance(traj, options.decimate_m)

@@ -1,7 +1,8 @@
 """Generic delimited text (comma, semicolon, bar, whitespace) for IMU and GNSS files.
 
-A description table (``[imu.csv]`` or ``[gnss.csv]`` of the run file, see
-:mod:`gino.runfile`) names the columns, the separator, the lines to skip and the units:
+A description table (``[imu.csv]`` or ``[gnss.csv]`` of the run file, declared here by
+:class:`ImuText` and :class:`GnssText`) names the columns, the separator, the lines to skip
+and the units:
 
 - columns: a list of field names in file order (``""`` or ``"-"`` skips a column, which may
   hold any text), or a table ``field = column number (1-based) | "header name"``;
@@ -17,10 +18,13 @@ A description table (``[imu.csv]`` or ``[gnss.csv]`` of the run file, see
 from __future__ import annotations
 
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
 from ..errors import FileFormatError, RunFileError
+from ..settings import REQUIRED, Options, declare, setting
+from ..settings.check import fail
 from ..types import GnssData, ImuData
 from ..units import DEG, G0
 from ._scan import T_DATE, T_DATETIME, T_NUMBER, T_SKIP, T_TIME
@@ -32,26 +36,156 @@ from .table import (first_data_line, looks_numeric, read_bytes, scan_table, spli
 _ACCEL = {"m/s^2": (1.0, "rate"), "g": (G0, "rate"), "m/s": (1.0, "increment")}
 _GYRO = {"rad/s": (1.0, "rate"), "deg/s": (DEG, "rate"), "rad": (1.0, "increment"),
          "deg": (DEG, "increment")}
-_DEFAULTS = {"delimiter": "auto", "skip_header": 0, "skip_footer": 0, "comment": "#",
-             "time_format": "sow", "accel_unit": "m/s^2", "gyro_unit": "rad/s",
-             "accel_scale": 1.0, "accel_offset": 0.0, "gyro_scale": 1.0, "gyro_offset": 0.0,
-             "temperature_unit": "C", "angle_unit": "deg", "sd_up": False,
-             "velocity_up": False}
+IMU_FIELDS = ("time", "date", "gx", "gy", "gz", "ax", "ay", "az", "temperature")
+GNSS_FIELDS = ("time", "date", "lat", "lon", "h", "x", "y", "z", "sd_n", "sd_e", "sd_d",
+               "vn", "ve", "vd", "sd_vn", "sd_ve", "sd_vd", "quality", "ns")
+TIME_FORMATS = ("sow", "unix-gpst", "unix-utc", "datetime", "datetime-utc", "tick-ms")
+DELIMITERS = ("auto", ",", ";", "whitespace", "\t", "|")
+#: a scale or offset of raw counts
+_COUNTS = dict(lo=-1.0e12, hi=1.0e12)
 
 
-def _opts(cfg: dict) -> dict:
-    return {**_DEFAULTS, **cfg}
+def _columns(fields: tuple[str, ...] = ()):
+    return setting(REQUIRED, kind="columns", choices=fields, label="Columns",
+                   help="field names in column order ('' or '-' skips a column), or a table "
+                        "field -> 1-based column number or header name")
 
 
-def _layout(path: str, data: bytes, cfg: dict) -> tuple[dict[str, int], int, str, tuple]:
+@declare("csv")
+class TextLayout(Options):
+    """How a delimited text file is laid out: the keys ``[imu.csv]`` and ``[gnss.csv]``
+    share."""
+
+    columns: tuple = _columns()
+    delimiter: str = setting("auto", choices=DELIMITERS, label="Delimiter",
+                             help="field separator; auto: guessed from the first data line")
+    skip_header: int = setting(0, lo=0, hi=1_000_000, label="Lines to skip at the top",
+                               help="after them a header line is recognised when it is not "
+                                    "numeric")
+    skip_footer: int = setting(0, lo=0, hi=1_000_000, label="Lines to skip at the end",
+                               help="e.g. a last line cut off when the logger stopped")
+    comment: str = setting("#", label="Comment prefix",
+                           help="lines starting with this are ignored; empty: none")
+    time_format: str = setting(
+        "sow", choices=TIME_FORMATS, label="Time format",
+        help="sow: seconds as written (GPS seconds of week); unix-gpst / unix-utc: Unix-style "
+             "seconds -> GPS seconds of week; datetime / datetime-utc: 'yyyy/mm/dd "
+             "hh:mm:ss.sss' (date and time may be two columns); tick-ms: millisecond ticks "
+             "put on GPS time by an RTKLIB .tag file")
+    time_tag_file: str | None = setting(REQUIRED, kind="path", label="Time-tag file",
+                                        needs={"time_format": "tick-ms"},
+                                        help="the RTKLIB .tag file of the log")
+
+    #: fields that must have a column
+    NEEDED: ClassVar[tuple[str, ...]] = ("time",)
+
+    def column_names(self) -> set[str]:
+        cols = self.columns
+        return {c for c in cols if c not in ("", "-")} if isinstance(cols, tuple) else set(cols)
+
+    def check(self, where: str) -> None:
+        names = self.column_names()
+        for f in self.NEEDED:
+            if f not in names:
+                fail(f"{where}.columns", f"no {f!r} column")
+        if "date" in names and not self.time_format.startswith("datetime"):
+            fail(f"{where}.time_format", "a 'date' column needs time_format = 'datetime' or "
+                                         "'datetime-utc'")
+
+
+@declare("imu.csv")
+class ImuText(TextLayout):
+    """``[imu.csv]``: an IMU text file (the layout keys and the units)."""
+
+    columns: tuple = _columns(IMU_FIELDS)
+    accel_unit: str = setting("m/s^2", choices=("m/s^2", "g", "m/s", "counts"),
+                              label="Accelerometer unit",
+                              help="m/s^2 or g (rates), m/s (increments), counts (raw)")
+    gyro_unit: str = setting("rad/s", choices=("rad/s", "deg/s", "rad", "deg", "counts"),
+                             label="Gyro unit",
+                             help="rad/s or deg/s (rates), rad or deg (increments), counts "
+                                  "(raw)")
+    accel_scale: tuple = setting((1.0, 1.0, 1.0), kind="numbers", **_COUNTS,
+                                 needs={"accel_unit": "counts"}, label="Accelerometer scale",
+                                 help="m/s^2 (or m/s) per count, one number or one per axis")
+    accel_offset: tuple = setting((0.0, 0.0, 0.0), kind="numbers", **_COUNTS,
+                                  needs={"accel_unit": "counts"},
+                                  label="Accelerometer offset", help="zero offset in counts")
+    gyro_scale: tuple = setting((1.0, 1.0, 1.0), kind="numbers", **_COUNTS,
+                                needs={"gyro_unit": "counts"}, label="Gyro scale",
+                                help="rad/s (or rad) per count")
+    gyro_offset: tuple = setting((0.0, 0.0, 0.0), kind="numbers", **_COUNTS,
+                                 needs={"gyro_unit": "counts"}, label="Gyro offset",
+                                 help="zero offset in counts")
+    temperature_unit: str = setting("C", choices=("C", "K", "F"), label="Temperature unit")
+    gyro_file: str | None = setting(None, kind="path", label="Gyro file", advanced=True,
+                                    help="gyro samples in a second file with the same time "
+                                         "stamps and layout options (e.g. raw Xsens records)")
+    gyro_columns: tuple | None = setting(None, kind="columns", choices=IMU_FIELDS,
+                                         advanced=True, label="Gyro file columns",
+                                         help="columns of gyro_file (as 'columns'): time, "
+                                              "gx, gy, gz")
+
+    @property
+    def NEEDED(self) -> tuple[str, ...]:  # noqa: N802 - the base class's constant
+        if self.gyro_file is not None:
+            return ("time", "ax", "ay", "az")
+        return ("time", "gx", "gy", "gz", "ax", "ay", "az")
+
+    def kind(self) -> str | None:
+        """``rate`` or ``increment`` as the units say; None for raw counts."""
+        if "counts" in (self.accel_unit, self.gyro_unit):
+            return None
+        return _ACCEL[self.accel_unit][1]
+
+    def check(self, where: str) -> None:
+        if (self.gyro_file is None) != (self.gyro_columns is None):
+            fail(f"{where}.gyro_columns", "gyro_file and gyro_columns go together")
+        if self.gyro_columns is not None:
+            gnames = (set(self.gyro_columns) if not isinstance(self.gyro_columns, tuple)
+                      else {c for c in self.gyro_columns if c not in ("", "-")})
+            for f in ("time", "gx", "gy", "gz"):
+                if f not in gnames:
+                    fail(f"{where}.gyro_columns", f"no {f!r} column")
+        super().check(where)
+        if "counts" not in (self.accel_unit, self.gyro_unit) and \
+                _ACCEL[self.accel_unit][1] != _GYRO[self.gyro_unit][1]:
+            fail(where, "accel_unit and gyro_unit disagree: one is an increment (m/s, rad, "
+                        "deg), the other a rate")
+
+
+@declare("gnss.csv")
+class GnssText(TextLayout):
+    """``[gnss.csv]``: a GNSS text file (the layout keys and the units)."""
+
+    columns: tuple = _columns(GNSS_FIELDS)
+    angle_unit: str = setting("deg", choices=("deg", "rad"), label="Latitude/longitude unit")
+    sd_up: bool = setting(False, label="sd_d is the up sigma",
+                          help="the sd_d column holds the up sigma (the same value)")
+    velocity_up: bool = setting(False, label="vd is the up velocity",
+                                help="the vd column holds the up velocity (sign changed)")
+
+    def check(self, where: str) -> None:
+        super().check(where)
+        names = self.column_names()
+        if not ({"lat", "lon", "h"} <= names or {"x", "y", "z"} <= names):
+            fail(f"{where}.columns", "needs lat, lon, h or x, y, z columns")
+
+
+def text_options(cls, cfg, where: str):
+    """``cfg`` as ``cls`` options: kept when it is one, validated when a table."""
+    return cfg if isinstance(cfg, cls) else cls.from_table(cfg, where)
+
+
+def _layout(path: str, data: bytes, cfg: TextLayout) -> tuple[dict[str, int], int, str, tuple]:
     """Column index (0-based) of each field, the number of columns, the separator and the
     header names, from the description and the first lines of the file."""
-    start, stop, _ = split_lines(data, cfg["skip_header"], cfg["skip_footer"])
-    comment = cfg["comment"] or None
+    start, stop, _ = split_lines(data, cfg.skip_header, cfg.skip_footer)
+    comment = cfg.comment or None
     pos, _, text = first_data_line(data, start, stop, comment)
     if not text:
         raise FileFormatError("holds no data lines", path)
-    delim = cfg["delimiter"]
+    delim = cfg.delimiter
     if delim == "auto":
         from .table import guess_delimiter
         delim = guess_delimiter(text)
@@ -66,9 +200,9 @@ def _layout(path: str, data: bytes, cfg: dict) -> tuple[dict[str, int], int, str
             raise FileFormatError("holds a header line but no data lines", path)
         fields = split_fields(nxt, delim)
     ncols = len(fields)
-    columns = cfg["columns"]
+    columns = cfg.columns
     index: dict[str, int] = {}
-    if isinstance(columns, list):
+    if isinstance(columns, tuple):
         for i, name in enumerate(columns):
             if name not in ("", "-"):
                 index[name] = i
@@ -90,7 +224,7 @@ def _layout(path: str, data: bytes, cfg: dict) -> tuple[dict[str, int], int, str
     return index, ncols, delim, names
 
 
-def _scan(path, cfg: dict, report: LoadReport):
+def _scan(path, cfg: TextLayout, report: LoadReport):
     """Parse the file by its description; returns (table, column index)."""
     path = str(path)
     data = read_bytes(path)
@@ -98,15 +232,15 @@ def _scan(path, cfg: dict, report: LoadReport):
     types = np.full(ncols, T_SKIP, np.int64)
     for name, i in index.items():
         types[i] = T_NUMBER
-    tf = cfg["time_format"]
+    tf = cfg.time_format
     if tf.startswith("datetime"):
         if "date" in index:
             types[index["date"]], types[index["time"]] = T_DATE, T_TIME
         else:
             types[index["time"]] = T_DATETIME
     tab = scan_table(path, data=data, ncols=ncols, types=types, delimiter=delim,
-                     comment=cfg["comment"] or None, skip_header=cfg["skip_header"],
-                     skip_footer=cfg["skip_footer"], header="yes" if names else "no",
+                     comment=cfg.comment or None, skip_header=cfg.skip_header,
+                     skip_footer=cfg.skip_footer, header="yes" if names else "no",
                      what=f"the {ncols} columns of the first data line")
     report.path = path
     report.columns = list(names) if names else [
@@ -116,7 +250,7 @@ def _scan(path, cfg: dict, report: LoadReport):
 
 def _time(tab, index, cfg, folder, report) -> np.ndarray:
     v = tab.values
-    tf = cfg["time_format"]
+    tf = cfg.time_format
     col = v[:, index["time"]]
     report.units["time"] = tf
     if tf == "sow":
@@ -135,7 +269,7 @@ def _time(tab, index, cfg, folder, report) -> np.ndarray:
         t, report.gps_week = sow_from_parts(whole, frac, system)
         return t
     # tick-ms
-    tag = _beside(cfg["time_tag_file"], folder)
+    tag = _beside(cfg.time_tag_file, folder)
     start_unix, span_s = read_time_tag(tag)
     ticks = col
     if ticks.size < 2 or ticks[-1] <= ticks[0]:
@@ -169,12 +303,11 @@ def read_time_tag(path) -> tuple[float, float]:
 
 
 def _read(path, cfg, folder, report, fmt):
-    """Defaults filled, the report, the table, the column index and the times."""
-    cfg = _opts(cfg)
+    """The report, the table, the column index and the times."""
     rep = report if report is not None else LoadReport()
     rep.format = fmt
     tab, index = _scan(path, cfg, rep)
-    return cfg, rep, tab, index, _time(tab, index, cfg, folder, rep)
+    return rep, tab, index, _time(tab, index, cfg, folder, rep)
 
 
 def _beside(name, folder) -> Path:
@@ -187,29 +320,31 @@ def _xyz(v, index, names) -> np.ndarray:
     return v[:, [index[n] for n in names]]
 
 
-def _to_si(values: np.ndarray, sensor: str, cfg: dict, units: dict, counts_kind: str):
+def _to_si(values: np.ndarray, sensor: str, cfg: ImuText, units: dict, counts_kind: str):
     """``values`` of ``sensor`` ("accel" or "gyro") in SI, and whether they are rates or
     increments, from the unit of ``[imu.csv]`` (raw counts use its offset and scale)."""
-    unit = cfg[f"{sensor}_unit"]
+    unit = getattr(cfg, f"{sensor}_unit")
     if unit == "counts":
-        return ((values - np.asarray(cfg[f"{sensor}_offset"]))
-                * np.asarray(cfg[f"{sensor}_scale"]), counts_kind)
+        return ((values - np.asarray(getattr(cfg, f"{sensor}_offset")))
+                * np.asarray(getattr(cfg, f"{sensor}_scale")), counts_kind)
     factor, unit_kind = units[unit]
     return values * factor, unit_kind
 
 
-def read_imu_csv(path, cfg: dict, kind: str = "auto", folder=None,
+def read_imu_csv(path, cfg: ImuText | dict, kind: str = "auto", folder=None,
                  report: LoadReport | None = None) -> ImuData:
-    """Read an IMU text file described by ``cfg`` (an ``[imu.csv]`` table)."""
+    """Read an IMU text file described by ``cfg`` (:class:`ImuText`, or an ``[imu.csv]``
+    table, validated here)."""
     from .kfgins import imu_from_table
-    cfg, rep, tab, index, t = _read(path, cfg, folder, report, "csv-imu")
+    cfg = text_options(ImuText, cfg, "imu.csv")
+    rep, tab, index, t = _read(path, cfg, folder, report, "csv-imu")
     v = tab.values
     accel = _xyz(v, index, ("ax", "ay", "az"))
-    if "gyro_file" in cfg:
-        gpath = _beside(cfg["gyro_file"], folder)
+    if cfg.gyro_file is not None:
+        gpath = _beside(cfg.gyro_file, folder)
         if not gpath.exists():
             raise FileFormatError("gyro file not found (imu.csv.gyro_file)", str(gpath))
-        gtab, gindex = _scan(gpath, {**cfg, "columns": cfg["gyro_columns"]}, LoadReport())
+        gtab, gindex = _scan(gpath, cfg.replace(columns=cfg.gyro_columns), LoadReport())
         gt = _time(gtab, gindex, cfg, folder, LoadReport())
         if gt.shape != t.shape or not np.array_equal(gt, t):
             row = int(np.argmax(gt[:t.size] != t[:gt.size])) if min(t.size, gt.size) else 0
@@ -221,13 +356,11 @@ def read_imu_csv(path, cfg: dict, kind: str = "auto", folder=None,
         rep.path = f"{tab.path} + {gtab.path}"
     else:
         gyro = _xyz(v, index, ("gx", "gy", "gz"))
-    au, gu = cfg["accel_unit"], cfg["gyro_unit"]
+    au, gu = cfg.accel_unit, cfg.gyro_unit
     counts_kind = "rate" if kind == "auto" else kind
+    # ImuText.check made both units rates or both increments
     accel, akind = _to_si(accel, "accel", cfg, _ACCEL, counts_kind)
-    gyro, gkind = _to_si(gyro, "gyro", cfg, _GYRO, counts_kind)
-    if akind != gkind:
-        raise RunFileError(f"imu.csv: the accelerometer is read as {akind}s and the gyro as "
-                           f"{gkind}s; both must be rates or both increments")
+    gyro, _ = _to_si(gyro, "gyro", cfg, _GYRO, counts_kind)
     if kind not in ("auto", akind):
         raise RunFileError(f"imu.kind: {kind!r} disagrees with the units of [imu.csv] "
                            f"({au}, {gu})")
@@ -235,27 +368,29 @@ def read_imu_csv(path, cfg: dict, kind: str = "auto", folder=None,
     temp = None
     if "temperature" in index:
         temp = v[:, index["temperature"]]
-        unit = cfg["temperature_unit"]
+        unit = cfg.temperature_unit
         temp = temp - 273.15 if unit == "K" else (temp - 32.0) / 1.8 if unit == "F" else temp
         rep.units["temperature"] = unit
     return imu_from_table(t, gyro, accel, akind, tab.path, tab.line_no, rep, temp)
 
 
-def read_gnss_csv(path, cfg: dict, folder=None, report: LoadReport | None = None,
+def read_gnss_csv(path, cfg: GnssText | dict, folder=None, report: LoadReport | None = None,
                   lever_arm_b=(0.0, 0.0, 0.0), name: str = "ant1") -> GnssData:
-    """Read a GNSS text file described by ``cfg`` (a ``[gnss.csv]`` table)."""
+    """Read a GNSS text file described by ``cfg`` (:class:`GnssText`, or a ``[gnss.csv]``
+    table, validated here)."""
     from ..earth import ecef_to_llh
-    cfg, rep, tab, index, t = _read(path, cfg, folder, report, "csv-gnss")
+    cfg = text_options(GnssText, cfg, "gnss.csv")
+    rep, tab, index, t = _read(path, cfg, folder, report, "csv-gnss")
     v = tab.values
     if {"lat", "lon", "h"} <= index.keys():
-        f = DEG if cfg["angle_unit"] == "deg" else 1.0
+        f = DEG if cfg.angle_unit == "deg" else 1.0
         llh = np.column_stack((v[:, index["lat"]] * f, v[:, index["lon"]] * f,
                                v[:, index["h"]]))
         bad = np.flatnonzero((np.abs(llh[:, 0]) > np.pi / 2) | (np.abs(llh[:, 1]) > 2 * np.pi))
         if bad.size:
-            tab.fail(f"latitude/longitude out of range for unit {cfg['angle_unit']}",
+            tab.fail(f"latitude/longitude out of range for unit {cfg.angle_unit}",
                      int(bad[0]), index["lat"] + 1)
-        rep.units["position"] = f"{cfg['angle_unit']}, m"
+        rep.units["position"] = f"{cfg.angle_unit}, m"
     else:
         llh = ecef_to_llh(_xyz(v, index, ("x", "y", "z")))
         rep.units["position"] = "ECEF m"
@@ -269,7 +404,7 @@ def read_gnss_csv(path, cfg: dict, folder=None, report: LoadReport | None = None
     vel = sd_vel = None
     if {"vn", "ve", "vd"} <= index.keys():
         vel = _xyz(v, index, ("vn", "ve", "vd"))
-        if cfg["velocity_up"]:
+        if cfg.velocity_up:
             vel = vel * [1.0, 1.0, -1.0]
         if {"sd_vn", "sd_ve", "sd_vd"} <= index.keys():
             sd_vel = _xyz(v, index, ("sd_vn", "sd_ve", "sd_vd"))

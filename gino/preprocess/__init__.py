@@ -5,61 +5,76 @@ calibration), :mod:`.multipos` (multi-position calibration), :mod:`.bias` (bias 
 :mod:`.denoise` (FIR and wavelet), :mod:`.allan` (Allan deviation and noise fit),
 :mod:`.drift` (static drift), :mod:`.sync` (IMU-GNSS time offset).
 
-:func:`prepare_imu` applies a run file's ``[imu.calibration]``, ``[imu.bias]`` and
-``[imu.denoise]`` in that order; each is the identity when absent.
+:func:`prepare_imu` is the one preprocessing path: it applies a run's
+``[imu.calibration]``, ``[imu.bias]`` and ``[imu.denoise]`` in that order, up to a stage,
+so that every analysis (the command line's and the GUI's) computes on what processing
+will use: a bias is fitted on the calibrated IMU, denoising previewed on the de-biased
+one, the static drift measured on the fully prepared one.
 """
 
 from __future__ import annotations
 
-from ..errors import InputError, RunFileError
+from ..errors import InputError
+from ..settings import Options, Windows, declare, setting
+from ..settings.ranges import TIME_S
 from ..types import ImuData, StaticWindow
 from .bias import BiasConfig, fit_bias, parse_bias, remove_bias
 from .calibration import Calibration, parse_calibration
-from .denoise import DenoiseConfig, denoise_imu, parse_denoise
+from .denoise import DenoiseConfig, check_rate, denoise_imu, parse_denoise
 from .static import detect_static_windows
 
+#: The stages of :func:`prepare_imu`, in order.
+STAGES = ("raw", "calibrated", "debiased", "denoised")
 
-def validate_imu_tables(imu_section: dict, rate_hz: float | None = None):
-    """Validate the ``[imu.calibration]``, ``[imu.bias]``, ``[imu.denoise]`` tables.
 
-    Returns ``(Calibration | None, BiasConfig | None, DenoiseConfig)``; raises
-    :class:`~gino.errors.RunFileError` naming the key (``imu.denoise.level: ...``).
-    """
-    for key in ("calibration", "bias", "denoise"):
-        if key in imu_section and not isinstance(imu_section[key], dict):
-            raise RunFileError(f"imu.{key}: expected a table, got {imu_section[key]!r}")
-    return (parse_calibration(imu_section.get("calibration")),
-            parse_bias(imu_section.get("bias")),
-            parse_denoise(imu_section.get("denoise"), rate_hz))
+@declare("static")
+class StaticOptions(Options):
+    """``[static]``: the stationary windows of the record."""
+
+    windows: Windows = setting((), unit="s", **TIME_S, label="Static windows", gui=False,
+                               help="stationary windows [[start_s, end_s], ...] (the Static "
+                                    "tab, gino static); used by alignment, ZUPT and the bias "
+                                    "fit")
+
+    def static_windows(self) -> list[StaticWindow]:
+        return [StaticWindow(a, b, "given") for a, b in self.windows]
 
 
 def _static_windows(run, imu: ImuData) -> list[StaticWindow]:
-    given = run.data.get("static", {}).get("windows", ())
-    if given:
-        return [StaticWindow(float(a), float(b), "given") for a, b in given]
-    return detect_static_windows(imu)
+    return run.static.static_windows() or detect_static_windows(imu)
 
 
-def prepare_imu(imu: ImuData, run) -> ImuData:
-    """Calibrate, remove the bias polynomial and denoise ``imu`` as the run file says.
+def prepare_imu(imu: ImuData, run, stage: str = "denoised") -> ImuData:
+    """``imu`` (as read) calibrated, de-biased and denoised as ``run`` says, up to
+    ``stage`` (one of :data:`STAGES`; each step is the identity when its table is absent).
 
     The bias polynomial is either stored in ``[imu.bias]`` (from ``gino bias``) or fitted
-    here in the run's ``[static] windows`` (detected automatically when there are none).
+    here, on the calibrated IMU, in the run's ``[static] windows`` (detected automatically
+    when there are none).
     """
-    cal, bias, den = validate_imu_tables(run.imu, imu.rate_hz)
-    out = imu if cal is None else cal.apply(imu)
-    if bias is not None:
-        model = bias.stored
+    if stage not in STAGES:  # pragma: no cover - a caller's typo
+        raise ValueError(f"stage must be one of {STAGES}, got {stage!r}")
+    steps = STAGES.index(stage)
+    cfg = run.imu
+    out = imu
+    if steps >= 1 and cfg.calibration is not None:
+        out = cfg.calibration.to_calibration().apply(out)
+    if steps >= 2 and cfg.bias is not None:
+        model = cfg.bias.stored
         if model is None:
             windows = _static_windows(run, out)
             if not windows:
                 raise InputError("[imu.bias] asks for a bias polynomial fitted in static windows, "
                                  "but the run has no [static] windows and none were detected")
-            model = fit_bias(out, windows, bias.variable, bias.sensors, bias.max_degree,
-                             bias.test, bias.alpha)
+            b = cfg.bias
+            model = fit_bias(out, windows, b.variable, b.sensors, b.max_degree, b.test, b.alpha)
         out = remove_bias(out, model)
-    return denoise_imu(out, den)
+    if steps >= 3 and cfg.denoise is not None:
+        check_rate(cfg.denoise, imu.rate_hz)
+        out = denoise_imu(out, cfg.denoise)
+    return out
 
 
-__all__ = ["BiasConfig", "Calibration", "DenoiseConfig", "detect_static_windows", "prepare_imu",
-           "validate_imu_tables"]
+__all__ = ["STAGES", "BiasConfig", "Calibration", "DenoiseConfig", "StaticOptions",
+           "detect_static_windows", "parse_bias", "parse_calibration", "parse_denoise",
+           "prepare_imu"]

@@ -19,10 +19,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.special import fdtrc
 
-from ..errors import InputError, RunFileError
+from ..errors import InputError
+from ..settings import Options, Strs, declare, setting
+from ..settings.check import fail
 from ..types import ImuData
 from ..units import DEG_H, MGAL
-from ._keys import check_keys, get_choice, get_float, get_int, get_sensors
 from .static import window_mask
 
 VARIABLES = ("time", "temperature")
@@ -207,72 +208,89 @@ def remove_bias(imu: ImuData, model: BiasModel) -> ImuData:
     return out.as_kind(imu.kind)
 
 
-def _stored(table: dict, prefix: str, name: str, unit: float):
-    suffix = "deg_h" if name == "gyro" else "mgal"
-    key = f"{name}_coeffs_{suffix}"
-    if key not in table:
-        return None
-    coeffs = table[key]
-    x0 = table.get(f"{name}_x0")
-    xs = table.get(f"{name}_x_scale")
-    ok = (isinstance(coeffs, list) and len(coeffs) == 3
-          and all(isinstance(c, list) and c and all(isinstance(v, (int, float)) for v in c)
-                  for c in coeffs))
-    if not ok:
-        raise RunFileError(f"{prefix}.{key}: expected 3 lists of coefficients (x, y, z axes)")
-    for k, v in ((f"{name}_x0", x0), (f"{name}_x_scale", xs)):
-        if not (isinstance(v, list) and len(v) == 3 and all(isinstance(e, (int, float)) for e in v)):
-            raise RunFileError(f"{prefix}.{k}: expected a list of 3 numbers with {key}")
-    if any(s == 0 for s in xs):
-        raise RunFileError(f"{prefix}.{name}_x_scale: must not be 0")
-    sd_key = f"{name}_coeffs_sd_{suffix}"
-    sds = table.get(sd_key, [[0.0] * len(c) for c in coeffs])
-    polys = []
-    for c, sd, a, s in zip(coeffs, sds, x0, xs):
-        c = np.asarray(c, float) * unit
-        sd = np.asarray(sd, float) * unit
-        if sd.shape != c.shape:
-            raise RunFileError(f"{prefix}.{sd_key}: each list must match {key} in length")
-        polys.append(Polynomial(c, np.diag(sd ** 2), float(a), float(s)))
-    return tuple(polys)
+_AXES3 = dict(lo=-1.0e12, hi=1.0e12)
 
 
-@dataclass(frozen=True)
-class BiasConfig:
-    """Validated ``[imu.bias]`` table: either stored polynomials or fit settings."""
+def _stored_keys(name: str, unit_name: str, unit: str) -> dict:
+    """The declarations of the stored polynomials of one sensor (set by ``gino bias`` and
+    the GUI's bias fit, not typed in: ``gui=False``)."""
+    return {
+        f"{name}_x0": setting(None, kind="vec3", **_AXES3, gui=False,
+                              help=f"{name}: centre of the variable per axis"),
+        f"{name}_x_scale": setting(None, kind="vec3", **_AXES3, gui=False,
+                                   help=f"{name}: scale of the variable per axis (not 0)"),
+        f"{name}_coeffs_{unit_name}": setting(None, kind="lists", unit=unit, **_AXES3, gui=False,
+                                              help=f"{name}: polynomial coefficients per axis "
+                                                   f"(x, y, z), lowest power first"),
+        f"{name}_coeffs_sd_{unit_name}": setting(None, kind="lists", unit=unit, lo=0.0,
+                                                 hi=1.0e12, gui=False,
+                                                 help=f"{name}: their sigmas"),
+    }
 
-    variable: str = "time"
-    sensors: tuple = ("gyro",)
-    max_degree: int = 3
-    test: str = "f-test"
-    alpha: float = 0.01
-    stored: BiasModel | None = None
+
+class _BiasBase(Options):
+    variable: str = setting("time", choices=VARIABLES, label="Variable",
+                            help="the bias as a polynomial of time or of temperature")
+    sensors: Strs = setting(("gyro",), choices=("gyro", "accel"), label="Sensors")
+    max_degree: int = setting(3, lo=0, hi=8, label="Highest degree")
+    test: str = setting("f-test", choices=TESTS, label="Degree test",
+                        help="f-test: nested F-tests at alpha; aic: Akaike's criterion")
+    alpha: float = setting(0.01, lo=0.0, hi=0.5, lo_open=True, needs={"test": "f-test"},
+                           label="F-test level")
 
 
-BIAS_KEYS = ("variable", "sensors", "max_degree", "test", "alpha",
-             "gyro_x0", "gyro_x_scale", "gyro_coeffs_deg_h", "gyro_coeffs_sd_deg_h",
-             "accel_x0", "accel_x_scale", "accel_coeffs_mgal", "accel_coeffs_sd_mgal")
+for _name, _unit_name, _unit in (("gyro", "deg_h", "deg/h"), ("accel", "mgal", "mGal")):
+    for _k, _f in _stored_keys(_name, _unit_name, _unit).items():
+        setattr(_BiasBase, _k, _f)
+        _BiasBase.__annotations__[_k] = "tuple | None"
+_BiasBase = declare("imu.bias")(_BiasBase)
+
+
+@declare("imu.bias")
+class BiasConfig(_BiasBase):
+    """``[imu.bias]``: either the settings of a fit in the run's static windows, or the
+    polynomials stored by ``gino bias`` (:attr:`stored`)."""
+
+    def check(self, where: str) -> None:
+        for name, suffix in (("gyro", "deg_h"), ("accel", "mgal")):
+            key = f"{name}_coeffs_{suffix}"
+            coeffs = getattr(self, key)
+            parts = (f"{name}_x0", f"{name}_x_scale", f"{name}_coeffs_sd_{suffix}")
+            if coeffs is None:
+                given = [k for k in parts if getattr(self, k) is not None]
+                if given:
+                    fail(f"{where}.{given[0]}", f"needs {key}")
+                continue
+            for k in parts[:2]:
+                if getattr(self, k) is None:
+                    fail(f"{where}.{k}", f"expected a list of 3 numbers with {key}")
+            if any(x == 0 for x in getattr(self, f"{name}_x_scale")):
+                fail(f"{where}.{name}_x_scale", "must not be 0")
+            sds = getattr(self, parts[2])
+            if sds is not None and any(len(a) != len(b) for a, b in zip(sds, coeffs)):
+                fail(f"{where}.{parts[2]}", f"each list must match {key} in length")
+
+    def _polys(self, name: str, unit: float):
+        suffix = "deg_h" if name == "gyro" else "mgal"
+        coeffs = getattr(self, f"{name}_coeffs_{suffix}")
+        if coeffs is None:
+            return None
+        sds = getattr(self, f"{name}_coeffs_sd_{suffix}") or tuple((0.0,) * len(c)
+                                                                      for c in coeffs)
+        return tuple(Polynomial(np.asarray(c, float) * unit,
+                                np.diag((np.asarray(sd, float) * unit) ** 2), float(a), float(x))
+                     for c, sd, a, x in zip(coeffs, sds, getattr(self, f"{name}_x0"),
+                                            getattr(self, f"{name}_x_scale")))
+
+    @property
+    def stored(self) -> BiasModel | None:
+        """The stored polynomials, or None when the table asks for a fit."""
+        gyro, accel = self._polys("gyro", DEG_H), self._polys("accel", MGAL)
+        return None if gyro is None and accel is None else BiasModel(self.variable, gyro, accel)
 
 
 def parse_bias(table: dict | None) -> BiasConfig | None:
-    """Validate ``[imu.bias]``; None when absent or empty.
-
-    Keys: ``variable`` ("time" | "temperature"), ``sensors`` (default ["gyro"]),
-    ``max_degree`` (0..8, default 3), ``test`` ("f-test" | "aic"), ``alpha`` (F-test level)
-    to fit in the run's static windows; or the stored result of ``gino bias``:
-    ``gyro_coeffs_deg_h`` / ``accel_coeffs_mgal`` (3 lists, lowest power first) with
-    ``*_x0``, ``*_x_scale`` (3 numbers each) and optional ``*_coeffs_sd_*``.
-    """
+    """Validate ``[imu.bias]``; None when absent or empty (keys: :class:`BiasConfig`)."""
     if not table:
         return None
-    p = "imu.bias"
-    check_keys(table, p, BIAS_KEYS)
-    variable = get_choice(table, p, "variable", VARIABLES, "time")
-    gyro = _stored(table, p, "gyro", DEG_H)
-    accel = _stored(table, p, "accel", MGAL)
-    stored = None if gyro is None and accel is None else BiasModel(variable, gyro, accel)
-    return BiasConfig(variable=variable, sensors=get_sensors(table, p, ("gyro",)),
-                      max_degree=get_int(table, p, "max_degree", 3, 0, 8),
-                      test=get_choice(table, p, "test", TESTS, "f-test"),
-                      alpha=get_float(table, p, "alpha", 0.01, 0.0, 0.5, open_lo=True),
-                      stored=stored)
+    return BiasConfig.from_table(table, "imu.bias")

@@ -34,10 +34,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..earth import OMEGA_E, gravity_n
-from ..errors import InputError, RunFileError
+from ..errors import InputError
 from ..types import ImuData, ImuErrorModel, StaticWindow
 from ..units import DEG_H, MGAL, PPM
-from ._keys import check_keys, get_matrix, get_vector
+from ..settings import Options, Vec3, declare, setting
+from ..settings.check import fail
 from .static import window_slices
 
 FACES = ("x+", "x-", "y+", "y-", "z+", "z-")
@@ -149,44 +150,78 @@ class Calibration:
         return t
 
 
-CALIBRATION_KEYS = ("method", "accel_bias_mgal", "accel_scale_ppm", "gyro_bias_deg_h",
-                    "gyro_scale_ppm", "accel_bias_raw", "accel_matrix", "gyro_bias_raw",
-                    "gyro_matrix", "accel_bias_sd_mgal", "accel_scale_sd_ppm",
-                    "gyro_bias_sd_deg_h", "gyro_scale_sd_ppm")
+_VALUE = dict(lo=-1.0e12, hi=1.0e12)
+_SD = dict(lo=0.0, hi=1.0e12)
+
+
+@declare("imu.calibration")
+class CalibrationTable(Options):
+    """``[imu.calibration]``: the result of a calibration (``gino calibrate``, the GUI's
+    Calibration tab) applied before processing.  Per sensor either the display-unit form
+    (``*_bias_*`` and ``*_scale_ppm``, model ``raw = b + (1 + s) true``) or the raw form
+    (``*_bias_raw`` and ``*_matrix``, ``true = M (raw - b)``), not both."""
+
+    method: str = setting("given", gui=False, help="how it was obtained (six-face, "
+                                                   "multi-position, given)")
+    accel_bias_mgal: Vec3 | None = setting(None, unit="mGal", **_VALUE,
+                                           label="Accelerometer bias")
+    accel_scale_ppm: Vec3 | None = setting(None, unit="ppm", **_VALUE,
+                                           label="Accelerometer scale error")
+    gyro_bias_deg_h: Vec3 | None = setting(None, unit="deg/h", **_VALUE, label="Gyro bias")
+    gyro_scale_ppm: Vec3 | None = setting(None, unit="ppm", **_VALUE,
+                                          label="Gyro scale error")
+    accel_bias_raw: Vec3 | None = setting(None, **_VALUE, gui=False,
+                                          help="accelerometer bias in the file's unit")
+    accel_matrix: tuple | None = setting(None, kind="matrix3", gui=False,
+                                         help="accelerometer scale and misalignment matrix")
+    gyro_bias_raw: Vec3 | None = setting(None, **_VALUE, gui=False,
+                                         help="gyro bias in the file's unit")
+    gyro_matrix: tuple | None = setting(None, kind="matrix3", gui=False,
+                                        help="gyro scale and misalignment matrix")
+    accel_bias_sd_mgal: Vec3 | None = setting(None, unit="mGal", **_SD, gui=False,
+                                              help="1-sigma of the accelerometer bias")
+    accel_scale_sd_ppm: Vec3 | None = setting(None, unit="ppm", **_SD, gui=False,
+                                              help="1-sigma of the accelerometer scale error")
+    gyro_bias_sd_deg_h: Vec3 | None = setting(None, unit="deg/h", **_SD, gui=False,
+                                              help="1-sigma of the gyro bias")
+    gyro_scale_sd_ppm: Vec3 | None = setting(None, unit="ppm", **_SD, gui=False,
+                                             help="1-sigma of the gyro scale error")
+
+    def check(self, where: str) -> None:
+        for name, bias_key in (("accel", "accel_bias_mgal"), ("gyro", "gyro_bias_deg_h")):
+            si = [k for k in (bias_key, f"{name}_scale_ppm") if getattr(self, k) is not None]
+            raw = [k for k in (f"{name}_bias_raw", f"{name}_matrix")
+                   if getattr(self, k) is not None]
+            if si and raw:
+                fail(f"{where}.{raw[0]}", f"give either {', '.join(si)} or the raw form "
+                                          f"({name}_bias_raw, {name}_matrix), not both")
+            scale = getattr(self, f"{name}_scale_ppm")
+            if scale is not None and any(1.0 + x * PPM <= 0 for x in scale):
+                fail(f"{where}.{name}_scale_ppm", "a scale error of -1e6 ppm or less is not "
+                                                  "a scale")
+
+    def to_calibration(self) -> Calibration:
+        out = {}
+        for name, bias_key, unit in (("accel", "accel_bias_mgal", MGAL),
+                                     ("gyro", "gyro_bias_deg_h", DEG_H)):
+            raw_bias, matrix = getattr(self, f"{name}_bias_raw"), getattr(self, f"{name}_matrix")
+            if raw_bias is not None or matrix is not None:
+                out[f"{name}_bias"] = np.zeros(3) if raw_bias is None else np.array(raw_bias)
+                out[f"{name}_matrix"] = np.eye(3) if matrix is None else np.array(matrix)
+            else:
+                bias, scale = getattr(self, bias_key), getattr(self, f"{name}_scale_ppm")
+                out[f"{name}_bias"] = (np.zeros(3) if bias is None else np.array(bias)) * unit
+                s = (np.zeros(3) if scale is None else np.array(scale)) * PPM
+                out[f"{name}_matrix"] = np.diag(1.0 / (1.0 + s))
+        return Calibration(method=self.method, **out)
 
 
 def parse_calibration(table: dict | None) -> Calibration | None:
-    """Validate ``[imu.calibration]``; None when absent or empty.
-
-    Per sensor either the display-unit form (``*_bias_mgal``/``*_bias_deg_h`` and
-    ``*_scale_ppm``, 3 numbers each, model ``raw = b + (1 + s) true``) or the raw form
-    (``*_bias_raw`` 3 numbers and ``*_matrix`` 3x3, ``true = M (raw - b)``), not both.
-    """
+    """Validate ``[imu.calibration]``; None when absent or empty (keys:
+    :class:`CalibrationTable`)."""
     if not table:
         return None
-    p = "imu.calibration"
-    check_keys(table, p, CALIBRATION_KEYS)
-    out = {}
-    for name, bias_key, unit in (("accel", "accel_bias_mgal", MGAL), ("gyro", "gyro_bias_deg_h", DEG_H)):
-        si_keys = [k for k in (bias_key, f"{name}_scale_ppm") if k in table]
-        raw_keys = [k for k in (f"{name}_bias_raw", f"{name}_matrix") if k in table]
-        if si_keys and raw_keys:
-            raise RunFileError(f"{p}.{raw_keys[0]}: give either {', '.join(si_keys)} or the raw "
-                               f"form ({name}_bias_raw, {name}_matrix), not both")
-        if raw_keys:
-            out[f"{name}_bias"] = get_vector(table, p, f"{name}_bias_raw", np.zeros(3))
-            out[f"{name}_matrix"] = get_matrix(table, p, f"{name}_matrix", np.eye(3))
-        else:
-            out[f"{name}_bias"] = get_vector(table, p, bias_key, np.zeros(3)) * unit
-            s = get_vector(table, p, f"{name}_scale_ppm", np.zeros(3)) * PPM
-            if np.any(1.0 + s <= 0):
-                raise RunFileError(f"{p}.{name}_scale_ppm: a scale error of -1e6 ppm or less "
-                                   "is not a scale")
-            out[f"{name}_matrix"] = np.diag(1.0 / (1.0 + s))
-    method = table.get("method", "given")
-    if not isinstance(method, str):
-        raise RunFileError(f"{p}.method: expected a string, got {method!r}")
-    return Calibration(method=method, **out)
+    return CalibrationTable.from_table(table, "imu.calibration").to_calibration()
 
 
 def local_gravity(lat_rad: float, h_m: float = 0.0) -> float:

@@ -15,15 +15,16 @@ All functions work along axis 0 of ``(n,)`` or ``(n, k)`` arrays.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 import pywt
 
 from ..errors import InputError, RunFileError
+from ..settings import Not, Options, Strs, declare, setting
 from ..types import ImuData
-from ._keys import check_keys, get_choice, get_float, get_int, get_sensors
 
+SENSORS = ("gyro", "accel")
 WAVELET_RULES = ("universal", "sure", "zero")
 THRESHOLD_MODES = ("soft", "hard")
 
@@ -229,61 +230,69 @@ def _threshold_columns(d: np.ndarray, t: np.ndarray, mode: str) -> np.ndarray:
 
 
 # ----------------------------------------------------------------- run-file driven
-@dataclass(frozen=True)
-class DenoiseConfig:
-    """Validated ``[imu.denoise]`` table (see :func:`parse_denoise`)."""
-
-    method: str = "none"
-    sensors: tuple[str, ...] = ("gyro", "accel")
-    despike: bool = False
-    window_samples: int = 5
-    cutoff_hz: float = 0.0
-    transition_hz: float | None = None
-    attenuation_db: float = 60.0
-    wavelet: str = "haar"
-    level: int = 4
-    threshold: str = "soft"
-    rule: str = "universal"
-
-
 DENOISE_METHODS = ("none", "moving-average", "fir", "wavelet")
 
 
+@declare("imu.denoise")
+class DenoiseConfig(Options):
+    """``[imu.denoise]``: the noise filter applied to the IMU before processing (§5.1-5.2)."""
+
+    method: str = setting("none", choices=DENOISE_METHODS, label="Method",
+                          help="moving-average or fir: zero-phase low-pass filters run "
+                               "forward and backward (§5.1); wavelet: wavelet shrinkage (§5.2)")
+    sensors: Strs = setting(("gyro", "accel"), choices=SENSORS, label="Sensors",
+                            needs={"method": Not("none")}, help="which sensors to filter")
+    despike: bool = setting(False, label="Remove spikes first",
+                            help="replace isolated samples far off their neighbours before "
+                                 "filtering")
+    window_samples: int = setting(5, lo=1, hi=100_000, needs={"method": "moving-average"},
+                                  label="Window", unit="samples",
+                                  help="length of the moving average")
+    cutoff_hz: float = setting(0.0, unit="Hz", lo=0.0, hi=1.0e5, needs={"method": "fir"},
+                               label="Cut-off", help="pass-band edge of the FIR low-pass")
+    transition_hz: float | None = setting(None, unit="Hz", lo=0.0, hi=1.0e5, lo_open=True,
+                                          needs={"method": "fir"}, advanced=True,
+                                          label="Transition width",
+                                          help="width of the transition band; default: a "
+                                               "quarter of the cut-off")
+    attenuation_db: float = setting(60.0, unit="dB", lo=21.0, hi=300.0,
+                                    needs={"method": "fir"}, advanced=True,
+                                    label="Stop-band attenuation")
+    wavelet: str = setting("haar", needs={"method": "wavelet"}, label="Wavelet",
+                           help="a PyWavelets name: haar, db4, sym8, ...")
+    level: int = setting(4, lo=1, hi=10, needs={"method": "wavelet"}, label="Level")
+    threshold: str = setting("soft", choices=THRESHOLD_MODES, needs={"method": "wavelet"},
+                             label="Thresholding")
+    rule: str = setting("universal", choices=WAVELET_RULES, needs={"method": "wavelet"},
+                        label="Threshold rule",
+                        help="universal (VisuShrink), sure (SureShrink) or zero")
+
+    def check(self, where: str) -> None:
+        if self.method == "fir" and self.cutoff_hz <= 0:
+            raise RunFileError(f"{where}.cutoff_hz: expected a frequency > 0 Hz for method "
+                               "'fir'")
+        if self.method == "wavelet":
+            try:
+                _wavelet(self.wavelet)
+            except InputError as exc:
+                raise RunFileError(f"{where}.wavelet: {exc}") from None
+
+
 def parse_denoise(table: dict | None, rate_hz: float | None = None) -> DenoiseConfig:
-    """Validate an ``[imu.denoise]`` table; errors name the key (``imu.denoise.level``)."""
-    t = dict(table or {})
-    p = "imu.denoise"
-    check_keys(t, p, ("method", "sensors", "despike", "window_samples", "cutoff_hz",
-                      "transition_hz", "attenuation_db", "wavelet", "level", "threshold", "rule"))
-    if not isinstance(t.get("despike", False), bool):
-        raise RunFileError(f"{p}.despike: expected true or false, got {t['despike']!r}")
-    method = get_choice(t, p, "method", DENOISE_METHODS, "none")
-    cfg = DenoiseConfig(
-        method=method,
-        sensors=get_sensors(t, p, ("gyro", "accel")),
-        despike=t.get("despike", False),
-        window_samples=get_int(t, p, "window_samples", 5, 1, 100000),
-        cutoff_hz=get_float(t, p, "cutoff_hz", 0.0, 0.0, None),
-        transition_hz=(None if "transition_hz" not in t
-                       else get_float(t, p, "transition_hz", None, 0.0, None, open_lo=True)),
-        attenuation_db=get_float(t, p, "attenuation_db", 60.0, 21.0, 300.0),
-        wavelet=get_choice(t, p, "wavelet", None, "haar"),
-        level=get_int(t, p, "level", 4, 1, 10),
-        threshold=get_choice(t, p, "threshold", THRESHOLD_MODES, "soft"),
-        rule=get_choice(t, p, "rule", WAVELET_RULES, "universal"))
-    if method == "fir" and cfg.cutoff_hz <= 0:
-        raise RunFileError(f"{p}.cutoff_hz: expected a frequency > 0 Hz for method 'fir'")
-    if method == "wavelet":
-        try:
-            _wavelet(cfg.wavelet)
-        except InputError as exc:
-                raise RunFileError(f"{p}.wavelet: {exc}") from None
-    if method == "fir" and rate_hz is not None:
+    """Validate an ``[imu.denoise]`` table; errors name the key (``imu.denoise.level``).
+    With ``rate_hz`` the FIR design is also checked against the sample rate."""
+    cfg = DenoiseConfig.from_table(dict(table or {}), "imu.denoise")
+    check_rate(cfg, rate_hz)
+    return cfg
+
+
+def check_rate(cfg: DenoiseConfig, rate_hz: float | None) -> None:
+    """Raise RunFileError when the FIR of ``cfg`` cannot be designed at ``rate_hz``."""
+    if cfg.method == "fir" and rate_hz is not None:
         try:
             design_lowpass(cfg.cutoff_hz, rate_hz, cfg.transition_hz, cfg.attenuation_db)
         except InputError as exc:
-                raise RunFileError(f"{p}.cutoff_hz: {exc}") from None
-    return cfg
+            raise RunFileError(f"imu.denoise.cutoff_hz: {exc}") from None
 
 
 def denoise_array(x: np.ndarray, rate_hz: float, cfg: DenoiseConfig) -> np.ndarray:

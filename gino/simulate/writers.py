@@ -162,6 +162,10 @@ def write_run_files(sim, folder, *, engine: str = "eskf", alignment: str = "give
         a, b = _alignment_window(sim)
         align = {"method": alignment, "start_s": a, "end_s": b}
     scen = sim.info.get("scenario", {})
+    from ..engines import ENGINES
+    proc = {"engine": engine, **(processing or {})}
+    if "smoother" in ENGINES.get(engine, "engine").keys():
+        proc["smoother"] = bool(smoother)
     data = {
         "name": name or f"Simulated {sim.kind} run (seed {sim.info.get('seed')})",
         "description": (f"gino.simulate {sim.kind}: {sim.info.get('duration_s')} s, IMU "
@@ -173,7 +177,7 @@ def write_run_files(sim, folder, *, engine: str = "eskf", alignment: str = "give
                 **_grade_entries(sim.error_model)},
         "gnss": gnss_tables,
         "alignment": align,
-        "processing": {"engine": engine, "smoother": bool(smoother), **(processing or {})},
+        "processing": proc,
         "static": {"windows": [[float(w.start_s), float(w.end_s)] for w in sim.static_windows]},
         "reference": {"file": "truth.nav", "format": "nav"},
         "output": {"dir": "out", "formats": list(output_formats)},

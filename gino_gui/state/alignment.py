@@ -2,21 +2,9 @@
 
 from __future__ import annotations
 
-from gino.runfile import ALIGNMENT_KEYS
+from gino.alignment import METHODS
 
 from .session import Session
-
-METHODS = tuple(ALIGNMENT_KEYS)
-METHOD_LABELS = {
-    "given": "Given (typed in)",
-    "static-coarse": "Coarse self-alignment (static window, gravity + Earth rate)",
-    "antennas": "Three GNSS antennas",
-    "kinematic": "Kinematic (GNSS course over ground)",
-}
-#: Keys of the ``given`` method shown in the form, with labels.
-GIVEN_KEYS = (("lat_deg", "latitude (°)"), ("lon_deg", "longitude (°)"), ("h_m", "height (m)"),
-              ("roll_deg", "roll (°)"), ("pitch_deg", "pitch (°)"),
-              ("heading_deg", "heading (°)"))
 
 
 class AlignmentState:
@@ -29,12 +17,12 @@ class AlignmentState:
 
     @property
     def method(self) -> str:
-        return self.table.get("method", "static-coarse")
+        return self.table.get("method", METHODS.default)
 
     def set_method(self, method: str) -> None:
         """Change the method, keeping only the keys the new method accepts."""
         old = self.table
-        allowed = ALIGNMENT_KEYS[method]
+        allowed = METHODS.get(method).keys()
         kept = {k: v for k, v in old.items() if k in allowed}
         kept["method"] = method
         stash = self.session.extras.setdefault("alignment_values", {})

@@ -12,8 +12,7 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from gino.runfile import (ACCEL_UNITS, DELIMITERS, GNSS_FIELDS, GYRO_UNITS, IMU_FIELDS,
-                          TIME_FORMATS)
+from gino.io.text import GNSS_FIELDS, IMU_FIELDS, GnssText, ImuText
 
 SKIP = "-"
 #: Lines of the file read for the live preview.
@@ -141,5 +140,6 @@ def _gnss_summary(g) -> str:
             f"{np.array2string(g.sd_ned_m[0], precision=3)} m")
 
 
-CHOICES = {"delimiter": DELIMITERS, "time_format": TIME_FORMATS, "accel_unit": ACCEL_UNITS,
-           "gyro_unit": GYRO_UNITS, "angle_unit": ("deg", "rad")}
+#: The choices of the dialog's boxes, from the declarations of [imu.csv] and [gnss.csv].
+CHOICES = {s.name: s.allowed() for cls in (ImuText, GnssText) for s in cls.SETTINGS
+           if s.name in ("delimiter", "time_format", "accel_unit", "gyro_unit", "angle_unit")}

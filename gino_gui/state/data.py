@@ -7,34 +7,19 @@ from pathlib import Path
 
 from .session import Session
 
-def schema_formats(table: str) -> tuple[str, ...]:
-    """The ``format`` values the run-file schema accepts in ``[table]``, ``auto`` first."""
-    from gino.runfile import SCHEMA
-    choices = SCHEMA[table]["format"].choices
-    return ("auto",) + tuple(c for c in choices if c != "auto")
+from gino.io.formats import FORMATS, format_of_detected
+from gino.runfile import MAX_ANTENNAS
 
-
-IMU_FORMATS = schema_formats("imu")
-GNSS_FORMATS = schema_formats("gnss")
-REFERENCE_FORMATS = schema_formats("reference")
-FORMATS = {"imu": IMU_FORMATS, "gnss": GNSS_FORMATS, "reference": REFERENCE_FORMATS}
-MAX_ANTENNAS = 3
-#: :func:`gino.io.detect.detect_format` answer -> run-file format, per kind of file.
-DETECTED = {
-    "imu": {"kfgins-imu": "kfgins", "imr": "imr", "csv": "csv"},
-    "gnss": {"rtklib-pos": "rtklib-pos", "kfgins-gnss": "kfgins", "kfgins-nav": "nav",
-             "csv": "csv"},
-    "reference": {"kfgins-nav": "nav", "sbet": "sbet", "trajectory-csv": "trajectory-csv"},
-}
+#: The ``format`` values of each kind of file, ``auto`` first (from :mod:`gino.io.formats`).
+IMU_FORMATS, GNSS_FORMATS, REFERENCE_FORMATS = (FORMATS[k].names()
+                                                for k in ("imu", "gnss", "reference"))
 
 
 def detect(path, kind: str) -> str:
     """The run-file format of ``path`` for a file of ``kind`` (imu, gnss, reference);
-    ``auto`` when the content says nothing the reader could not find out itself, or names
-    a format the schema does not accept for that kind."""
+    ``auto`` when the content names no format of that kind."""
     from gino.io.detect import detect_format
-    fmt = DETECTED[kind].get(detect_format(path), "auto")
-    return fmt if fmt in FORMATS[kind] else "auto"
+    return format_of_detected(kind, detect_format(path)) or "auto"
 
 
 @dataclass

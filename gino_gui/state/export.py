@@ -4,16 +4,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from gino.io.output_options import OUTPUT_FORMATS, OutputOptions
+
 from .session import Session
 
-FORMAT_LABELS = {
-    "csv": "trajectory.csv (always written)",
-    "pos-att": "ASCII position and attitude files (thesis)",
-    "sbet": "Applanix SBET + smrmsg",
-    "kml": "KML track (Google Earth)",
-    "utm": "Projected coordinates (EPSG / UTM)",
-    "project": "GINO project (.h5)",
-}
+#: format -> label, in the order of their declarations
+#: (:data:`gino.io.output_options.OUTPUT_FORMATS`)
+FORMAT_LABELS = {c.name: c.label for c in OUTPUT_FORMATS}
 
 
 class ExportState:
@@ -43,7 +40,7 @@ class ExportState:
         self.set("formats", sorted(set(formats), key=order.index))
 
     def out_dir(self) -> Path:
-        return self.session.config().resolve(self.output.get("dir", "out"))
+        return self.session.config().resolve(self.output.get("dir", OutputOptions().dir))
 
     def export_job(self, out_dir=None):
         """A job writing the last result in the chosen formats (the project with the inputs it
@@ -53,7 +50,7 @@ class ExportState:
         if result is None:
             raise InputError("there is no result to export yet: run the integration first")
         cfg = self.session.config()
-        target = Path(out_dir) if out_dir is not None else cfg.resolve(cfg.output["dir"])
+        target = Path(out_dir) if out_dir is not None else cfg.resolve(cfg.output.dir)
         inputs = self.session.inputs
 
         def job(progress, should_stop):

@@ -3,29 +3,12 @@
 from __future__ import annotations
 
 from gino.engines import ENGINES
+from gino.grades import ErrorOverrides
 
 from .session import Session
 
-ENGINE_NAMES = tuple(ENGINES)
-ENGINE_LABELS = {
-    "eskf": "Error-state Kalman filter (21/15 states)",
-    "seed-kalman": "Thesis: decoupled attitude and position filters",
-    "seed-batch": "Thesis: batch least squares (banded)",
-    "free-inertial": "Free inertial (no GNSS)",
-}
-#: ``[imu.errors]`` keys in display units, with their labels.
-ERROR_KEYS = (
-    ("gyro_bias_deg_h", "gyro bias (°/h)"),
-    ("gyro_arw_deg_sqrth", "angle random walk (°/√h)"),
-    ("gyro_bias_instability_deg_h", "gyro bias instability (°/h)"),
-    ("gyro_bias_corr_time_s", "gyro bias correlation time (s)"),
-    ("gyro_scale_ppm", "gyro scale (ppm)"),
-    ("accel_bias_mgal", "accel bias (mGal)"),
-    ("accel_vrw_mps_sqrth", "velocity random walk (m/s/√h)"),
-    ("accel_bias_instability_mgal", "accel bias instability (mGal)"),
-    ("accel_bias_corr_time_s", "accel bias correlation time (s)"),
-    ("accel_scale_ppm", "accel scale (ppm)"),
-)
+#: ``[imu.errors]`` keys in display units with their labels (from the declaration).
+ERROR_KEYS = tuple((s.name, f"{s.title} ({s.unit})") for s in ErrorOverrides.SETTINGS)
 
 
 class IntegrationState:
@@ -40,12 +23,31 @@ class IntegrationState:
 
     @property
     def engine(self) -> str:
-        return self.processing.get("engine", "eskf")
+        return self.processing.get("engine", ENGINES.default)
+
+    @property
+    def engine_options(self):
+        """The options class of the selected engine."""
+        return ENGINES.get(self.engine).options
 
     def set(self, key: str, value) -> None:
-        """Set ``[processing] key``."""
-        if self.processing.get(key) != value:
-            self.processing[key] = value
+        """Set ``[processing] key``; None removes it (its default applies).  A new engine
+        drops the old one's defaults (:func:`gino.runfile.switch`)."""
+        proc = self.processing
+        if key == "engine":
+            if value != self.engine:
+                from gino.runfile import switch
+                new = switch(proc, "processing", value)
+                proc.clear()
+                proc.update(new)
+                self.session.changed("settings")
+            return
+        if value is None:
+            if key in proc:
+                del proc[key]
+                self.session.changed("settings")
+        elif proc.get(key) != value:
+            proc[key] = value
             self.session.changed("settings")
 
     def set_window(self, start_s: float | None, end_s: float | None) -> None:

@@ -17,13 +17,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-#: Keys of the run file whose string values are paths relative to the run file.
-PATH_KEYS = ("file", "dir", "time_tag_file")
+from gino.runfile import path_keys
+
+#: Keys of the run file whose string values are paths relative to the run file (from the
+#: declarations: every key of kind ``path``).
+PATH_KEYS = tuple(sorted({key for _, key in path_keys()}))
 
 
 def default_run() -> dict:
     """The run of File > New run: no data yet, the default engine."""
-    return {"processing": {"engine": "eskf", "smoother": True},
+    from gino.engines import ENGINES
+    return {"processing": {"engine": ENGINES.default},
             "output": {"dir": "out", "formats": ["csv"]}}
 
 
@@ -116,8 +120,8 @@ class Session:
 
     def config(self):
         """The run as a validated :class:`gino.runfile.RunConfig` (raises RunFileError)."""
-        from gino.runfile import parse_run
-        return parse_run(copy.deepcopy(self.run), path=self._anchor())
+        from gino.runfile import parse_run, prune
+        return parse_run(prune(self.run), path=self._anchor())
 
     def _anchor(self) -> Path | None:
         if self.run_path is not None:

@@ -63,12 +63,18 @@ class StaticState:
     def clear(self) -> None:
         self._store([])
 
-    def require_imu(self):
+    def require_imu(self, stage: str = "raw"):
+        """The loaded IMU record prepared up to ``stage`` (:data:`gino.preprocess.STAGES`),
+        as processing prepares it: an analysis sees what processing will use."""
         from gino.errors import InputError
         if self.session.imu is None:
             raise InputError("no IMU record is loaded: open a run or choose the IMU file on "
                              "the Data tab")
-        return self.session.imu
+        if stage == "raw":
+            return self.session.imu
+        from gino.preprocess import prepare_imu
+        from gino.runfile import imu_config
+        return prepare_imu(self.session.imu, imu_config(self.session.run), stage)
 
     # -- denoising -------------------------------------------------------------------------
     @property
@@ -85,8 +91,8 @@ class StaticState:
 
     def preview_job(self, table: dict, start_s: float, end_s: float, sensor: str = "gyro"):
         """A job denoising ``[start_s, end_s]`` of the record: returns before/after rates
-        and their spectra."""
-        imu = self.require_imu()
+        and their spectra (of the calibrated, de-biased record: what the filter gets)."""
+        imu = self.require_imu("debiased")
 
         def job(progress, should_stop):
             from gino.preprocess.denoise import denoise_array, parse_denoise, spectrum
@@ -103,8 +109,9 @@ class StaticState:
 
     # -- bias polynomial -------------------------------------------------------------------
     def bias_job(self, variable: str, sensors, max_degree: int):
-        """A job fitting the bias polynomials in the current windows."""
-        imu = self.require_imu()
+        """A job fitting the bias polynomials in the current windows, on the calibrated
+        record (the polynomial is removed from it during processing)."""
+        imu = self.require_imu("calibrated")
         windows = self.windows
 
         def job(progress, should_stop):
@@ -134,8 +141,8 @@ class StaticState:
     # -- Allan deviation -------------------------------------------------------------------
     def allan_job(self, window_index: int | None = None):
         """A job computing the Allan deviation of the record (or of one static window) and
-        fitting the noise terms."""
-        imu = self.require_imu()
+        fitting the noise terms (on the calibrated record)."""
+        imu = self.require_imu("calibrated")
         windows = self.windows
         if window_index is not None:
             w = windows[window_index]
@@ -148,8 +155,8 @@ class StaticState:
 
     def drift_job(self, window_index: int):
         """A job computing the free-inertial attitude drift over a static window (thesis
-        §6.3, Fig. 6) from the last alignment."""
-        imu = self.require_imu()
+        §6.3, Fig. 6) from the last alignment, on the record as processing prepares it."""
+        imu = self.require_imu("denoised")
         w = _drift_window(self.windows, window_index, self.session.alignment)
         initial = self.session.alignment.initial
 

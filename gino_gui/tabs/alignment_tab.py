@@ -1,14 +1,22 @@
-"""Alignment tab: method, window, given values; the result with σ and warnings."""
+"""Alignment tab: method, window and the method's options (a form generated from its
+declaration); the result with σ and warnings."""
 
 from __future__ import annotations
 
+from PySide6.QtCore import Qt
 from PySide6.QtWidgets import (QCheckBox, QComboBox, QFormLayout, QGroupBox,
                                QHBoxLayout, QHeaderView, QLabel, QPlainTextEdit, QPushButton,
-                               QTableWidget, QTableWidgetItem, QVBoxLayout)
+                               QStackedWidget, QTableWidget, QTableWidgetItem, QVBoxLayout)
+
+from gino.alignment import METHODS
 
 from ..dialogs import message
-from ..state.alignment import GIVEN_KEYS, METHOD_LABELS, METHODS, AlignmentState
+from ..forms import SettingsForm
+from ..state.alignment import AlignmentState
 from . import Tab, spin_box
+
+#: keys the tab edits with its own window widgets
+_WINDOW_KEYS = ("start_s", "end_s")
 
 
 class AlignmentTab(Tab):
@@ -20,8 +28,9 @@ class AlignmentTab(Tab):
         self.state = AlignmentState(self.session)
         self._updating = False
         self.method = QComboBox()
-        for m in METHODS:
-            self.method.addItem(METHOD_LABELS.get(m, m), m)
+        for c in METHODS:
+            self.method.addItem(c.label, c.name)
+            self.method.setItemData(self.method.count() - 1, c.help, Qt.ItemDataRole.ToolTipRole)
         self.method.currentIndexChanged.connect(lambda *_: self._method())
         self.use_window = QCheckBox("Use the window")
         self.use_window.toggled.connect(lambda *_: self._window())
@@ -29,14 +38,16 @@ class AlignmentTab(Tab):
         self.end = spin_box(decimals=3, suffix=" s")
         for s in (self.start, self.end):
             s.valueChanged.connect(lambda *_: self._window())
-        self.given = {}
-        given_box = QGroupBox("Given state (method 'given')")
-        gf = QFormLayout(given_box)
-        for key, label in GIVEN_KEYS:
-            s = spin_box(decimals=9 if key in ("lat_deg", "lon_deg") else 4)
-            s.valueChanged.connect(lambda v, key=key: self._given(key, v))
-            self.given[key] = s
-            gf.addRow(label, s)
+        #: one generated form per method, shown for the selected one
+        self.forms: dict[str, SettingsForm] = {}
+        self.method_pages = QStackedWidget()
+        for c in METHODS:
+            form = SettingsForm(c.options, exclude=_WINDOW_KEYS)
+            form.edited.connect(self._edited)
+            self.forms[c.name] = form
+            self.method_pages.addWidget(form)
+        given_box = QGroupBox("Options of the method")
+        QVBoxLayout(given_box).addWidget(self.method_pages)
         self.given_box = given_box
         box = QGroupBox("Method")
         f = QFormLayout(box)
@@ -97,9 +108,9 @@ class AlignmentTab(Tab):
         elif not self.use_window.isChecked():
             self.state.set_window(None, None)
 
-    def _given(self, key, value) -> None:
-        if not self._updating and self.state.method == "given":
-            self.state.set_value(key, float(value))
+    def _edited(self, key, value) -> None:
+        if not self._updating:
+            self.state.set_value(key, value)
 
     def refresh(self, topic: str) -> None:
         if topic in ("all", "settings", "saved", "data"):
@@ -111,7 +122,7 @@ class AlignmentTab(Tab):
         self._updating = True
         try:
             t = self.session.run.get("alignment", {})
-            method = t.get("method", "static-coarse")
+            method = self.state.method
             self.method.setCurrentIndex(max(0, self.method.findData(method)))
             has = "start_s" in t and "end_s" in t
             self.use_window.setChecked(has)
@@ -123,10 +134,9 @@ class AlignmentTab(Tab):
             elif imu is not None:
                 self.start.setValue(float(imu.time_s[0]))
                 self.end.setValue(float(min(imu.time_s[-1], imu.time_s[0] + 60.0)))
-            for key, s in self.given.items():
-                if key in t:
-                    s.setValue(float(t[key]))
-            self.given_box.setEnabled(method == "given")
+            form = self.forms[method]
+            self.method_pages.setCurrentWidget(form)
+            form.show_values(t)
         finally:
             self._updating = False
 

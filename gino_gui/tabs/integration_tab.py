@@ -1,4 +1,8 @@
-"""Integration tab: engine, smoother, IMU error model, GNSS outage windows, Run / Cancel."""
+"""Integration tab: engine and its options, IMU error model, GNSS outage windows, Run / Cancel.
+
+The options of each engine are a form generated from its declaration
+(:class:`gino_gui.forms.SettingsForm`), one page per engine.
+"""
 
 from __future__ import annotations
 
@@ -7,17 +11,19 @@ from PySide6.QtCore import Qt
 from PySide6.QtGui import QFontDatabase
 from PySide6.QtWidgets import (QCheckBox, QComboBox, QDoubleSpinBox, QFormLayout, QGroupBox,
                                QHBoxLayout, QHeaderView, QLabel, QPlainTextEdit, QPushButton,
-                               QSplitter, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
+                               QSplitter, QStackedWidget, QTableWidget, QTableWidgetItem,
+                               QVBoxLayout, QWidget)
 
+from gino.engines import ENGINES
 from gino.grades import grade_names
 
 from .. import plots
 from ..dialogs import message
-from ..state.integration import ENGINE_LABELS, ENGINE_NAMES, ERROR_KEYS, IntegrationState
+from ..forms import SettingsForm
+from ..state.integration import ERROR_KEYS, IntegrationState
 from . import Tab
 
 GRADES = grade_names()
-OUTLIER_TESTS = ("none", "chi2", "slippage", "w-test")
 
 
 class IntegrationTab(Tab):
@@ -30,27 +36,19 @@ class IntegrationTab(Tab):
         self._updating = False
 
         self.engine = QComboBox()
-        for name in ENGINE_NAMES:
-            self.engine.addItem(f"{name} — {ENGINE_LABELS.get(name, '')}", name)
+        for c in ENGINES:
+            self.engine.addItem(f"{c.name} — {c.label}", c.name)
+            self.engine.setItemData(self.engine.count() - 1, c.help, Qt.ItemDataRole.ToolTipRole)
         self.engine.currentIndexChanged.connect(
             lambda *_: self._set("engine", self.engine.currentData()))
-        self.smoother = QCheckBox("Backward smoother (use all data)")
-        self.smoother.toggled.connect(lambda v: self._set("smoother", bool(v)))
-        self.states = QComboBox()
-        self.states.addItems(["15", "21"])
-        self.states.currentTextChanged.connect(lambda t: self._set("states", int(t)))
-        self.zupt = QCheckBox("Zero-velocity updates in static windows")
-        self.zupt.toggled.connect(lambda v: self._set("zupt", bool(v)))
-        self.zaru = QCheckBox("Zero angular-rate updates with them")
-        self.zaru.toggled.connect(lambda v: self._set("zaru", bool(v)))
-        self.nhc = QCheckBox("Non-holonomic constraint (land vehicle)")
-        self.nhc.toggled.connect(lambda v: self._set("nhc", bool(v)))
-        self.antenna_attitude = QCheckBox("Three-antenna attitude measurements (thesis engines)")
-        self.antenna_attitude.toggled.connect(
-            lambda v: self._set("use_antenna_attitude", bool(v)))
-        self.outlier_test = QComboBox()
-        self.outlier_test.addItems(OUTLIER_TESTS)
-        self.outlier_test.currentTextChanged.connect(lambda t: self._set("outlier_test", t))
+        #: one generated form per engine, shown for the selected one
+        self.forms: dict[str, SettingsForm] = {}
+        self.engine_pages = QStackedWidget()
+        for c in ENGINES:
+            form = SettingsForm(c.options)
+            form.edited.connect(self._set)
+            self.forms[c.name] = form
+            self.engine_pages.addWidget(form)
         self.use_window = QCheckBox("Only from")
         self.use_window.toggled.connect(lambda *_: self._window())
         self.win_start = QDoubleSpinBox()
@@ -69,13 +67,7 @@ class IntegrationTab(Tab):
         win_row.addWidget(self.win_start)
         win_row.addWidget(self.win_end)
         ef.addRow("Processing window", win_row)
-        ef.addRow(self.smoother)
-        ef.addRow("ESKF states", self.states)
-        ef.addRow(self.zupt)
-        ef.addRow(self.zaru)
-        ef.addRow(self.nhc)
-        ef.addRow(self.antenna_attitude)
-        ef.addRow("Outlier test", self.outlier_test)
+        ef.addRow(self.engine_pages)
 
         self.grade = QComboBox()
         self.grade.addItems(GRADES)
@@ -167,7 +159,7 @@ class IntegrationTab(Tab):
         self.cancel_button.setEnabled(busy)
 
     def _set(self, key, value) -> None:
-        if not self._updating and value is not None:
+        if not self._updating:
             self.state.set(key, value)
 
     def _window(self) -> None:
@@ -212,22 +204,12 @@ class IntegrationTab(Tab):
         self._updating = True
         try:
             proc = self.session.run.get("processing", {})
-            i = self.engine.findData(proc.get("engine", "eskf"))
-            self.engine.setCurrentIndex(max(i, 0))
-            self.smoother.setChecked(bool(proc.get("smoother", True)))
-            self.states.setCurrentText(str(proc.get("states", 21)))
-            self.zupt.setChecked(bool(proc.get("zupt", False)))
-            self.zaru.setChecked(bool(proc.get("zaru", True)))
-            self.nhc.setChecked(bool(proc.get("nhc", False)))
-            self.antenna_attitude.setChecked(bool(proc.get("use_antenna_attitude", True)))
-            self.outlier_test.setCurrentText(proc.get("outlier_test", "chi2"))
-            engine = proc.get("engine", "eskf")
-            for w in (self.states, self.zupt, self.nhc):
-                w.setEnabled(engine == "eskf")
-            self.zaru.setEnabled(engine == "eskf" and bool(proc.get("zupt", False)))
-            self.antenna_attitude.setEnabled(engine.startswith("seed-"))
-            self.outlier_test.setEnabled(engine != "free-inertial")
-            self.smoother.setEnabled(proc.get("engine") != "free-inertial")
+            engine = self.state.engine
+            self.engine.setCurrentIndex(max(self.engine.findData(engine), 0))
+            form = self.forms.get(engine)
+            if form is not None:
+                self.engine_pages.setCurrentWidget(form)
+                form.show_values(proc)
             has = "start_s" in proc and "end_s" in proc
             self.use_window.setChecked(has)
             imu = self.session.imu

@@ -134,3 +134,16 @@ class Line:
         return GnssData(time_s=t, llh=ecef_to_llh(pos), sd_ned_m=np.full((t.size, 3), sd_pos),
                         vel_ned_mps=vel, sd_vel_ned_mps=np.full((t.size, 3), sd_vel),
                         lever_arm_b=lever_b, name="ant1")
+
+
+def fake_run(alignment: dict, start_s=None):
+    """The parts of a RunConfig that :func:`gino.alignment.align` reads, from an
+    ``[alignment]`` table (``method`` included)."""
+    from types import SimpleNamespace
+
+    from gino.alignment import METHODS
+    table = dict(alignment)
+    method = table.pop("method", METHODS.default)
+    opts = METHODS.get(method).options.from_table(table, "alignment")
+    return SimpleNamespace(alignment_method=method, alignment=opts,
+                           processing=SimpleNamespace(start_s=start_s))

@@ -1,6 +1,5 @@
 """Three-antenna attitude (thesis §3, §6.1): per-epoch rotation, its sigma, robustness."""
 
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -15,7 +14,7 @@ from gino.rotation import rpy_to_dcm, wrap_pi
 from gino.types import GnssData, ImuData, ImuErrorModel
 from gino.units import DEG
 
-from ._synthetic import Circle
+from ._synthetic import fake_run, Circle
 
 # baselines 1.6 to 2.0 m
 LEVERS = [np.array([1.1, 0.0, -1.5]), np.array([-0.7, 0.8, -1.5]), np.array([-0.7, -0.8, -1.5])]
@@ -136,7 +135,7 @@ def test_align_antennas_gives_the_state_at_the_first_imu_epoch():
     imu = ImuData(time_s=t, gyro=np.tile([0, 0, 0.02], (t.size, 1)),
                   accel=np.tile([0, 0, -9.8], (t.size, 1)), kind="rate")
     inputs = RunInputs(imu=imu, gnss=tuple(ants), error_model=ImuErrorModel())
-    rep = align(inputs, SimpleNamespace(alignment={"method": "antennas"}, processing={}))
+    rep = align(inputs, fake_run({"method": "antennas"}))
     s = rep.initial
     # antenna 3 starts at 500.13 s: the first epoch of antenna 1 it brackets is 500.2 s
     assert rep.method == "antennas" and s.time_s == pytest.approx(500.2)

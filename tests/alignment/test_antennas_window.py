@@ -2,11 +2,11 @@
 and the files have no velocities (RTKLIB and KF-GINS positions-only files)."""
 
 import dataclasses
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
+from ._synthetic import fake_run
 from gino.alignment import align, three_antenna_attitude
 from gino.alignment.position import antenna_pos_e_at
 from gino.errors import AlignmentError
@@ -32,7 +32,7 @@ def test_parked_antennas_at_offset_epochs_give_the_attitude(parked_then_driving,
     cfg = {"method": "antennas"}
     if window is not None:
         cfg.update(start_s=t0 + window[0], end_s=t0 + window[1])
-    rep = align(inputs, SimpleNamespace(alignment=cfg, processing={}))
+    rep = align(inputs, fake_run(cfg))
     s = rep.initial
     lo = t0 + (0.0 if window is None else window[0])
     assert lo <= s.time_s <= lo + 1.0
@@ -67,7 +67,7 @@ def test_an_antenna_that_cannot_be_placed_is_named(parked_then_driving):
     with pytest.raises(AlignmentError, match=r"none usable for ant2; a moving antenna is "
                                         r"interpolated across at most 1.5 s"):
         align(dataclasses.replace(inputs, gnss=gnss),
-              SimpleNamespace(alignment=cfg, processing={}))
+              fake_run(cfg))
 
 
 def test_a_window_between_two_epochs_of_the_first_antenna_uses_the_others(parked_then_driving):
@@ -75,5 +75,5 @@ def test_a_window_between_two_epochs_of_the_first_antenna_uses_the_others(parked
     t0 = float(sim.imu.time_s[0])
     # antennas 2 and 3 report at 5.2 and 5.45 s, antenna 1 at 5 and 6 s
     cfg = {"method": "antennas", "start_s": t0 + 5.1, "end_s": t0 + 5.5}
-    rep = align(inputs, SimpleNamespace(alignment=cfg, processing={}))
+    rep = align(inputs, fake_run(cfg))
     assert rep.initial.time_s == pytest.approx(t0 + 5.2)

@@ -64,8 +64,8 @@ def test_calibration_is_written_into_a_valid_run():
                                    "antenna_b": [lv.tolist() for lv in LEVERS]}})
     data = calibrated_run_data(run.data, cal)
     again = parse_run(data)
-    assert_allclose([g["lever_arm_m"] for g in again.gnss], cal.lever_arm_b, atol=1e-4)
-    assert_allclose(again.alignment["vehicle_to_body_rpy_deg"],
+    assert_allclose([g.lever_arm_m for g in again.gnss], cal.lever_arm_b, atol=1e-4)
+    assert_allclose(again.alignment.vehicle_to_body_rpy_deg,
                     np.degrees(cal.boresight_rpy_rad), atol=1e-5)
     assert run.data["gnss"][0]["lever_arm_m"] == [0.0, 0.0, 0.0]    # the input is untouched
 

@@ -44,7 +44,7 @@ def test_align_write_gives_a_given_run_that_reproduces_it(mmv_run, capsys, tmp_p
     assert main(["align", str(run), "--json", "--write", str(out)]) == 0
     first = _json_last_line(capsys)
     cfg = load_run(out)
-    assert cfg.alignment["method"] == "given"
+    assert cfg.alignment_method == "given"
     assert main(["align", str(out), "--json"]) == 0
     again = _json_last_line(capsys)
     for k in ("time_s", "lat_deg", "lon_deg", "h_m", "roll_deg", "pitch_deg", "heading_deg",
@@ -80,7 +80,7 @@ def test_boresight_recovers_the_simulated_lever_arms(mmv_run, capsys):
     sd_bore = np.array(d["sd_vehicle_to_body_rpy_deg"])
     assert np.all(np.abs(d["vehicle_to_body_rpy_deg"]) < 4 * sd_bore + 0.05)
     cfg = load_run(out)
-    assert_allclose([g["lever_arm_m"] for g in cfg.gnss], est, atol=1e-4)
+    assert_allclose([g.lever_arm_m for g in cfg.gnss], est, atol=1e-4)
 
 
 def test_boresight_without_a_trajectory_refuses_to_write_a_weak_yaw(mmv_run, capsys):

@@ -1,7 +1,6 @@
 """static-coarse: the quaternion eigenvalue self-alignment of thesis §3 and its accuracy."""
 
 import math
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -18,7 +17,7 @@ from gino.rotation import quat_to_rpy, wrap_pi
 from gino.types import ImuData, ImuErrorModel, StaticWindow
 from gino.units import DEG, DEG_H, MGAL
 
-from ._synthetic import LLH_45N, sensor_errors, static_gnss, static_truth
+from ._synthetic import fake_run, LLH_45N, sensor_errors, static_gnss, static_truth
 
 RPY = np.array([1.0, -2.0, 30.0]) * DEG
 
@@ -104,7 +103,7 @@ def _static_inputs(model, grade_seed=1, duration_s=120.0, rate_hz=100.0, lever=(
 
 
 def _run(**alignment):
-    return SimpleNamespace(alignment={"method": "static-coarse", **alignment}, processing={})
+    return fake_run({"method": "static-coarse", **alignment})
 
 
 def test_align_static_coarse_gives_state_at_window_start_with_imu_position():

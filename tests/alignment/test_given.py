@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from gino.alignment import DEFAULT_SD, AlignmentReport, align
+from gino.alignment import AlignmentReport, GivenOptions, align
 from gino.errors import InputError
 from gino.pipeline import RunInputs
 from gino.types import ImuData, ImuErrorModel
@@ -24,8 +24,9 @@ def _inputs(t0=100.0, n=50):
 
 
 def _run(alignment, processing=None):
-    return SimpleNamespace(alignment={"method": "given", **alignment},
-                           processing=processing or {})
+    return SimpleNamespace(alignment_method="given",
+                           alignment=GivenOptions.from_table(alignment, "alignment"),
+                           processing=SimpleNamespace(start_s=(processing or {}).get("start_s")))
 
 
 STATE = {"lat_deg": 44.8, "lon_deg": 10.3, "h_m": 60.0, "roll_deg": 1.5, "pitch_deg": -2.0,
@@ -40,8 +41,8 @@ def test_given_state_is_returned_in_si_with_default_sigmas():
     assert_allclose(s.llh[2], 60.0)
     assert_allclose(s.vel_n, [3.0, -1.0, 0.2])
     assert_allclose(np.degrees(s.rpy_rad), [1.5, -2.0, 350.0], atol=1e-9)
-    assert_allclose(s.sd_ned_m, [DEFAULT_SD["sd_n_m"]] * 3)
-    assert_allclose(np.degrees(s.sd_rpy_rad[2]), DEFAULT_SD["sd_heading_deg"])
+    assert_allclose(s.sd_ned_m, [GivenOptions.defaults()["sd_n_m"]] * 3)
+    assert_allclose(np.degrees(s.sd_rpy_rad[2]), GivenOptions.defaults()["sd_heading_deg"])
     assert rep.method == s.method == "given" and rep.window is None
     assert s.time_s == 100.0
 
@@ -60,10 +61,11 @@ def test_given_time_s_outside_the_record_is_refused():
 
 
 def test_given_missing_angle_names_the_key():
+    from gino.errors import RunFileError
     state = dict(STATE)
     del state["heading_deg"]
-    with pytest.raises(InputError, match="heading_deg"):
-        align(_inputs(), _run(state))
+    with pytest.raises(RunFileError, match=r"alignment\.heading_deg: missing \(required\)"):
+        _run(state)
 
 
 def test_report_dict_has_the_design_keys_and_is_json():
@@ -78,8 +80,8 @@ def test_report_dict_has_the_design_keys_and_is_json():
 def test_as_given_round_trips_through_align():
     rep = align(_inputs(), _run({**STATE, "sd_heading_deg": 0.3}))
     table = rep.as_given()
-    assert table["method"] == "given" and table["sd_heading_deg"] == pytest.approx(0.3)
-    again = align(_inputs(), SimpleNamespace(alignment=table, processing={}))
+    assert table.pop("method") == "given" and table["sd_heading_deg"] == pytest.approx(0.3)
+    again = align(_inputs(), _run(table))
     assert_allclose(again.initial.q_nb, rep.initial.q_nb, atol=1e-12)
     assert_allclose(again.initial.llh, rep.initial.llh, atol=1e-12)
     assert again.initial.time_s == rep.initial.time_s

@@ -1,6 +1,5 @@
 """Kinematic alignment: roll and pitch from the accelerometers, heading from the GNSS course."""
 
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -15,7 +14,7 @@ from gino.rotation import wrap_pi
 from gino.types import ImuData
 from gino.units import DEG
 
-from ._synthetic import Line
+from ._synthetic import fake_run, Line
 
 
 def _inputs(seed, grade="tactical", line=None, duration=40.0):
@@ -33,7 +32,7 @@ def _inputs(seed, grade="tactical", line=None, duration=40.0):
 
 
 def _run(**kw):
-    return SimpleNamespace(alignment={"method": "kinematic", **kw}, processing={})
+    return fake_run({"method": "kinematic", **kw})
 
 
 def test_attitude_on_the_first_fast_straight_stretch():

@@ -1,12 +1,12 @@
 """Every alignment method against the simulator's truth (gino.simulate)."""
 
 import math
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from ._synthetic import fake_run
 from gino.alignment import align, three_antenna_attitude
 from gino.earth import OMEGA_E, ned_error
 from gino.pipeline import RunInputs
@@ -16,7 +16,7 @@ from gino.units import DEG
 
 
 def _run(method, **kw):
-    return SimpleNamespace(alignment={"method": method, **kw}, processing={})
+    return fake_run({"method": method, **kw})
 
 
 def _inputs(sim, gnss=None):

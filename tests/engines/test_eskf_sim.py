@@ -27,6 +27,11 @@ def _sim(grade="tactical", seed=1, duration=300.0, antennas=1, rate=100.0, **kw)
                         gnss=GnssOptions(**dict(gnss)) if gnss else None, **kw)
 
 
+def _opts(engine, table):
+    """The engine's frozen options from a ``[processing]`` table."""
+    return engine.ENGINE.options.from_table(table, "processing")
+
+
 def _initial(sim, sd_heading_deg=0.5):
     tr = sim.truth
     return InitialState(tr.time_s[0], tr.llh[0], tr.vel_n[0], tr.q_nb[0], np.full(3, 0.05),
@@ -59,7 +64,7 @@ GRADES = [("strategic", 21, 0.03, 0.02, 0.01), ("navigation", 22, 0.03, 0.03, 0.
 def test_every_grade_follows_the_simulated_drive(grade, seed, fwd_h, smo_h, smo_hdg_deg):
     sim = _sim(grade, seed)
     res = eskf.run(_inputs(sim), _initial(sim, 3.0 if grade == "mems" else 0.5),
-                   {"states": 21, "smoother": True})
+                   _opts(eskf, {"states": 21, "smoother": True}))
     moving = slice(int(90 * 100), None)        # after the first turns
     e_f, _ = _errors(res.forward, sim)
     e_s, d_hdg = _errors(res.trajectory, sim)
@@ -75,7 +80,7 @@ def test_every_grade_follows_the_simulated_drive(grade, seed, fwd_h, smo_h, smo_
 
 def test_sigma_is_consistent_with_the_errors():
     sim = _sim("tactical", 31, 600.0, gnss=tuple(WHITE_RTK.items()))
-    res = eskf.run(_inputs(sim), _initial(sim), {"states": 21, "smoother": True})
+    res = eskf.run(_inputs(sim), _initial(sim), _opts(eskf, {"states": 21, "smoother": True}))
     moving = slice(int(90 * 100), None)
     for traj in (res.forward, res.trajectory):
         e, d_hdg = _errors(traj, sim)
@@ -91,8 +96,8 @@ def test_15_and_21_states_agree_when_scale_factors_are_zero():
     sim = _sim("tactical", 41)
     model = sim.error_model.replace(gyro_scale=0.0, accel_scale=0.0)
     inputs = replace(_inputs(sim), error_model=model)
-    r15 = eskf.run(inputs, _initial(sim), {"states": 15, "smoother": True})
-    r21 = eskf.run(inputs, _initial(sim), {"states": 21, "smoother": True})
+    r15 = eskf.run(inputs, _initial(sim), _opts(eskf, {"states": 15, "smoother": True}))
+    r21 = eskf.run(inputs, _initial(sim), _opts(eskf, {"states": 21, "smoother": True}))
     for a, b in ((r15.forward, r21.forward), (r15.trajectory, r21.trajectory)):
         assert np.abs(ned_error(a.llh, b.llh)).max() < 2e-3
         assert np.abs(a.vel_n - b.vel_n).max() < 2e-4
@@ -102,9 +107,9 @@ def test_15_and_21_states_agree_when_scale_factors_are_zero():
 
 def test_lever_arm_is_applied_to_gnss_positions():
     sim = _sim("tactical", 51)
-    good = eskf.run(_inputs(sim), _initial(sim), {"states": 21, "smoother": False})
+    good = eskf.run(_inputs(sim), _initial(sim), _opts(eskf, {"states": 21, "smoother": False}))
     wrong = [replace(g, lever_arm_b=np.zeros(3)) for g in sim.gnss]
-    bad = eskf.run(_inputs(sim, wrong), _initial(sim), {"states": 21, "smoother": False})
+    bad = eskf.run(_inputs(sim, wrong), _initial(sim), _opts(eskf, {"states": 21, "smoother": False}))
     moving = slice(int(90 * 100), None)
     assert _h_rms(_errors(good.trajectory, sim)[0], moving) < 0.06
     # 0.5 m of horizontal lever arm ignored moves the solution by about that much
@@ -114,7 +119,7 @@ def test_lever_arm_is_applied_to_gnss_positions():
 def test_gnss_velocity_observations_are_consistent():
     sim = _sim("tactical", 61, gnss=tuple(WHITE_RTK.items()))
     res = eskf.run(_inputs(sim), _initial(sim),
-                   {"states": 21, "smoother": False, "gnss_velocity": True})
+                   _opts(eskf, {"states": 21, "smoother": False, "gnss_velocity": True}))
     inn = res.innovations["gnss_vel"]
     assert len(inn.time_s) > 200
     assert inn.accepted.mean() > 0.99
@@ -123,7 +128,7 @@ def test_gnss_velocity_observations_are_consistent():
 
 def test_three_antenna_attitude_observations():
     sim = _sim("tactical", 71, antennas=3, gnss=tuple(WHITE_RTK.items()))
-    res = eskf.run(_inputs(sim), _initial(sim, 2.0), {"states": 21, "smoother": True})
+    res = eskf.run(_inputs(sim), _initial(sim, 2.0), _opts(eskf, {"states": 21, "smoother": True}))
     inn = res.innovations["attitude"]
     assert len(inn.time_s) > 200 and inn.accepted.mean() > 0.98
     assert 0.3 < np.sqrt(np.mean(inn.normalised ** 2)) < 2.0
@@ -135,9 +140,9 @@ def test_three_antenna_attitude_observations():
 def test_zupt_holds_a_static_imu_without_gnss():
     sim = simulate_static(200.0, imu_rate_hz=100.0, grade="tactical", seed=81)
     windows = (sim.static_windows[0],)
-    free = eskf.run(_inputs(sim, (), ()), _initial(sim), {"states": 15, "smoother": False})
+    free = eskf.run(_inputs(sim, (), ()), _initial(sim), _opts(eskf, {"states": 15, "smoother": False}))
     held = eskf.run(_inputs(sim, (), windows), _initial(sim),
-                    {"states": 15, "smoother": True, "zupt": True})
+                    _opts(eskf, {"states": 15, "smoother": True, "zupt": True}))
     assert _h_rms(_errors(free.trajectory, sim)[0]) > 5.0
     e, _ = _errors(held.trajectory, sim)
     assert np.abs(e).max() < 0.05
@@ -149,7 +154,7 @@ def test_zupt_holds_a_static_imu_without_gnss():
 def test_zupt_without_zaru_observes_velocity_only():
     sim = simulate_static(200.0, imu_rate_hz=100.0, grade="tactical", seed=81)
     res = eskf.run(_inputs(sim, (), (sim.static_windows[0],)), _initial(sim),
-                   {"states": 15, "smoother": False, "zupt": True, "zaru": False})
+                   _opts(eskf, {"states": 15, "smoother": False, "zupt": True, "zaru": False}))
     assert "zaru" not in res.innovations and "zaru" not in res.summary["n_observations"]
     assert res.summary["n_observations"]["zupt"] > 500
     assert np.abs(_errors(res.trajectory, sim)[0]).max() < 0.05
@@ -164,7 +169,7 @@ def test_nhc_reduces_the_drift_in_a_gnss_outage():
     worst = {}
     for nhc in (False, True):
         res = eskf.run(_inputs(sim, gnss), _initial(sim),
-                       {"states": 21, "smoother": False, "nhc": nhc})
+                       _opts(eskf, {"states": 21, "smoother": False, "nhc": nhc}))
         e, _ = _errors(res.trajectory, sim)
         worst[nhc] = np.hypot(e[inside, 0], e[inside, 1]).max()
     assert worst[True] < 0.7 * worst[False], worst
@@ -176,7 +181,7 @@ def test_chi2_gate_rejects_injected_gnss_outliers():
     g = sim.gnss[0]
     injected = set(np.round(g.time_s[sim.gnss_outliers[g.name]], 3))
     assert len(injected) > 3
-    res = eskf.run(_inputs(sim), _initial(sim), {"states": 21, "smoother": True})
+    res = eskf.run(_inputs(sim), _initial(sim), _opts(eskf, {"states": 21, "smoother": True}))
     rejected = {round(o.time_s, 3) for o in res.outliers if o.source == g.name}
     assert len(injected & rejected) >= 0.9 * len(injected)
     assert len(rejected - injected) <= 0.01 * len(g)
@@ -184,7 +189,7 @@ def test_chi2_gate_rejects_injected_gnss_outliers():
     e, _ = _errors(res.trajectory, sim)
     assert _h_rms(e, slice(9000, None)) < 0.05
     none = eskf.run(_inputs(sim), _initial(sim),
-                    {"states": 21, "smoother": True, "outlier_test": "none"})
+                    _opts(eskf, {"states": 21, "smoother": True, "outlier_test": "none"}))
     assert not none.outliers
     assert _h_rms(_errors(none.trajectory, sim)[0], slice(9000, None)) > _h_rms(
         e, slice(9000, None))
@@ -193,22 +198,22 @@ def test_chi2_gate_rejects_injected_gnss_outliers():
 def test_bad_options_are_refused():
     sim = _sim("tactical", 1)
     with pytest.raises(Exception, match="processing.states"):
-        eskf.run(_inputs(sim), _initial(sim), {"states": 18})
+        eskf.run(_inputs(sim), _initial(sim), _opts(eskf, {"states": 18}))
     with pytest.raises(Exception, match="outlier_test"):
-        eskf.run(_inputs(sim), _initial(sim), {"outlier_test": "w-test"})
+        eskf.run(_inputs(sim), _initial(sim), _opts(eskf, {"outlier_test": "w-test"}))
 
 
 def test_progress_is_reported_and_a_cancel_stops_the_run():
     from gino.errors import Cancelled
     sim = _sim("tactical", 1)
     seen = []
-    eskf.run(_inputs(sim), _initial(sim), {"states": 15, "smoother": True},
+    eskf.run(_inputs(sim), _initial(sim), _opts(eskf, {"states": 15, "smoother": True}),
              progress=lambda f, msg: seen.append((f, msg)))
     fractions = [f for f, _ in seen]
     assert fractions == sorted(fractions) and fractions[-1] == 1.0
     assert any("smoother" in m for _, m in seen)
     with pytest.raises(Cancelled):
-        eskf.run(_inputs(sim), _initial(sim), {"states": 15}, should_stop=lambda: True)
+        eskf.run(_inputs(sim), _initial(sim), _opts(eskf, {"states": 15}), should_stop=lambda: True)
 
 
 def test_an_initial_state_between_imu_epochs_is_carried_to_the_next_one():
@@ -221,21 +226,21 @@ def test_an_initial_state_between_imu_epochs_is_carried_to_the_next_one():
     exact = replace(_initial(sim), time_s=tr.time_s[k], llh=tr.llh[k], vel_n=tr.vel_n[k],
                     q_nb=tr.q_nb[k])
     inputs = _inputs(sim)
-    a = eskf.run(inputs, shifted, {"states": 15, "smoother": False})
-    b = eskf.run(inputs, exact, {"states": 15, "smoother": False})
+    a = eskf.run(inputs, shifted, _opts(eskf, {"states": 15, "smoother": False}))
+    b = eskf.run(inputs, exact, _opts(eskf, {"states": 15, "smoother": False}))
     assert a.trajectory.time_s[0] == tr.time_s[k]
     # half a sample at 14 m/s is 7 cm; carried with the velocity it lands within 5 mm
     assert np.abs(ned_error(a.trajectory.llh[:1], b.trajectory.llh[:1])).max() < 5e-3
     with pytest.raises(Exception, match="before the IMU record"):
-        eskf.run(inputs, replace(exact, time_s=tr.time_s[0] - 10.0), {"states": 15})
+        eskf.run(inputs, replace(exact, time_s=tr.time_s[0] - 10.0), _opts(eskf, {"states": 15}))
 
 
 def test_run_file_default_is_21_states():
     from gino.runfile import parse_run
     run = parse_run({"imu": {"file": "imu.txt"}, "gnss": [{"file": "gnss.pos"}]})
-    assert run.processing["states"] == 21
+    assert run.engine_options.states == 21
     sim = _sim("tactical", 1)
-    res = eskf.run(_inputs(sim), _initial(sim), {"smoother": False})
+    res = eskf.run(_inputs(sim), _initial(sim), _opts(eskf, {"smoother": False}))
     assert res.summary["states"] == 21 and "accel_scale" in res.series
 
 
@@ -252,7 +257,7 @@ def test_sigma_covers_misalignment_and_correlated_gnss_errors():
     tactical grade's axis misalignment: without their consider variance the smoothed
     down and roll error/sigma were 3.5 and 10 on the sample run."""
     sim = _sim("tactical", 20260614, 400.0, antennas=3)
-    res = eskf.run(_inputs(sim), _initial(sim), {"smoother": True})
+    res = eskf.run(_inputs(sim), _initial(sim), _opts(eskf, {"smoother": True}))
     moving = slice(int(120 * 100), None)
     for traj in (res.forward, res.trajectory):
         z = _z(traj, sim, moving)
@@ -260,7 +265,7 @@ def test_sigma_covers_misalignment_and_correlated_gnss_errors():
         # roll and pitch errors are one constant draw of the misalignment per run
         assert np.all(z[3:5] < 2.0), z
     white = eskf.run(_inputs(sim), _initial(sim),
-                     {"smoother": True, "gnss_corr_fraction": 0.0})
+                     _opts(eskf, {"smoother": True, "gnss_corr_fraction": 0.0}))
     assert np.all(white.trajectory.sd_ned_m < res.trajectory.sd_ned_m)
     assert_allclose(white.trajectory.llh, res.trajectory.llh, rtol=0, atol=1e-12)
 
@@ -279,7 +284,7 @@ def test_cancel_is_honoured_inside_the_forward_pass_and_the_smoother(monkeypatch
         return should_stop
 
     log = []
-    eskf.run(_inputs(sim), _initial(sim), {"smoother": True},
+    eskf.run(_inputs(sim), _initial(sim), _opts(eskf, {"smoother": True}),
              progress=lambda f, msg: log.append(msg), should_stop=polled(log))
     n = len(sim.imu)
     assert phases.count("forward filter") >= n // 2_000
@@ -291,5 +296,5 @@ def test_cancel_is_honoured_inside_the_forward_pass_and_the_smoother(monkeypatch
             calls.append(1)
             return len(calls) >= stop_at
         with pytest.raises(Cancelled):
-            eskf.run(_inputs(sim), _initial(sim), {"smoother": True}, should_stop=should_stop)
+            eskf.run(_inputs(sim), _initial(sim), _opts(eskf, {"smoother": True}), should_stop=should_stop)
         assert len(calls) == stop_at

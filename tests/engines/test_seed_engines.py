@@ -14,6 +14,11 @@ from gino.types import InitialState
 GNSS_SD = np.array([0.015, 0.015, 0.03])     # the simulator's RTK-fix sigma
 
 
+def _opts(engine, table):
+    """The engine's frozen options from a ``[processing]`` table."""
+    return engine.ENGINE.options.from_table(table, "processing")
+
+
 def _rms(a, axis=0):
     return np.sqrt(np.mean(np.square(a), axis=axis))
 
@@ -44,16 +49,16 @@ def outages(sim):
 
 @pytest.fixture(scope="module")
 def kalman(sim):
-    return seed_kalman.run(_inputs(sim), _initial(sim.truth), {})
+    return seed_kalman.run(_inputs(sim), _initial(sim.truth), _opts(seed_kalman, {}))
 
 
 @pytest.fixture(scope="module")
 def with_outages(sim, outages):
     inputs = _inputs(sim, outages)
     init = _initial(sim.truth)
-    return {"smoothed": seed_kalman.run(inputs, init, {}),
-            "forward": seed_kalman.run(inputs, init, {"smoother": False}),
-            "batch": seed_batch.run(inputs, init, {})}
+    return {"smoothed": seed_kalman.run(inputs, init, _opts(seed_kalman, {})),
+            "forward": seed_kalman.run(inputs, init, _opts(seed_kalman, {"smoother": False})),
+            "batch": seed_batch.run(inputs, init, _opts(seed_batch, {}))}
 
 
 def test_position_error_is_below_the_gnss_sigma_with_gnss(kalman, sim):
@@ -123,7 +128,7 @@ def faulty():
 
 @pytest.mark.parametrize("engine", [seed_kalman, seed_batch])
 def test_gnss_outliers_and_height_jumps_are_detected(engine, faulty):
-    res = engine.run(_inputs(faulty), _initial(faulty.truth), {})
+    res = engine.run(_inputs(faulty), _initial(faulty.truth), _opts(engine, {}))
     detected = n_bad = false = n_clean = 0
     for g in faulty.gnss:
         bad = np.zeros(len(g), bool)
@@ -139,9 +144,19 @@ def test_gnss_outliers_and_height_jumps_are_detected(engine, faulty):
     assert detected / n_bad >= 0.95
     assert false / n_clean <= 0.01
     assert {o.source for o in res.outliers} <= {"ant1", "ant2", "ant3", "attitude"}
+    # each engine names the test it ran (seed-kalman once called its outliers "slippage"
+    # whatever the run file said)
+    assert {o.test for o in res.outliers} == {engine.ENGINE.options().outlier_test}
     # the few missed ones (small jumps at the start of an episode) cost little accuracy
     err = ned_error(res.trajectory.llh, faulty.truth.llh)
     assert np.all(_rms(err) < 2.0 * GNSS_SD)
+
+
+@pytest.mark.parametrize("engine", [seed_kalman, seed_batch])
+def test_no_outlier_test_rejects_nothing(engine, faulty):
+    res = engine.run(_inputs(faulty), _initial(faulty.truth),
+                     _opts(engine, {"outlier_test": "none"}))
+    assert res.outliers == ()
 
 
 def test_imu_spikes_have_a_bounded_effect():
@@ -149,7 +164,7 @@ def test_imu_spikes_have_a_bounded_effect():
 
     grade = load_grade("tactical").replace(outlier_rate_hz=0.1)
     sim = simulate_mmv(300.0, seed=7, grade=grade, static_start_s=60.0, static_end_s=30.0)
-    res = seed_kalman.run(_inputs(sim), _initial(sim.truth), {})
+    res = seed_kalman.run(_inputs(sim), _initial(sim.truth), _opts(seed_kalman, {}))
     err = ned_error(res.trajectory.llh, sim.truth.llh)
     assert np.all(_rms(err) < 1.5 * GNSS_SD)
     att = wrap_pi(quat_to_rpy(res.trajectory.q_nb) - quat_to_rpy(sim.truth.q_nb))

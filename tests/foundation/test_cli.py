@@ -29,9 +29,9 @@ def ideal_run(tmp_path_factory):
 
 def test_simulate_writes_a_valid_run_and_reports_json(ideal_run, capsys):
     cfg = load_run(ideal_run / "run.toml")
-    assert cfg.processing["engine"] == "free-inertial"
-    assert cfg.alignment["method"] == "given"
-    assert [g["file"] for g in cfg.gnss] == ["ant1.pos", "ant2.pos", "ant3.pos"]
+    assert cfg.engine == "free-inertial"
+    assert cfg.alignment_method == "given"
+    assert [g.file for g in cfg.gnss] == ["ant1.pos", "ant2.pos", "ant3.pos"]
     for name in ("imu.txt", "truth.nav", "simulation.json", "ant1.pos"):
         assert (ideal_run / name).stat().st_size > 0
     info = json.loads((ideal_run / "simulation.json").read_text())
@@ -84,8 +84,8 @@ def test_simulate_six_face_and_static_sessions(tmp_path):
     assert main(["simulate", "--kind", "six-face", "--out", str(tmp_path / "six"),
                  "--hold", "10", "--rate", "50"]) == 0
     cfg = load_run(tmp_path / "six" / "run.toml")
-    assert cfg.imu["grade"] == "mems"
-    assert len(cfg.static["windows"]) == 6
+    assert cfg.imu.grade == "mems"
+    assert len(cfg.static.windows) == 6
     assert main(["simulate", "--kind", "static", "--out", str(tmp_path / "st"),
                  "--duration", "60", "--rate", "50", "--engine", "free-inertial"]) == 0
     assert main(["process", str(tmp_path / "st" / "run.toml"), "--quiet"]) == 0

@@ -5,7 +5,7 @@ from numpy.testing import assert_allclose
 from scipy.spatial.transform import Rotation
 
 from gino.earth import ned_error
-from gino.engines.free_inertial import run
+from gino.engines.free_inertial import FreeInertialOptions, run
 from gino.grades import load_grade
 from gino.mechanization import mechanize
 from gino.pipeline import RunInputs
@@ -27,7 +27,7 @@ def _initial(truth, sd_pos=1e-3, sd_vel=1e-3, sd_att=1e-5):
 def test_engine_returns_the_mechanization_with_growing_sigma(ideal_mmv):
     init = _initial(ideal_mmv.truth, sd_pos=0.05, sd_vel=0.02, sd_att=1e-4)
     res = run(RunInputs(ideal_mmv.imu, ideal_mmv.gnss, MODELLED), init,
-              {"coning_sculling": True})
+              FreeInertialOptions(coning_sculling=True))
     traj = res.trajectory
     ref = mechanize(ideal_mmv.imu, init)
     assert res.engine == "free-inertial"
@@ -46,7 +46,8 @@ def test_propagated_sigma_is_consistent_with_the_actual_drift():
         sim = simulate_mmv(200.0, imu_rate_hz=50.0, grade=MODELLED, seed=seed, antennas=0,
                            static_start_s=60.0, static_end_s=30.0)
         truth = sim.truth
-        traj = run(RunInputs(sim.imu, (), MODELLED), _initial(truth), {}).trajectory
+        traj = run(RunInputs(sim.imu, (), MODELLED), _initial(truth),
+                   FreeInertialOptions()).trajectory
         e = ned_error(traj.llh[-1], truth.llh[-1])
         att = (Rotation.from_quat(traj.q_nb[-1]) * Rotation.from_quat(truth.q_nb[-1]).inv())
         z_pos.append(e / traj.sd_ned_m[-1])

@@ -42,7 +42,7 @@ def test_every_grade_has_every_key_and_round_trips_through_display_units():
 
 def test_overrides_replace_only_the_keys_given():
     base = load_grade("mems")
-    m = error_model({"grade": "mems", "errors": {"gyro_bias_deg_h": 10.0, "accel_scale_ppm": 5}})
+    m = error_model("mems", {"gyro_bias_deg_h": 10.0, "accel_scale_ppm": 5})
     assert_allclose(m.gyro_bias_rps, 10.0 * u.DEG_H)
     assert_allclose(m.accel_scale, 5e-6)
     assert m.gyro_arw_rad_sqrts == base.gyro_arw_rad_sqrts
@@ -50,18 +50,19 @@ def test_overrides_replace_only_the_keys_given():
 
 
 def test_default_grade_is_tactical():
-    assert error_model({}) == load_grade("tactical")
+    assert error_model() == load_grade("tactical")
 
 
 @pytest.mark.parametrize("section, match", [
     ({"grade": "consumer"}, r"imu.grade: unknown grade 'consumer'"),
     ({"errors": {"gyro_bias_deg": 1.0}}, r"imu.errors.gyro_bias_deg: unknown .*gyro_bias_deg_h"),
     ({"errors": {"gyro_bias_deg_h": "big"}}, r"imu.errors.gyro_bias_deg_h: expected a number"),
-    ({"errors": {"accel_vrw_mps_sqrth": -1.0}}, r"accel_vrw_mps_sqrth: expected a number >= 0"),
-    ({"errors": {"gyro_bias_corr_time_s": 0.0}}, r"gyro_bias_corr_time_s: correlation time"),
+    ({"errors": {"accel_vrw_mps_sqrth": -1.0}}, r"accel_vrw_mps_sqrth: expected a number 0 to"),
+    ({"errors": {"gyro_bias_corr_time_s": 0.0}}, r"gyro_bias_corr_time_s: expected a number > 0"),
+    ({"errors": {"gyro_arw_deg_sqrth": float("inf")}}, r"gyro_arw_deg_sqrth: expected a finite"),
     ({"errors": {"gyro_scale_ppm": True}}, r"gyro_scale_ppm: expected a number"),
     ({"errors": [1, 2]}, r"imu.errors: expected a table"),
 ])
 def test_bad_grade_or_override_names_the_key(section, match):
     with pytest.raises(RunFileError, match=match):
-        error_model(section)
+        error_model(section.get("grade", "tactical"), section.get("errors"))

@@ -46,13 +46,14 @@ def test_sample_data_is_small():
     assert size < 25e6
 
 
-@pytest.mark.parametrize("engine", sorted(ENGINES))
+@pytest.mark.parametrize("engine", sorted(ENGINES.names()))
 def test_sample_run_file_is_valid_for_every_engine(engine):
     cfg = load_run(SAMPLE / "sample_run.toml")
     run = cfg.updated({"processing": {"engine": engine}})
-    assert run.processing["engine"] == engine
-    assert len(run.gnss) == 3 and run.alignment["method"] == "given"
+    assert run.engine == engine
+    assert run.warnings == ()
+    assert len(run.gnss) == 3 and run.alignment_method == "given"
     for g in run.gnss:
-        assert run.resolve(g["file"]).is_file()
-    assert run.resolve(run.imu["file"]).is_file()
-    assert run.resolve(run.reference["file"]).is_file()
+        assert run.resolve(g.file).is_file()
+    assert run.resolve(run.imu.file).is_file()
+    assert run.resolve(run.reference.file).is_file()

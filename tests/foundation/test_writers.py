@@ -33,9 +33,9 @@ def test_kfgins_and_rtklib_files_read_back(small_mmv, tmp_path):
         assert np.array_equal(g.quality, s.quality)
     ref = gio.read_reference(cfg)
     assert len(ref) == len(small_mmv.truth)
-    assert cfg.alignment["method"] == "antennas"
-    assert cfg.alignment["end_s"] == small_mmv.static_windows[0].end_s
-    assert [list(w) for w in cfg.static["windows"]] == \
+    assert cfg.alignment_method == "antennas"
+    assert cfg.alignment.end_s == small_mmv.static_windows[0].end_s
+    assert [list(w) for w in cfg.static.windows] == \
         [[w.start_s, w.end_s] for w in small_mmv.static_windows]
 
 
@@ -43,7 +43,7 @@ def test_imr_holds_the_pulse_counts_exactly(tmp_path):
     sim = simulate_six_face(hold_s=5.0, turn_s=5.0, lead_s=0.0, imu_rate_hz=50.0, seed=1)
     cfg = load_run(write_run_files(sim, tmp_path, imu_format="imr"))
     imu = gio.read_imu(cfg)
-    assert cfg.imu["format"] == "imr"
+    assert cfg.imu.format == "imr"
     assert np.array_equal(imu.gyro, sim.imu.gyro)
     assert np.array_equal(imu.accel, sim.imu.accel)
     assert_allclose(imu.gyro / sim.pulses["gyro_quantum_rad"], sim.pulses["gyro_counts"],

@@ -8,7 +8,7 @@ from .conftest import wait_job
 def test_given_method_shows_the_typed_state(qtbot, loaded):
     tab = loaded.tab_pages["alignment"]
     assert tab.method.currentData() == "given"
-    assert tab.given["lat_deg"].value() == pytest.approx(45.4781)
+    assert tab.forms["given"].widget("lat_deg").value() == pytest.approx(45.4781)
     tab.align()
     assert wait_job(qtbot, loaded) == "done"
     assert tab.table.rowCount() == 8

@@ -6,24 +6,48 @@ import pytest
 def test_engine_options_are_written_to_the_run(loaded):
     tab = loaded.tab_pages["integration"]
     proc = loaded.session.run["processing"]
-    tab.states.setCurrentText("21")
-    tab.zupt.setChecked(True)
-    tab.outlier_test.setCurrentText("slippage")
-    assert (proc["states"], proc["zupt"], proc["outlier_test"]) == (21, True, "slippage")
-    assert tab.zaru.isEnabled() and tab.zaru.isChecked()
-    tab.zaru.setChecked(False)
+    eskf = tab.forms["eskf"]
+    eskf.widget("states").setCurrentIndex(eskf.widget("states").findData(15))
+    eskf.widget("zupt").setChecked(True)
+    assert (proc["states"], proc["zupt"]) == (15, True)
+    assert eskf.widget("zaru").isEnabled() and eskf.widget("zaru").isChecked()
+    eskf.widget("zaru").setChecked(False)
     assert proc["zaru"] is False
-    tab.zupt.setChecked(False)
-    assert not tab.zaru.isEnabled()
-    tab.zupt.setChecked(True)
-    assert not tab.antenna_attitude.isEnabled()
-    tab.engine.setCurrentIndex(tab.engine.findData("seed-kalman"))
-    assert tab.antenna_attitude.isEnabled() and not tab.zupt.isEnabled()
-    tab.antenna_attitude.setChecked(False)
-    assert proc["use_antenna_attitude"] is False
-    tab.engine.setCurrentIndex(tab.engine.findData("free-inertial"))
-    assert not tab.smoother.isEnabled() and not tab.outlier_test.isEnabled()
+    eskf.widget("zupt").setChecked(False)
+    assert not eskf.widget("zaru").isEnabled()
     loaded.session.config()
+
+
+def test_each_engine_offers_its_own_options(loaded):
+    tab = loaded.tab_pages["integration"]
+    tests = {name: [form.widget("outlier_test").itemData(i)
+                    for i in range(form.widget("outlier_test").count())]
+             for name, form in tab.forms.items() if "outlier_test" in form.fields}
+    # eskf used to be offered the thesis engines' slippage and w-test
+    assert tests == {"eskf": ["none", "chi2"], "seed-kalman": ["none", "slippage"],
+                     "seed-batch": ["none", "w-test"]}
+    # the antenna attitude is used by eskf too (it was disabled there)
+    assert tab.forms["eskf"].widget("use_antenna_attitude").isEnabled()
+    assert "zupt" not in tab.forms["seed-kalman"].fields
+    assert "smoother" not in tab.forms["free-inertial"].fields
+
+
+def test_switching_engine_shows_its_form_and_keeps_a_valid_run(loaded):
+    tab = loaded.tab_pages["integration"]
+    proc = loaded.session.run["processing"]
+    tab.forms["eskf"].widget("nhc").setChecked(True)
+    tab.engine.setCurrentIndex(tab.engine.findData("seed-kalman"))
+    assert tab.engine_pages.currentWidget() is tab.forms["seed-kalman"]
+    form = tab.forms["seed-kalman"]
+    assert form.widget("outlier_test").currentData() == "slippage"
+    form.widget("use_antenna_attitude").setChecked(False)
+    assert proc["use_antenna_attitude"] is False
+    cfg = loaded.session.config()
+    assert cfg.engine == "seed-kalman" and cfg.engine_options.outlier_test == "slippage"
+    assert cfg.warnings == ()
+    assert "nhc" not in cfg.data["processing"]
+    tab.engine.setCurrentIndex(tab.engine.findData("eskf"))
+    assert tab.forms["eskf"].widget("nhc").isChecked()
 
 
 def test_error_model_overrides_and_grade(loaded):
@@ -37,8 +61,9 @@ def test_error_model_overrides_and_grade(loaded):
     tab.errors.item(0, 2).setText("")
     assert "errors" not in loaded.session.run["imu"]
     from gino.grades import error_model
-    assert error_model(loaded.session.config().imu).gyro_bias_rps == pytest.approx(
-        error_model({"grade": "navigation"}).gyro_bias_rps)
+    imu = loaded.session.config().imu
+    assert error_model(imu.grade, imu.errors).gyro_bias_rps == pytest.approx(
+        error_model("navigation").gyro_bias_rps)
 
 
 def test_processing_window(qtbot, loaded):

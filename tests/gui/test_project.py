@@ -61,6 +61,7 @@ def test_save_and_reopen_restores_every_tab(qtbot, loaded, six_face_run, tmp_pat
     again.act_open.trigger()
     assert wait_job(qtbot, again) == "done"
     a, b = w.session, again.session
+    assert b.run["imu"] == a.run["imu"], (b.run["imu"], a.run["imu"])
     assert b.run == a.run
     assert np.array_equal(b.imu.gyro, a.imu.gyro) and np.array_equal(b.imu.time_s, a.imu.time_s)
     assert [g.name for g in b.gnss] == [g.name for g in a.gnss]

@@ -51,10 +51,34 @@ def test_save_run_writes_a_file_gino_process_reads(tmp_path, sim_run):
     from gino.runfile import load_run
     s = Session()
     s.replace_run(load_run(sim_run).data, Path(sim_run))
-    s.section("processing")["engine"] = "seed-batch"
+    from gino_gui.state.integration import IntegrationState
+    IntegrationState(s).set("engine", "seed-batch")
     dest = tmp_path / "copy.toml"
     s.save_run(dest)
     cfg = load_run(dest)
-    assert cfg.processing["engine"] == "seed-batch"
-    assert cfg.resolve(cfg.gnss[0]["file"]) == (Path(sim_run).parent / "ant1.pos").resolve()
+    assert cfg.engine == "seed-batch"
+    assert cfg.resolve(cfg.gnss[0].file) == (Path(sim_run).parent / "ant1.pos").resolve()
     assert s.run_path == dest.resolve() and not s.dirty
+
+
+def test_the_bias_fit_sees_the_calibrated_imu_it_is_removed_from():
+    """The static tab fits the bias polynomial on the calibrated record, as processing
+    removes it (it used to fit on the raw record and subtract from the calibrated one)."""
+    import numpy as np
+
+    from gino.types import ImuData, StaticWindow
+    from gino_gui.state.static import StaticState
+    n, rate = 2000, 100.0
+    rng = np.random.default_rng(3)
+    bias_raw_dph = np.array([500.0, -300.0, 200.0])
+    gyro = np.tile(np.radians(bias_raw_dph / 3600.0), (n, 1)) + 1e-5 * rng.standard_normal((n, 3))
+    imu = ImuData(time_s=np.arange(n) / rate, gyro=gyro,
+                  accel=np.tile([0.0, 0.0, -9.80665], (n, 1)), kind="rate")
+    s = Session()
+    s.imu = imu
+    s.run["imu"] = {"file": "imu.txt", "calibration": {"gyro_bias_deg_h": bias_raw_dph.tolist()}}
+    s.static_windows = [StaticWindow(0.0, 19.0, "given")]
+    fit = StaticState(s).bias_job("time", ["gyro"], 0)(lambda *a: None, lambda: False)
+    fitted_dph = np.degrees([p.coeffs[0] for p in fit["model"].gyro]) * 3600.0
+    # nothing is left once the calibration removed the bias
+    assert np.all(np.abs(fitted_dph) < 1.0), fitted_dph

@@ -27,18 +27,18 @@ def test_open_run_shows_data_and_report(loaded):
 
 
 def test_reference_formats_are_the_run_file_schema_s(loaded):
-    from gino.runfile import SCHEMA
-    from gino_gui.state.data import DETECTED, FORMATS
+    from gino.io.formats import FORMATS
     data = loaded.tab_pages["data"]
     offered = [data.ref_format.itemText(i) for i in range(data.ref_format.count())]
-    assert sorted(offered) == sorted(SCHEMA["reference"]["format"].choices)
+    assert offered == list(FORMATS["reference"].names())
     assert data.ref_format.isEnabled() and data.ref_format.currentText() == "nav"
     data.ref_format.setCurrentText("trajectory-csv")
     assert loaded.session.run["reference"]["format"] == "trajectory-csv"
     assert loaded.session.dirty
-    for kind in ("imu", "gnss", "reference"):
-        assert set(FORMATS[kind]) == set(SCHEMA[kind]["format"].choices)
-        assert set(DETECTED[kind].values()) <= set(FORMATS[kind])
+    from gino_gui.state.data import GNSS_FORMATS, IMU_FORMATS, REFERENCE_FORMATS
+    for kind, offered in (("imu", IMU_FORMATS), ("gnss", GNSS_FORMATS),
+                          ("reference", REFERENCE_FORMATS)):
+        assert offered == FORMATS[kind].names()
 
 
 def test_lever_arm_edit_goes_into_the_run(loaded):
@@ -166,17 +166,17 @@ def test_export_every_format(qtbot, loaded, tmp_path):
 def test_saved_run_file_reproduces_the_settings(qtbot, loaded, tmp_path, monkeypatch):
     from gino_gui.dialogs import files
     integ = loaded.tab_pages["integration"]
-    integ.engine.setCurrentIndex(integ.engine.findData("free-inertial"))
-    integ.smoother.setChecked(False)
+    integ.engine.setCurrentIndex(integ.engine.findData("seed-kalman"))
+    integ.forms["seed-kalman"].widget("smoother").setChecked(False)
     dest = tmp_path / "elsewhere" / "saved.toml"
     dest.parent.mkdir()
     monkeypatch.setattr(files, "save_file", lambda *a, **k: str(dest))
     loaded.act_save_run.trigger()
     cfg = load_run(dest)
-    assert cfg.processing["engine"] == "free-inertial" and cfg.processing["smoother"] is False
-    assert cfg.resolve(cfg.imu["file"]).is_file()
-    assert not cfg.imu["file"].startswith("/")
-    assert cfg.static["windows"] == loaded.session.run["static"]["windows"]
+    assert cfg.engine == "seed-kalman" and cfg.engine_options.smoother is False
+    assert cfg.resolve(cfg.imu.file).is_file()
+    assert not cfg.imu.file.startswith("/")
+    assert cfg.data["static"]["windows"] == loaded.session.run["static"]["windows"]
 
 
 def test_results_cursor_is_linked_and_plots_export(qtbot, loaded, tmp_path):
@@ -302,7 +302,7 @@ def test_build_a_run_from_scratch(qtbot, window, sim_run, monkeypatch):
         data.add_antenna()
         wait_job(qtbot, window)
         for k in range(3):
-            data.gnss_table.item(i, 3 + k).setText(str(levers[i]["lever_arm_m"][k]))
+            data.gnss_table.item(i, 3 + k).setText(str(levers[i].lever_arm_m[k]))
     data.choose_reference()
     assert wait_job(qtbot, window) == "done"
     s = window.session

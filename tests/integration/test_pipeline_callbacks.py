@@ -5,11 +5,12 @@ import json
 
 import pytest
 
+from gino.engines import ENGINES as ENGINE_REGISTRY
 from gino.errors import Cancelled
 from gino.pipeline import load_inputs, process, write_outputs
-from gino.runfile import load_run, parse_run
+from gino.runfile import load_run
 
-ENGINES = ("eskf", "seed-kalman", "seed-batch", "free-inertial")
+ENGINES = ENGINE_REGISTRY.names()
 
 
 @pytest.fixture(scope="module")
@@ -19,9 +20,7 @@ def loaded(sim_folder):
 
 
 def _with_engine(run, engine):
-    data = dict(run.data)
-    data["processing"] = {**run.processing, "engine": engine}
-    return parse_run(data, path=run.path)
+    return run.updated({"processing": {"engine": engine}})
 
 
 @pytest.mark.parametrize("engine", ENGINES)
@@ -69,9 +68,7 @@ def test_cancel_exits_130_and_writes_nothing(run_copy, gino, monkeypatch, exc):
 def test_failing_export_leaves_the_previous_outputs(loaded, tmp_path, monkeypatch):
     run, inputs = loaded
     result, inputs = process(run, inputs=inputs)
-    data = dict(run.data)
-    data["output"] = {**run.output, "formats": ["csv", "kml"]}
-    run_kml = parse_run(data, path=run.path)
+    run_kml = run.updated({"output": {"formats": ["csv", "kml"]}})
     out = tmp_path / "out"
     out.mkdir()
     (out / "trajectory.csv").write_text("previous run\n")

@@ -3,7 +3,7 @@
 import pytest
 
 from gino.errors import RunFileError
-from gino.runfile import PROCESSING_KEYS, load_run, parse_run, write_run
+from gino.runfile import load_run, parse_run, prune, walk_settings, write_run
 
 BASE = """
 [imu]
@@ -19,15 +19,19 @@ lever_arm_m = [0.0, 0.0, -1.2]
 
 def test_minimal_run_gets_defaults():
     run = parse_run(BASE)
-    assert run.imu["kind"] == "auto"
-    assert run.imu["sensor_to_body_rpy_deg"] == [0.0, 0.0, 0.0]
-    assert run.gnss[0]["name"] == "ant1"
-    assert run.processing["engine"] == "eskf"
-    assert run.processing["smoother"] is True
-    assert run.alignment["method"] == "static-coarse"
-    assert run.output["formats"] == ["csv"]
-    assert run.output["rate_hz"] == 0.0
+    assert run.imu.kind == "auto"
+    assert run.imu.sensor_to_body_rpy_deg == (0.0, 0.0, 0.0)
+    assert run.gnss[0].name == "ant1"
+    assert run.engine == "eskf"
+    assert run.engine_options.smoother is True
+    assert run.alignment_method == "static-coarse"
+    assert run.output.formats == ("csv",)
+    assert run.output.rate_hz == 0.0
     assert run.reference is None
+    # an engine's (method's) defaults are not written out: a run file whose engine is
+    # edited gets the new engine's defaults
+    assert run.data["processing"] == {"engine": "eskf", "gnss_outages": []}
+    assert run.data["alignment"] == {"method": "static-coarse"}
 
 
 @pytest.mark.parametrize("edit, message", [
@@ -37,6 +41,7 @@ def test_minimal_run_gets_defaults():
     (('format = "kfgins"', 'formt = "kfgins"'), r"imu\.formt: unknown key \(did you mean 'format'\?\)"),
     (('format = "kfgins"', 'format = "kfgin"'), r"imu\.format: 'kfgin' is not allowed \(did you mean 'kfgins'\?\)"),
     (('file = "imu.txt"', ''), r"imu\.file: missing \(required\)"),
+    (('file = "imu.txt"', 'file = ""'), r"imu\.file: expected a file name, got an empty string"),
 ])
 def test_bad_keys_are_named(edit, message):
     with pytest.raises(RunFileError, match=message):
@@ -59,14 +64,26 @@ def test_key_in_the_wrong_table_says_where_it_belongs():
     ("[processing]\nstates = 18", r"processing\.states: 18 is not allowed"),
     ("[processing]\nstart_s = 10\nend_s = 5", r"processing\.end_s: must be after start_s"),
     ("[processing]\ngnss_outages = [[5, 2]]", r"processing\.gnss_outages\[1\]: start 5.0 must be before end 2.0"),
+    ("[processing]\noutlier_test = 'snoop'", r"processing\.outlier_test: 'snoop' is not allowed.*expected one of none, chi2"),
+    ("[processing]\nzupt_sd_mps = 0", r"processing\.zupt_sd_mps: expected a number > 0 and <= 10, got 0"),
+    ("[processing]\noutlier_alpha = 1.0", r"processing\.outlier_alpha: expected a number > 0 and < 1"),
     ("[alignment]\nmethod = 'given'\nlat_deg = 1", r"alignment\.lon_deg: missing \(required\)"),
-    ("[alignment]\nmethod = 'static-coarse'\nlat_deg = 1", r"alignment\.lat_deg: not used by method 'static-coarse' \(only by given\)"),
+    ("[alignment]\nmethod = 'given'\nlat_deg = 91\nlon_deg = 0\nh_m = 0\nroll_deg = 0\npitch_deg = 0\nheading_deg = 0",
+     r"alignment\.lat_deg: expected a number -90 to 90, got 91"),
+    ("[alignment]\nmethod = 'given'\nlat_deg = 1\nlon_deg = 0\nh_m = 1e308\nroll_deg = 0\npitch_deg = 0\nheading_deg = 0",
+     r"alignment\.h_m: expected a number -1000 to 50000, got 1e\+308"),
+    ("[alignment]\nmethod = []", r"alignment\.method: \[\] is not allowed"),
     ("[alignment]\nmethod = 'gven'", r"alignment\.method: 'gven' is not allowed \(did you mean 'given'\?\)"),
     ("[output]\nformats = ['sbat']", r"output\.formats: 'sbat' is not allowed \(did you mean 'sbet'\?\)"),
+    ("[output]\nrate_hz = 1e308", r"output\.rate_hz: expected a number 0 to 10000, got 1e\+308"),
     ("[static]\nwindows = [[1, 2, 3]]", r"static\.windows\[1\]: expected 2 numbers, got 3"),
     ("[imu.csv]\ncolumns = ['time', 'ax']", r"imu\.csv\.columns: no 'gx' column"),
     ("[imu.csv]\ncolumns = ['time', 'gx', 'gy', 'gz', 'ax', 'ay', 'az']\naccel_unit = 'm/s'",
      r"imu\.csv: accel_unit and gyro_unit disagree"),
+    ("[imu.csv]\ncolumns = ['time', 'gx', 'gy', 'gz', 'ax', 'ay', 'az']\ntime_format = 'tick-ms'",
+     r"imu\.csv\.time_tag_file: missing \(required with time_format = 'tick-ms'\)"),
+    ("[imu.errors]\ngyro_arw_deg_sqrth = inf", r"imu\.errors\.gyro_arw_deg_sqrth: expected a finite number"),
+    ("[imu.errors]\ngyro_bias_corr_time_s = 0", r"imu\.errors\.gyro_bias_corr_time_s: expected a number > 0"),
     ("[gnss.sd_scale]\nflaot = 2", r"gnss\[1\]\.sd_scale\.flaot: unknown quality \(did you mean 'float'\?\)"),
     ("[outptu]\ndir = 'x'", r"outptu: unknown table or key \(did you mean 'output'\?\)"),
 ])
@@ -75,17 +92,67 @@ def test_bad_values_are_named(table, message):
         parse_run(BASE + "\n" + table + "\n")
 
 
-def test_free_subtables_of_other_areas_are_kept():
+def test_imu_time_offset_out_of_range_names_the_key_briefly():
+    with pytest.raises(RunFileError, match=r"imu\.time_offset_s: expected a number -604800 to "
+                                           r"604800, got 1e\+300$"):
+        parse_run(BASE.replace('format = "kfgins"', 'format = "kfgins"\ntime_offset_s = 1e300'))
+
+
+def test_keys_of_another_engine_are_left_out_with_a_warning():
+    run = parse_run(BASE + "\n[processing]\nengine = 'seed-kalman'\nnhc = true\nsmoother = false\n")
+    assert run.engine_options.smoother is False
+    assert "nhc" not in run.data["processing"]
+    assert run.warnings == ("processing.nhc: not used by engine 'seed-kalman' (only by eskf); "
+                            "ignored",)
+
+
+@pytest.mark.parametrize("engine, test", [("seed-kalman", "chi2"), ("eskf", "w-test")])
+def test_another_engines_default_is_replaced_by_this_ones_with_a_warning(engine, test):
+    run = parse_run(BASE + f"\n[processing]\nengine = '{engine}'\noutlier_test = '{test}'\n")
+    assert run.engine_options.outlier_test == {"seed-kalman": "slippage", "eskf": "chi2"}[engine]
+    assert run.warnings == (f"processing.outlier_test = '{test}': the default of another "
+                            f"engine, not accepted by engine '{engine}'; its default is used",)
+
+
+def test_a_run_written_for_one_engine_runs_another_with_its_defaults():
+    eskf = parse_run(BASE + "\n[processing]\noutlier_alpha = 0.001\nstates = 15\n")
+    seed = parse_run(eskf.to_toml().replace('engine = "eskf"', 'engine = "seed-kalman"'))
+    assert seed.engine_options.outlier_alpha == 0.001
+    assert seed.engine_options.outlier_test == "slippage"
+    assert seed.warnings == ("processing.states: not used by engine 'seed-kalman' (only by "
+                             "eskf); ignored",)
+
+
+def test_keys_of_another_engine_are_still_checked():
+    with pytest.raises(RunFileError, match=r"processing\.nhc: expected true or false"):
+        parse_run(BASE + "\n[processing]\nengine = 'seed-kalman'\nnhc = 3\n")
+
+
+def test_keys_of_another_alignment_method_are_left_out_with_a_warning():
+    run = parse_run(BASE + "\n[alignment]\nmethod = 'static-coarse'\nlat_deg = 1\n")
+    assert run.warnings == ("alignment.lat_deg: not used by method 'static-coarse' (only by "
+                            "given); ignored",)
+
+
+def test_prune_drops_the_keys_of_the_engines_not_selected():
+    data = {"processing": {"engine": "seed-batch", "nhc": True, "smoother": True,
+                           "outlier_alpha": 0.01, "start_s": 3.0}}
+    assert prune(data)["processing"] == {"engine": "seed-batch", "outlier_alpha": 0.01,
+                                         "start_s": 3.0}
+
+
+def test_free_subtables_of_other_areas_are_typed():
     text = (BASE + "\n[imu.errors]\ngyro_bias_deg_h = 1.5\n[imu.denoise]\nmethod = 'fir'\n"
             "cutoff_hz = 10.0\n")
     run = parse_run(text)
-    assert run.imu["errors"] == {"gyro_bias_deg_h": 1.5}
-    assert run.imu["denoise"] == {"method": "fir", "cutoff_hz": 10.0}
+    assert run.imu.errors.gyro_bias_deg_h == 1.5
+    assert run.data["imu"]["errors"] == {"gyro_bias_deg_h": 1.5}
+    assert (run.imu.denoise.method, run.imu.denoise.cutoff_hz) == ("fir", 10.0)
 
 
 @pytest.mark.parametrize("table, message", [
     ("[imu.denoise]\nmethod = 'wavelet'\nlevel = 0\n",
-     r"imu\.denoise\.level: expected an integer 1\.\.10, got 0"),
+     r"imu\.denoise\.level: expected a whole number 1 to 10, got 0"),
     ("[imu.denoise]\nmethod = 'fir'\n", r"imu\.denoise\.cutoff_hz: expected a frequency > 0"),
     ("[imu.denoise]\nmetod = 'fir'\n", r"imu\.denoise\.metod: unknown key"),
     ("[imu.bias]\nmax_degree = -1\n", r"imu\.bias\.max_degree"),
@@ -99,7 +166,7 @@ def test_preprocess_tables_are_checked_when_the_run_is_loaded(tmp_path, table, m
         load_run(tmp_path / "run.toml")
 
 
-def test_given_alignment_keys():
+def test_given_alignment_keys_and_their_declared_defaults():
     text = BASE + """
 [alignment]
 method = "given"
@@ -112,14 +179,14 @@ heading_deg = 271.0
 sd_heading_deg = 0.5
 """
     al = parse_run(text).alignment
-    assert al["vel_ned_mps"] == [0.0, 0.0, 0.0]
-    assert al["sd_heading_deg"] == 0.5
-    assert "sd_roll_deg" not in al
+    assert al.vel_ned_mps == (0.0, 0.0, 0.0)
+    assert al.sd_heading_deg == 0.5
+    assert al.sd_roll_deg == 1.0
 
 
-def test_every_processing_key_has_a_doc_or_choices():
-    for name, key in PROCESSING_KEYS.items():
-        assert key.doc or key.choices, name
+def test_every_declared_key_has_help_or_choices_or_a_label():
+    for table, s in walk_settings():
+        assert s.help or s.allowed() or s.label, f"{table}.{s.name}"
 
 
 def test_round_trip_through_toml_text(tmp_path):
@@ -135,7 +202,8 @@ windows = [[0, 60]]
 formats = ["kml", "sbet"]
 """
     run = parse_run(text, tmp_path / "run.toml")
-    assert run.output["formats"] == ["csv", "kml", "sbet"]
+    assert run.output.formats == ("csv", "kml", "sbet")
+    assert run.data["output"]["formats"] == ["csv", "kml", "sbet"]
     again = parse_run(run.to_toml(), tmp_path / "run.toml")
     assert again.data == run.data
     path = write_run(run, tmp_path / "run.toml")
@@ -144,15 +212,32 @@ formats = ["kml", "sbet"]
 
 def test_paths_resolve_relative_to_the_run_file(tmp_path):
     run = parse_run(BASE, tmp_path / "sub" / "run.toml")
-    assert run.resolve(run.imu["file"]) == (tmp_path / "sub" / "imu.txt").resolve()
+    assert run.resolve(run.imu.file) == (tmp_path / "sub" / "imu.txt").resolve()
 
 
-def test_write_elsewhere_rebases_relative_paths(tmp_path):
-    run = parse_run(BASE, tmp_path / "a" / "run.toml")
+def test_write_elsewhere_rebases_every_relative_path(tmp_path):
+    text = BASE.replace('format = "kfgins"', 'format = "csv"') + """
+[imu.csv]
+columns = ["time", "ax", "ay", "az"]
+time_format = "tick-ms"
+time_tag_file = "imu.tag"
+gyro_file = "gyro.txt"
+gyro_columns = ["time", "gx", "gy", "gz"]
+[reference]
+file = "ref.out"
+format = "sbet"
+smrmsg_file = "ref_smrmsg.out"
+"""
+    run = parse_run(text, tmp_path / "a" / "run.toml")
     write_run(run, tmp_path / "b" / "c" / "run.toml")
     moved = load_run(tmp_path / "b" / "c" / "run.toml")
-    assert moved.resolve(moved.imu["file"]) == (tmp_path / "a" / "imu.txt").resolve()
-    assert moved.resolve(moved.gnss[0]["file"]) == (tmp_path / "a" / "ant1.pos").resolve()
+    a = (tmp_path / "a").resolve()
+    assert moved.resolve(moved.imu.file) == a / "imu.txt"
+    assert moved.resolve(moved.gnss[0].file) == a / "ant1.pos"
+    assert moved.resolve(moved.imu.csv.time_tag_file) == a / "imu.tag"
+    assert moved.resolve(moved.imu.csv.gyro_file) == a / "gyro.txt"
+    assert moved.resolve(moved.reference.smrmsg_file) == a / "ref_smrmsg.out"
+    assert moved.resolve(moved.output.dir) == a / "out"
 
 
 def test_invalid_toml_names_the_file(tmp_path):
@@ -165,13 +250,13 @@ def test_invalid_toml_names_the_file(tmp_path):
 def test_updated_merges_and_revalidates():
     run = parse_run(BASE)
     new = run.updated({"processing": {"engine": "seed-kalman"}})
-    assert new.processing["engine"] == "seed-kalman"
-    assert run.processing["engine"] == "eskf"
+    assert new.engine == "seed-kalman"
+    assert run.engine == "eskf"
     with pytest.raises(RunFileError, match="processing.engine"):
         run.updated({"processing": {"engine": "nope"}})
 
 
-def test_properties_are_copies():
+def test_options_are_frozen():
     run = parse_run(BASE)
-    run.imu["file"] = "changed"
-    assert run.imu["file"] == "imu.txt"
+    with pytest.raises(AttributeError):
+        run.imu.file = "changed"

@@ -90,7 +90,7 @@ def test_unix_utc_gets_leap_seconds(tmp_path):
 
 def test_mixed_kinds_and_kind_disagreement(tmp_path):
     p, _ = _write_imu(tmp_path)
-    with pytest.raises(RunFileError, match="both must be rates or both increments"):
+    with pytest.raises(RunFileError, match="accel_unit and gyro_unit disagree"):
         read_imu_csv(p, {"columns": COLS, "accel_unit": "m/s", "gyro_unit": "rad/s"})
     with pytest.raises(RunFileError, match=r"imu\.kind: 'increment' disagrees"):
         read_imu_csv(p, {"columns": COLS}, kind="increment")

@@ -119,7 +119,7 @@ def test_missing_face_and_bad_tables_are_reported():
     imu, windows, _ = six_face_session(np.random.default_rng(6), 1e-6, 1e-4, hold_s=5.0)
     with pytest.raises(InputError, match="missing z-"):
         six_face(imu, windows[:5], LAT)
-    with pytest.raises(RunFileError, match=r"imu\.calibration\.accel_bias_mgal: expected a list of 3"):
+    with pytest.raises(RunFileError, match=r"imu\.calibration\.accel_bias_mgal: expected 3 numbers"):
         parse_calibration({"accel_bias_mgal": [1.0, 2.0]})
     with pytest.raises(RunFileError, match=r"not both"):
         parse_calibration({"accel_bias_mgal": [1.0, 2.0, 3.0], "accel_matrix": np.eye(3).tolist()})

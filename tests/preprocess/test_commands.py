@@ -63,7 +63,7 @@ def test_sync_recovers_a_shift_of_the_imu_tags(mmv_run, tmp_path, capsys):
     res2 = _json_line(capsys)
     assert res2["offset_s"] == pytest.approx(res["offset_s"], abs=2e-4)
     assert res2["residual_offset_s"] == pytest.approx(res["offset_s"] - 0.04, abs=2e-4)
-    assert load_run(tmp_path / "run3.toml").imu["time_offset_s"] == pytest.approx(res2["offset_s"])
+    assert load_run(tmp_path / "run3.toml").imu.time_offset_s == pytest.approx(res2["offset_s"])
 
 
 def test_static_command_writes_the_run_file_windows(mmv_run, tmp_path, capsys):
@@ -92,7 +92,7 @@ def test_allan_bias_denoise_and_drift_commands_on_a_static_run(static_run, tmp_p
     capsys.readouterr()
     bias = tomllib.loads((tmp_path / "bias.toml").read_text())["imu"]["bias"]
     assert bias["variable"] == "time" and len(bias["gyro_coeffs_deg_h"]) == 3
-    assert load_run(tmp_path / "run_bias.toml").imu["bias"]["variable"] == "time"
+    assert load_run(tmp_path / "run_bias.toml").imu.bias.variable == "time"
 
     assert main(["denoise", str(run_path), "--method", "wavelet", "--wavelet", "db4", "--level",
                  "5", "--out", str(tmp_path / "denoise.toml"), "--json"]) == 0

@@ -85,7 +85,7 @@ def test_wavelet_zero_rule_keeps_only_the_approximation_band():
 
 
 def test_run_file_keys_are_validated_with_their_names():
-    with pytest.raises(RunFileError, match=r"imu\.denoise\.level: expected an integer 1\.\.10, got 0"):
+    with pytest.raises(RunFileError, match=r"imu\.denoise\.level: expected a whole number 1 to 10, got 0"):
         parse_denoise({"method": "wavelet", "level": 0})
     with pytest.raises(RunFileError, match=r"imu\.denoise\.method"):
         parse_denoise({"method": "kalman"})

@@ -55,7 +55,7 @@ def test_bias_fit_without_windows_detects_them():
 
 @pytest.mark.parametrize("tables, message", [
     ({"denoise": {"method": "wavelet", "level": 0}},
-     r"imu\.denoise\.level: expected an integer 1\.\.10, got 0"),
+     r"imu\.denoise\.level: expected a whole number 1 to 10, got 0"),
     ({"bias": {"variable": "pressure"}}, r"imu\.bias\.variable"),
     ({"calibration": {"gyro_scale_ppm": [1, 2]}}, r"imu\.calibration\.gyro_scale_ppm"),
     ({"denoise": "fir"}, r"imu\.denoise: expected a table"),
