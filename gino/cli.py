@@ -27,8 +27,15 @@ def _command_modules():
             yield importlib.import_module(f"{commands.__name__}.{info.name}")
 
 
+class _Parser(argparse.ArgumentParser):
+    """Bad arguments end the command with exit code 2 and one line naming the option."""
+
+    def error(self, message):
+        self.exit(EXIT_INPUT, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="gino", description="GINO - GPS/IMU Navigation and Orientation post-processing")
     parser.add_argument("--version", action="version", version=f"gino {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -39,11 +46,29 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _stop_cleanly_on_signals() -> None:
+    """SIGTERM and SIGHUP stop the command like Ctrl-C: staged outputs are removed and
+    the folder keeps its previous set (SIGKILL cannot be caught; the next run cleans up)."""
+    import signal
+    import threading
+    if threading.current_thread() is not threading.main_thread():
+        return
+    for name in ("SIGTERM", "SIGHUP"):
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), _interrupt)
+
+
 def main(argv=None) -> int:
     use_small_pages()
     keep_freed_memory()
     parser = build_parser()
     args = parser.parse_args(argv)
+    if argv is None:
+        _stop_cleanly_on_signals()
     if not getattr(args, "_run", None):
         parser.print_help()
         return EXIT_INPUT

@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
-import tempfile
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -206,27 +204,26 @@ def check_output_dir(out: Path) -> None:
         raise InputError(f"output folder {out}: {probe} is not writable")
 
 
-def write_outputs(result: Result, run, out_dir=None, inputs: RunInputs | None = None
-                  ) -> list[Path]:
+def write_outputs(result: Result, run, out_dir=None, inputs: RunInputs | None = None,
+                  writer: str = "gino process") -> list[Path]:
     """Write the formats of ``[output] formats`` (``trajectory.csv`` always) and
-    ``summary.json``.
+    ``summary.json`` as one output set (:mod:`gino.io.outputset`).
 
-    Everything is first written into a hidden staging folder inside the output folder and
-    moved into place only when every file is complete, so a failure never leaves a partial
-    file nor a mix of new and old outputs of one run.  ``inputs`` (optional) goes into the
-    ``project`` format.  Returns the paths written.
+    Every file is written into a staging folder and the set replaces the folder's
+    previous one only when it is complete, so a failure, a kill or a full disk leaves
+    either the previous outputs or the new ones, never a partial file nor a mix.
+    ``inputs`` (optional) goes into the ``project`` format.  Returns the paths written.
     """
     from .io.atomic import atomic_write
-    from .io.export import write_outputs as export
+    from .io.export import write_formats
+    from .io.outputset import output_set
 
     out = output_dir(run, out_dir)
     check_output_dir(out)
     formats = run.output.formats
-    out.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=".gino-output.", dir=out))
-    try:
-        staged = export(result.trajectory, stage, formats, rate_hz=run.output.rate_hz,
-                        options=run.output)
+    with output_set(out, writer) as stage:
+        staged = write_formats(result.trajectory, stage, formats,
+                               rate_hz=run.output.rate_hz, options=run.output)
         if "project" in formats:
             from .project import save_project
             staged.append(save_project(stage / "project.h5", run, inputs=inputs,
@@ -234,13 +231,7 @@ def write_outputs(result: Result, run, out_dir=None, inputs: RunInputs | None = 
         with atomic_write(stage / "summary.json") as f:
             json.dump(result.summary, f, indent=2, default=_json_default)
         staged.append(stage / "summary.json")
-        paths = []
-        for p in staged:
-            os.replace(p, out / p.name)
-            paths.append(out / p.name)
-    finally:
-        shutil.rmtree(stage, ignore_errors=True)
-    return paths
+    return [out / p.name for p in staged]
 
 
 def _json_default(obj):

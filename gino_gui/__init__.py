@@ -4,3 +4,6 @@ Layout: ``state/`` holds Qt-free session and per-tab state objects (testable wit
 ``tabs/`` the views, ``workers.py`` the thread workers, ``dialogs/`` the dialogs,
 ``plots/`` pyqtgraph helpers.  The GUI calls the core; it computes nothing itself.
 """
+
+# the GUI's state types stored in project files register their codecs with the core
+from .state import calibration as _calibration  # noqa: E402,F401

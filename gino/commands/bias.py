@@ -7,6 +7,7 @@ processing subtracts it over the whole record.
 from __future__ import annotations
 
 from . import _preprocess as pp
+from ._args import number
 
 NAME = "bias"
 HELP = "fit the bias as a polynomial of time or temperature in the static windows"
@@ -16,9 +17,9 @@ def add_arguments(p):
     pp.add_common(p, "bias.toml", "the fitted [imu.bias] table")
     p.add_argument("--variable", choices=("time", "temperature"), default="time")
     p.add_argument("--sensors", default="gyro", help="comma list: gyro, accel")
-    p.add_argument("--max-degree", type=int, default=3)
+    p.add_argument("--max-degree", type=number(0, 10, integer=True), default=3)
     p.add_argument("--test", choices=("f-test", "aic"), default="f-test")
-    p.add_argument("--alpha", type=float, default=0.01, help="F-test significance level")
+    p.add_argument("--alpha", type=number(0, 1, open_low=True, open_high=True), default=0.01, help="F-test significance level")
 
 
 def run(args) -> int:

@@ -7,6 +7,7 @@ detects them, and writes an ``[imu.calibration]`` table that processing applies.
 from __future__ import annotations
 
 from . import _preprocess as pp
+from ._args import number
 
 NAME = "calibrate"
 HELP = "estimate bias/scale (six-face) or bias/scale/misalignment (multi-position) of the IMU"
@@ -15,16 +16,17 @@ HELP = "estimate bias/scale (six-face) or bias/scale/misalignment (multi-positio
 def add_arguments(p):
     pp.add_common(p, "calibration.toml", "the [imu.calibration] table", imu_only=True)
     p.add_argument("--method", choices=("six-face", "multi-position"), default="six-face")
-    p.add_argument("--lat-deg", type=float, help="latitude of the session (default [alignment])")
-    p.add_argument("--h-m", type=float, help="height of the session (default [alignment] or 0)")
+    p.add_argument("--lat-deg", type=number(-90, 90, "deg"), help="latitude of the session (default [alignment])")
+    p.add_argument("--h-m", type=number(-12000, 100000, "m"), help="height of the session (default [alignment] or 0)")
     p.add_argument("--pulses", action="store_true",
                    help="six-face: the output is in pulses, estimate (A - b) * s")
-    p.add_argument("--gravity", type=float,
+    p.add_argument("--gravity", type=number(9.7, 9.9, "m/s^2"),
                    help="multi-position: local gravity in m/s^2 (default: normal gravity at "
                         "--lat-deg/--h-m, else 9.80665)")
-    p.add_argument("--nominal-offset", type=float, default=0.0,
+    p.add_argument("--nominal-offset", type=number(-1e12, 1e12, "counts"), default=0.0,
                    help="multi-position: raw offset of the 'before' figure (32768 for 16-bit counts)")
-    p.add_argument("--nominal-scale", default="1",
+    p.add_argument("--nominal-scale", default=1.0,
+                   type=number(0, 1e12, "SI per count", open_low=True, extra=("auto",)),
                    help="multi-position: raw-to-SI scale of the 'before' figure, or 'auto'")
     p.add_argument("--no-gyro", action="store_true", help="multi-position: accelerometers only")
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _preprocess as pp
+from ._args import number
 
 NAME = "denoise"
 HELP = "FIR (moving average or designed low-pass, zero phase) or wavelet denoising of the IMU"
@@ -18,12 +19,13 @@ def add_arguments(p):
     pp.add_common(p, "denoise.toml", "the [imu.denoise] table")
     p.add_argument("--method", choices=("moving-average", "fir", "wavelet"), required=True)
     p.add_argument("--sensors", default="gyro,accel", help="comma list: gyro, accel")
-    p.add_argument("--window-samples", type=int, help="moving average length")
-    p.add_argument("--cutoff-hz", type=float, help="FIR cut-off")
-    p.add_argument("--transition-hz", type=float, help="FIR transition width")
-    p.add_argument("--attenuation-db", type=float, help="FIR stop-band attenuation of one pass")
+    p.add_argument("--window-samples", type=number(1, 10_000_000, "samples", integer=True),
+                   help="moving average length")
+    p.add_argument("--cutoff-hz", type=number(0, 1e5, "Hz", open_low=True), help="FIR cut-off")
+    p.add_argument("--transition-hz", type=number(0, 1e5, "Hz", open_low=True), help="FIR transition width")
+    p.add_argument("--attenuation-db", type=number(0, 300, "dB", open_low=True), help="FIR stop-band attenuation of one pass")
     p.add_argument("--wavelet", help="haar or dbN")
-    p.add_argument("--level", type=int, help="wavelet decomposition level")
+    p.add_argument("--level", type=number(1, 30, integer=True), help="wavelet decomposition level")
     p.add_argument("--threshold", choices=("soft", "hard"))
     p.add_argument("--rule", choices=("universal", "sure", "zero"))
 

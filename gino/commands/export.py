@@ -13,6 +13,8 @@ import json
 import sys
 from pathlib import Path
 
+from ._args import number, time_s
+
 NAME = "export"
 HELP = "re-export a trajectory (csv, pos-att, sbet, kml, utm) with rate, range and decimation"
 
@@ -24,12 +26,12 @@ def add_arguments(p):
     p.add_argument("--formats", nargs="+", default=["csv"],
                    choices=[f for f in EXPORT_FORMATS if f != "project"],
                    help="formats to write (trajectory.csv always)")
-    p.add_argument("--rate", type=float, default=0.0, help="output rate in Hz (0: as is)")
-    p.add_argument("--start", type=float, help="first epoch (s)")
-    p.add_argument("--end", type=float, help="last epoch (s)")
-    p.add_argument("--decimate-m", type=float, default=0.0,
+    p.add_argument("--rate", type=number(0, 1e6, "Hz"), default=0.0, help="output rate in Hz (0: as is)")
+    p.add_argument("--start", type=time_s(), help="first epoch (s)")
+    p.add_argument("--end", type=time_s(), help="last epoch (s)")
+    p.add_argument("--decimate-m", type=number(0, 1e7, "m"), default=0.0,
                    help="keep one epoch every this many metres travelled")
-    p.add_argument("--epsg", type=int, default=0,
+    p.add_argument("--epsg", type=number(0, 999_999, integer=True), default=0,
                    help="projected CRS for 'utm' (default: UTM zone of the first epoch)")
     p.add_argument("--crs", help="projected CRS as text (EPSG:xxxx, WKT, PROJ); overrides --epsg")
     p.add_argument("--json", action="store_true", help="print the files written as JSON")
@@ -39,7 +41,9 @@ def load_trajectory(source):
     """The trajectory held by a file GINO writes or reads."""
     from ..errors import FileFormatError
     from ..io.detect import detect_format
+    from ..io.outputset import settle
     path = Path(source)
+    settle(path.parent)   # an output set interrupted by a kill is finished first
     if path.suffix.lower() in (".h5", ".hdf5"):
         from ..project import load_project
         project = load_project(path)
@@ -62,15 +66,13 @@ def load_trajectory(source):
 
 
 def run(args) -> int:
-    from ..errors import InputError
     from ..io.export import write_outputs
     from ..io.output_options import OutputOptions
-    if args.rate < 0 or args.decimate_m < 0:
-        raise InputError("--rate and --decimate-m must be >= 0")
     traj = load_trajectory(args.source)
     options = OutputOptions(decimate_m=args.decimate_m, epsg=args.epsg, crs=args.crs,
                             start_s=args.start, end_s=args.end)
-    paths = write_outputs(traj, args.out, args.formats, rate_hz=args.rate, options=options)
+    paths = write_outputs(traj, args.out, args.formats, rate_hz=args.rate, options=options,
+                          rate_key="--rate")
     if args.json:
         print(json.dumps({"outputs": [str(p) for p in paths], "epochs_in": len(traj)}))
     else:

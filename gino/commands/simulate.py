@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import sys
 
+from ._args import number
+
 NAME = "simulate"
 HELP = "simulate an MMV run, a static session or a six-face calibration (files + run.toml)"
 
@@ -12,38 +14,38 @@ HELP = "simulate an MMV run, a static session or a six-face calibration (files +
 def add_arguments(p):
     p.add_argument("--kind", choices=("mmv", "static", "six-face"), default="mmv")
     p.add_argument("--out", required=True, help="folder to write (created)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=number(0, 2**63 - 1, integer=True), default=0)
     p.add_argument("--grade", default=None,
                    help="strategic | navigation | tactical | mems | ideal (no sensor errors); "
                         "default: tactical (mems for six-face)")
-    p.add_argument("--duration", type=float, default=None,
+    p.add_argument("--duration", type=number(0, 7 * 86400, "s", open_low=True), default=None,
                    help="seconds (mmv default 900, static 3600; six-face: from --hold)")
-    p.add_argument("--rate", type=float, default=100.0, help="IMU rate (Hz)")
+    p.add_argument("--rate", type=number(0, 10_000, "Hz", open_low=True), default=100.0, help="IMU rate (Hz)")
     p.add_argument("--imu-kind", choices=("increment", "rate"), default="increment",
                    help="simulated output; the KF-GINS file always holds increments")
-    p.add_argument("--antennas", type=int, default=None,
+    p.add_argument("--antennas", type=number(1, 3, integer=True), default=None,
                    help="GNSS antennas, 1-3 (mmv default 3, static and six-face 1)")
-    p.add_argument("--gnss-rate", type=float, default=1.0, help="GNSS rate (Hz)")
+    p.add_argument("--gnss-rate", type=number(0, 100, "Hz", open_low=True), default=1.0, help="GNSS rate (Hz)")
     p.add_argument("--gnss-format", choices=("rtklib-pos", "kfgins"), default="rtklib-pos")
     p.add_argument("--imu-format", choices=("kfgins", "imr"), default="kfgins",
                    help="imu.txt (KF-GINS text) or imu.imr (NovAtel IMR: integer pulse counts "
                         "scaled by the grade's quanta)")
     p.add_argument("--ideal-gnss", action="store_true",
                    help="error-free GNSS (no noise, float, dropouts)")
-    p.add_argument("--height-jumps", type=float, default=0.0,
+    p.add_argument("--height-jumps", type=number(0, 3600, "per hour"), default=0.0,
                    help="wrong-fix height jumps per hour per antenna")
-    p.add_argument("--outlier-prob", type=float, default=0.0,
+    p.add_argument("--outlier-prob", type=number(0, 1), default=0.0,
                    help="probability of a GNSS outlier per epoch")
-    p.add_argument("--imu-clock-offset", type=float, default=0.0, metavar="S",
+    p.add_argument("--imu-clock-offset", type=number(-3600, 3600, "s"), default=0.0, metavar="S",
                    help="mmv: IMU time tags ahead of the GNSS clock by S seconds (for gino sync)")
-    p.add_argument("--lat", type=float, default=45.4781, help="start latitude (deg)")
-    p.add_argument("--lon", type=float, default=9.2272, help="start longitude (deg)")
-    p.add_argument("--height", type=float, default=150.0, help="start height (m)")
-    p.add_argument("--hold", type=float, default=120.0, help="six-face: seconds per face")
+    p.add_argument("--lat", type=number(-89, 89, "deg"), default=45.4781, help="start latitude (deg)")
+    p.add_argument("--lon", type=number(-180, 180, "deg"), default=9.2272, help="start longitude (deg)")
+    p.add_argument("--height", type=number(-12000, 100000, "m"), default=150.0, help="start height (m)")
+    p.add_argument("--hold", type=number(0, 86400, "s", open_low=True), default=120.0, help="six-face: seconds per face")
     p.add_argument("--engine", default="eskf", help="[processing] engine of run.toml")
     p.add_argument("--alignment", choices=("given", "antennas", "static-coarse"),
                    default="given", help="[alignment] method of run.toml")
-    p.add_argument("--truth-rate", type=float, default=0.0,
+    p.add_argument("--truth-rate", type=number(0, 10_000, "Hz"), default=0.0,
                    help="rate of truth.nav (Hz); 0 = every IMU epoch")
     p.add_argument("--json", action="store_true",
                    help="print a JSON summary as the last line")

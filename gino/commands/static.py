@@ -7,6 +7,7 @@ in the GUI); bias fitting, zero-velocity updates and calibration use them.
 from __future__ import annotations
 
 from . import _preprocess as pp
+from ._args import number
 
 NAME = "static"
 HELP = "detect static windows from gyro and accelerometer variance"
@@ -14,12 +15,12 @@ HELP = "detect static windows from gyro and accelerometer variance"
 
 def add_arguments(p):
     pp.add_common(p, "static.toml", "the [static] windows", imu_only=True)
-    p.add_argument("--window-s", type=float, default=1.0, help="variance window (s)")
-    p.add_argument("--min-duration-s", type=float, default=2.0, help="shortest window kept (s)")
-    p.add_argument("--factor", type=float, default=10.0,
+    p.add_argument("--window-s", type=number(0, 3600, "s", open_low=True), default=1.0, help="variance window (s)")
+    p.add_argument("--min-duration-s", type=number(0, 86400, "s"), default=2.0, help="shortest window kept (s)")
+    p.add_argument("--factor", type=number(0, 1e6, open_low=True), default=10.0,
                    help="threshold as a multiple of the noise floor")
-    p.add_argument("--margin-s", type=float, default=0.0, help="trim from both ends (s)")
-    p.add_argument("--merge-gap-s", type=float, default=0.0,
+    p.add_argument("--margin-s", type=number(0, 3600, "s"), default=0.0, help="trim from both ends (s)")
+    p.add_argument("--merge-gap-s", type=number(0, 3600, "s"), default=0.0,
                    help="merge windows closer than this (s)")
 
 

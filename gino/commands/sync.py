@@ -8,6 +8,7 @@ correlation.  Writes ``[imu] time_offset_s`` as a TOML snippet.
 from __future__ import annotations
 
 from . import _preprocess as pp
+from ._args import number
 
 NAME = "sync"
 HELP = "estimate the IMU-GNSS time offset (gyro heading rate vs GNSS course or antenna heading)"
@@ -17,9 +18,9 @@ def add_arguments(p):
     pp.add_common(p, "sync.toml", "[imu] time_offset_s")
     p.add_argument("--signal", choices=("course", "antennas"), default="course",
                    help="GNSS course rate of one antenna, or the three-antenna heading")
-    p.add_argument("--antenna", type=int, default=1, help="antenna number for --signal course")
-    p.add_argument("--max-lag-s", type=float, default=1.0, help="largest offset searched (s)")
-    p.add_argument("--min-speed", type=float, default=3.0,
+    p.add_argument("--antenna", type=number(1, 3, integer=True), default=1, help="antenna number for --signal course")
+    p.add_argument("--max-lag-s", type=number(0, 3600, "s", open_low=True), default=1.0, help="largest offset searched (s)")
+    p.add_argument("--min-speed", type=number(0, 1000, "m/s"), default=3.0,
                    help="course rate only above this speed (m/s)")
 
 

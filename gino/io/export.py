@@ -12,7 +12,8 @@
   the header.
 
 ``project`` (HDF5) needs the whole result and is written by :func:`gino.pipeline.write_outputs`.
-Every file is written atomically.  Before writing, the trajectory is cut to ``[output]
+The files of one export replace the folder's previous ones as a whole
+(:mod:`gino.io.outputset`).  Before writing, the trajectory is cut to ``[output]
 start_s/end_s``, resampled to ``rate_hz`` and decimated by ``decimate_m``.
 """
 
@@ -224,23 +225,27 @@ def write_projected(path, traj: Trajectory, epsg: int = 0, crs_text: str | None 
     return Path(path)
 
 
-def write_outputs(trajectory: Trajectory, out_dir, formats, rate_hz: float = 0.0,
-                  options: OutputOptions | dict | None = None) -> list[Path]:
-    """Write ``trajectory.csv`` and the chosen formats into ``out_dir``.
+def write_formats(trajectory: Trajectory, folder, formats, rate_hz: float = 0.0,
+                  options: OutputOptions | dict | None = None,
+                  rate_key: str = "output.rate_hz") -> list[Path]:
+    """Write ``trajectory.csv`` and the chosen formats into ``folder`` as they are made
+    (a staging folder: :func:`write_outputs` is the one that replaces a set as a whole).
 
     Parameters
     ----------
     trajectory : Trajectory
-    out_dir : path-like
-        Created when missing.
+    folder : path-like
+        An existing folder.
     formats : iterable of str
         Any of ``csv``, ``pos-att``, ``sbet``, ``kml``, ``utm`` (``project`` is skipped
         here; see the module docstring).
     rate_hz : float
-        Output rate; 0 = every epoch.
+        Output rate; 0 = every epoch; at most the trajectory's own rate.
     options : OutputOptions or dict, optional
         The ``[output]`` options (``start_s``, ``end_s``, ``decimate_m``, ``epsg``,
         ``crs`` are used); a dict is validated as an ``[output]`` table.
+    rate_key : str
+        How messages name the rate (``output.rate_hz`` or ``--rate``).
 
     Returns
     -------
@@ -254,9 +259,8 @@ def write_outputs(trajectory: Trajectory, out_dir, formats, rate_hz: float = 0.0
                          f"{', '.join(EXPORT_FORMATS)}")
     opts = (options if isinstance(options, OutputOptions)
             else OutputOptions.from_table(dict(options or {}), "output"))
-    traj = prepare(trajectory, rate_hz, opts)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    traj = prepare(trajectory, rate_hz, opts, rate_key)
+    out = Path(folder)
     paths = [write_trajectory_csv(out / "trajectory.csv", traj)]
     if "pos-att" in formats:
         paths += write_pos_att(out / "trajectory_pos.txt", out / "trajectory_att.txt", traj)
@@ -268,3 +272,17 @@ def write_outputs(trajectory: Trajectory, out_dir, formats, rate_hz: float = 0.0
         paths.append(write_projected(out / "trajectory_utm.csv", traj,
                                      opts.epsg, opts.crs))
     return paths
+
+
+def write_outputs(trajectory: Trajectory, out_dir, formats, rate_hz: float = 0.0,
+                  options: OutputOptions | dict | None = None,
+                  rate_key: str = "output.rate_hz",
+                  writer: str = "gino export") -> list[Path]:
+    """:func:`write_formats` into ``out_dir`` as one output set
+    (:mod:`gino.io.outputset`): the folder keeps its previous set unless every file was
+    written.  Returns the files of the new set."""
+    from .outputset import output_set
+    out = Path(out_dir)
+    with output_set(out, writer) as stage:
+        staged = write_formats(trajectory, stage, formats, rate_hz, options, rate_key)
+    return [out / p.name for p in staged]

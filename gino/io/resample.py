@@ -56,12 +56,25 @@ def interpolate(traj: Trajectory, time_s) -> Trajectory:
                       sd_rpy_rad=lin(traj.sd_rpy_rad), cov=lin(traj.cov), name=traj.name)
 
 
-def resample(traj: Trajectory, rate_hz: float) -> Trajectory:
-    """The trajectory at whole multiples of ``1 / rate_hz`` inside its span (0 = as is)."""
+#: an output rate may exceed the trajectory's own (median) rate by this factor (clock jitter)
+RATE_TOLERANCE = 1.01
+
+
+def resample(traj: Trajectory, rate_hz: float, key: str = "output.rate_hz") -> Trajectory:
+    """The trajectory at whole multiples of ``1 / rate_hz`` inside its span (0 = as is).
+
+    The rate may not exceed the trajectory's own rate (interpolating between epochs adds
+    no information, and an unbounded rate would ask for unbounded memory); ``key`` names
+    the setting in messages.
+    """
     if not rate_hz:
         return traj
-    if rate_hz < 0:
-        raise InputError(f"output rate must be >= 0, got {rate_hz}")
+    if not np.isfinite(rate_hz) or rate_hz < 0:
+        raise InputError(f"{key}: expected an output rate >= 0 Hz, got {rate_hz!r}")
+    own = float(1.0 / np.median(np.diff(traj.time_s))) if len(traj) > 1 else 0.0
+    if rate_hz > RATE_TOLERANCE * own:
+        raise InputError(f"{key}: {rate_hz:.6g} Hz is above the trajectory's own rate "
+                         f"({own:.6g} Hz); give at most that, or 0 for every epoch")
     step = 1.0 / rate_hz
     k0 = np.ceil(traj.time_s[0] / step - 1e-9)
     k1 = np.floor(traj.time_s[-1] / step + 1e-9)
@@ -87,11 +100,13 @@ def decimate_distance(traj: Trajectory, step_m: float) -> Trajectory:
     return traj.select(keep)
 
 
-def prepare(traj: Trajectory, rate_hz: float = 0.0, options=None) -> Trajectory:
+def prepare(traj: Trajectory, rate_hz: float = 0.0, options=None,
+            rate_key: str = "output.rate_hz") -> Trajectory:
     """Time range, then rate, then distance decimation, from the ``[output]`` options
-    (:class:`gino.io.output_options.OutputOptions`; None: all epochs)."""
+    (:class:`gino.io.output_options.OutputOptions`; None: all epochs); ``rate_key`` names
+    the rate in messages."""
     if options is None:
-        return resample(traj, rate_hz)
+        return resample(traj, rate_hz, rate_key)
     traj = select_time(traj, options.start_s, options.end_s)
-    traj = resample(traj, rate_hz)
+    traj = resample(traj, rate_hz, rate_key)
     return decimate_distance(traj, options.decimate_m)

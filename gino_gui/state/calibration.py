@@ -160,3 +160,13 @@ def result_rows(result) -> list[tuple[str, str, str, float, float | None]]:
             rows.append((name, axis, f"bias ({bunit})", float(bias[k]) / unit, sd))
             rows.append((name, axis, "scale (ppm)", float(scale[k]) / PPM, sc_sd))
     return rows
+
+
+def _register_project_types() -> None:
+    """The project file stores a calibration session through this codec (the core does not
+    know GUI types; see :mod:`gino.codecs`)."""
+    from gino.codecs import register
+    register(CalibrationSession)
+
+
+_register_project_types()

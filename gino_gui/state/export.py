@@ -57,7 +57,7 @@ class ExportState:
             from gino.pipeline import write_outputs
             from gino.progress import report
             report(progress, 0.0, "writing outputs")
-            paths = write_outputs(result, cfg, target, inputs=inputs)
+            paths = write_outputs(result, cfg, target, inputs=inputs, writer="gino-gui export")
             report(progress, 1.0, "outputs written")
             return paths
         return job
