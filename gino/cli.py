@@ -66,7 +66,10 @@ def main(argv=None) -> int:
     use_small_pages()
     keep_freed_memory()
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:   # bad arguments (named on stderr), --help, --version
+        return exc.code if isinstance(exc.code, int) else EXIT_INPUT
     if argv is None:
         _stop_cleanly_on_signals()
     if not getattr(args, "_run", None):

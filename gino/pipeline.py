@@ -169,7 +169,8 @@ def check_rejections(result: Result, inputs: RunInputs) -> None:
 
     A solution that ignored most of its GNSS is free-inertial in disguise; the usual causes
     are input mistakes the unit checks cannot see (gyro deg/s read as rad/s, a wrong
-    mounting rotation or lever arm, a clock offset).
+    mounting rotation or lever arm, a clock offset) or sigmas far too optimistic; the
+    message names the likelier one from the rejected innovations (:func:`rejection_cause`).
     """
     names = {g.name for g in inputs.gnss}
     n_gnss = sum(len(g) for g in inputs.gnss)
@@ -178,8 +179,44 @@ def check_rejections(result: Result, inputs: RunInputs) -> None:
         raise ProcessingError(
             f"{result.engine} rejected {len(rejected)} of {n_gnss} GNSS positions "
             f"({100.0 * len(rejected) / n_gnss:.0f} %) as outliers: the IMU and the GNSS "
-            f"disagree; check the [imu] units (gyro deg/s or rad/s), kind, frame and "
-            f"sensor_to_body_rpy_deg, the [[gnss]] lever_arm_m and [imu] time_offset_s")
+            f"disagree; {rejection_cause(result, names)}")
+
+
+#: rejected innovations below this (m) are small errors judged by too small sigmas
+SMALL_INNOVATION_M = 1.0
+
+
+def rejection_cause(result: Result, names) -> str:
+    """Advice for a rejection storm from the largest terms of the rejected GNSS
+    innovations: small ones (below :data:`SMALL_INNOVATION_M`) many sigmas out point at
+    the sigma settings, large vertical ones at the lever arm or the height, large
+    horizontal ones at the IMU units, axes and clock."""
+    values, sds, comps = [], [], ()
+    for name, s in result.innovations.items():
+        if name in names and s.value.ndim == 2 and (~s.accepted).any():
+            values.append(s.value[~s.accepted])
+            sds.append(s.sd[~s.accepted])
+            comps = s.components
+    units = ("check the [imu] units (gyro deg/s or rad/s), kind, frame and "
+             "sensor_to_body_rpy_deg, the [[gnss]] lever_arm_m and [imu] time_offset_s")
+    if not values or len({v.shape[1] for v in values}) > 1:
+        return units
+    v, sd = np.abs(np.concatenate(values)), np.concatenate(sds)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.nanmedian(v / sd, axis=0)
+    metres = np.nanmedian(v, axis=0)
+    k = int(np.nanargmax(ratio)) if np.isfinite(ratio).any() else int(np.nanargmax(metres))
+    comp = comps[k] if k < len(comps) else f"component {k + 1}"
+    seen = (f"the rejected innovations are largest in {comp} (median {metres[k]:.3g} m, "
+            f"{ratio[k]:.3g} sigma)")
+    if metres[k] < SMALL_INNOVATION_M:
+        return (f"{seen}: small errors judged by sigmas far too small; check the [[gnss]] "
+                f"sd_m and sd_scale, the [imu] grade and [imu.errors], and the [processing] "
+                f"sigmas (e.g. zupt_sd_mps)")
+    if comp in ("D", "U", "down", "up", "h"):
+        return (f"{seen}: check the [[gnss]] lever_arm_m (its down component) and that the "
+                f"GNSS heights are ellipsoidal; then {units}")
+    return f"{seen}: {units}"
 
 
 def output_dir(run, out_dir=None) -> Path:

@@ -464,7 +464,7 @@ def load_run(path) -> RunConfig:
     """Read and validate a run file."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")   # a byte-order mark is not TOML
     except UnicodeDecodeError:
         raise RunFileError(f"{path}: not a text (UTF-8) file") from None
     return parse_run(text, path)

@@ -23,8 +23,8 @@ def add_arguments(p):
     p.add_argument("--rate", type=number(0, 10_000, "Hz", open_low=True), default=100.0, help="IMU rate (Hz)")
     p.add_argument("--imu-kind", choices=("increment", "rate"), default="increment",
                    help="simulated output; the KF-GINS file always holds increments")
-    p.add_argument("--antennas", type=number(1, 3, integer=True), default=None,
-                   help="GNSS antennas, 1-3 (mmv default 3, static and six-face 1)")
+    p.add_argument("--antennas", type=number(0, 3, integer=True), default=None,
+                   help="GNSS antennas, 0-3 (mmv default 3, static and six-face 1)")
     p.add_argument("--gnss-rate", type=number(0, 100, "Hz", open_low=True), default=1.0, help="GNSS rate (Hz)")
     p.add_argument("--gnss-format", choices=("rtklib-pos", "kfgins"), default="rtklib-pos")
     p.add_argument("--imu-format", choices=("kfgins", "imr"), default="kfgins",

@@ -202,8 +202,18 @@ def read_reference(run) -> Trajectory | None:
     return traj
 
 
+#: fewest IMU epochs a run may have (alignment and the filter need a record, not a sample)
+MIN_RUN_IMU_EPOCHS = 10
+
+
 def check_spans(imu: ImuData, gnss) -> list[str]:
-    """Raise when the IMU and a GNSS antenna do not overlap in time; warnings otherwise."""
+    """Raise when the IMU record is too short for a run or the IMU and a GNSS antenna do not
+    overlap in time; warnings otherwise."""
+    if len(imu) < MIN_RUN_IMU_EPOCHS:
+        raise FileFormatError(
+            f"holds only {len(imu)} IMU epochs ({imu.time_s[-1] - imu.time_s[0]:.3g} s): too "
+            f"short for a run (at least {MIN_RUN_IMU_EPOCHS}); is the file complete?",
+            imu.source or None)
     return check_overlap((float(imu.time_s[0]), float(imu.time_s[-1])),
                          {g.name: (float(g.time_s[0]), float(g.time_s[-1])) for g in gnss})
 

@@ -22,9 +22,88 @@ _POW10 = np.array([10.0 ** k for k in range(23)])
 _GPS_EPOCH_DAYS = 723_125   # days from 0000-03-01 (civil algorithm origin) to 1980-01-06
 
 
+#: The one tokenizer rule of every text table: fields are separated by the delimiter byte
+#: (blanks around it ignored) or, for whitespace tables, by runs of these blanks.  Nothing
+#: else separates: U+00A0, U+0085, \x0b, \x0c, \x1c-\x1f are text.  Both the compiled scan
+#: and every Python-side split (:func:`line_fields`) use it.
+BLANKS = b" \t\r"
+
+
 @numba.njit(cache=True, inline="always")
 def _is_space(c):
     return c == 32 or c == 9 or c == 13
+
+
+@numba.njit(cache=True, inline="always")
+def _is_separator(c, delim):
+    return _is_space(c) if delim == 0 else c == delim
+
+
+@numba.njit(cache=True, inline="always")
+def _skip_blanks(buf, pos, n):
+    while pos < n and _is_space(buf[pos]):
+        pos += 1
+    return pos
+
+
+@numba.njit(cache=True, inline="always")
+def _field_end(buf, pos, n, delim):
+    """End of the field starting at ``pos``: the next separator or the end of the line."""
+    while pos < n and buf[pos] != 10 and not _is_separator(buf[pos], delim):
+        pos += 1
+    return pos
+
+
+@numba.njit(cache=True)
+def line_fields(buf, pos, n, delim, max_fields):
+    """Byte spans ``(starts, ends)`` of the fields of the line starting at ``buf[pos]``
+    (at most ``max_fields``), by the rule of :data:`BLANKS`: blanks around a field are not
+    part of it, a trailing separator ends the line, two separators in a row make an empty
+    field."""
+    starts = np.empty(max_fields, np.int64)
+    ends = np.empty(max_fields, np.int64)
+    k = 0
+    pos = _skip_blanks(buf, pos, n)
+    while pos < n and buf[pos] != 10 and k < max_fields:
+        if delim != 0 and buf[pos] == delim:
+            starts[k] = pos
+            ends[k] = pos
+            k += 1
+            pos = _skip_blanks(buf, pos + 1, n)
+            continue
+        start = pos
+        pos = _field_end(buf, pos, n, delim)
+        end = pos
+        while end > start and _is_space(buf[end - 1]):
+            end -= 1
+        starts[k] = start
+        ends[k] = end
+        k += 1
+        pos = _skip_blanks(buf, pos, n)
+        if delim != 0 and pos < n and buf[pos] == delim:
+            pos = _skip_blanks(buf, pos + 1, n)
+    return starts[:k], ends[:k]
+
+
+@numba.njit(cache=True)
+def first_data_line(buf, pos, stop, comment):
+    """``(start, skipped, end)`` of the first line of ``buf[pos:stop]`` that is neither
+    blank nor a comment: its first byte, the lines skipped before it and its end (the
+    newline); ``(stop, skipped, stop)`` when there is none.  One pass, no copies (a file
+    of blank lines of any size takes linear time)."""
+    skipped = 0
+    while pos < stop:
+        i = _skip_blanks(buf, pos, stop)
+        if i < stop and buf[i] != 10 and buf[i] != comment:
+            end = i
+            while end < stop and buf[end] != 10:
+                end += 1
+            return pos, skipped, end
+        while i < stop and buf[i] != 10:
+            i += 1
+        pos = i + 1
+        skipped += 1
+    return stop, skipped, stop
 
 
 @numba.njit(cache=True)
@@ -272,9 +351,7 @@ def scan(buf, pos, stop, first_line, ncols, types, delim, comment, out, lossy_ro
                 # count the surplus fields for the message
                 extra = col
                 while pos < n and buf[pos] != 10:
-                    while pos < n and buf[pos] != 10 and not (
-                            _is_space(buf[pos]) if delim == 0 else buf[pos] == delim):
-                        pos += 1
+                    pos = _field_end(buf, pos, n, delim)
                     extra += 1
                     while pos < n and buf[pos] != 10 and (
                             _is_space(buf[pos]) or (delim != 0 and buf[pos] == delim)):
@@ -293,9 +370,7 @@ def scan(buf, pos, stop, first_line, ncols, types, delim, comment, out, lossy_ro
                     lossy = True
             elif t == T_SKIP:
                 # any text up to the separator; the value is not used
-                while pos < n and buf[pos] != 10 and not (
-                        _is_space(buf[pos]) if delim == 0 else buf[pos] == delim):
-                    pos += 1
+                pos = _field_end(buf, pos, n, delim)
                 v = np.nan
             elif t == T_DATE:
                 v, pos, good = _date(buf, pos, n)

@@ -92,6 +92,12 @@ def check_time(time_s: np.ndarray, path: str, line_no=None, report: LoadReport |
     """
     t = np.asarray(time_s, dtype=np.float64)
     keep = np.ones(t.size, bool)
+    wild = np.flatnonzero(~(np.abs(t) <= MAX_TIME_S))
+    if wild.size:
+        i = int(wild[0])
+        raise FileFormatError(
+            f"time {t[i]:.6g} s is outside any GPS clock (|t| <= {MAX_TIME_S:g} s): the line "
+            f"is damaged or the time column is not the one described", path, _line(line_no, i))
     if t.size < 2:
         _summarise(t, report, None)
         return keep
@@ -124,6 +130,35 @@ def check_time(time_s: np.ndarray, path: str, line_no=None, report: LoadReport |
                         f"t = {kept[longest]:.3f} s")
     _summarise(kept, report, med)
     return keep
+
+
+#: largest |time| of any clock GINO reads (GPS seconds of week, or GPS time since 1980)
+MAX_TIME_S = 1.0e10
+#: no IMU measures more than this (strategic to consumer MEMS: 2000 deg/s and 200 g at most)
+MAX_GYRO_RPS = 100.0
+MAX_ACCEL_MPS2 = 5000.0
+
+
+def check_imu_range(time_s, gyro, accel, kind: str, path: str, line_no=None) -> None:
+    """Raise at the first sample whose rate or specific force (after unit conversion) is
+    beyond any IMU: a damaged line, or a unit or kind that is not the file's."""
+    if kind == "increment":
+        dt = np.diff(time_s)
+        dt = np.concatenate(([np.median(dt)], dt))[:, None] if dt.size else 1.0
+    else:
+        dt = 1.0
+    for values, limit, what, unit in ((gyro, MAX_GYRO_RPS, "gyro", "rad/s"),
+                                      (accel, MAX_ACCEL_MPS2, "accelerometer", "m/s^2")):
+        with np.errstate(over="ignore", invalid="ignore"):
+            rate = np.abs(values / dt)
+        bad = np.argwhere(~(rate <= limit))
+        if bad.size:
+            r, c = (int(x) for x in bad[0])
+            raise FileFormatError(
+                f"{what} axis {'xyz'[c]} reads {rate[r, c]:.6g} {unit} (as "
+                f"{'increments over the sample interval' if kind == 'increment' else 'rates'}),"
+                f" beyond any IMU ({limit:g} {unit}): the line is damaged, or the unit or kind "
+                f"of the file is not the one given", path, _line(line_no, r))
 
 
 def _summarise(t, report, median_dt):

@@ -101,8 +101,10 @@ def detect_format(path) -> str:
         if _plausible_smrmsg(p, size):
             return "smrmsg"
         raise FileFormatError("is a binary file of no known format (IMR, SBET, smrmsg)", str(p))
-    text = head.decode("utf-8", "replace")
-    lines = [ln.strip() for ln in text.splitlines()[:200]]
+    from .table import BOM, split_fields
+    text = head[len(BOM):] if head.startswith(BOM) else head
+    # lines and fields by the readers' own rule (only \n ends a line)
+    lines = [ln.strip(" \t\r") for ln in text.decode("utf-8", "replace").split("\n")[:200]]
     if lines and lines[0] == TRAJECTORY_HEADER:
         return "trajectory-csv"
     for ln in lines:
@@ -112,7 +114,7 @@ def detect_format(path) -> str:
     data = [ln for ln in lines if ln and not ln.startswith(("#", "%"))]
     if not data:
         return "csv"
-    tokens = data[0].split()
+    tokens = split_fields(data[0], "whitespace")
     try:
         values = [float(x) for x in tokens]
     except ValueError:

@@ -85,18 +85,42 @@ def trajectory_table(traj: Trajectory) -> np.ndarray:
     return out
 
 
+#: most decimals a sigma column gets (the formatter's limit)
+_MAX_DECIMALS = 22
+
+
+def sigma_decimals(table: np.ndarray, decimals, sigma_columns) -> list[int]:
+    """``decimals`` with each sigma column widened so that its smallest positive sigma
+    keeps 3 significant digits (a sigma is > 0 and must never be written as 0)."""
+    dec = list(decimals)
+    for c in sigma_columns:
+        col = table[:, c]
+        pos = col[np.isfinite(col) & (col > 0)]
+        if pos.size:
+            need = int(np.ceil(-np.log10(pos.min()))) + 2
+            dec[c] = min(_MAX_DECIMALS, max(dec[c], need))
+    return dec
+
+
+_SIGMA_COLUMNS = range(10, 19)
+
+
 def write_trajectory_csv(path, traj: Trajectory) -> Path:
     """``trajectory.csv`` with the exact DESIGN §3 header (sigmas ``nan`` when unknown)."""
+    table = trajectory_table(traj)
     with atomic_write(path, "wb") as f:
         f.write((TRAJECTORY_HEADER + "\n").encode())
-        write_table(f, trajectory_table(traj), _DECIMALS, sep=",")
+        write_table(f, table, sigma_decimals(table, _DECIMALS, _SIGMA_COLUMNS), sep=",")
     return Path(path)
 
 
 def read_trajectory_csv(path) -> Trajectory:
     """Read a ``trajectory.csv`` written by GINO (header checked)."""
+    from .table import BOM
     with open(path, "rb") as f:
-        first = f.readline().decode("utf-8", "replace").strip()
+        first = f.readline(len(TRAJECTORY_HEADER) + 8)
+    first = first[len(BOM):] if first.startswith(BOM) else first
+    first = first.decode("utf-8", "replace").strip(" \t\r\n")
     if first != TRAJECTORY_HEADER:
         raise FileFormatError(f"first line is not the trajectory.csv header "
                               f"({TRAJECTORY_HEADER[:40]}...)", str(path), 1)
@@ -151,10 +175,11 @@ def write_pos_att(pos_path, att_path, traj: Trajectory) -> list[Path]:
         "# " + " ".join(ATT_COLUMNS)]
     with atomic_write(pos_path, "wb") as f:
         f.write(("\n".join(pos_head) + "\n").encode())
-        write_table(f, pos, [6, 10, 10, 4, 4, 4, 4, 4, 4, 4] + [6] * 6, sep=" ")
+        write_table(f, pos, sigma_decimals(pos, [6, 10, 10, 4, 4, 4, 4, 4, 4, 4] + [6] * 6,
+                                           range(10, 16)), sep=" ")
     with atomic_write(att_path, "wb") as f:
         f.write(("\n".join(att_head) + "\n").encode())
-        write_table(f, att, [6, 6, 6, 6, 6, 6, 6], sep=" ")
+        write_table(f, att, sigma_decimals(att, [6] * 7, range(4, 7)), sep=" ")
     return [Path(pos_path), Path(att_path)]
 
 
@@ -221,7 +246,8 @@ def write_projected(path, traj: Trajectory, epsg: int = 0, crs_text: str | None 
             f"heading_deg from true north\n" + ",".join(cols) + "\n")
     with atomic_write(path, "wb") as f:
         f.write(head.encode())
-        write_table(f, values, [6, 4, 4, 4] + _DECIMALS[4:], sep=",")
+        write_table(f, values, sigma_decimals(values, [6, 4, 4, 4] + _DECIMALS[4:],
+                                              _SIGMA_COLUMNS), sep=",")
     return Path(path)
 
 

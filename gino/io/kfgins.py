@@ -19,7 +19,7 @@ from ..types import GnssData, ImuData, Trajectory
 from ..units import DEG
 from ._format import write_table
 from .atomic import atomic_write
-from .checks import LoadReport, check_positive, check_time, repeated_samples
+from .checks import LoadReport, check_imu_range, check_positive, check_time, repeated_samples
 from .table import scan_table
 
 IMU_COLUMNS = ("time_s", "dtheta_x_rad", "dtheta_y_rad", "dtheta_z_rad",
@@ -66,6 +66,7 @@ def imu_from_table(t, gyro, accel, kind, path, line_no, report: LoadReport,
         table = None
     if t.size < 2:
         raise FileFormatError(f"holds {t.size} IMU epoch(s); at least 2 are needed", path)
+    check_imu_range(t, gyro, accel, kind, path, line_no)
     if table is None:
         k, first = repeated_samples(np.column_stack((gyro, accel)))
     else:

@@ -26,30 +26,32 @@ from ._scan import T_DATE, T_NUMBER, T_TIME
 from .atomic import atomic_write
 from .checks import LoadReport, check_positive, check_time
 from .gpstime import gps_datetime_text, sow_from_parts
-from .table import first_data_line, read_bytes, scan_table
+from .table import first_data_line, read_bytes, scan_table, text_start
 
 _TIME_LABELS = ("GPST", "UTC", "JST")
+#: RTKLIB writes some 25 header lines
+_MAX_HEADER_LINES = 1000
 _DMS = ("latitude(d'\")", "longitude(d'\")")
 
 
 def _column_header(data: bytes, path: str) -> tuple[str, list[str], str, int]:
     """(time label, column names after the time, the whole header text, data start)."""
     label, names, header = None, [], []
-    pos = 0
-    while True:
-        end = data.find(b"\n", pos)
-        end = len(data) if end < 0 else end
-        text = data[pos:end].decode("utf-8", "replace").strip()
-        if text.startswith("%"):
-            header.append(text)
-            tokens = text[1:].split()
-            if tokens and tokens[0] in _TIME_LABELS:
-                label, names = tokens[0], tokens[1:]
-        elif text:
+    pos = text_start(data)
+    while pos < len(data):
+        line, _, text = first_data_line(data, pos, len(data), None)
+        if not text.startswith("%"):
+            pos = line
             break
-        if end >= len(data):
-            break
-        pos = end + 1
+        if len(header) >= _MAX_HEADER_LINES:
+            raise FileFormatError(f"more than {_MAX_HEADER_LINES} '%' header lines: not an "
+                                  f"RTKLIB solution file", path)
+        header.append(text)
+        tokens = text[1:].split()
+        if tokens and tokens[0] in _TIME_LABELS:
+            label, names = tokens[0], tokens[1:]
+        end = data.find(b"\n", line)
+        pos = len(data) if end < 0 else end + 1
     if label is None:
         raise FileFormatError(
             "no RTKLIB column header (a '%  GPST  latitude(deg) ...' line before the data); "
@@ -67,7 +69,7 @@ def read_pos(path, report: LoadReport | None = None, lever_arm_b=(0.0, 0.0, 0.0)
     path = str(path)
     data = read_bytes(path)
     label, names, header, _ = _column_header(data, path)
-    _, _, first = first_data_line(data, 0, len(data), "%")
+    _, _, first = first_data_line(data, text_start(data), len(data), "%")
     if not first:
         raise FileFormatError("holds a header but no solution lines", path)
     datetime_layout = "/" in first.split()[0] or "-" in first.split()[0][1:]

@@ -66,28 +66,49 @@ class Table:
 
 def read_bytes(path):
     """The file's content as a read-only buffer (memory-mapped when large, which saves a
-    copy of the whole file); a FileFormatError for a folder or an empty file."""
+    copy of the whole file); a FileFormatError for a folder, an empty or blank file, or a
+    binary one (NUL bytes near the start)."""
     import mmap
     p = Path(path)
     if p.is_dir():
         raise FileFormatError("is a folder, expected a file", str(p))
     size = p.stat().st_size
+    if size == 0:
+        raise FileFormatError("the file is empty", str(p))
     if size >= _MMAP_BYTES:
         with open(p, "rb") as f:
             data = mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ)
     else:
         data = p.read_bytes()
-    if size == 0 or not first_data_line(data, 0, len(data), None)[2]:
-        raise FileFormatError("the file is empty", str(p))
+    check_text(data, str(p))
+    if first_data_line(data, text_start(data), len(data), None)[0] >= len(data):
+        raise FileFormatError(f"the file is empty (only blank lines, {size} bytes)", str(p))
     return data
 
 
+def text_start(data) -> int:
+    """Where the text starts: after a UTF-8 byte-order mark, if any."""
+    return len(BOM) if data[:len(BOM)] == BOM else 0
+
+
+def check_text(data, path: str) -> None:
+    """Raise when the start of ``data`` holds NUL bytes (a binary file read as text)."""
+    if data.find(b"\x00", 0, _TEXT_PROBE) >= 0:
+        raise FileFormatError("holds NUL bytes: this is a binary file, not text (check the "
+                              "file and its format)", path)
+
+
 _MMAP_BYTES = 1 << 20
+_TEXT_PROBE = 1 << 16
+#: the UTF-8 byte-order mark some Windows programs put at the start of a text file
+BOM = b"\xef\xbb\xbf"
+#: longest first data line looked at to tell the columns (real ones are < 1 kB)
+_MAX_LINE = 1 << 16
 
 
 def split_lines(data: bytes, skip_header: int, skip_footer: int) -> tuple[int, int, int]:
     """Byte range ``[start, stop)`` left after skipping lines, and the 1-based line of start."""
-    start = 0
+    start = text_start(data)
     for _ in range(skip_header):
         k = data.find(b"\n", start)
         if k < 0:
@@ -115,12 +136,12 @@ def guess_delimiter(line: str) -> str:
 
 
 def split_fields(line: str, delimiter: str) -> list[str]:
-    if _DELIMS.get(delimiter, 1) == 0:
-        return line.split()
-    fields = [f.strip() for f in line.split(delimiter)]
-    if fields and fields[-1] == "" and len(fields) > 1:
-        fields.pop()
-    return fields
+    """The fields of a line by the scanner's own rule (:func:`gino.io._scan.line_fields`)."""
+    data = line.encode("utf-8")
+    buf = np.frombuffer(data, np.uint8)
+    delim = _DELIMS[delimiter] if delimiter in _DELIMS else ord(delimiter[0])
+    starts, ends = _scan.line_fields(buf, 0, len(data), delim, len(data) + 1)
+    return [data[a:b].decode("utf-8", "replace") for a, b in zip(starts.tolist(), ends.tolist())]
 
 
 _DATE_OR_TIME = re.compile(r"^(\d{4}[/-]\d|\d{1,2}:\d)")
@@ -137,16 +158,16 @@ def looks_numeric(field: str) -> bool:
 
 def first_data_line(data: bytes, start: int, stop: int, comment: str | None
                     ) -> tuple[int, int, str]:
-    """Offset, 1-based line increment and text of the first non-blank, non-comment line."""
-    pos, k = start, 0
-    while pos < stop:
-        end = data.find(b"\n", pos, stop)
-        end = stop if end < 0 else end
-        text = data[pos:end].decode("utf-8", "replace").strip()
-        if text and not (comment and text.startswith(comment)):
-            return pos, k, text
-        pos, k = end + 1, k + 1
-    return stop, k, ""
+    """Offset, 1-based line increment and text (blanks around it stripped, at most
+    64 kB) of the first non-blank, non-comment line."""
+    buf = np.frombuffer(data, np.uint8)
+    cmt = ord(comment[0]) if comment else -1
+    pos, k, end = _scan.first_data_line(buf, start, stop, cmt)
+    text = data[pos:min(end, pos + _MAX_LINE)].decode("utf-8", "replace")
+    return pos, k, text.strip(_BLANKS)
+
+
+_BLANKS = _scan.BLANKS.decode()
 
 
 def scan_table(path, *, ncols: int | None = None, types=None, delimiter: str = "auto",
@@ -183,8 +204,7 @@ def scan_table(path, *, ncols: int | None = None, types=None, delimiter: str = "
     path = str(path)
     if data is None:
         data = read_bytes(path)
-    if data.find(b"\x00", 0, 1 << 16) >= 0:
-        raise FileFormatError("holds NUL bytes: this is a binary file, not text", path)
+    check_text(data, path)
     start, stop, line0 = split_lines(data, skip_header, skip_footer)
     pos, skipped, text = first_data_line(data, start, stop, comment)
     if not text:
@@ -319,11 +339,12 @@ def _raise_scan_error(path, data, status, line, col, extra, offset, ncols, types
 
 
 def _reread_exactly(data, values, rows, offsets, types, delimiter):
-    """Re-read with ``float`` the rows whose numbers are outside the exact fast path."""
+    """Re-read with ``float`` the rows whose numbers are outside the exact fast path (the
+    fields found by the scanner's own tokenizer, so both paths split a line alike)."""
+    buf = np.frombuffer(data, np.uint8)
+    delim, ncols = _DELIMS[delimiter], len(types)
     for r, start in zip(rows.tolist(), offsets.tolist()):
-        end = data.find(b"\n", start)
-        text = data[start:None if end < 0 else end].decode("utf-8", "replace")
-        fields = split_fields(text, delimiter)
+        starts, ends = _scan.line_fields(buf, start, len(data), delim, ncols)
         for c, t in enumerate(types):
             if t == T_NUMBER or t == T_NUMBER_OR_NAN:
-                values[r, c] = float(fields[c])
+                values[r, c] = float(bytes(data[int(starts[c]):int(ends[c])]))

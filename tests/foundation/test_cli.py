@@ -74,7 +74,7 @@ def test_bad_run_file_exits_2_with_one_line(tmp_path, capsys):
 
 def test_simulate_refuses_bad_arguments(tmp_path, capsys):
     assert main(["simulate", "--out", str(tmp_path / "x"), "--antennas", "5"]) == 2
-    assert "antennas must be 0 to 3" in capsys.readouterr().err
+    assert "--antennas: expected a whole number in [0, 3], got 5" in capsys.readouterr().err
     assert main(["simulate", "--kind", "six-face", "--out", str(tmp_path / "y"),
                  "--duration", "10"]) == 2
     assert "--hold" in capsys.readouterr().err

@@ -6,7 +6,7 @@ import json
 import pytest
 
 from gino.engines import ENGINES as ENGINE_REGISTRY
-from gino.errors import Cancelled
+from gino.errors import Cancelled, ProcessingError
 from gino.pipeline import load_inputs, process, write_outputs
 from gino.runfile import load_run
 
@@ -77,7 +77,8 @@ def test_failing_export_leaves_the_previous_outputs(loaded, tmp_path, monkeypatc
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr("gino.io.export.write_kml", disk_full)
-    with pytest.raises(OSError, match="No space"):
+    with pytest.raises(ProcessingError, match=f"no space left on the disk of the output "
+                                              f"folder {out}"):
         write_outputs(result, run_kml, out, inputs=inputs)
     assert sorted(p.name for p in out.iterdir()) == ["trajectory.csv"]
     assert (out / "trajectory.csv").read_text() == "previous run\n"
@@ -89,7 +90,10 @@ def test_disk_full_is_one_line_exit_1(run_copy, gino, monkeypatch):
 
     monkeypatch.setattr("gino.io.export.write_trajectory_csv", disk_full)
     code, _, err = gino("process", run_copy / "run.toml")
-    assert code == 1 and err == ["gino process: [Errno 28] No space left on device"]
+    folder = run_copy / "out"
+    assert code == 1 and len(err) == 1
+    assert err[0].startswith(f"gino process: no space left on the disk of the output folder "
+                             f"{folder} (No space left on device); the previous outputs")
     assert list((run_copy / "out").iterdir()) == []
 
 

@@ -91,7 +91,8 @@ def test_every_engine_writes_the_contract_trajectory(processed, sim_folder, engi
     assert summary["engine"] == engine
     assert [p.rsplit("/", 1)[-1] for p in summary["outputs"]] == ["trajectory.csv",
                                                                    "summary.json"]
-    assert sorted(p.name for p in out.iterdir()) == ["summary.json", "trajectory.csv"]
+    assert sorted(p.name for p in out.iterdir()) == [".gino-outputs.json", "summary.json",
+                                                     "trajectory.csv"]
 
 
 @pytest.mark.parametrize("engine", list(LIMITS))
@@ -117,7 +118,7 @@ def test_formats_rate_outages_and_forward_filter(processed, sim_folder, tmp_path
     assert "vs reference" in out
     folder = tmp_path / "out"
     assert sorted(p.name for p in folder.iterdir()) == [
-        "sbet.out", "smrmsg.out", "summary.json", "trajectory.csv", "trajectory.kml",
+        ".gino-outputs.json", "sbet.out", "smrmsg.out", "summary.json", "trajectory.csv", "trajectory.kml",
         "trajectory_att.txt", "trajectory_pos.txt", "trajectory_utm.csv"]
     t = np.loadtxt(folder / "trajectory.csv", delimiter=",", skiprows=1, usecols=0)
     assert t.size == 1501

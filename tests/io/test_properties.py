@@ -10,6 +10,7 @@ from numpy.testing import assert_allclose
 from gino.errors import GinoError
 from gino.io import export, imr, kfgins, rtklib, sbet, text
 from gino.io.detect import detect_format
+from gino.io.table import scan_table
 from gino.runfile import parse_run
 
 from io_testdata import gnss, static_imu, trajectory
@@ -128,9 +129,10 @@ def test_numbers_read_exactly_as_python_float(tmp_path, values, fmt):
     text_ = "".join(" ".join(fmt % v if fmt != "%r" else repr(v) for v in r) + "\n" for r in rows)
     p = tmp_path / "imu.txt"
     p.write_text(text_)
-    imu = kfgins.read_imu(p)
+    # the table layer (values of any size; the IMU reader also bounds them physically)
+    values = scan_table(p, ncols=7, delimiter="whitespace", header="no").values
     ref = np.array([[float(x) for x in line.split()] for line in text_.splitlines()])
-    assert np.array_equal(imu.gyro, ref[:, 1:4]) and np.array_equal(imu.accel, ref[:, 4:7])
+    assert np.array_equal(values, ref)
 
 
 @SETTINGS
