@@ -175,9 +175,25 @@ def _read_project(f: h5py.File, path: Path) -> Project:
     for k in ("settings", "extras"):
         if parts[k] is None:
             parts[k] = {}
-        if not isinstance(parts[k], dict):
-            raise FileFormatError(f"project entry /{k} is not a table", where)
+    _check_parts(parts, where)
     return Project(path=path, run=run, run_text=text, **parts)
+
+
+def _check_parts(parts: dict, where: str) -> None:
+    """Each top-level entry holds what it must (a forged file may put anything there)."""
+    from .pipeline import RunInputs
+    from .result import Result
+    from .types import GnssData, ImuData, Trajectory
+    expected = {"inputs": RunInputs, "imu": ImuData, "reference": Trajectory,
+                "result": Result, "settings": dict, "extras": dict}
+    for key, cls in expected.items():
+        if parts[key] is not None and not isinstance(parts[key], cls):
+            raise FileFormatError(f"project entry /{key} holds a "
+                                  f"{getattr(parts[key], 'tag', type(parts[key]).__name__)}, "
+                                  f"not a {cls.__name__}; the file is damaged or forged", where)
+    if not all(isinstance(g, GnssData) for g in parts["gnss"]):
+        raise FileFormatError("project entry /gnss holds something other than GNSS data; the "
+                              "file is damaged or forged", where)
 # ----------------------------------------------------------------------------- encoding
 
 def _escape(key: str) -> str:

@@ -46,6 +46,11 @@ def _optional(name, value, shape_tail, n, finite=True):
     return None if value is None else _array(name, value, shape_tail, n, finite)
 
 
+def _seconds(t: float) -> str:
+    """A time for a message: microseconds, or 7 digits when it is beyond any clock."""
+    return f"{t:.6f}" if abs(t) < 1e12 else f"{t:.7g}"
+
+
 def _time(name: str, value, strictly: bool = True) -> np.ndarray:
     t = _array(name, value, ())
     if t.size >= 2:
@@ -54,7 +59,8 @@ def _time(name: str, value, strictly: bool = True) -> np.ndarray:
         if bad.size:
             i = int(bad[0]) + 1
             raise InputError(
-                f"{name} must increase: row {i} has t={t[i]:.6f} s after t={t[i - 1]:.6f} s")
+                f"{name} must increase: row {i} has t={_seconds(t[i])} s after "
+                f"t={_seconds(t[i - 1])} s")
     return t
 
 

@@ -38,6 +38,8 @@ def _file(run, name: str, where: str):
     path = run.resolve(name)
     if not path.exists():
         raise FileFormatError(f"file not found ({where} = {name!r})", str(path))
+    if path.is_dir():
+        raise FileFormatError(f"is a folder, expected a file ({where} = {name!r})", str(path))
     return path
 
 
