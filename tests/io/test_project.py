@@ -119,3 +119,33 @@ def test_not_a_project(tmp_path):
     p.write_bytes(b"not hdf5")
     with pytest.raises(FileFormatError, match="not an HDF5 project"):
         load_project(p)
+
+
+def test_gui_types_round_trip_through_a_core_that_never_imports_the_gui(tmp_path):
+    import subprocess
+    import sys
+    from gino_gui.state.calibration import CalibrationSession
+    run = parse_run(RUN, tmp_path / "run.toml")
+    session = CalibrationSession(path="six.txt", imu=static_imu(), lat_deg=46.0)
+    p = save_project(tmp_path / "p.h5", run, extras={"calibration": session})
+    assert load_project(p).extras["calibration"].lat_deg == 46.0
+    script = ("import sys; from gino.project import load_project, save_project; "
+              "p = load_project(sys.argv[1]); rec = p.extras['calibration']; "
+              "assert type(rec).__name__ == 'UnregisteredRecord', rec; "
+              "save_project(sys.argv[2], p.run, extras=p.extras); "
+              "assert not [m for m in sys.modules if m.startswith('gino_gui')]")
+    subprocess.run([sys.executable, "-c", script, str(p), str(tmp_path / "q.h5")], check=True,
+                   timeout=120)
+    back = load_project(tmp_path / "q.h5").extras["calibration"]
+    assert isinstance(back, CalibrationSession) and back.lat_deg == 46.0
+    _same(session.imu, back.imu)
+
+
+def test_a_project_entry_of_the_wrong_type_is_named(tmp_path):
+    import h5py
+    run = parse_run(RUN, tmp_path / "run.toml")
+    p = save_project(tmp_path / "p.h5", run, imu=static_imu())
+    with h5py.File(p, "r+") as f:
+        f.move("imu", "result")
+    with pytest.raises(FileFormatError, match="/result holds a .*ImuData, not a Result"):
+        load_project(p)

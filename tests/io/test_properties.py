@@ -1,5 +1,6 @@
-"""Property tests: every reader returns correct data or raises a gino.errors exception,
-whatever the bytes (garbage, truncation, shuffled columns)."""
+"""Property tests: every reader (and ``load_project``) returns correct data or raises a
+gino.errors exception, whatever the bytes (garbage, truncation, corrupted bytes, shuffled
+columns, hostile characters, forged project structures)."""
 
 import numpy as np
 import pytest
@@ -11,6 +12,7 @@ from gino.errors import GinoError
 from gino.io import export, imr, kfgins, rtklib, sbet, text
 from gino.io.detect import detect_format
 from gino.io.table import scan_table
+from gino.project import load_project, save_project
 from gino.runfile import parse_run
 
 from io_testdata import gnss, static_imu, trajectory
@@ -18,6 +20,8 @@ from io_testdata import gnss, static_imu, trajectory
 SETTINGS = settings(max_examples=40, deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture])
 CSV_CFG = {"columns": ["time", "ax", "ay", "az", "gx", "gy", "gz"], "delimiter": ","}
+GNSS_CFG = {"columns": ["time", "lat", "lon", "h", "sd_n", "sd_e", "sd_d"], "delimiter": ","}
+RUN = '[imu]\nfile = "imu.txt"\n[[gnss]]\nfile = "a.pos"\n'
 
 
 def _readers():
@@ -30,6 +34,8 @@ def _readers():
         "sbet": sbet.read_sbet,
         "trajectory-csv": export.read_trajectory_csv,
         "csv-imu": lambda p: text.read_imu_csv(p, CSV_CFG),
+        "csv-gnss": lambda p: text.read_gnss_csv(p, GNSS_CFG),
+        "project": load_project,
         "detect": detect_format,
     }
 
@@ -46,6 +52,11 @@ def _valid_files(folder):
     export.write_trajectory_csv(folder / "trajectory-csv", tr)
     rates = np.column_stack((imu.time_s, *imu.rates()[::-1]))
     np.savetxt(folder / "csv-imu", rates, delimiter=",", fmt="%.9g")
+    np.savetxt(folder / "csv-gnss", np.column_stack((g.time_s, np.degrees(g.llh[:, :2]),
+                                                     g.llh[:, 2], g.sd_ned_m)),
+               delimiter=",", fmt="%.10g")
+    save_project(folder / "project", parse_run(RUN, folder / "run.toml"), imu=imu, gnss=(g,),
+                 reference=tr, settings={"windows": [[0.0, 1.0]]})
     return {k: (folder / ("kfgins-imu" if k == "detect" else k)).read_bytes()
             for k in _readers()}
 
@@ -167,3 +178,115 @@ def test_fixed_point_formatting_is_within_half_a_last_digit(values, decimals):
     assert np.all(np.abs(back - v[:, 0]) <= tol + 1e-300)
     assert all(("." in x) == (decimals > 0 and abs(val) * 10 < 9e15)
                for x, val in zip(text, v[:, 0]))
+
+
+# ----------------------------------------------------------------- one tokenizer
+
+#: characters Python's str.split() takes for whitespace but the scanner does not
+HOSTILE = "\u00a0\u0085\x1c\x1d\x1e\x1f\x0b\x0c\u2028\u3000"
+
+
+def test_fast_and_exact_paths_split_a_row_alike(tmp_path):
+    # the reproduction of issue 16: a skipped text column holding U+00A0 and a >= 20-digit
+    # number on the same row (which sends the row to the exact re-read)
+    p = tmp_path / "imu.txt"
+    rows = [f"{100 + k}.0 name\u00a05.0 0.001 0.002 0.003 0.1 0.2 0.300000000000000000001"
+            for k in range(3)]
+    p.write_text("\n".join(rows) + "\n", encoding="utf-8")
+    cfg = {"columns": ["time", "-", "gx", "gy", "gz", "ax", "ay", "az"],
+           "delimiter": "whitespace", "gyro_unit": "rad", "accel_unit": "m/s"}
+    imu = text.read_imu_csv(p, cfg)
+    assert_allclose(imu.gyro, [[0.001, 0.002, 0.003]] * 3, rtol=0, atol=0)
+    assert_allclose(imu.accel[:, 2], 0.3, rtol=0, atol=0)
+
+
+@SETTINGS
+@given(junk=st.text(alphabet=HOSTILE + "ab_", min_size=1, max_size=6),
+       digits=st.integers(15, 30), delim=st.sampled_from([",", ";", "whitespace"]),
+       seed=st.integers(0, 2**32 - 1))
+def test_rows_with_hostile_characters_read_as_python_float_of_the_scanner_fields(
+        tmp_path, junk, digits, delim, seed):
+    rng = np.random.default_rng(seed)
+    vals = rng.normal(size=(4, 3))
+    sep = " " if delim == "whitespace" else delim
+    long = "0." + "1" * digits
+    lines = [sep.join([f"{k}.5", f"x{junk}y", repr(float(vals[k, 0])), long,
+                       repr(float(vals[k, 2]))]) for k in range(4)]
+    p = tmp_path / "t.txt"
+    p.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    try:
+        tab = scan_table(p, ncols=5, types=[0, 5, 0, 0, 0], delimiter=delim, header="no")
+    except GinoError:
+        # the junk held a separator of its own (never with whitespace: none is in HOSTILE)
+        assert delim != "whitespace" and any(c in junk for c in delim)
+        return
+    assert_allclose(tab.values[:, [2, 3, 4]],
+                    np.column_stack((vals[:, 0], np.full(4, float(long)), vals[:, 2])),
+                    rtol=0, atol=0)
+
+
+# ----------------------------------------------------------------- forged projects
+
+_TAGS = st.sampled_from(["gino.types:ImuData", "gino.result:Result", "gino.__main__:main",
+                         "os:system", "builtins:eval", "", "gino_gui.state.calibration:"
+                         "CalibrationSession", "gino.types:Trajectory"])
+_ATTR = st.one_of(st.integers(-2**62, 2**62), st.floats(allow_nan=True),
+                  st.text(st.characters(blacklist_characters="\x00"), max_size=8),
+                  st.binary(min_size=1, max_size=8), st.booleans())
+
+
+@st.composite
+def _tree(draw, depth=0):
+    """A random group layout: meta attributes of the project encoding, plain attributes,
+    datasets and sub-groups."""
+    node = {"attrs": {}, "data": {}, "groups": {}}
+    if draw(st.booleans()):
+        node["attrs"]["__class__"] = draw(_TAGS)
+    if draw(st.booleans()):
+        node["attrs"]["__type__"] = draw(st.sampled_from(
+            ["dict", "list", "tuple", "list-records", "tuple-records", "set", ""]))
+    if draw(st.booleans()):
+        node["attrs"]["__len__"] = draw(st.integers(-3, 2**40))
+    if draw(st.booleans()):
+        node["attrs"]["__keys__"] = draw(st.sampled_from(['["a"]', "[1]", "{", '"x"', "[]"]))
+    for name in draw(st.lists(st.sampled_from(["a", "0", "1", "time_s", "gyro", "tag"]),
+                              max_size=3, unique=True)):
+        node["attrs"][name] = draw(_ATTR)
+    for name in draw(st.lists(st.sampled_from(["time_s", "0", "x", "llh"]), max_size=2,
+                              unique=True)):
+        node["data"][name] = draw(st.lists(st.floats(allow_nan=True), max_size=5))
+    if depth < 2:
+        for name in draw(st.lists(st.sampled_from(["0", "1", "a", "trajectory"]), max_size=2,
+                                  unique=True)):
+            node["groups"][name] = draw(_tree(depth + 1))
+    return node
+
+
+def _write_tree(group, node):
+    for k, v in node["attrs"].items():
+        group.attrs[k] = np.void(v) if isinstance(v, bytes) else v
+    for k, v in node["data"].items():
+        group.create_dataset(k, data=np.array(v, float))
+    for k, sub in node["groups"].items():
+        if k not in group:
+            _write_tree(group.create_group(k), sub)
+
+
+@SETTINGS
+@given(entry=st.sampled_from(["imu", "gnss", "reference", "result", "alignment", "settings",
+                              "extras", "inputs"]),
+       tree=_tree())
+def test_forged_project_structures_give_a_named_error(tmp_path, entry, tree):
+    import h5py
+    p = tmp_path / "forged.h5"
+    save_project(p, parse_run(RUN, tmp_path / "run.toml"))
+    with h5py.File(p, "r+") as f:
+        if entry in f.attrs:
+            del f.attrs[entry]
+        if entry in f:
+            del f[entry]
+        _write_tree(f.create_group(entry), tree)
+    try:
+        load_project(p)
+    except GinoError:
+        pass
