@@ -127,8 +127,19 @@ def load_inputs(run, progress: ProgressFn = None) -> RunInputs:
                        gnss_all=gnss_all, reference=reference, gnss_outages=outages,
                        warnings=tuple(warnings))
     inputs = select_window(inputs, proc.start_s, proc.end_s)
+    check_output_rate(run.output.rate_hz, inputs.imu)
     report(progress, 1.0, "inputs ready")
     return inputs
+
+
+def check_output_rate(rate_hz: float, imu: ImuData) -> None:
+    """Raise :class:`InputError` naming ``output.rate_hz`` when it is above the IMU rate
+    (checked before processing, so that a long run does not fail when writing)."""
+    from .io.resample import RATE_TOLERANCE
+    if rate_hz and not rate_hz <= RATE_TOLERANCE * imu.rate_hz:
+        raise InputError(f"output.rate_hz: {rate_hz:.6g} Hz is above the IMU rate "
+                         f"({imu.rate_hz:.6g} Hz), the trajectory's own rate; give at most "
+                         f"that, or 0 for every epoch")
 
 
 def process(run, progress: ProgressFn = None, should_stop: StopFn = None,

@@ -168,6 +168,11 @@ def _project(d, **tamper):
                 del f.attrs["result"]
                 g = f.create_group("result")
                 g.attrs["__class__"] = value
+            elif kind == "virtual":
+                del f.attrs["result"]
+                layout = h5py.VirtualLayout(shape=(4,), dtype="f8")
+                layout[:] = h5py.VirtualSource("/etc/hostname", "x", shape=(4,))
+                f.create_virtual_dataset("result", layout)
             elif kind == "external_storage":
                 del f.attrs["result"]
                 f.create_dataset("result", shape=(4,), dtype="f8",
@@ -220,7 +225,7 @@ MORE = {
                          ["output.rate_hz"]),
     "output rate above the IMU rate": (lambda d: set_keys(d / "run.toml",
                                                           output={"rate_hz": 1000.0}), 2,
-                                       ["output.rate_hz", "above the trajectory's own rate"]),
+                                       ["output.rate_hz", "above the IMU rate (50 Hz)"]),
     "IMU time offset huge": (lambda d: set_keys(d / "run.toml", imu={"time_offset_s": 1e300}),
                              2, ["imu.time_offset_s"]),
     "IMU file empty name": (lambda d: set_keys(d / "run.toml", imu={"file": ""}), 2,
@@ -280,6 +285,9 @@ MORE = {
         export(source="p.h5")),
     "export project with external storage": (
         lambda d: _project(d, external_storage=True), 2, ["p.h5", "external files"],
+        export(source="p.h5")),
+    "export project with a virtual dataset": (
+        lambda d: _project(d, virtual=True), 2, ["p.h5", "virtual dataset"],
         export(source="p.h5")),
     "export project declaring 8 TiB": (lambda d: _project(d, huge=True), 2,
                                        ["p.h5", "declares", "damaged or forged"],

@@ -175,3 +175,18 @@ def test_outputs_get_the_usual_file_permissions(tmp_path):
     p = export.write_trajectory_csv(tmp_path / "t.csv", trajectory(n=3))
     # what open() would give under the process umask, not mkstemp's owner-only 0600
     assert (p.stat().st_mode & 0o777) == atomic._FILE_MODE == 0o666 & ~atomic._read_umask()
+
+
+def test_tiny_sigmas_are_never_written_as_zero(tmp_path):
+    from dataclasses import replace
+    tr = trajectory()
+    tr = replace(tr, sd_vel_ned_mps=np.full((len(tr), 3), 1e-9),
+                 sd_rpy_rad=np.full((len(tr), 3), 3e-12))
+    export.write_outputs(tr, tmp_path, ["csv", "pos-att", "utm"])
+    back = export.read_trajectory_csv(tmp_path / "trajectory.csv")
+    np.testing.assert_allclose(back.sd_vel_ned_mps, 1e-9, rtol=1e-2)
+    np.testing.assert_allclose(back.sd_rpy_rad, 3e-12, rtol=1e-2)
+    att = np.loadtxt(tmp_path / "trajectory_att.txt")
+    assert np.all(att[:, 4:7] > 0)
+    utm = np.loadtxt(tmp_path / "trajectory_utm.csv", delimiter=",", skiprows=2)
+    assert np.all(utm[:, 13:16] > 0)
