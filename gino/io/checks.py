@@ -139,9 +139,11 @@ MAX_GYRO_RPS = 100.0
 MAX_ACCEL_MPS2 = 5000.0
 
 
-def check_imu_range(time_s, gyro, accel, kind: str, path: str, line_no=None) -> None:
+def check_imu_range(time_s, gyro, accel, kind: str, path: str, line_no=None,
+                    sensors=("gyro", "accel")) -> None:
     """Raise at the first sample whose rate or specific force (after unit conversion) is
-    beyond any IMU: a damaged line, or a unit or kind that is not the file's."""
+    beyond any IMU: a damaged line, or a unit or kind that is not the file's.  Only the
+    ``sensors`` named are checked (raw counts are not physical values)."""
     if kind == "increment":
         dt = np.diff(time_s)
         dt = np.concatenate(([np.median(dt)], dt))[:, None] if dt.size else 1.0
@@ -149,6 +151,8 @@ def check_imu_range(time_s, gyro, accel, kind: str, path: str, line_no=None) -> 
         dt = 1.0
     for values, limit, what, unit in ((gyro, MAX_GYRO_RPS, "gyro", "rad/s"),
                                       (accel, MAX_ACCEL_MPS2, "accelerometer", "m/s^2")):
+        if (what if what == "gyro" else "accel") not in sensors:
+            continue
         with np.errstate(over="ignore", invalid="ignore"):
             rate = np.abs(values / dt)
         bad = np.argwhere(~(rate <= limit))

@@ -52,11 +52,12 @@ def read_imu(path, report: LoadReport | None = None) -> ImuData:
 
 
 def imu_from_table(t, gyro, accel, kind, path, line_no, report: LoadReport,
-                   temperature=None, table=None) -> ImuData:
+                   temperature=None, table=None, physical=("gyro", "accel")) -> ImuData:
     """ImuData from columns already in SI, after the time checks.
 
     ``table``, when given, is the (n, 7) array ``t gyro accel`` the columns are views of
-    (saves a copy in the repeated-sample check).
+    (saves a copy in the repeated-sample check).  ``physical`` names the sensors whose
+    values are physical (checked against the range of any IMU); raw counts are not.
     """
     keep = check_time(t, path, line_no, report, what="IMU epochs")
     if not keep.all():
@@ -66,7 +67,7 @@ def imu_from_table(t, gyro, accel, kind, path, line_no, report: LoadReport,
         table = None
     if t.size < 2:
         raise FileFormatError(f"holds {t.size} IMU epoch(s); at least 2 are needed", path)
-    check_imu_range(t, gyro, accel, kind, path, line_no)
+    check_imu_range(t, gyro, accel, kind, path, line_no, physical)
     if table is None:
         k, first = repeated_samples(np.column_stack((gyro, accel)))
     else:

@@ -194,7 +194,8 @@ def settle(folder) -> None:
     if not any(n.startswith((_STAGE, _COMMIT, _LEGACY_STAGE)) or n.endswith(".tmp")
                for n in names):
         return
-    with contextlib.suppress(PermissionError), _locked(folder):
+    # a reader on a read-only folder still reads; a writer's commit recovers again, raising
+    with contextlib.suppress(OSError), _locked(folder):
         _recover(folder)
 
 
