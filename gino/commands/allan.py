@@ -14,7 +14,8 @@ HELP = "Allan deviation of a static IMU record; fit ARW/VRW, bias instability, r
 
 def add_arguments(p):
     pp.add_common(p, "errors.toml", "the [imu.errors] table")
-    p.add_argument("--start-s", type=time_s(), help="start of the static interval (default: record)")
+    p.add_argument("--start-s", type=time_s(),
+                   help="start of the static interval (default: record)")
     p.add_argument("--end-s", type=time_s(), help="end of the static interval")
     p.add_argument("--terms", default="white,gauss-markov,rate-random-walk",
                    help="comma list of white, gauss-markov, rate-random-walk")

@@ -19,7 +19,8 @@ def add_arguments(p):
     p.add_argument("--sensors", default="gyro", help="comma list: gyro, accel")
     p.add_argument("--max-degree", type=number(0, 10, integer=True), default=3)
     p.add_argument("--test", choices=("f-test", "aic"), default="f-test")
-    p.add_argument("--alpha", type=number(0, 1, open_low=True, open_high=True), default=0.01, help="F-test significance level")
+    p.add_argument("--alpha", type=number(0, 1, open_low=True, open_high=True), default=0.01,
+                   help="F-test significance level")
 
 
 def run(args) -> int:

@@ -16,8 +16,10 @@ HELP = "estimate bias/scale (six-face) or bias/scale/misalignment (multi-positio
 def add_arguments(p):
     pp.add_common(p, "calibration.toml", "the [imu.calibration] table", imu_only=True)
     p.add_argument("--method", choices=("six-face", "multi-position"), default="six-face")
-    p.add_argument("--lat-deg", type=number(-90, 90, "deg"), help="latitude of the session (default [alignment])")
-    p.add_argument("--h-m", type=number(-12000, 100000, "m"), help="height of the session (default [alignment] or 0)")
+    p.add_argument("--lat-deg", type=number(-90, 90, "deg"),
+                   help="latitude of the session (default [alignment])")
+    p.add_argument("--h-m", type=number(-12000, 100000, "m"),
+                   help="height of the session (default [alignment] or 0)")
     p.add_argument("--pulses", action="store_true",
                    help="six-face: the output is in pulses, estimate (A - b) * s")
     p.add_argument("--gravity", type=number(9.7, 9.9, "m/s^2"),

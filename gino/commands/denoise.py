@@ -22,8 +22,10 @@ def add_arguments(p):
     p.add_argument("--window-samples", type=number(1, 10_000_000, "samples", integer=True),
                    help="moving average length")
     p.add_argument("--cutoff-hz", type=number(0, 1e5, "Hz", open_low=True), help="FIR cut-off")
-    p.add_argument("--transition-hz", type=number(0, 1e5, "Hz", open_low=True), help="FIR transition width")
-    p.add_argument("--attenuation-db", type=number(0, 300, "dB", open_low=True), help="FIR stop-band attenuation of one pass")
+    p.add_argument("--transition-hz", type=number(0, 1e5, "Hz", open_low=True),
+                   help="FIR transition width")
+    p.add_argument("--attenuation-db", type=number(0, 300, "dB", open_low=True),
+                   help="FIR stop-band attenuation of one pass")
     p.add_argument("--wavelet", help="haar or dbN")
     p.add_argument("--level", type=number(1, 30, integer=True), help="wavelet decomposition level")
     p.add_argument("--threshold", choices=("soft", "hard"))

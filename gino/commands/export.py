@@ -26,7 +26,8 @@ def add_arguments(p):
     p.add_argument("--formats", nargs="+", default=["csv"],
                    choices=[f for f in EXPORT_FORMATS if f != "project"],
                    help="formats to write (trajectory.csv always)")
-    p.add_argument("--rate", type=number(0, 1e6, "Hz"), default=0.0, help="output rate in Hz (0: as is)")
+    p.add_argument("--rate", type=number(0, 1e6, "Hz"), default=0.0,
+                   help="output rate in Hz (0: as is)")
     p.add_argument("--start", type=time_s(), help="first epoch (s)")
     p.add_argument("--end", type=time_s(), help="last epoch (s)")
     p.add_argument("--decimate-m", type=number(0, 1e7, "m"), default=0.0,

@@ -20,12 +20,14 @@ def add_arguments(p):
                         "default: tactical (mems for six-face)")
     p.add_argument("--duration", type=number(0, 7 * 86400, "s", open_low=True), default=None,
                    help="seconds (mmv default 900, static 3600; six-face: from --hold)")
-    p.add_argument("--rate", type=number(0, 10_000, "Hz", open_low=True), default=100.0, help="IMU rate (Hz)")
+    p.add_argument("--rate", type=number(0, 10_000, "Hz", open_low=True), default=100.0,
+                   help="IMU rate (Hz)")
     p.add_argument("--imu-kind", choices=("increment", "rate"), default="increment",
                    help="simulated output; the KF-GINS file always holds increments")
     p.add_argument("--antennas", type=number(0, 3, integer=True), default=None,
                    help="GNSS antennas, 0-3 (mmv default 3, static and six-face 1)")
-    p.add_argument("--gnss-rate", type=number(0, 100, "Hz", open_low=True), default=1.0, help="GNSS rate (Hz)")
+    p.add_argument("--gnss-rate", type=number(0, 100, "Hz", open_low=True), default=1.0,
+                   help="GNSS rate (Hz)")
     p.add_argument("--gnss-format", choices=("rtklib-pos", "kfgins"), default="rtklib-pos")
     p.add_argument("--imu-format", choices=("kfgins", "imr"), default="kfgins",
                    help="imu.txt (KF-GINS text) or imu.imr (NovAtel IMR: integer pulse counts "
@@ -38,10 +40,14 @@ def add_arguments(p):
                    help="probability of a GNSS outlier per epoch")
     p.add_argument("--imu-clock-offset", type=number(-3600, 3600, "s"), default=0.0, metavar="S",
                    help="mmv: IMU time tags ahead of the GNSS clock by S seconds (for gino sync)")
-    p.add_argument("--lat", type=number(-89, 89, "deg"), default=45.4781, help="start latitude (deg)")
-    p.add_argument("--lon", type=number(-180, 180, "deg"), default=9.2272, help="start longitude (deg)")
-    p.add_argument("--height", type=number(-12000, 100000, "m"), default=150.0, help="start height (m)")
-    p.add_argument("--hold", type=number(0, 86400, "s", open_low=True), default=120.0, help="six-face: seconds per face")
+    p.add_argument("--lat", type=number(-89, 89, "deg"), default=45.4781,
+                   help="start latitude (deg)")
+    p.add_argument("--lon", type=number(-180, 180, "deg"), default=9.2272,
+                   help="start longitude (deg)")
+    p.add_argument("--height", type=number(-12000, 100000, "m"), default=150.0,
+                   help="start height (m)")
+    p.add_argument("--hold", type=number(0, 86400, "s", open_low=True), default=120.0,
+                   help="six-face: seconds per face")
     p.add_argument("--engine", default="eskf", help="[processing] engine of run.toml")
     p.add_argument("--alignment", choices=("given", "antennas", "static-coarse"),
                    default="given", help="[alignment] method of run.toml")

@@ -15,11 +15,14 @@ HELP = "detect static windows from gyro and accelerometer variance"
 
 def add_arguments(p):
     pp.add_common(p, "static.toml", "the [static] windows", imu_only=True)
-    p.add_argument("--window-s", type=number(0, 3600, "s", open_low=True), default=1.0, help="variance window (s)")
-    p.add_argument("--min-duration-s", type=number(0, 86400, "s"), default=2.0, help="shortest window kept (s)")
+    p.add_argument("--window-s", type=number(0, 3600, "s", open_low=True), default=1.0,
+                   help="variance window (s)")
+    p.add_argument("--min-duration-s", type=number(0, 86400, "s"), default=2.0,
+                   help="shortest window kept (s)")
     p.add_argument("--factor", type=number(0, 1e6, open_low=True), default=10.0,
                    help="threshold as a multiple of the noise floor")
-    p.add_argument("--margin-s", type=number(0, 3600, "s"), default=0.0, help="trim from both ends (s)")
+    p.add_argument("--margin-s", type=number(0, 3600, "s"), default=0.0,
+                   help="trim from both ends (s)")
     p.add_argument("--merge-gap-s", type=number(0, 3600, "s"), default=0.0,
                    help="merge windows closer than this (s)")
 

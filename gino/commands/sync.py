@@ -18,8 +18,10 @@ def add_arguments(p):
     pp.add_common(p, "sync.toml", "[imu] time_offset_s")
     p.add_argument("--signal", choices=("course", "antennas"), default="course",
                    help="GNSS course rate of one antenna, or the three-antenna heading")
-    p.add_argument("--antenna", type=number(1, 3, integer=True), default=1, help="antenna number for --signal course")
-    p.add_argument("--max-lag-s", type=number(0, 3600, "s", open_low=True), default=1.0, help="largest offset searched (s)")
+    p.add_argument("--antenna", type=number(1, 3, integer=True), default=1,
+                   help="antenna number for --signal course")
+    p.add_argument("--max-lag-s", type=number(0, 3600, "s", open_low=True), default=1.0,
+                   help="largest offset searched (s)")
     p.add_argument("--min-speed", type=number(0, 1000, "m/s"), default=3.0,
                    help="course rate only above this speed (m/s)")
 

@@ -29,18 +29,17 @@ def _paused(args, point, sig=signal.SIGKILL):
     cmd = [sys.executable, *args] if args[0] == "-c" else [sys.executable, "-m", "gino",
                                                             *map(str, args)]
     env = {**os.environ, "GINO_FAULT_PAUSE": point}
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env,
-                            text=True)
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
+    marker = f"gino-fault-pause: {point}\n".encode()
+    seen = b""
     try:
-        seen = []
-        while True:
+        # raw reads: no buffered line may hide the marker from select
+        while marker not in seen:
             ready, _, _ = select.select([proc.stderr], [], [], PAUSE_TIMEOUT_S)
-            line = proc.stderr.readline() if ready else ""
-            if not line:
-                pytest.fail(f"no pause at {point}; stderr: {''.join(seen)}")
-            seen.append(line)
-            if line.strip() == f"gino-fault-pause: {point}":
-                break
+            chunk = os.read(proc.stderr.fileno(), 65536) if ready else b""
+            if not chunk:
+                pytest.fail(f"no pause at {point}; stderr: {seen.decode(errors='replace')}")
+            seen += chunk
         proc.send_signal(sig)
         return proc.wait(timeout=60)
     finally:
