@@ -66,23 +66,30 @@ class ColumnMap:
         return t
 
 
+#: longest line kept for the preview (a file without newlines is not read whole)
+PREVIEW_LINE_BYTES = 1 << 16
+
+
 def head_lines(path, n: int = PREVIEW_LINES) -> list[str]:
-    """The first ``n`` lines of a text file (undecodable bytes replaced)."""
+    """The first ``n`` lines of a text file (undecodable bytes replaced, a byte-order mark
+    dropped, each line at most :data:`PREVIEW_LINE_BYTES`)."""
     out = []
     with open(path, "rb") as f:
-        for _ in range(n):
-            line = f.readline()
+        for i in range(n):
+            line = f.readline(PREVIEW_LINE_BYTES)
             if not line:
                 break
-            out.append(line.decode("utf-8", "replace").rstrip("\r\n"))
+            out.append(line.decode("utf-8-sig" if i == 0 else "utf-8", "replace")
+                       .rstrip("\r\n"))
     return out
 
 
 def split_rows(lines: list[str], cmap: ColumnMap, rows: int = 12) -> list[list[str]]:
     """The first data rows split into fields as the reader will (for the column table)."""
     from gino.io.table import guess_delimiter, split_fields
-    data = [ln for ln in lines[cmap.skip_header:]
-            if ln.strip() and not (cmap.comment and ln.lstrip().startswith(cmap.comment))]
+    blanks = " \t\r"      # the readers' own blanks (gino.io._scan.BLANKS)
+    data = [ln for ln in lines[cmap.skip_header:] if ln.strip(blanks) and
+            not (cmap.comment and ln.lstrip(blanks).startswith(cmap.comment))]
     if not data:
         return []
     delim = guess_delimiter(data[-1]) if cmap.delimiter == "auto" else cmap.delimiter
