@@ -371,7 +371,7 @@ def read_imu_csv(path, cfg: ImuText | dict, kind: str = "auto", folder=None,
         unit = cfg.temperature_unit
         temp = temp - 273.15 if unit == "K" else (temp - 32.0) / 1.8 if unit == "F" else temp
         rep.units["temperature"] = unit
-    physical = tuple(s for s in ("gyro", "accel") if cfg[f"{s}_unit"] != "counts")
+    physical = tuple(s for s, u in (("gyro", gu), ("accel", au)) if u != "counts")
     return imu_from_table(t, gyro, accel, akind, tab.path, tab.line_no, rep, temp,
                           physical=physical)
 

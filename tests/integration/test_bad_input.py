@@ -3,9 +3,8 @@ value or option exits with the documented code and one line on stderr naming the
 (line, column), the run-file key or the option and what was expected, and leaves the
 output folder exactly as it was (here: holding a previous output set).
 
-Each case runs ``gino.cli.main`` in this process (the fast path); cases that need the run
-file ranges the lead is declaring (issue #18) are marked xfail(strict=True) and flip when
-the declarations land.
+Each case runs ``gino.cli.main`` in this process (the fast path).  A case may carry pytest
+marks after its arguments (e.g. an xfail for a check not yet written).
 """
 
 import json
@@ -16,8 +15,6 @@ import numpy as np
 import pytest
 
 from ._edit import edit_rows, replace_line, scale_columns, set_keys
-
-RANGES = pytest.mark.xfail(strict=True, reason="run-file ranges: issue #18")
 
 
 def _insert(i, row):
@@ -215,12 +212,12 @@ MORE = {
     "imu error nan": (_raw_toml("accel_bias_mgal = nan", "imu.errors"), 2,
                       ["imu.errors.accel_bias_mgal", "nan"]),
     "alignment height huge": (lambda d: set_keys(d / "run.toml", alignment={"h_m": 1e308}),
-                              2, ["alignment.h_m"], RANGES),
+                              2, ["alignment.h_m"]),
     "alignment heading sigma huge": (lambda d: set_keys(
         d / "run.toml", alignment={"sd_heading_deg": 1e300}), 2,
-        ["alignment.sd_heading_deg"], RANGES),
+        ["alignment.sd_heading_deg"]),
     "alignment method a list": (lambda d: set_keys(d / "run.toml", alignment={"method": []}),
-                                2, ["alignment.method"], RANGES),
+                                2, ["alignment.method"]),
     "output rate huge": (lambda d: set_keys(d / "run.toml", output={"rate_hz": 1e308}), 2,
                          ["output.rate_hz"]),
     "output rate above the IMU rate": (lambda d: set_keys(d / "run.toml",
@@ -229,14 +226,14 @@ MORE = {
     "IMU time offset huge": (lambda d: set_keys(d / "run.toml", imu={"time_offset_s": 1e300}),
                              2, ["imu.time_offset_s"]),
     "IMU file empty name": (lambda d: set_keys(d / "run.toml", imu={"file": ""}), 2,
-                            ["imu.file = ''", "is a folder"]),
+                            ["imu.file", "empty string"]),
     "IMU frame unknown": (lambda d: set_keys(d / "run.toml", imu={"frame": "xyz"}), 2,
                           ["imu.frame", "'xyz'"]),
     "mounting angles of two values": (lambda d: set_keys(
         d / "run.toml", imu={"sensor_to_body_rpy_deg": [0.0, 1.0]}), 2,
         ["imu.sensor_to_body_rpy_deg"]),
     "negative IMU rate": (lambda d: set_keys(d / "run.toml", imu={"rate_hz": -50.0}), 2,
-                          ["imu.rate_hz", ">= 0"]),
+                          ["imu.rate_hz", "0 to 10000"]),
     "run file with a delimiter not offered": (
         lambda d: set_keys(d / "run.toml", imu={"format": "csv", "csv": {
             "columns": ["time", "gx", "gy", "gz", "ax", "ay", "az"], "delimiter": ":"}}), 2,
