@@ -50,3 +50,25 @@ def number(lo: float, hi: float, unit: str = "", *, integer: bool = False,
 def time_s():
     """A time on the run clock (s)."""
     return number(*TIME_S, "s")
+
+
+def declared(p, options, key: str, *, with_default: bool = True, **kwargs) -> None:
+    """Add option ``--key`` (dashes for underscores) to parser ``p`` from the declaration
+    of ``key`` in the options class ``options``: its range and unit, choices, help and
+    (``with_default``) default, so a command and the run file accept the same values."""
+    s = options.setting_named(key)
+    spec = {"help": s.help or s.title}
+    choices = s.allowed()
+    if choices and s.kind in ("str", "int"):
+        spec["choices"] = choices
+        if s.kind == "int":
+            spec["type"] = int
+    elif s.kind in ("int", "float"):
+        big = 1.0e12
+        spec["type"] = number(-big if s.lo is None else s.lo, big if s.hi is None else s.hi,
+                              s.unit, integer=s.kind == "int", open_low=s.lo_open,
+                              open_high=s.hi_open)
+    if with_default and s.default is not None and not s.required:
+        spec["default"] = s.default
+    spec.update(kwargs)
+    p.add_argument("--" + key.replace("_", "-"), **spec)

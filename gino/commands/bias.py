@@ -6,8 +6,9 @@ processing subtracts it over the whole record.
 
 from __future__ import annotations
 
+from ..preprocess.bias import BiasConfig
 from . import _preprocess as pp
-from ._args import number
+from ._args import declared
 
 NAME = "bias"
 HELP = "fit the bias as a polynomial of time or temperature in the static windows"
@@ -15,12 +16,11 @@ HELP = "fit the bias as a polynomial of time or temperature in the static window
 
 def add_arguments(p):
     pp.add_common(p, "bias.toml", "the fitted [imu.bias] table")
-    p.add_argument("--variable", choices=("time", "temperature"), default="time")
+    # the fit settings of [imu.bias], as declared
+    declared(p, BiasConfig, "variable")
     p.add_argument("--sensors", default="gyro", help="comma list: gyro, accel")
-    p.add_argument("--max-degree", type=number(0, 10, integer=True), default=3)
-    p.add_argument("--test", choices=("f-test", "aic"), default="f-test")
-    p.add_argument("--alpha", type=number(0, 1, open_low=True, open_high=True), default=0.01,
-                   help="F-test significance level")
+    for key in ("max_degree", "test", "alpha"):
+        declared(p, BiasConfig, key)
 
 
 def run(args) -> int:

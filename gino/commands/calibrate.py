@@ -15,7 +15,9 @@ HELP = "estimate bias/scale (six-face) or bias/scale/misalignment (multi-positio
 
 def add_arguments(p):
     pp.add_common(p, "calibration.toml", "the [imu.calibration] table", imu_only=True)
-    p.add_argument("--method", choices=("six-face", "multi-position"), default="six-face")
+    p.add_argument("--method", choices=("six-face", "multi-position"), default="six-face",
+                   help="six-face: bias and scale per axis from the six faces (thesis §6.2); "
+                        "multi-position: bias, scale and misalignment from many static poses")
     p.add_argument("--lat-deg", type=number(-90, 90, "deg"),
                    help="latitude of the session (default [alignment])")
     p.add_argument("--h-m", type=number(-12000, 100000, "m"),

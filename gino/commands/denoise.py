@@ -8,28 +8,25 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..preprocess.denoise import DenoiseConfig
 from . import _preprocess as pp
-from ._args import number
+from ._args import declared
 
 NAME = "denoise"
+#: the [imu.denoise] keys the command takes as options
+_KEYS = ("window_samples", "cutoff_hz", "transition_hz", "attenuation_db", "wavelet", "level",
+         "threshold", "rule")
 HELP = "FIR (moving average or designed low-pass, zero phase) or wavelet denoising of the IMU"
 
 
 def add_arguments(p):
     pp.add_common(p, "denoise.toml", "the [imu.denoise] table")
-    p.add_argument("--method", choices=("moving-average", "fir", "wavelet"), required=True)
+    # the [imu.denoise] keys, as declared (only the options given go into the table)
+    declared(p, DenoiseConfig, "method", with_default=False, required=True,
+             choices=[m for m in DenoiseConfig.setting_named("method").allowed() if m != "none"])
     p.add_argument("--sensors", default="gyro,accel", help="comma list: gyro, accel")
-    p.add_argument("--window-samples", type=number(1, 10_000_000, "samples", integer=True),
-                   help="moving average length")
-    p.add_argument("--cutoff-hz", type=number(0, 1e5, "Hz", open_low=True), help="FIR cut-off")
-    p.add_argument("--transition-hz", type=number(0, 1e5, "Hz", open_low=True),
-                   help="FIR transition width")
-    p.add_argument("--attenuation-db", type=number(0, 300, "dB", open_low=True),
-                   help="FIR stop-band attenuation of one pass")
-    p.add_argument("--wavelet", help="haar or dbN")
-    p.add_argument("--level", type=number(1, 30, integer=True), help="wavelet decomposition level")
-    p.add_argument("--threshold", choices=("soft", "hard"))
-    p.add_argument("--rule", choices=("universal", "sure", "zero"))
+    for key in _KEYS:
+        declared(p, DenoiseConfig, key, with_default=False)
 
 
 def run(args) -> int:
@@ -40,8 +37,7 @@ def run(args) -> int:
 
     cfg = load_run(args.run)
     table = {"method": args.method, "sensors": [s.strip() for s in args.sensors.split(",")]}
-    for key in ("window_samples", "cutoff_hz", "transition_hz", "attenuation_db", "wavelet",
-                "level", "threshold", "rule"):
+    for key in _KEYS:
         v = getattr(args, key)
         if v is not None:
             table[key] = v

@@ -12,9 +12,12 @@ HELP = "simulate an MMV run, a static session or a six-face calibration (files +
 
 
 def add_arguments(p):
-    p.add_argument("--kind", choices=("mmv", "static", "six-face"), default="mmv")
+    p.add_argument("--kind", choices=("mmv", "static", "six-face"), default="mmv",
+                   help="mmv: a mobile-mapping drive with static start and end; static: the "
+                        "IMU at rest; six-face: a six-face calibration session")
     p.add_argument("--out", required=True, help="folder to write (created)")
-    p.add_argument("--seed", type=number(0, 2**63 - 1, integer=True), default=0)
+    p.add_argument("--seed", type=number(0, 2**63 - 1, integer=True), default=0,
+                   help="seed of the random generator (the same seed gives the same files)")
     p.add_argument("--grade", default=None,
                    help="strategic | navigation | tactical | mems | ideal (no sensor errors); "
                         "default: tactical (mems for six-face)")
@@ -28,7 +31,8 @@ def add_arguments(p):
                    help="GNSS antennas, 0-3 (mmv default 3, static and six-face 1)")
     p.add_argument("--gnss-rate", type=number(0, 100, "Hz", open_low=True), default=1.0,
                    help="GNSS rate (Hz)")
-    p.add_argument("--gnss-format", choices=("rtklib-pos", "kfgins"), default="rtklib-pos")
+    p.add_argument("--gnss-format", choices=("rtklib-pos", "kfgins"), default="rtklib-pos",
+                   help="format of the antenna files")
     p.add_argument("--imu-format", choices=("kfgins", "imr"), default="kfgins",
                    help="imu.txt (KF-GINS text) or imu.imr (NovAtel IMR: integer pulse counts "
                         "scaled by the grade's quanta)")

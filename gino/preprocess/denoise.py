@@ -21,7 +21,7 @@ import numpy as np
 import pywt
 
 from ..errors import InputError, RunFileError
-from ..settings import Not, Options, Strs, declare, setting
+from ..settings import REQUIRED, Not, Options, Strs, declare, setting
 from ..types import ImuData
 
 SENSORS = ("gyro", "accel")
@@ -248,8 +248,9 @@ class DenoiseConfig(Options):
     window_samples: int = setting(5, lo=1, hi=100_000, needs={"method": "moving-average"},
                                   label="Window", unit="samples",
                                   help="length of the moving average")
-    cutoff_hz: float = setting(0.0, unit="Hz", lo=0.0, hi=1.0e5, needs={"method": "fir"},
-                               label="Cut-off", help="pass-band edge of the FIR low-pass")
+    cutoff_hz: float = setting(REQUIRED, unit="Hz", lo=0.0, hi=1.0e5, lo_open=True,
+                               needs={"method": "fir"}, label="Cut-off",
+                               help="pass-band edge of the FIR low-pass")
     transition_hz: float | None = setting(None, unit="Hz", lo=0.0, hi=1.0e5, lo_open=True,
                                           needs={"method": "fir"}, advanced=True,
                                           label="Transition width",
@@ -268,9 +269,6 @@ class DenoiseConfig(Options):
                         help="universal (VisuShrink), sure (SureShrink) or zero")
 
     def check(self, where: str) -> None:
-        if self.method == "fir" and self.cutoff_hz <= 0:
-            raise RunFileError(f"{where}.cutoff_hz: expected a frequency > 0 Hz for method "
-                               "'fir'")
         if self.method == "wavelet":
             try:
                 _wavelet(self.wavelet)

@@ -306,7 +306,7 @@ MORE = {
                           command("allan", "{d}/run.toml", "--start-s", "1e300")),
     "denoise cut-off 0 Hz": (None, 2, ["--cutoff-hz"], command(
         "denoise", "{d}/run.toml", "--method", "fir", "--cutoff-hz", "0")),
-    "bias alpha 2": (None, 2, ["--alpha", "(0, 1)"],
+    "bias alpha 2": (None, 2, ["--alpha", "(0, 0.5]"],
                      command("bias", "{d}/run.toml", "--alpha", "2")),
     "calibrate latitude 91": (None, 2, ["--lat-deg"],
                               command("calibrate", "{d}/run.toml", "--lat-deg", "91")),

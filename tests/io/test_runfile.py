@@ -153,7 +153,8 @@ def test_free_subtables_of_other_areas_are_typed():
 @pytest.mark.parametrize("table, message", [
     ("[imu.denoise]\nmethod = 'wavelet'\nlevel = 0\n",
      r"imu\.denoise\.level: expected a whole number 1 to 10, got 0"),
-    ("[imu.denoise]\nmethod = 'fir'\n", r"imu\.denoise\.cutoff_hz: expected a frequency > 0"),
+    ("[imu.denoise]\nmethod = 'fir'\n",
+     r"imu\.denoise\.cutoff_hz: missing \(required with method = 'fir'\)"),
     ("[imu.denoise]\nmetod = 'fir'\n", r"imu\.denoise\.metod: unknown key"),
     ("[imu.bias]\nmax_degree = -1\n", r"imu\.bias\.max_degree"),
     ("[imu.calibration]\nbogus = 1\n", r"imu\.calibration\.bogus"),
