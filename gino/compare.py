@@ -5,6 +5,11 @@ One trajectory is interpolated onto the other's epochs: position linearly in ECE
 and sigmas linearly, attitude by spherical linear interpolation. Epochs that fall in a gap
 of the interpolated trajectory (a reference with holes, a GNSS-only solution that lost its
 fix) are not compared.
+
+A GNSS solution (:class:`~gino.types.GnssData`, e.g. a receiver's RTK fixes) is a
+reference of positions of its antenna: the solution is interpolated onto its epochs and
+moved along its lever arm (rotated by the solution's attitude) before the difference is
+taken; velocities are compared when the file has them, attitude never (NaN).
 """
 
 from __future__ import annotations
@@ -16,7 +21,7 @@ import numpy as np
 from .earth import ecef_to_llh, llh_to_ecef, ned_error
 from .errors import InputError
 from .rotation import wrap_pi
-from .types import Trajectory
+from .types import GnssData, Trajectory
 
 #: Default gap: intervals of the interpolated trajectory longer than this many times its
 #: median step are not interpolated across.
@@ -89,6 +94,11 @@ class Comparison:
         return np.hypot(self.d_ned_m[:, 0], self.d_ned_m[:, 1])
 
     @property
+    def has_attitude(self) -> bool:
+        """False against a reference without attitude (a GNSS solution)."""
+        return bool(np.isfinite(self.d_rpy_rad).any())
+
+    @property
     def ned_over_sd(self) -> np.ndarray | None:
         """(m, 3) position error / 1σ (about 1 in RMS for an honest solution)."""
         return None if self.sd_ned_m is None else self.d_ned_m / self.sd_ned_m
@@ -124,18 +134,20 @@ class Comparison:
             return np.sqrt(np.mean(np.square(x), axis=0))
 
         horiz = self.horizontal_m
-        d_rpy_deg = np.degrees(self.d_rpy_rad)
         out = {"n": self.n,
                "rms_horizontal_m": float(rms(horiz)), "max_horizontal_m": float(horiz.max()),
                "rms_vertical_m": float(rms(self.d_ned_m[:, 2])),
-               "max_vertical_m": float(np.abs(self.d_ned_m[:, 2]).max()),
-               "rms_vel_ned_mps": rms(self.d_vel_ned_mps).tolist(),
-               "rms_rpy_deg": rms(d_rpy_deg).tolist(),
-               "max_rpy_deg": np.abs(d_rpy_deg).max(axis=0).tolist()}
+               "max_vertical_m": float(np.abs(self.d_ned_m[:, 2]).max())}
+        if np.isfinite(self.d_vel_ned_mps).all():
+            out["rms_vel_ned_mps"] = rms(self.d_vel_ned_mps).tolist()
         if self.sd_ned_m is not None:
             out["rms_error_over_sd_ned"] = rms(self.ned_over_sd).tolist()
-        if self.sd_rpy_rad is not None:
-            out["rms_error_over_sd_rpy"] = rms(self.rpy_over_sd).tolist()
+        if self.has_attitude:
+            d_rpy_deg = np.degrees(self.d_rpy_rad)
+            out["rms_rpy_deg"] = rms(d_rpy_deg).tolist()
+            out["max_rpy_deg"] = np.abs(d_rpy_deg).max(axis=0).tolist()
+            if self.sd_rpy_rad is not None:
+                out["rms_error_over_sd_rpy"] = rms(self.rpy_over_sd).tolist()
         return out
 
     def outage_drift(self, outages) -> list[dict]:
@@ -147,7 +159,8 @@ class Comparison:
             w = self.window(t0, t1)
             if w.n == 0:
                 continue
-            peak = np.degrees(np.abs(w.d_rpy_rad).max(axis=0))
+            peak = (np.degrees(np.abs(w.d_rpy_rad).max(axis=0)) if w.has_attitude
+                    else np.full(3, np.nan))
             rows.append({"start_s": float(t0), "end_s": float(t1),
                          "max_horizontal_m": float(w.horizontal_m.max()),
                          "max_vertical_m": float(np.abs(w.d_ned_m[:, 2]).max()),
@@ -156,12 +169,14 @@ class Comparison:
         return rows
 
 
-def compare(traj: Trajectory, reference: Trajectory, at: str = "solution",
+def compare(traj: Trajectory, reference: Trajectory | GnssData, at: str = "solution",
             max_gap_s: float | None = None) -> Comparison:
     """Errors of ``traj`` against ``reference``.
 
     Parameters
     ----------
+    reference : Trajectory or GnssData
+        A GNSS reference is always compared at its own epochs (see the module docstring).
     at : {"solution", "reference"}
         Whose epochs are compared: ``"solution"`` interpolates the reference onto the
         solution's epochs (one error per solution epoch, for plots), ``"reference"`` the
@@ -170,6 +185,8 @@ def compare(traj: Trajectory, reference: Trajectory, at: str = "solution",
         Epochs inside an interval of the interpolated trajectory longer than this are not
         compared (default: 2.5 times its median step).
     """
+    if isinstance(reference, GnssData):
+        return _compare_antenna(traj, reference, max_gap_s)
     if at == "solution":
         est_t, ref_t = traj, reference
     elif at == "reference":
@@ -187,3 +204,28 @@ def compare(traj: Trajectory, reference: Trajectory, at: str = "solution",
                       d_vel_ned_mps=est.vel_n - ref.vel_n,
                       d_rpy_rad=wrap_pi(est.rpy_rad - ref.rpy_rad),
                       sd_ned_m=est.sd_ned_m, sd_rpy_rad=est.sd_rpy_rad)
+
+
+def antenna_positions(traj: Trajectory, lever_arm_b) -> np.ndarray:
+    """(n, 3) ECEF positions (m) of a point at ``lever_arm_b`` (body frame, m) on ``traj``."""
+    from scipy.spatial.transform import Rotation
+
+    from .earth import C_en
+    # a copy: scipy cannot read the read-only arrays of the frozen types
+    lever_n = Rotation.from_quat(traj.q_nb).apply(np.array(lever_arm_b, dtype=float))
+    C = C_en(traj.llh[:, 0], traj.llh[:, 1])
+    return llh_to_ecef(traj.llh) + np.einsum("nij,nj->ni", C, lever_n)
+
+
+def _compare_antenna(traj: Trajectory, gnss: GnssData, max_gap_s) -> Comparison:
+    keep = _inside(gnss.time_s, traj, max_gap_s)
+    empty = np.empty((0, 3))
+    if not keep.any():
+        return Comparison(np.empty(0), empty, empty, empty)
+    ref = gnss.select(keep)
+    on = at_epochs(traj, ref.time_s)
+    ant = ecef_to_llh(antenna_positions(on, ref.lever_arm_b))
+    vel = (on.vel_n - ref.vel_ned_mps if ref.vel_ned_mps is not None
+           else np.full((len(ref), 3), np.nan))
+    return Comparison(time_s=ref.time_s, d_ned_m=ned_error(ant, ref.llh), d_vel_ned_mps=vel,
+                      d_rpy_rad=np.full((len(ref), 3), np.nan), sd_ned_m=on.sd_ned_m)

@@ -154,6 +154,7 @@ def process(run, progress: ProgressFn = None, should_stop: StopFn = None,
     t_start = time.perf_counter()
     if inputs is None:
         inputs = load_inputs(run, sub_progress(progress, 0.0, 0.1))
+    fit = check_engine_fit(run, inputs)
     check_stop(should_stop)
     report(progress, 0.1, "aligning")
     alignment = align(inputs, run)
@@ -166,13 +167,24 @@ def process(run, progress: ProgressFn = None, should_stop: StopFn = None,
     summary.update(engine=result.engine, alignment=alignment.to_dict(),
                    n_imu=len(inputs.imu), n_gnss=[len(g) for g in inputs.gnss],
                    n_outliers=len(result.outliers),
-                   warnings=list(inputs.warnings) + list(result.summary.get("warnings", ())))
+                   warnings=list(inputs.warnings) + ([fit.reason] if fit.reason else [])
+                   + list(result.summary.get("warnings", ())))
     if inputs.reference is not None:
         report(progress, 0.96, "comparing with the reference")
         summary["reference"] = compare_with_reference(result.trajectory, inputs.reference)
     summary["process_time_s"] = round(time.perf_counter() - t_start, 3)
     report(progress, 1.0, "done")
     return replace(result, summary=summary), inputs
+
+
+def check_engine_fit(run, inputs: RunInputs):
+    """The :class:`gino.engines.fit.EngineFit` of the run's engine; raises
+    :class:`InputError` with its reason when the engine does not fit the data."""
+    from .engines.fit import UNFIT, engine_fit
+    fit = engine_fit(run.engine, len(inputs.gnss_all or inputs.gnss), run.engine_options)
+    if fit.level == UNFIT:
+        raise InputError(fit.reason)
+    return fit
 
 
 def check_rejections(result: Result, inputs: RunInputs) -> None:

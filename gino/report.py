@@ -9,7 +9,7 @@ from .result import Result
 from .types import Trajectory
 
 
-def compare_with_reference(traj: Trajectory, reference: Trajectory) -> dict:
+def compare_with_reference(traj: Trajectory, reference) -> dict:
     """Differences solution − reference at the reference epochs inside the solution's span
     (the solution interpolated to them): :meth:`gino.compare.Comparison.summary`."""
     from .compare import compare
@@ -22,7 +22,19 @@ def _num(value) -> str:
 
 
 def _triple(values) -> str:
-    return " ".join(f"{v:.4g}" for v in values)
+    """Three numbers; one that is not finite (a quantity the run did not determine) is
+    written as such, never as ``nan``."""
+    return " ".join(f"{v:.4g}" if np.isfinite(v) else "undetermined" for v in values)
+
+
+def _column_stat(fn, sd: np.ndarray) -> np.ndarray:
+    """``fn`` (median, max) of each column over its finite values (NaN when it has none)."""
+    out = np.full(sd.shape[1], np.nan)
+    for k in range(sd.shape[1]):
+        col = sd[:, k][np.isfinite(sd[:, k])]
+        if col.size:
+            out[k] = fn(col)
+    return out
 
 
 def format_summary(result: Result) -> str:
@@ -45,8 +57,8 @@ def format_summary(result: Result) -> str:
                                   ("attitude sd", traj.sd_rpy_rad, "deg (roll pitch heading)",
                                    np.degrees(1.0))):
         if sd is not None:
-            lines.append(f"{name:13s} median {_triple(np.median(sd, axis=0) * scale)}  "
-                         f"max {_triple(np.max(sd, axis=0) * scale)} {unit}")
+            lines.append(f"{name:13s} median {_triple(_column_stat(np.median, sd) * scale)}  "
+                         f"max {_triple(_column_stat(np.max, sd) * scale)} {unit}")
     lines.append(f"outliers      {len(result.outliers)}")
     by_source: dict[str, int] = {}
     for o in result.outliers:
@@ -58,12 +70,17 @@ def format_summary(result: Result) -> str:
         if ref["n"] == 0:
             lines.append("reference     no epoch inside the solution's time span")
         else:
-            lines += [
+            lines.append(
                 f"vs reference  {ref['n']} epochs: horizontal RMS {ref['rms_horizontal_m']:.4g} "
                 f"max {ref['max_horizontal_m']:.4g} m, vertical RMS {ref['rms_vertical_m']:.4g} "
-                f"max {ref['max_vertical_m']:.4g} m",
-                f"              roll/pitch/heading RMS {_triple(ref['rms_rpy_deg'])} deg, "
-                f"velocity RMS {_triple(ref['rms_vel_ned_mps'])} m/s"]
+                f"max {ref['max_vertical_m']:.4g} m")
+            more = []
+            if "rms_rpy_deg" in ref:
+                more.append(f"roll/pitch/heading RMS {_triple(ref['rms_rpy_deg'])} deg")
+            if "rms_vel_ned_mps" in ref:
+                more.append(f"velocity RMS {_triple(ref['rms_vel_ned_mps'])} m/s")
+            if more:
+                lines.append("              " + ", ".join(more))
             if "rms_error_over_sd_ned" in ref:
                 lines.append(f"              RMS error/sigma N E D {_triple(ref['rms_error_over_sd_ned'])}"
                              + (f", r p h {_triple(ref['rms_error_over_sd_rpy'])}"

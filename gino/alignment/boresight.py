@@ -171,6 +171,28 @@ def calibrate(gnss_list, traj: Trajectory, antenna_v=None) -> Calibration:
                        C_bv=C_bv, sd_boresight_rpy_rad=sd_bore, n_attitude_epochs=n_att)
 
 
+def calibrate_run(inputs, trajectory=None, antenna_v=None) -> tuple[Calibration, str]:
+    """The calibration of a run and where it came from (``"trajectory"`` or ``"imu"``).
+
+    With a trajectory of the IMU (``trajectory``, else the run's reference) every lever
+    arm and, with three antennas, the boresight are fitted to it (:func:`calibrate`);
+    without one, three antennas give the boresight from the IMU's own specific force
+    (:func:`.boresight_imu.calibrate_from_imu`).
+    """
+    from ..errors import InputError
+    from .boresight_imu import calibrate_from_imu
+    traj = trajectory if trajectory is not None else inputs.reference
+    if traj is not None and not isinstance(traj, Trajectory):
+        raise InputError("the lever-arm calibration needs a trajectory with attitude; the "
+                         "reference is a GNSS solution (positions only)")
+    if traj is not None:
+        return calibrate(inputs.gnss, traj, antenna_v), "trajectory"
+    if len(inputs.gnss) >= 3:
+        return calibrate_from_imu(inputs, antenna_v), "imu"
+    raise InputError("with fewer than three antennas the lever arms need a trajectory of the "
+                     "IMU: a processed solution or a reference with attitude")
+
+
 def calibrated_run_data(run_data: dict, cal: Calibration) -> dict:
     """A copy of a validated run-file dict with the calibration written in.
 

@@ -27,6 +27,12 @@ Accuracy (1 sigma, rad), propagated with the sandwich form of :mod:`.wahba`:
   axis carried by the gyros along the stretch, and :data:`HEADING_FLOOR_RAD` for what the
   GNSS cannot see (a steady side slip, the residual yaw of the mounting);
 * both: ``sd_bias T / 2`` for the gyro bias left in the referral to the start.
+
+With ``back_to_start`` the attitude is carried back from the stretch to the first IMU epoch
+with the same bias-corrected gyros (the bias of the static window before the stretch holds
+the Earth rate of the standing vehicle, so the carried attitude is relative to the local
+level frame), and the state is there, position and velocity from the GNSS of that epoch:
+a standing start is not lost.  Each sigma grows by ``sd_bias`` times the time carried back.
 """
 
 from __future__ import annotations
@@ -144,6 +150,10 @@ class KinematicOptions(AlignmentWindow):
                                    label="Minimum speed",
                                    help="speed above which the heading is taken from the "
                                         "GNSS course over ground")
+    back_to_start: bool = setting(False, label="Carry the attitude back to the start",
+                                  help="carry the attitude found on the first straight "
+                                       "stretch back to the first IMU epoch with the gyros, "
+                                       "so that a standing start is processed too")
 
 
 METHOD = Choice("kinematic", "Kinematic (in motion)",
@@ -228,22 +238,37 @@ def kinematic_alignment(inputs, cfg: KinematicOptions) -> AlignmentReport:
     rpy = rotation_to_rpy(rot)
     sd_rpy = np.sqrt(np.diag(rpy_covariance(P, rpy)))
 
-    llh, sd_pos = imu_position_at(inputs.gnss, t0, C_nb)
+    t_state = t0
     w_b, _ = seg.rates()
-    vel0, sd_vel0 = imu_velocity_at(inputs.gnss, t0, C_nb, w_b[0] - bias)
+    w_state = w_b[0] - bias
+    lag = t0 - float(imu.time_s[0])
+    if cfg.back_to_start and lag > 0.0:
+        back = imu.between(float(imu.time_s[0]), t0)
+        dth, _ = back.increments()
+        q_back = relative_attitude_kernel(np.ascontiguousarray(dth - bias * back.dt_s[:, None]))
+        # C_nb(t0) = C_nb(ts) C_b(ts)b(t0): undo the rotation from the first sample to t0
+        rot = rot * Rotation.from_quat(q_back[-1]).inv()
+        C_nb = rot.as_matrix()
+        rpy = rotation_to_rpy(rot)
+        sd_rpy = np.sqrt(sd_rpy ** 2 + (sd_bias * lag) ** 2)
+        t_state = float(back.time_s[0])
+        w_state = back.rates()[0][0] - bias
+        lag = 0.0
+    llh, sd_pos = imu_position_at(inputs.gnss, t_state, C_nb)
+    vel0, sd_vel0 = imu_velocity_at(inputs.gnss, t_state, C_nb, w_state)
     warnings = []
     roll, pitch = (float(a) for a in np.abs(((rpy[:2] + math.pi) % (2 * math.pi)) - math.pi))
     if max(roll, pitch) > IMPLAUSIBLE_TILT_RAD:
         warnings.append(f"roll {np.degrees(rpy[0]):.1f} deg / pitch {np.degrees(rpy[1]):.1f} deg "
                         f"on a straight road: the IMU axes are probably not the vehicle's; set "
                         f"[imu] frame and sensor_to_body_rpy_deg")
-    lag = t0 - float(imu.time_s[0])
     if lag > 1.0:
         warnings.append(f"the first straight stretch starts {lag:.1f} s after the first IMU "
-                        f"epoch: the initial state is at {t0:.3f} s")
+                        f"epoch: the initial state is at {t0:.3f} s (carry it back to the start "
+                        f"with [alignment] back_to_start = true)")
     v_mean = v_seg.mean(axis=0)
     return make_report(
-        time_s=t0, llh=llh, vel_n=vel0, q_nb=rot.as_quat(), sd_ned_m=sd_pos,
+        time_s=t_state, llh=llh, vel_n=vel0, q_nb=rot.as_quat(), sd_ned_m=sd_pos,
         sd_vel_ned_mps=sd_vel0, sd_rpy_rad=sd_rpy, method="kinematic", window=(t0, t1),
         warnings=warnings,
         details={"course_deg": float(np.degrees(np.arctan2(v_mean[1], v_mean[0])) % 360.0),

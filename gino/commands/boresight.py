@@ -58,8 +58,7 @@ def format_calibration(d: dict) -> str:
 def run(args) -> int:
     from pathlib import Path
 
-    from ..alignment.boresight import calibrate, calibrated_run_data
-    from ..alignment.boresight_imu import calibrate_from_imu
+    from ..alignment.boresight import calibrate_run, calibrated_run_data
     from ..pipeline import load_inputs
     from ..runfile import load_run, write_run
 
@@ -69,14 +68,10 @@ def run(args) -> int:
         work = cfg.updated({"reference": {"file": str(Path(args.trajectory).resolve()),
                                           "format": args.format}})
     inputs = load_inputs(work)
-    antenna_v = getattr(cfg.alignment, "antenna_b", None)
-    if inputs.reference is not None:
-        cal, source = calibrate(inputs.gnss, inputs.reference, antenna_v), "trajectory"
-    elif len(inputs.gnss) >= 3:
-        cal, source = calibrate_from_imu(inputs, antenna_v), "imu"
-    else:
+    if inputs.reference is None and len(inputs.gnss) < 3:
         raise InputError(f"{args.run}: with fewer than three antennas the calibration needs a "
                          f"trajectory of the IMU: give --trajectory FILE or a [reference] table")
+    cal, source = calibrate_run(inputs, antenna_v=getattr(cfg.alignment, "antenna_b", None))
     if args.write:
         weakest = (0.0 if cal.C_bv is None
                    else float(np.degrees(np.max(cal.sd_boresight_rpy_rad))))

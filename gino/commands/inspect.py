@@ -18,8 +18,8 @@ import sys
 NAME = "inspect"
 HELP = "show what GINO understands of a data file: format, columns, units, rate, gaps, problems"
 
-FORMATS = ("auto", "kfgins-imu", "kfgins-gnss", "kfgins-nav", "rtklib-pos", "imr", "sbet",
-           "smrmsg", "trajectory-csv", "csv")
+FORMATS = ("auto", "kfgins-imu", "kfgins-gnss", "kfgins-nav", "rtklib-pos", "rtklib-tag",
+           "imr", "sbet", "smrmsg", "trajectory-csv", "csv")
 
 
 def add_arguments(p):
@@ -58,6 +58,8 @@ def inspect_file(path, fmt: str = "auto"):
             read_nav(path, rep)
         elif fmt in ("sbet", "smrmsg", "trajectory-csv"):
             _trajectory(path, fmt, rep)
+        elif fmt == "rtklib-tag":
+            _time_tag(path, rep)
         else:
             _generic(path, rep)
         if imu is not None:
@@ -88,6 +90,23 @@ def _trajectory(path, fmt, rep):
         rep.columns = list(TRAJECTORY_COLUMNS)
         tr = read_trajectory_csv(path)
     check_time(tr.time_s, str(path), None, rep, what="epochs")
+
+
+def _time_tag(path, rep):
+    """An RTKLIB ``.tag`` file: the GPS time span it gives the ticks of its data file."""
+    from pathlib import Path
+
+    from ..io.gpstime import GPS_EPOCH_UNIX, week_seconds
+    from ..io.text import read_time_tag
+    start_unix, span_s = read_time_tag(path)
+    t0, rep.gps_week = week_seconds(start_unix - GPS_EPOCH_UNIX)
+    rep.t0_s = float(t0)
+    rep.t1_s = float(t0) + span_s
+    rep.n = (Path(path).stat().st_size - 76) // 8
+    rep.columns = ["ms since the start", "file position"]
+    # the tags put the millisecond ticks of the data file beside it on GPS time
+    rep.units["time"] = "GPST"
+    rep.units["ticks of"] = Path(path).with_suffix("").name
 
 
 def _generic(path, rep):

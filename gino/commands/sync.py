@@ -27,28 +27,18 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    import numpy as np
-
     from .. import io as gio
     from ..errors import InputError
     from ..preprocess import prepare_imu
-    from ..preprocess.sync import sync_course, sync_heading
-    from ..rotation import quat_to_rpy
+    from ..preprocess.sync import sync_run
     from ..runfile import load_run
 
     cfg = load_run(args.run)
     imu = prepare_imu(gio.read_imu(cfg), cfg)
     gnss = gio.read_gnss(cfg)
-    if args.signal == "course":
-        if not 1 <= args.antenna <= len(gnss):
-            raise InputError(f"--antenna {args.antenna}: the run has {len(gnss)} antennas")
-        res = sync_course(imu, gnss[args.antenna - 1], args.max_lag_s, args.min_speed)
-    else:
-        from ..alignment import three_antenna_attitude
-        att = three_antenna_attitude(gnss)
-        heading = np.full(att.time_s.shape, np.nan)
-        heading[att.used] = quat_to_rpy(att.q_nb[att.used])[:, 2]
-        res = sync_heading(imu, att.time_s, heading, args.max_lag_s)
+    if args.signal == "course" and not 1 <= args.antenna <= len(gnss):
+        raise InputError(f"--antenna {args.antenna}: the run has {len(gnss)} antennas")
+    res = sync_run(imu, gnss, args.signal, args.antenna, args.max_lag_s, args.min_speed)
     applied = cfg.imu.time_offset_s
     total = applied + res.offset_s
     table = {"imu": {"time_offset_s": total}}

@@ -175,8 +175,10 @@ def read_gnss(run, reports: list | None = None) -> tuple[GnssData, ...]:
     return tuple(out)
 
 
-def read_reference(run) -> Trajectory | None:
-    """The reference trajectory of ``[reference]``, or None."""
+def read_reference(run) -> Trajectory | GnssData | None:
+    """The reference of ``[reference]``, or None: a :class:`Trajectory` (nav, SBET,
+    trajectory.csv) or, for a GNSS solution (RTKLIB .pos, KF-GINS GNSS text), the
+    :class:`GnssData` of its antenna (lever arm ``lever_arm_m``, qualities filtered)."""
     cfg = run.reference
     if cfg is None:
         return None
@@ -186,8 +188,16 @@ def read_reference(run) -> Trajectory | None:
         found = _detected("reference", path)
         fmt = found if found in REFERENCE_FORMATS else None
         if fmt is None:
-            raise RunFileError(f"reference.format: {path.name} is not a .nav, SBET or GINO "
-                               f"trajectory.csv file (detected: {found})")
+            raise RunFileError(f"reference.format: {path.name} is not a .nav, SBET, GINO "
+                               f"trajectory.csv, RTKLIB .pos or KF-GINS GNSS file (detected: "
+                               f"{found})")
+    if REFERENCE_FORMATS.get(fmt).facts.get("positions_only"):
+        rep = LoadReport()
+        gnss = apply_quality(_read_gnss_file(path, fmt, cfg.as_antenna(), run, rep,
+                                             "reference"), cfg.as_antenna(), rep)
+        if cfg.time_offset_s:
+            gnss = replace(gnss, time_s=gnss.time_s + cfg.time_offset_s)
+        return gnss
     if fmt == "nav":
         from .kfgins import read_nav
         traj = read_nav(path)

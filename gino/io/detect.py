@@ -10,8 +10,10 @@ from ..errors import FileFormatError
 from .imr import MAGIC, read_header
 
 #: names returned by :func:`detect_format`
-FORMATS = ("imr", "sbet", "smrmsg", "rtklib-pos", "trajectory-csv", "kfgins-imu",
-           "kfgins-gnss", "kfgins-nav", "csv")
+FORMATS = ("imr", "sbet", "smrmsg", "rtklib-tag", "rtklib-pos", "trajectory-csv",
+           "kfgins-imu", "kfgins-gnss", "kfgins-nav", "csv")
+#: first bytes of an RTKLIB time-tag (``.tag``) file
+TIME_TAG_MAGIC = b"TIMETAG"
 _HEAD = 1 << 16
 
 
@@ -95,12 +97,15 @@ def detect_format(path) -> str:
     if head.startswith(MAGIC):
         read_header(head, str(p))    # a broken header is named here, not misdetected
         return "imr"
+    if head.startswith(TIME_TAG_MAGIC):
+        return "rtklib-tag"
     if not _is_text(head):
         if _plausible_sbet(p, size):
             return "sbet"
         if _plausible_smrmsg(p, size):
             return "smrmsg"
-        raise FileFormatError("is a binary file of no known format (IMR, SBET, smrmsg)", str(p))
+        raise FileFormatError("is a binary file of no known format (IMR, SBET, smrmsg, RTKLIB "
+                              "time tags)", str(p))
     from .table import BOM, split_fields
     text = head[len(BOM):] if head.startswith(BOM) else head
     # lines and fields by the readers' own rule (only \n ends a line)

@@ -44,7 +44,17 @@ TRAJECTORY_CSV = Choice("trajectory-csv", "GINO trajectory.csv",
 IMU_FORMATS = Registry("imu.format", [AUTO, KFGINS_IMU, TEXT, IMR], default="auto")
 GNSS_FORMATS = Registry("gnss.format", [AUTO, RTKLIB_POS, KFGINS_GNSS, TEXT, NAV],
                         default="auto")
-REFERENCE_FORMATS = Registry("reference.format", [AUTO, NAV, SBET, TRAJECTORY_CSV],
+#: A GNSS solution as the reference: positions of its antenna, compared without attitude.
+REFERENCE_RTKLIB_POS = Choice("rtklib-pos", "RTKLIB .pos (positions of an antenna)",
+                              "a GNSS solution, e.g. the receiver's RTK fixes: the solution is "
+                              "moved to its antenna (lever_arm_m) and compared at its epochs, "
+                              "without attitude", facts={"detected": ("rtklib-pos",),
+                                                         "positions_only": True})
+REFERENCE_KFGINS_GNSS = Choice("kfgins", "KF-GINS / i2Nav GNSS text (positions of an antenna)",
+                               "as RTKLIB .pos", facts={"detected": ("kfgins-gnss",),
+                                                        "positions_only": True})
+REFERENCE_FORMATS = Registry("reference.format", [AUTO, NAV, SBET, TRAJECTORY_CSV,
+                                                  REFERENCE_RTKLIB_POS, REFERENCE_KFGINS_GNSS],
                              default="auto")
 #: The registry of each kind of input file.
 FORMATS = {"imu": IMU_FORMATS, "gnss": GNSS_FORMATS, "reference": REFERENCE_FORMATS}

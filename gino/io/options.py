@@ -111,8 +111,22 @@ class ReferenceOptions(Options):
     file: str = setting(REQUIRED, kind="path", label="Reference file", gui=False)
     format: str = setting("auto", choices=REFERENCE_FORMATS.names, label="Format", gui=False,
                           help="nav (KF-GINS/i2Nav), sbet (+ smrmsg), trajectory-csv (GINO "
-                               "output)")
+                               "output), rtklib-pos / kfgins (GNSS positions of an antenna, "
+                               "compared without attitude)")
     smrmsg_file: str | None = setting(None, kind="path", label="smrmsg file", gui=False,
                                       help="smrmsg of an SBET reference (its sigmas)")
     time_offset_s: float = setting(0.0, unit="s", **OFFSET_S, label="Time offset",
                                    help="added to the reference time tags")
+    qualities: Strs | None = setting(None, choices=QUALITY_NAMES, label="Qualities compared",
+                                     help="a GNSS reference: the solution qualities compared "
+                                          "(e.g. ['fix']); default all")
+    lever_arm_m: Vec3 | None = setting(None, unit="m", **LEVER_M, label="Antenna lever arm",
+                                       help="a GNSS reference: its antenna in the body frame "
+                                            "(forward, right, down); the solution is moved "
+                                            "there before it is compared; default 0")
+
+    def as_antenna(self) -> "GnssOptions":
+        """The ``[[gnss]]`` options that read a GNSS reference as an antenna."""
+        return GnssOptions(file=self.file, format=self.format, name="reference",
+                           lever_arm_m=tuple(self.lever_arm_m or (0.0, 0.0, 0.0)),
+                           qualities=tuple(self.qualities or QUALITY_NAMES))

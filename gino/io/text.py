@@ -248,7 +248,7 @@ def _scan(path, cfg: TextLayout, report: LoadReport):
     return tab, index
 
 
-def _time(tab, index, cfg, folder, report) -> np.ndarray:
+def _time(tab, index, cfg, folder, report, tick_range=None) -> np.ndarray:
     v = tab.values
     tf = cfg.time_format
     col = v[:, index["time"]]
@@ -271,13 +271,13 @@ def _time(tab, index, cfg, folder, report) -> np.ndarray:
     # tick-ms
     tag = _beside(cfg.time_tag_file, folder)
     start_unix, span_s = read_time_tag(tag)
-    ticks = col
-    if ticks.size < 2 or ticks[-1] <= ticks[0]:
+    first, last = (float(col[0]), float(col[-1])) if tick_range is None else tick_range
+    if col.size < 2 or last <= first:
         raise FileFormatError("the tick column does not increase from the first to the last "
                               "line", tab.path)
     # the ticks are stretched linearly onto the logging interval of the tag file, as
     # rtklibexplorer's convert_imu_file.py does
-    unix = start_unix + (ticks - ticks[0]) / (ticks[-1] - ticks[0]) * span_s
+    unix = start_unix + (col - first) / (last - first) * span_s
     t, report.gps_week = week_seconds(unix - GPS_EPOCH_UNIX)
     return t
 
@@ -302,12 +302,49 @@ def read_time_tag(path) -> tuple[float, float]:
     return seconds + frac, float(pairs[-1, 0]) / 1000.0
 
 
-def _read(path, cfg, folder, report, fmt):
+def file_tick_range(path, cfg) -> tuple[float, float]:
+    """First and last tick of a ``tick-ms`` file (``cfg``: :class:`ImuText` or
+    :class:`GnssText`), from its first and last data lines only.
+
+    :func:`read_imu_csv` stretches the ticks between these two onto the span of the tag
+    file; a reader of the first lines alone (the GUI's live preview) passes them so that
+    its times are those of the whole file.
+    """
+    path = str(path)
+    data = read_bytes(path)
+    index, _, delim, _ = _layout(path, data, cfg)
+    col = index["time"]
+    start, stop, _ = split_lines(data, cfg.skip_header, cfg.skip_footer)
+    comment = cfg.comment or None
+    ticks = []
+    for line in (first_data_line(data, start, stop, comment)[2],
+                 _last_data_line(data, start, stop, comment)):
+        fields = split_fields(line, delim)
+        try:
+            ticks.append(float(fields[col]))
+        except (IndexError, ValueError):
+            raise FileFormatError(f"no tick in column {col + 1} of the line {line!r}",
+                                  path) from None
+    return ticks[0], ticks[1]
+
+
+def _last_data_line(data: bytes, start: int, stop: int, comment: str | None) -> str:
+    end = stop
+    while end > start:
+        k = data.rfind(b"\n", start, end - 1 if data[end - 1:end] == b"\n" else end)
+        text = data[k + 1:end].decode("utf-8", "replace").strip()
+        if text and not (comment and text.startswith(comment)):
+            return text
+        end = max(start, k)
+    return ""
+
+
+def _read(path, cfg, folder, report, fmt, tick_range=None):
     """The report, the table, the column index and the times."""
     rep = report if report is not None else LoadReport()
     rep.format = fmt
     tab, index = _scan(path, cfg, rep)
-    return rep, tab, index, _time(tab, index, cfg, folder, rep)
+    return rep, tab, index, _time(tab, index, cfg, folder, rep, tick_range)
 
 
 def _beside(name, folder) -> Path:
@@ -332,12 +369,16 @@ def _to_si(values: np.ndarray, sensor: str, cfg: ImuText, units: dict, counts_ki
 
 
 def read_imu_csv(path, cfg: ImuText | dict, kind: str = "auto", folder=None,
-                 report: LoadReport | None = None) -> ImuData:
+                 report: LoadReport | None = None, tick_range=None) -> ImuData:
     """Read an IMU text file described by ``cfg`` (:class:`ImuText`, or an ``[imu.csv]``
-    table, validated here)."""
+    table, validated here).
+
+    ``tick_range``: (first, last) tick of the whole file when ``path`` holds only its first
+    lines (``tick-ms``; see :func:`file_tick_range`).
+    """
     from .kfgins import imu_from_table
     cfg = text_options(ImuText, cfg, "imu.csv")
-    rep, tab, index, t = _read(path, cfg, folder, report, "csv-imu")
+    rep, tab, index, t = _read(path, cfg, folder, report, "csv-imu", tick_range)
     v = tab.values
     accel = _xyz(v, index, ("ax", "ay", "az"))
     if cfg.gyro_file is not None:
@@ -345,7 +386,7 @@ def read_imu_csv(path, cfg: ImuText | dict, kind: str = "auto", folder=None,
         if not gpath.exists():
             raise FileFormatError("gyro file not found (imu.csv.gyro_file)", str(gpath))
         gtab, gindex = _scan(gpath, cfg.replace(columns=cfg.gyro_columns), LoadReport())
-        gt = _time(gtab, gindex, cfg, folder, LoadReport())
+        gt = _time(gtab, gindex, cfg, folder, LoadReport(), tick_range)
         if gt.shape != t.shape or not np.array_equal(gt, t):
             row = int(np.argmax(gt[:t.size] != t[:gt.size])) if min(t.size, gt.size) else 0
             raise FileFormatError(
@@ -377,12 +418,13 @@ def read_imu_csv(path, cfg: ImuText | dict, kind: str = "auto", folder=None,
 
 
 def read_gnss_csv(path, cfg: GnssText | dict, folder=None, report: LoadReport | None = None,
-                  lever_arm_b=(0.0, 0.0, 0.0), name: str = "ant1") -> GnssData:
+                  lever_arm_b=(0.0, 0.0, 0.0), name: str = "ant1",
+                  tick_range=None) -> GnssData:
     """Read a GNSS text file described by ``cfg`` (:class:`GnssText`, or a ``[gnss.csv]``
-    table, validated here)."""
+    table, validated here); ``tick_range`` as for :func:`read_imu_csv`."""
     from ..earth import ecef_to_llh
     cfg = text_options(GnssText, cfg, "gnss.csv")
-    rep, tab, index, t = _read(path, cfg, folder, report, "csv-gnss")
+    rep, tab, index, t = _read(path, cfg, folder, report, "csv-gnss", tick_range)
     v = tab.values
     if {"lat", "lon", "h"} <= index.keys():
         f = DEG if cfg.angle_unit == "deg" else 1.0

@@ -137,6 +137,8 @@ class NoiseFit:
 
 
 TERMS = ("white", "gauss-markov", "rate-random-walk")
+#: A bias correlation time below this is not a bias a filter should estimate (s).
+MIN_BIAS_CORR_TIME_S = 30.0
 
 
 def fit_noise(ad: AllanDeviation, axis: int = 0, terms=TERMS, corr_times_s=None) -> NoiseFit:
@@ -198,6 +200,34 @@ class ImuAllan:
             "accel_bias_instability_mgal": worst(a, "gm_sigma") / MGAL,
             "accel_bias_corr_time_s": tau_of_worst(a),
         }
+
+    def error_model_terms(self, min_corr_time_s: float = MIN_BIAS_CORR_TIME_S
+                          ) -> tuple[dict, list[str]]:
+        """The terms of :meth:`errors_table` fit for a filter's error model, and why the
+        others are left out.
+
+        The white-noise terms always are.  A bias instability is kept only with its
+        correlation time, and only when that time is at least ``min_corr_time_s`` and
+        inside the longest averaging time of the record: a shorter one models a bias that
+        wanders like noise, which lets the filter turn measurement errors into bias, and a
+        longer one the record cannot tell.
+        """
+        table = self.errors_table()
+        notes = []
+        longest = float(min(self.gyro.tau_s[-1], self.accel.tau_s[-1]))
+        for sensor, unit in (("gyro", "deg/h"), ("accel", "mGal")):
+            corr = table[f"{sensor}_bias_corr_time_s"]
+            if min_corr_time_s <= corr <= longest:
+                continue
+            why = (f"shorter than {min_corr_time_s:g} s" if corr < min_corr_time_s else
+                   f"longer than the record shows ({longest:.0f} s)")
+            inst = table[f"{sensor}_bias_instability_" + ("deg_h" if sensor == "gyro"
+                                                           else "mgal")]
+            notes.append(f"{sensor} bias instability {inst:.3g} {unit} with a correlation "
+                         f"time of {corr:.3g} s left out ({why}): the grade's values stay")
+            for key in [k for k in table if k.startswith(f"{sensor}_bias_")]:
+                del table[key]
+        return table, notes
 
     def report(self) -> dict:
         """Per-axis numbers in display units (for JSON and the GUI)."""

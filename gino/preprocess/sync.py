@@ -230,3 +230,32 @@ def sync_heading(imu: ImuData, time_s: np.ndarray, heading_rad: np.ndarray,
     yaw = vertical_rate(imu, smooth_s=2.0 * nominal)
     return estimate_offset(t, rate, _sample_centres(imu), yaw, max_lag_s,
                            signal="gyro heading rate vs antenna heading rate")
+
+
+def sync_run(imu: ImuData, gnss, signal: str = "course", antenna: int = 1,
+             max_lag_s: float = 1.0, min_speed_mps: float = 3.0) -> SyncResult:
+    """The time offset of a run (what ``gino sync`` reports and the GUI applies).
+
+    Parameters
+    ----------
+    imu : ImuData
+        The IMU record as processing sees it (read and preprocessed).
+    gnss : sequence of GnssData
+        The antennas of the run.
+    signal : {"course", "antennas"}
+        The course rate of antenna number ``antenna`` (1-based), or the heading of the
+        three-antenna attitude.
+    """
+    if signal == "course":
+        if not 1 <= antenna <= len(gnss):
+            raise InputError(f"time sync: antenna {antenna} asked for, the run has "
+                             f"{len(gnss)}")
+        return sync_course(imu, gnss[antenna - 1], max_lag_s, min_speed_mps)
+    if signal != "antennas":
+        raise InputError(f"time sync: signal 'course' or 'antennas', got {signal!r}")
+    from ..alignment import three_antenna_attitude
+    from ..rotation import quat_to_rpy
+    att = three_antenna_attitude(gnss)
+    heading = np.full(att.time_s.shape, np.nan)
+    heading[att.used] = quat_to_rpy(att.q_nb[att.used])[:, 2]
+    return sync_heading(imu, att.time_s, heading, max_lag_s)
