@@ -5,15 +5,15 @@ from __future__ import annotations
 import base64
 from pathlib import Path
 
-from PySide6.QtCore import QByteArray, QUrl
+from PySide6.QtCore import QByteArray, QStandardPaths, QUrl
 from PySide6.QtGui import QAction, QDesktopServices, QKeySequence
 from PySide6.QtWidgets import (QLabel, QMainWindow, QMessageBox, QProgressBar, QPushButton,
-                               QTabWidget)
+                               QSizePolicy, QTabWidget)
 
 import gino
 
 from .dialogs import files, message
-from .settings import Settings
+from .settings import Settings, new_run_folder
 from .state.data import DataState
 from .state.project import load_project_job, save_project
 from .state.session import Session
@@ -36,7 +36,8 @@ class MainWindow(QMainWindow):
     def __init__(self, settings: Settings | None = None):
         super().__init__()
         self.settings = settings if settings is not None else Settings.load()
-        self.session = Session()
+        self.session = Session(new_run_folder=new_run_folder(QStandardPaths.writableLocation(
+            QStandardPaths.StandardLocation.DocumentsLocation)))
         self.runner = JobRunner(self)
         self.data_state = DataState(self.session)
         self.resize(1280, 860)
@@ -118,6 +119,10 @@ class MainWindow(QMainWindow):
     def _build_status(self) -> None:
         sb = self.statusBar()
         self.status_label = QLabel("Ready")
+        # one line whatever the message: the status bar must not grow or wrap
+        self.status_label.setWordWrap(False)
+        self.status_label.setSizePolicy(QSizePolicy.Policy.Ignored,
+                                        QSizePolicy.Policy.Preferred)
         self.progress = QProgressBar()
         self.progress.setRange(0, 1000)
         self.progress.setMaximumWidth(260)
@@ -171,7 +176,7 @@ class MainWindow(QMainWindow):
     def _job_progress(self, fraction: float, msg: str) -> None:
         self.progress.setValue(int(round(fraction * 1000)))
         if msg:
-            self.status_label.setText(msg)
+            self.status_label.setText(" ".join(msg.split()))
 
     def _job_finished(self, how: str) -> None:
         self.progress.hide()
@@ -206,8 +211,13 @@ class MainWindow(QMainWindow):
                          lambda loaded: self._project_loaded(loaded, path),
                          "Could not open the project.")
             return
+        from gino.errors import RunFileError
         from gino.runfile import load_run
-        cfg = load_run(path)
+        try:
+            cfg = load_run(path)
+        except RunFileError as exc:
+            exc.as_written = True       # the user fixes it in that file: keep its key names
+            raise
         self.session.replace_run(cfg.data, path)
         self.data_state.last_read = {}
         self.session.changed("all", dirty=False)

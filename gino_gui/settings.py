@@ -29,6 +29,16 @@ def config_dir() -> Path:
     return Path(base) / "gino"
 
 
+def new_run_folder(documents: str = "") -> Path:
+    """Where a new run (no run file yet) writes its outputs: ``$GINO_DOCUMENTS_DIR`` when
+    set (tests), else ``GINO`` in the user's documents folder ``documents`` (from Qt),
+    else in the home folder."""
+    env = os.environ.get("GINO_DOCUMENTS_DIR")
+    if env:
+        return Path(env)
+    return Path(documents or Path.home()) / "GINO"
+
+
 @dataclass
 class Settings:
     """What the GUI remembers.

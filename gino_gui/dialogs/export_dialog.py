@@ -82,7 +82,10 @@ class ExportForm(QWidget):
         self.refresh()
 
     def choose_dir(self) -> None:
-        path = files.choose_dir(self, "Output folder", self.dir.text())
+        start = self.state.out_dir()
+        while not start.is_dir() and start.parent != start:
+            start = start.parent        # the folder is created when written
+        path = files.choose_dir(self, "Output folder", str(start))
         if path:
             self._set("dir", path)
             self.refresh()
@@ -117,6 +120,7 @@ class ExportForm(QWidget):
             for name, cb in self.format_boxes.items():
                 cb.setChecked(name in formats)
             self.dir.setText(str(out.get("dir", "out")))
+            self.dir.setToolTip(f"written to {self.state.out_dir()}")
             self.rate.setValue(float(out.get("rate_hz", 0.0)))
             self.decimate.setValue(float(out.get("decimate_m", 0.0)))
             self.epsg.setValue(int(out.get("epsg", 0)))
@@ -143,6 +147,7 @@ class ExportDialog(QDialog):
         self.setWindowTitle("Export the trajectory")
         self.state = state
         self._before = copy.deepcopy(state.output)
+        self._was_dirty = state.session.dirty
         self.form = ExportForm(state, self)
         buttons = QDialogButtonBox(QDialogButtonBox.StandardButton.Cancel)
         self.export_button = buttons.addButton("Export", QDialogButtonBox.ButtonRole.AcceptRole)
@@ -153,7 +158,10 @@ class ExportDialog(QDialog):
         lay.addWidget(buttons)
 
     def reject(self) -> None:
-        """Cancel: the ``[output]`` table goes back to what it was."""
-        self.state.session.run["output"] = self._before
-        self.state.session.changed("settings")
+        """Cancel: the ``[output]`` table goes back to what it was, and so does the
+        unsaved-changes mark."""
+        session = self.state.session
+        session.run["output"] = self._before
+        session.dirty = self._was_dirty
+        session.changed("settings", dirty=False)
         super().reject()

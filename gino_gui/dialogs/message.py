@@ -22,11 +22,16 @@ RAISE = os.environ.get("GINO_GUI_RAISE") == "1"
 
 
 def describe(exc: BaseException) -> tuple[str, str]:
-    """(reason, details) for ``exc``: the core's one-line message and a longer explanation."""
+    """(reason, details) for ``exc``: the core's one-line message in the GUI's words (run-file
+    keys named by their fields; not for an error in a run file the user opened, marked
+    ``as_written``, which names the key to fix in that file) and a longer explanation."""
+    from ..state.wording import gui_words
     if isinstance(exc, OSError) and exc.filename is not None:
         reason = f"{exc.strerror}: {exc.filename}"
+    elif getattr(exc, "as_written", False):
+        reason = " ".join(str(exc).split())
     else:
-        reason = " ".join(str(exc).split()) or type(exc).__name__
+        reason = gui_words(str(exc)) or type(exc).__name__
     lines = [f"{type(exc).__name__}: {exc}"]
     if isinstance(exc, FileFormatError) and exc.path:
         where = exc.path + (f", line {exc.line}" if exc.line else "") + (

@@ -1,7 +1,14 @@
-"""pyqtgraph helpers: fast curves (downsampling + clip-to-view), σ bands, linked cursors.
+"""pyqtgraph helpers: fast curves (downsampling + clip-to-view), σ bands, linked cursors,
+time axes in seconds since the start of the run, log axes labelled by decade.
 
-A 1-hour 200 Hz record is 720,000 samples per axis; curves use peak downsampling and
-clip-to-view so a redraw draws a few thousand points whatever the record length.
+A 1-hour 200 Hz record is 720,000 samples per axis; time curves use peak downsampling and
+clip-to-view so a redraw draws a few thousand points whatever the record length.  x–y plots
+(tracks) must not: both thin by x order, which on a track that loops cuts it to zig-zags;
+:func:`xy_curve` draws them thinned by stride instead.
+
+Data stay on the run's clock (GPS seconds of week) so that windows, regions and ranges keep
+their run-file values; only the time axis *labels* count from the start of the run
+(:class:`TimeAxis`), and the cursor shows both.
 """
 
 from __future__ import annotations
@@ -41,27 +48,132 @@ class FastCurve(pg.PlotDataItem):
         return vb if isinstance(vb, pg.ViewBox) else None
 
 
+TIME_LABEL = "time since the start (s)"
+
+
+class TimeAxis(pg.AxisItem):
+    """A time axis that labels seconds since ``origin`` (the start of the run) while the
+    data stay in GPS seconds of week; ticks fall on round values of the elapsed time.
+    ``origin`` None: a plain axis (e.g. a bias plotted against temperature)."""
+
+    def __init__(self, orientation: str = "bottom", **kwargs):
+        super().__init__(orientation, **kwargs)
+        self.origin: float | None = 0.0
+
+    def set_origin(self, origin: float | None) -> None:
+        self.origin = None if origin is None else float(origin)
+        self.picture = None
+        self.update()
+
+    def tickValues(self, minVal, maxVal, size):
+        o = self.origin or 0.0
+        levels = super().tickValues(minVal - o, maxVal - o, size)
+        return [(spacing, [v + o for v in values]) for spacing, values in levels]
+
+    def tickStrings(self, values, scale, spacing):
+        o = self.origin or 0.0
+        return super().tickStrings([v - o for v in values], scale, spacing)
+
+    def describe(self, t: float) -> str:
+        """The cursor's time in words: elapsed and GPS seconds of week."""
+        if self.origin is None:
+            return f"{t:.6g}"
+        return f"{t - self.origin:.3f} s since the start = GPS {t:.3f} s of week"
+
+
+class DecadeAxis(pg.AxisItem):
+    """A log axis labelled at 1, 2 and 5 times the decades only (pyqtgraph labels every
+    minor tick, and 3, 4, 6, 7, 8, 9 overlap)."""
+
+    def logTickStrings(self, values, scale, spacing):
+        strings = super().logTickStrings(values, scale, spacing)
+        keep = []
+        for v in values:
+            mantissa = 10.0 ** (v - np.floor(v + 1e-9))
+            keep.append(any(abs(mantissa - m) < 1e-6 * m for m in (1.0, 2.0, 5.0)))
+        return [s if k else "" for s, k in zip(strings, keep)]
+
+
+def legend(item, columns: int = 4):
+    """A compact legend in one row at the top right, on a translucent white ground, so it
+    hides as little of the curves as possible."""
+    return item.addLegend(offset=(-5, 5), colCount=columns, brush=pg.mkBrush(255, 255, 255, 190),
+                          labelTextSize="8pt", verSpacing=-5)
+
+
+def time_plot(layout, row: int, col: int = 0, title: str | None = None):
+    """A PlotItem with a :class:`TimeAxis` added to a GraphicsLayoutWidget."""
+    p = layout.addPlot(row=row, col=col, title=title, axisItems={"bottom": TimeAxis("bottom")})
+    plain_axes(p)
+    p.showGrid(x=True, y=True, alpha=0.25)
+    return p
+
+
 def plot_widget(title: str = "", left: str = "", bottom: str = "time (s)",
-                legend: bool = True) -> pg.PlotWidget:
-    """A white plot with grid, axis labels and an optional legend."""
-    w = pg.PlotWidget(title=title)
+                legend_on: bool = True) -> pg.PlotWidget:
+    """A white plot with grid, axis labels and an optional legend; a ``bottom`` of
+    ``"time (s)"`` makes a :class:`TimeAxis` with the cursor's time in its label."""
+    timed = bottom == "time (s)"
+    w = pg.PlotWidget(title=title, axisItems={"bottom": TimeAxis("bottom")} if timed else None)
     w.setMinimumHeight(120)
     item = w.getPlotItem()
     plain_axes(item)
     item.showGrid(x=True, y=True, alpha=0.25)
     if left:
         item.setLabel("left", left)
-    if bottom:
+    if timed:
+        item.setLabel("bottom", TIME_LABEL)
+        w._readout = TimeReadout(w.scene(), [item])
+    elif bottom:
         item.setLabel("bottom", bottom)
-    if legend:
-        item.addLegend(offset=(5, 5))
+    if legend_on:
+        legend(item)
     return w
+
+
+def set_time_origin(plot, origin: float | None) -> None:
+    """Count the time axis of ``plot`` from ``origin`` (None: plain numbers)."""
+    axis = _plot_item(plot).getAxis("bottom")
+    if isinstance(axis, TimeAxis):
+        axis.set_origin(origin)
+
+
+class TimeReadout:
+    """Shows the time under the mouse (elapsed and GPS seconds of week) in the bottom
+    label of the plot it is over."""
+
+    def __init__(self, scene, plot_items):
+        self.plots = list(plot_items)
+        scene.sigMouseMoved.connect(self._moved)
+
+    def _moved(self, pos) -> None:
+        for p in self.plots:
+            if p.sceneBoundingRect().contains(pos):
+                self.show(p, p.vb.mapSceneToView(pos).x())
+                return
+
+    @staticmethod
+    def show(p, t: float) -> None:
+        axis = p.getAxis("bottom")
+        if isinstance(axis, TimeAxis) and axis.origin is not None:
+            p.setLabel("bottom", f"{TIME_LABEL}   ·   cursor: {axis.describe(t)}")
 
 
 def plain_axes(item) -> None:
     """Axis numbers as they are: a label "north (m) (x0.001)" puzzles a surveyor."""
     for side in ("left", "bottom"):
         item.getAxis(side).enableAutoSIPrefix(False)
+
+
+def xy_curve(plot, x, y, colour, name: str | None = None, max_points: int = 50000,
+             **kwargs) -> pg.PlotDataItem:
+    """An x–y curve (a track) thinned by stride, never by x order."""
+    x = np.asarray(x)
+    step = max(1, int(np.ceil(x.size / max_points)))
+    kwargs.setdefault("pen", pg.mkPen(colour, width=1.0))
+    item = pg.PlotDataItem(x[::step], np.asarray(y)[::step], name=name, **kwargs)
+    _plot_item(plot).addItem(item)
+    return item
 
 
 def fast_curve(plot, x, y, colour, name: str | None = None, width: float = 1.0,
@@ -114,10 +226,15 @@ def scatter(plot, x, y, colour, name: str | None = None, size: float = 3.0,
 
 
 def log_axes(plot) -> None:
-    """Log-log axes with plain tick labels (no SI prefix in the axis title)."""
+    """Log-log axes labelled at the decades, plain tick labels (no SI prefix)."""
     item = _plot_item(plot)
+    labels = {side: item.getAxis(side).labelText for side in ("left", "bottom")}
+    item.setAxisItems({side: DecadeAxis(side) for side in labels})
     item.setLogMode(x=True, y=True)
     plain_axes(item)
+    item.showGrid(x=True, y=True, alpha=0.25)       # new axes, so the grid again
+    for side, text in labels.items():
+        item.setLabel(side, text)
 
 
 def spans(plot, windows, colour=(255, 140, 0, 50), movable: bool = False):
@@ -142,7 +259,8 @@ def _plot_item(plot):
 
 class LinkedCursor:
     """A vertical line on every plot of a scene that follows the mouse on any of them
-    (the plots of one GraphicsLayoutWidget share the time axis)."""
+    (the plots of one GraphicsLayoutWidget share the time axis); the lowest plot's label
+    tells the time of the line (elapsed and GPS seconds of week)."""
 
     def __init__(self, scene, plot_items):
         self.plots = list(plot_items)
@@ -164,6 +282,8 @@ class LinkedCursor:
         for line in self.lines:
             line.setVisible(True)
             line.setPos(x)
+        if self.plots:
+            TimeReadout.show(self.plots[-1], x)
 
 
 def save_image(view, path, kind: str) -> Path:

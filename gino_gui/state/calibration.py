@@ -24,6 +24,7 @@ class CalibrationSession:
     h_m: float = 0.0
     method: str = "six-face"
     result: object = None
+    site_note: str = ""
 
 
 def read_session(path):
@@ -44,6 +45,29 @@ def read_session(path):
     return read_imu(p)
 
 
+def session_site(path, gnss) -> tuple[float, float, str] | None:
+    """Latitude (deg), height (m) and where they come from for a calibration session:
+    the GNSS of the session's run file, else the GNSS of the run loaded on the Data tab
+    (gravity and the Earth rate depend on them; None: the user types them)."""
+    import numpy as np
+    p = Path(path)
+    if p.suffix.lower() == ".toml":
+        from gino import io as gio
+        from gino.errors import GinoError
+        from gino.runfile import load_run
+        try:
+            found = gio.read_gnss(load_run(p))
+        except (GinoError, OSError):
+            found = ()
+        if found:
+            lat, _, h = found[0].llh[0]
+            return float(np.degrees(lat)), float(h), f"from the GNSS of {p.name}"
+    if gnss:
+        lat, _, h = gnss[0].llh[0]
+        return float(np.degrees(lat)), float(h), "from the GNSS of the run on the Data tab"
+    return None
+
+
 class CalibrationState:
     def __init__(self, session: Session):
         self.session = session
@@ -53,20 +77,25 @@ class CalibrationState:
         return self.session.extras.setdefault("calibration", CalibrationSession())
 
     def load_job(self, path):
+        gnss = list(self.session.gnss)
+
         def job(progress, should_stop):
-            return str(Path(path).resolve()), read_session(path)
+            return str(Path(path).resolve()), read_session(path), session_site(path, gnss)
         return job
 
     def apply_loaded(self, value) -> None:
-        path, imu = value
+        path, imu, site = value
         old = self.cal
+        lat, h, note = (old.lat_deg, old.h_m, "") if site is None else site
         self.session.extras["calibration"] = CalibrationSession(path=path, imu=imu,
-                                                                lat_deg=old.lat_deg,
-                                                                h_m=old.h_m, method=old.method)
+                                                                lat_deg=lat, h_m=h,
+                                                                method=old.method,
+                                                                site_note=note)
         self.session.changed("calibration")
 
     def set_site(self, lat_deg: float, h_m: float) -> None:
         self.cal.lat_deg, self.cal.h_m = float(lat_deg), float(h_m)
+        self.cal.site_note = "typed in"
         self.session.changed("calibration-settings")
 
     def set_method(self, method: str) -> None:

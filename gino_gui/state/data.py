@@ -2,24 +2,132 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .session import Session
-
 from gino.io.formats import FORMATS, format_of_detected
+from gino.io.options import QUALITY_NAMES
 from gino.runfile import MAX_ANTENNAS
+
+from .session import Session
 
 #: The ``format`` values of each kind of file, ``auto`` first (from :mod:`gino.io.formats`).
 IMU_FORMATS, GNSS_FORMATS, REFERENCE_FORMATS = (FORMATS[k].names()
                                                 for k in ("imu", "gnss", "reference"))
 
 
+#: What a detected file is, in words, for a file chosen in the wrong place.
+WHAT = {"rtklib-pos": "an RTKLIB GNSS solution (.pos)", "kfgins-gnss": "a KF-GINS GNSS file",
+        "kfgins-nav": "a KF-GINS navigation result (.nav)", "sbet": "an Applanix SBET",
+        "smrmsg": "an Applanix smrmsg (SBET sigmas)", "trajectory-csv": "a GINO trajectory.csv",
+        "rtklib-tag": "an RTKLIB time-tag file (.tag)", "imr": "a NovAtel IMR IMU file",
+        "kfgins-imu": "a KF-GINS IMU file"}
+#: Where a file of a detected format belongs, for that message.
+BELONGS = {"rtklib-pos": "add it with “Add antenna file…” (or as the reference)",
+           "kfgins-gnss": "add it with “Add antenna file…”",
+           "kfgins-nav": "use it as the reference", "sbet": "use it as the reference",
+           "trajectory-csv": "use it as the reference",
+           "smrmsg": "choose the SBET as the reference; its smrmsg is found beside it",
+           "rtklib-tag": "choose its data file, then name the .tag file in “Columns and "
+                         "units…” (time tags: millisecond ticks)",
+           "imr": "choose it as the IMU file", "kfgins-imu": "choose it as the IMU file"}
+KIND_WORDS = {"imu": "an IMU file", "gnss": "a GNSS antenna file",
+              "reference": "a reference trajectory"}
+
+
 def detect(path, kind: str) -> str:
     """The run-file format of ``path`` for a file of ``kind`` (imu, gnss, reference);
-    ``auto`` when the content names no format of that kind."""
+    ``auto`` when the content says nothing the reader could not find out itself.
+
+    Raises
+    ------
+    InputError
+        When the content says the file is of another kind (a GNSS .pos chosen as the IMU
+        file), naming what it is and where it belongs.
+    """
+    from gino.errors import InputError
     from gino.io.detect import detect_format
-    return format_of_detected(kind, detect_format(path)) or "auto"
+    found = detect_format(path)
+    fmt = format_of_detected(kind, found)
+    if fmt is None and found in WHAT:
+        raise InputError(f"{Path(path).name} is {WHAT[found]}, not {KIND_WORDS[kind]}: "
+                         f"{BELONGS[found]}")
+    return fmt or "auto"
+
+
+#: Choices of GNSS qualities offered (run-file lists); a run's own list is kept as it is.
+QUALITY_PRESETS = {"all": QUALITY_NAMES, "fix": ("fix",), "fix-float": ("fix", "float"),
+                   "rtk-dgps": ("fix", "float", "dgps", "sbas")}
+
+
+def quality_label(qualities) -> str:
+    q = list(qualities)
+    if sorted(q) == sorted(QUALITY_NAMES):
+        return "all"
+    if q == ["fix"]:
+        return "fix only"
+    return " + ".join(q)
+
+
+def sd_text(sd_m) -> str:
+    """``[[gnss]] sd_m`` as shown in its cell (empty: the file's σ)."""
+    return "" if sd_m is None else ", ".join(f"{float(v):.4g}" for v in sd_m)
+
+
+def mounting_for_display(rpy_deg) -> list[float]:
+    """The mounting angles as the ±360° fields show them: as written when inside, else
+    turned by whole turns into (-180°, 180°] (the same rotation, never a clamp)."""
+    out = []
+    for v in rpy_deg:
+        v = float(v)
+        if abs(v) > 360.0:
+            v = v - 360.0 * math.ceil((v - 180.0) / 360.0)
+        out.append(v)
+    return out
+
+
+def inspection_text(session) -> str:
+    """The inspection panel: what GINO understood of each file, in plain lines."""
+    import numpy as np
+    lines = []
+    for path, rep in session.inspect.items():
+        lines.append(path)
+        for key, label in (("format", "format"), ("columns", "columns"), ("units", "units"),
+                           ("n", "epochs"), ("t0_s", "first"), ("t1_s", "last"),
+                           ("rate_hz", "rate"), ("dropped", "dropped"),
+                           ("gps_week", "GPS week")):
+            value = rep.get(key)
+            if value in (None, [], {}, ""):
+                continue
+            if isinstance(value, dict):
+                value = ", ".join(f"{k} {v}" for k, v in value.items())
+            elif isinstance(value, (list, tuple)):
+                value = ", ".join(str(v) for v in value)
+            elif key == "rate_hz":
+                value = f"{value:.6g} Hz"
+            elif isinstance(value, float):
+                value = f"{value:.3f} s of the GPS week"
+            lines.append(f"  {label:9s} {value}")
+        gaps = rep.get("gaps", [])
+        if "n" in rep:
+            lines.append(f"  gaps      {len(gaps) or 'none'}")
+        for t0, length in gaps[:10]:
+            lines.append(f"    at {t0:.3f} s, {length:.3f} s long")
+        if len(gaps) > 10:
+            lines.append(f"    ... and {len(gaps) - 10} more")
+        for p in rep.get("problems", []):
+            lines.append(f"  problem: {p}")
+        lines.append("")
+    imu = session.imu
+    if imu is not None and not lines:
+        lines.append(f"IMU: {len(imu)} samples at {imu.rate_hz:.1f} Hz, "
+                     f"{imu.time_s[0]:.3f} to {imu.time_s[-1]:.3f} s")
+    for g in session.gnss:
+        if not session.inspect:
+            lines.append(f"{g.name}: {len(g)} epochs, {g.time_s[0]:.3f} to "
+                         f"{g.time_s[-1]:.3f} s, fix {np.mean(g.quality == 1):.0%}")
+    return "\n".join(lines)
 
 
 @dataclass
@@ -68,6 +176,12 @@ class DataState:
         self.imu[key] = value
         self.session.changed("data-settings")
 
+    def set_mounting(self, index: int, value_deg: float) -> None:
+        """One angle of ``[imu] sensor_to_body_rpy_deg`` (the others stay as written)."""
+        rpy = [float(v) for v in self.imu.get("sensor_to_body_rpy_deg", [0.0, 0.0, 0.0])]
+        rpy[index] = float(value_deg)
+        self.set_imu_option("sensor_to_body_rpy_deg", rpy)
+
     def add_antenna(self, path, fmt: str = "auto", lever_arm_m=(0.0, 0.0, 0.0),
                     csv: dict | None = None) -> int:
         """Add an antenna file; returns its index.  At most three."""
@@ -96,12 +210,57 @@ class DataState:
         self.antennas[index][key] = value
         self.session.changed("data-settings")
 
+    def set_antenna_sd(self, index: int, text: str) -> None:
+        """``[[gnss]] sd_m`` from its cell: three numbers (m), or empty for the file's σ."""
+        from gino.errors import InputError
+        parts = text.replace(",", " ").split()
+        if not parts:
+            self.antennas[index].pop("sd_m", None)
+            self.session.changed("data-settings")
+            return
+        try:
+            values = [float(p) for p in parts]
+        except ValueError:
+            values = []
+        if len(values) != 3 or min(values) <= 0:
+            raise InputError(f"σ N, E, D: expected three numbers > 0 in metres, got {text!r}")
+        self.set_antenna(index, "sd_m", values)
+
     def set_reference(self, path, fmt: str = "auto") -> None:
+        """Use ``path`` as the reference (None: no reference).  A GNSS solution is compared
+        at its antenna: the lever arm of the run's antenna with the same file, and only
+        its RTK fixes."""
         if not path:
             self.session.run.pop("reference", None)
         else:
-            self.session.run["reference"] = {"file": str(Path(path).resolve()), "format": fmt}
+            path = str(Path(path).resolve())
+            ref = {"file": path, "format": fmt}
+            if self._is_gnss(path, fmt):
+                same = [a for a in self.antennas if a.get("file") == path]
+                ref["lever_arm_m"] = list(same[0].get("lever_arm_m", [0.0, 0.0, 0.0])
+                                          if same else [0.0, 0.0, 0.0])
+                ref["qualities"] = ["fix"]
+            self.session.run["reference"] = ref
         self.session.changed("data-settings")
+
+    def set_reference_option(self, key: str, value) -> None:
+        ref = self.session.run.get("reference")
+        if ref is not None and ref.get(key) != value:
+            ref[key] = value
+            self.session.changed("data-settings")
+
+    @staticmethod
+    def _is_gnss(path, fmt: str) -> bool:
+        if fmt == "auto":
+            fmt = detect(path, "reference")
+        return fmt in ("rtklib-pos", "kfgins")
+
+    def reference_is_gnss(self) -> bool:
+        """True when the reference is a GNSS solution (compared at its antenna)."""
+        ref = self.session.run.get("reference")
+        if not ref or not Path(ref.get("file", "")).is_file():
+            return False
+        return self._is_gnss(ref["file"], ref.get("format", "auto"))
 
     def set_reference_format(self, fmt: str) -> None:
         """``[reference] format`` of the reference already chosen."""

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from gino.io.output_options import OUTPUT_FORMATS, OutputOptions
+from gino.io.output_options import OUTPUT_FORMATS
 
 from .session import Session
 
@@ -40,7 +40,8 @@ class ExportState:
         self.set("formats", sorted(set(formats), key=order.index))
 
     def out_dir(self) -> Path:
-        return self.session.config().resolve(self.output.get("dir", OutputOptions().dir))
+        """The output folder, absolute: beside the run file (a new run: documents/GINO)."""
+        return self.session.output_folder()
 
     def export_job(self, out_dir=None):
         """A job writing the last result in the chosen formats (the project with the inputs it

@@ -43,7 +43,44 @@ def velocity(traj) -> Series:
 
 #: display unit of an engine series by the suffix of its name: (suffix, factor, unit)
 SERIES_UNITS = (("_rps", 3600.0 / DEG, "deg/h"), ("_mps2", 1.0e5, "mGal"), ("_m", 1.0, "m"),
-                ("_mps", 1.0, "m/s"), ("_rad", 1.0 / DEG, "deg"))
+                ("_mps", 1.0, "m/s"), ("_rad", 1.0 / DEG, "deg"), ("_scale", 1.0e6, "ppm"))
+#: what the engines' series are, in words
+SERIES_LABELS = {
+    "separation_ned_m": "forward filter minus smoothed position",
+    "gyro_bias_rps": "gyro bias",
+    "accel_bias_mps2": "accelerometer bias",
+    "gyro_scale": "gyro scale error",
+    "accel_scale": "accelerometer scale error",
+    "omega_ib_b_rps": "angular rate (body axes)",
+    "accel_error_e_mps2": "specific-force error (Earth-fixed axes)",
+}
+#: measurement types of the innovations, in words
+INNOVATION_LABELS = {"gnss_pos": "GNSS positions", "gnss_vel": "GNSS velocities",
+                     "attitude": "antenna attitude", "zupt": "zero-velocity updates",
+                     "zaru": "zero angular-rate updates", "nhc": "non-holonomic constraint"}
+#: innovation components, in words (attitude errors are small rotations about the axes)
+COMPONENT_LABELS = {"N": "north", "E": "east", "D": "down", "vN": "north", "vE": "east",
+                    "vD": "down", "wx": "x", "wy": "y", "wz": "z", "vy": "lateral",
+                    "vz": "vertical"}
+ATTITUDE_COMPONENTS = {"N": "about north", "E": "about east", "D": "about down (heading)",
+                       "x": "about x (roll)", "y": "about y (pitch)", "z": "about z (yaw)"}
+
+
+def series_label(name: str) -> str:
+    """An engine series in words with its display unit."""
+    unit = next((u for suffix, _, u in SERIES_UNITS if name.endswith(suffix)), "")
+    words = SERIES_LABELS.get(name, name.replace("_", " "))
+    return f"{words} ({unit})" if unit else words
+
+
+def innovation_title(name: str) -> str:
+    return INNOVATION_LABELS.get(name, f"{name} positions" if name.startswith("ant")
+                                 else name.replace("_", " "))
+
+
+def component_labels(name: str, components) -> list[str]:
+    table = ATTITUDE_COMPONENTS if name == "attitude" else COMPONENT_LABELS
+    return [table.get(c, c) for c in components]
 
 
 def engine_series(result, name: str) -> Series:
@@ -67,7 +104,8 @@ def plottable_series(result) -> list[str]:
 
 def comparison(traj, reference):
     """The :class:`gino.compare.Comparison` of the solution with the reference at the
-    solution's epochs, or None when they share no time span."""
+    solution's epochs (a GNSS reference: at its own epochs and antenna), or None when they
+    share no time span."""
     from gino.compare import compare
     found = compare(traj, reference)
     return found if found.n else None
@@ -106,3 +144,18 @@ def horizontal_sd(traj) -> np.ndarray | None:
 def thin(n: int, max_points: int) -> slice:
     """A stride that keeps at most ``max_points`` of ``n`` (for scatter plots)."""
     return slice(None, None, max(1, int(np.ceil(n / max_points))))
+
+
+def reference_words(reference, table: dict) -> str:
+    """What the reference is, for the note above the error plots."""
+    from pathlib import Path
+
+    from gino.types import GnssData
+    name = Path(table.get("file", "") or getattr(reference, "name", "")).name or "reference"
+    if isinstance(reference, GnssData):
+        qualities = table.get("qualities")
+        which = ("RTK fixes" if qualities == ["fix"] else "solutions") if qualities else \
+            "solutions"
+        return (f"the GNSS {which} of {name} (at its antenna, lever arm "
+                f"{', '.join(f'{v:.3f}' for v in reference.lever_arm_b)} m)")
+    return f"the reference {name}"

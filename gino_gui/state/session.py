@@ -84,6 +84,10 @@ class Session:
         Per-tab results that go into the project (calibration, Allan fit, ...).
     dirty : bool
         True when something changed since the last save.
+    new_run_folder : Path or None
+        Where a run that has no run file yet keeps its outputs (``[output] dir`` is relative
+        to it, as it is to the run file's folder once saved): the user's documents/GINO,
+        never the program's working folder.
     """
 
     run: dict = field(default_factory=default_run)
@@ -99,6 +103,7 @@ class Session:
     inputs: Any = None
     extras: dict = field(default_factory=dict)
     dirty: bool = False
+    new_run_folder: Path | None = None
     _listeners: list = field(default_factory=list, repr=False)
 
     # -- observers -------------------------------------------------------------------------
@@ -112,6 +117,17 @@ class Session:
             self.dirty = True
         for fn in list(self._listeners):
             fn(topic)
+
+    def time_origin(self) -> float | None:
+        """The start of the run on its clock (first IMU sample, else first GNSS epoch):
+        time axes count from here."""
+        if self.imu is not None:
+            return float(self.imu.time_s[0])
+        if self.gnss:
+            return float(min(g.time_s[0] for g in self.gnss))
+        if self.result is not None:
+            return float(self.result.trajectory.time_s[0])
+        return None
 
     # -- the run file ----------------------------------------------------------------------
     def section(self, name: str) -> dict:
@@ -128,7 +144,17 @@ class Session:
             return self.run_path
         if self.project_path is not None:
             return self.project_path
+        if self.new_run_folder is not None:
+            return Path(self.new_run_folder) / "run.toml"
         return None
+
+    def output_folder(self) -> Path:
+        """The output folder ``[output] dir`` names, absolute (created when written)."""
+        anchor = self._anchor()
+        out = Path(self.run.get("output", {}).get("dir", "out")).expanduser()
+        if out.is_absolute() or anchor is None:
+            return out
+        return (anchor.parent / out).resolve()
 
     def run_toml(self, dest: Path | None = None) -> str:
         """The run file text, paths relative to ``dest``'s folder when given."""
@@ -152,7 +178,8 @@ class Session:
 
     def replace_run(self, run: dict, run_path: Path | None) -> None:
         """Start over from ``run`` (paths made absolute against ``run_path``'s folder)."""
-        folder = (run_path.resolve().parent if run_path is not None else Path.cwd())
+        folder = (run_path.resolve().parent if run_path is not None else
+                  Path(self.new_run_folder or Path.cwd()))
         self.clear()
         self.run = absolute_paths(copy.deepcopy(run), folder)
         self.run_path = None if run_path is None else run_path.resolve()
@@ -160,9 +187,9 @@ class Session:
 
     def clear(self) -> None:
         """Forget everything (File > New run)."""
-        listeners = self._listeners
+        listeners, folder = self._listeners, self.new_run_folder
         self.__init__()
-        self._listeners = listeners
+        self._listeners, self.new_run_folder = listeners, folder
 
 
 def _windows_from_run(run: dict) -> list:

@@ -173,17 +173,20 @@ class StaticState:
         self.session.extras["allan"] = analysis
         self.session.changed("allan")
 
-    def allan_to_error_model(self) -> dict:
-        """Write the Allan fit as ``[imu.errors]`` (keeps other overrides)."""
+    def allan_to_error_model(self) -> tuple[dict, list[str]]:
+        """Write the Allan fit's usable terms as ``[imu.errors]`` (other overrides kept):
+        :meth:`gino.preprocess.allan.ImuAllan.error_model_terms`; returns the terms written
+        and the notes on those left out."""
         analysis = self.session.extras.get("allan")
         if analysis is None:
-            return {}
+            return {}, []
+        terms, notes = analysis.error_model_terms()
         imu = self.session.section("imu")
         errors = dict(imu.get("errors", {}))
-        errors.update({k: float(v) for k, v in analysis.errors_table().items()})
+        errors.update({k: float(v) for k, v in terms.items()})
         imu["errors"] = errors
         self.session.changed("settings")
-        return errors
+        return terms, notes
 
 
 def _drift_window(windows, index, alignment):

@@ -164,4 +164,6 @@ class AlignmentTab(Tab):
         win = ("" if d["window_start_s"] is None
                else f", window {d['window_start_s']:.2f}–{d['window_end_s']:.2f} s")
         self.result_label.setText(f"Method {d['method']} at t = {d['time_s']:.3f} s{win}")
-        self.warnings.setPlainText("\n".join(d["warnings"]) or "No warnings.")
+        from ..state.wording import gui_terms
+        self.warnings.setPlainText("\n".join(gui_terms(w) for w in d["warnings"])
+                                   or "No warnings.")

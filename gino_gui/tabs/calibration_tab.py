@@ -1,5 +1,6 @@
-"""Calibration tab: a six-face or multi-position session, windows assigned to faces, the
-bias/scale table with σ, residuals, and "apply to this run"."""
+"""Calibration tab: the IMU's own calibration (a six-face or multi-position session, windows
+assigned to faces, the bias/scale table with σ, residuals, "apply to this run"), the IMU–GNSS
+time sync and the lever-arm/boresight calibration of the run (:mod:`.sync_pages`)."""
 
 from __future__ import annotations
 
@@ -9,15 +10,18 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import (QComboBox, QDoubleSpinBox, QFormLayout, QHBoxLayout,
-                               QHeaderView, QLabel, QLineEdit, QPlainTextEdit, QPushButton, QSplitter,
-                               QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
+                               QHeaderView, QLabel, QLineEdit, QPlainTextEdit, QPushButton,
+                               QSplitter, QTableWidget, QTableWidgetItem, QTabWidget,
+                               QVBoxLayout, QWidget)
 
 from .. import plots
 from ..dialogs import files, message
 from ..state.calibration import FACES, METHODS, CalibrationState, result_rows
 from . import Tab
+from .sync_pages import LeverPage, SyncPage
 
 FACE_BRUSH = (30, 120, 220, 50)
+PAGES = ("imu", "sync", "boresight")
 
 
 class CalibrationTab(Tab):
@@ -64,6 +68,8 @@ class CalibrationTab(Tab):
         site.addWidget(self.lat)
         site.addWidget(self.h)
         f.addRow("Latitude, height", site)
+        self.site_note = QLabel("")
+        f.addRow("", self.site_note)
         b = QHBoxLayout()
         for w in (detect, calib, self.apply_b):
             b.addWidget(w)
@@ -100,8 +106,18 @@ class CalibrationTab(Tab):
         split.addWidget(left)
         split.addWidget(right)
         split.setSizes([500, 900])
-        QVBoxLayout(self).addWidget(split)
+        self.sync_page = SyncPage(self)
+        self.boresight_page = LeverPage(self)
+        self.pages = QTabWidget()
+        self.pages.addTab(split, "IMU six-face / multi-position")
+        self.pages.addTab(self.sync_page, "Time sync (IMU–GNSS)")
+        self.pages.addTab(self.boresight_page, "Lever arms and boresight")
+        QVBoxLayout(self).addWidget(self.pages)
         self.refresh("all")
+
+    def show_page(self, name: str) -> None:
+        """Show page ``name`` of :data:`PAGES`."""
+        self.pages.setCurrentIndex(PAGES.index(name))
 
     # -- actions ---------------------------------------------------------------------------
     @message.guarded("Could not open the calibration session.")
@@ -126,7 +142,8 @@ class CalibrationTab(Tab):
     @message.guarded("Could not apply the calibration.")
     def apply_to_run(self) -> None:
         self.state.apply_to_run()
-        self.messages.appendPlainText("Stored in [imu.calibration] of the run.")
+        self.messages.appendPlainText("Applied: the IMU data of the run are corrected with "
+                                      "this calibration when processing.")
 
     def _method(self, m: str) -> None:
         if not self._updating:
@@ -150,6 +167,10 @@ class CalibrationTab(Tab):
 
     # -- view ------------------------------------------------------------------------------
     def refresh(self, topic: str) -> None:
+        if topic in ("all", "data", "sync"):
+            self.sync_page.refresh()
+        if topic in ("all", "data", "result", "lever-arms"):
+            self.boresight_page.refresh()
         if topic not in ("all", "calibration", "calibration-settings", "saved"):
             return
         cal = self.state.cal
@@ -159,10 +180,14 @@ class CalibrationTab(Tab):
             self.method.setCurrentText(cal.method)
             self.lat.setValue(cal.lat_deg)
             self.h.setValue(cal.h_m)
+            self.site_note.setText(cal.site_note or "type the latitude and height of the "
+                                                    "calibration site")
         finally:
             self._updating = False
         if topic == "calibration-settings":
             return
+        for p in (self.plot, self.resid):
+            plots.set_time_origin(p, None if cal.imu is None else float(cal.imu.time_s[0]))
         self._plot(cal)
         self._windows(cal)
         self._result(cal)
@@ -225,7 +250,22 @@ class CalibrationTab(Tab):
             _, a1 = after.rates()
             plots.fast_curve(self.resid, cal.imu.time_s, (np.linalg.norm(a0, axis=1) - g) * 1e5,
                              (150, 150, 150), "raw")
-            plots.fast_curve(self.resid, after.time_s, (np.linalg.norm(a1, axis=1) - g) * 1e5,
-                             plots.AXIS_COLOURS[2], "calibrated")
+            raw = (np.linalg.norm(a0, axis=1) - g) * 1e5
+            fixed = (np.linalg.norm(a1, axis=1) - g) * 1e5
+            plots.fast_curve(self.resid, cal.imu.time_s, raw, (150, 150, 150), "raw")
+            plots.fast_curve(self.resid, after.time_s, fixed, plots.AXIS_COLOURS[2],
+                             "calibrated")
             for w in cal.windows:
                 plots.spans(self.resid, [(w.start_s, w.end_s)], colour=FACE_BRUSH)
+            # the turns between the faces swing by thousands of mGal: scale to the faces
+            from gino.preprocess.static import window_mask
+            on_faces = np.concatenate([raw[window_mask(cal.imu.time_s, cal.windows)],
+                                       fixed[window_mask(after.time_s, cal.windows)]])
+            if on_faces.size:
+                self.resid.getPlotItem().setYRange(*robust_range(on_faces), padding=0.1)
+
+
+def robust_range(values: np.ndarray, lo: float = 1.0, hi: float = 99.0) -> tuple[float, float]:
+    """The ``lo``–``hi`` percentile span of ``values`` (a plot range that ignores spikes)."""
+    a, b = np.percentile(values[np.isfinite(values)], [lo, hi])
+    return (float(a), float(b)) if b > a else (float(a) - 1.0, float(b) + 1.0)

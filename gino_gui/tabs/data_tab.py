@@ -1,26 +1,31 @@
-"""Data tab: IMU and GNSS files, formats, lever arms and mounting, overview plots, inspect report."""
+"""Data tab: IMU and GNSS files, formats, lever arms, mounting and time offset, the
+reference, overview plots and the inspection report."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-from PySide6.QtWidgets import (QComboBox, QFormLayout, QGroupBox, QHBoxLayout,
-                               QHeaderView, QLabel, QLineEdit, QPlainTextEdit, QPushButton,
-                               QSplitter, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
-from PySide6.QtCore import Qt
+from PySide6.QtCore import Qt, QTimer
 from PySide6.QtGui import QFontDatabase
+from PySide6.QtWidgets import (QComboBox, QFormLayout, QGroupBox, QHBoxLayout, QHeaderView,
+                               QLabel, QLineEdit, QPlainTextEdit, QPushButton, QSplitter,
+                               QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
 
 from gino.grades import grade_names
+from gino.units import DEG
 
 from .. import plots
 from ..dialogs import files, message
-from ..state.data import GNSS_FORMATS, IMU_FORMATS, REFERENCE_FORMATS
+from ..state.data import (GNSS_FORMATS, IMU_FORMATS, QUALITY_PRESETS, REFERENCE_FORMATS,
+                          detect, inspection_text, mounting_for_display, quality_label,
+                          sd_text)
 from . import Tab, spin_box
 
 GRADES = grade_names()
-FRAMES = ("frd", "flu", "rfu", "fru", "rdf")
-GNSS_COLUMNS = ("name", "file", "format", "lever x (m)", "lever y (m)", "lever z (m)")
+FRAMES = ("frd", "flu", "rfu")
+GNSS_COLUMNS = ("name", "file", "format", "lever x (m)", "lever y (m)", "lever z (m)",
+                "qualities", "σ N, E, D (m)")
+QUALITY_COL, SD_COL = 6, 7
 
 
 class DataTab(Tab):
@@ -31,6 +36,12 @@ class DataTab(Tab):
         super().__init__(window)
         self.state = window.data_state
         self._updating = False
+        # a setting the readers apply (mounting, time offset, lever arm, qualities) reads the
+        # files again once the edits pause and no other computation runs
+        self._reload_timer = QTimer(self)
+        self._reload_timer.setSingleShot(True)
+        self._reload_timer.setInterval(400)
+        self._reload_timer.timeout.connect(self._reload_when_idle)
 
         # IMU
         self.imu_file = QLineEdit()
@@ -49,9 +60,20 @@ class DataTab(Tab):
         self.imu_frame = QComboBox()
         self.imu_frame.addItems(FRAMES)
         self.imu_frame.currentTextChanged.connect(lambda t: self._imu_option("frame", t))
-        self.mount = [spin_box(-180, 180, 3, " °") for _ in range(3)]
-        for s in self.mount:
-            s.valueChanged.connect(lambda *_: self._mount_changed())
+        # ±360: a mounting of yaw 185.4° stays 185.4° (an equivalent -174.6° would be as
+        # right, a clamp to 180° is 5.4° of wrong mounting)
+        self.mount = [spin_box(-360, 360, 4, " °") for _ in range(3)]
+        for k, s in enumerate(self.mount):
+            s.setToolTip("roll, pitch, yaw (ZYX) of the rotation from the sensor axes to the "
+                         "vehicle body (forward-right-down)")
+            s.valueChanged.connect(lambda v, k=k: self._mount_changed(k, v))
+        self.time_offset = spin_box(-1000, 1000, 4, " s")
+        self.time_offset.setToolTip("added to the IMU time tags to put them on GNSS time")
+        self.time_offset.valueChanged.connect(lambda v: self._imu_value("time_offset_s", v))
+        self.sync_button = QPushButton("Estimate (time sync)…")
+        self.sync_button.setToolTip("Cross-correlate the gyro heading rate with the GNSS "
+                                    "course rate (Calibration › Time sync)")
+        self.sync_button.clicked.connect(lambda *_: self.estimate_offset())
         row = QHBoxLayout()
         row.addWidget(self.imu_file, 1)
         row.addWidget(self.imu_browse)
@@ -62,6 +84,10 @@ class DataTab(Tab):
         fmt_row = QHBoxLayout()
         fmt_row.addWidget(self.imu_format)
         fmt_row.addWidget(self.imu_columns)
+        offset_row = QHBoxLayout()
+        offset_row.addWidget(self.time_offset)
+        offset_row.addWidget(self.sync_button)
+        offset_row.addStretch(1)
         imu_box = QGroupBox("IMU")
         f = QFormLayout(imu_box)
         f.addRow("File", row)
@@ -69,6 +95,7 @@ class DataTab(Tab):
         f.addRow("Grade", self.imu_grade)
         f.addRow("Sensor axes", self.imu_frame)
         f.addRow("Mounting (sensor → body)", mount_row)
+        f.addRow("Time offset", offset_row)
 
         # GNSS
         self.gnss_table = QTableWidget(0, len(GNSS_COLUMNS))
@@ -76,13 +103,22 @@ class DataTab(Tab):
         header = self.gnss_table.horizontalHeader()
         header.setSectionResizeMode(QHeaderView.ResizeMode.ResizeToContents)
         header.setSectionResizeMode(1, QHeaderView.ResizeMode.Stretch)
+        # the combo boxes' widest item must not push the σ column out of sight
+        for col, width in ((2, 96), (QUALITY_COL, 96)):
+            header.setSectionResizeMode(col, QHeaderView.ResizeMode.Interactive)
+            header.resizeSection(col, width)
         self.gnss_table.verticalHeader().setVisible(False)
         self.gnss_table.setMinimumHeight(110)
+        self.gnss_table.setMaximumHeight(140)
         self.gnss_table.itemChanged.connect(self._gnss_item_changed)
         self.gnss_add = QPushButton("Add antenna file…")
         self.gnss_add.clicked.connect(lambda *_: self.add_antenna())
         self.gnss_remove = QPushButton("Remove antenna")
         self.gnss_remove.clicked.connect(lambda *_: self.remove_antenna())
+        self.lever_button = QPushButton("Calibrate lever arms…")
+        self.lever_button.setToolTip("Estimate the lever arms from a trajectory "
+                                     "(Calibration › Lever arms and boresight)")
+        self.lever_button.clicked.connect(lambda *_: self.calibrate_levers())
         self.ref_file = QLineEdit()
         self.ref_file.setReadOnly(True)
         self.ref_file.setPlaceholderText("no reference trajectory")
@@ -90,8 +126,15 @@ class DataTab(Tab):
         self.ref_format.addItems(REFERENCE_FORMATS)
         self.ref_format.setToolTip("format of the reference trajectory")
         self.ref_format.currentTextChanged.connect(self._ref_format_changed)
+        self.ref_quality = QComboBox()
+        for name in QUALITY_PRESETS:
+            self.ref_quality.addItem(quality_label(QUALITY_PRESETS[name]), name)
+        self.ref_quality.setToolTip("a GNSS reference (RTKLIB .pos): the solutions compared")
+        self.ref_quality.currentIndexChanged.connect(lambda *_: self._ref_quality_changed())
         self.ref_browse = QPushButton("Reference…")
         self.ref_browse.clicked.connect(lambda *_: self.choose_reference())
+        self.ref_clear = QPushButton("No reference")
+        self.ref_clear.clicked.connect(lambda *_: self.state.set_reference(None))
         self.reload = QPushButton("Read the files")
         self.reload.setToolTip("Read every file of the run and check it")
         self.reload.clicked.connect(lambda *_: self.load())
@@ -99,15 +142,15 @@ class DataTab(Tab):
         g = QVBoxLayout(gnss_box)
         g.addWidget(self.gnss_table)
         b = QHBoxLayout()
-        b.addWidget(self.gnss_add)
-        b.addWidget(self.gnss_remove)
+        for w in (self.gnss_add, self.gnss_remove, self.lever_button):
+            b.addWidget(w)
         b.addStretch(1)
         b.addWidget(self.reload)
         g.addLayout(b)
         r = QHBoxLayout()
-        r.addWidget(self.ref_file, 1)
-        r.addWidget(self.ref_format)
-        r.addWidget(self.ref_browse)
+        for w, stretch in ((self.ref_file, 1), (self.ref_format, 0), (self.ref_quality, 0),
+                           (self.ref_browse, 0), (self.ref_clear, 0)):
+            r.addWidget(w, stretch)
         g.addLayout(r)
 
         self.report = QPlainTextEdit()
@@ -124,8 +167,8 @@ class DataTab(Tab):
         lv.addWidget(QLabel("Inspection report"))
         lv.addWidget(self.report, 1)
 
-        self.gyro_plot = plots.plot_widget("Gyroscopes (raw)", "rad/s or rad")
-        self.accel_plot = plots.plot_widget("Accelerometers (raw)", "m/s² or m/s")
+        self.gyro_plot = plots.plot_widget("Gyroscopes (body axes, as read)", "°/s")
+        self.accel_plot = plots.plot_widget("Accelerometers (body axes, as read)", "m/s²")
         self.track_plot = plots.plot_widget("Antenna tracks", "north (m)", "east (m)")
         self.track_plot.getPlotItem().setAspectLocked(True)
         plots.link_x([self.gyro_plot, self.accel_plot])
@@ -147,14 +190,15 @@ class DataTab(Tab):
         if not path:
             return
         self.window_.settings.last_dir = files.folder_of(path)
-        fmt = self._detected(path, "imu")
+        fmt = detect(path, "imu")
         csv = None
         if fmt == "csv":
             csv = self._map_columns(path, "imu", None)
             if csv is None:
                 return
+        back = self.state.snapshot()
         self.state.set_imu_file(path, fmt, csv)
-        self.load()
+        self.load(back)
 
     @message.guarded("Could not add that antenna file.")
     def add_antenna(self) -> None:
@@ -162,14 +206,15 @@ class DataTab(Tab):
         if not path:
             return
         self.window_.settings.last_dir = files.folder_of(path)
-        fmt = self._detected(path, "gnss")
+        fmt = detect(path, "gnss")
         csv = None
         if fmt == "csv":
             csv = self._map_columns(path, "gnss", None)
             if csv is None:
                 return
+        back = self.state.snapshot()
         self.state.add_antenna(path, fmt, csv=csv)
-        self.load()
+        self.load(back)
 
     def remove_antenna(self) -> None:
         row = self.gnss_table.currentRow()
@@ -183,10 +228,11 @@ class DataTab(Tab):
         path = files.open_file(self, "Reference trajectory", self.window_.settings.last_dir)
         if not path:
             return
-        self.state.set_reference(path, self._detected(path, "reference"))
-        self.load()
+        back = self.state.snapshot()
+        self.state.set_reference(path, detect(path, "reference"))
+        self.load(back)
 
-    @message.guarded("Could not edit the column map.")
+    @message.guarded("Could not edit the columns and units.")
     def edit_imu_columns(self) -> None:
         path = self.state.imu.get("file")
         if not path:
@@ -194,8 +240,21 @@ class DataTab(Tab):
             return
         csv = self._map_columns(path, "imu", self.state.imu.get("csv"))
         if csv is not None:
+            back = self.state.snapshot()
             self.state.set_imu_file(path, "csv", csv)
-            self.load()
+            self.load(back)
+
+    def estimate_offset(self) -> None:
+        """Calibration › Time sync, started on the run as it is."""
+        cal = self.window_.tab_pages["calibration"]
+        self.window_.tabs.setCurrentWidget(cal)
+        cal.show_page("sync")
+        cal.sync_page.estimate()
+
+    def calibrate_levers(self) -> None:
+        cal = self.window_.tab_pages["calibration"]
+        self.window_.tabs.setCurrentWidget(cal)
+        cal.show_page("boresight")
 
     def _map_columns(self, path, kind: str, table) -> dict | None:
         """The text description the user confirms in the mapping dialog, or None."""
@@ -204,29 +263,46 @@ class DataTab(Tab):
         return dlg.table() if files.exec_dialog(dlg) else None
 
     @message.guarded("Could not read the files of the run.")
-    def load(self) -> None:
-        """Read every file when the run names an IMU and an antenna."""
+    def load(self, back: dict | None = None) -> None:
+        """Read every file when the run names an IMU and an antenna.  When reading fails,
+        the file tables go back to ``back`` (what they were before the change) so that the
+        table and the plots show the same files."""
         if not self.state.complete:
             self.window_.statusBar().showMessage(
                 "Add the IMU file and at least one GNSS antenna file to read the run.", 6000)
             return
-        # a file that cannot be read must not replace one that could: undo the change
-        back = self.state.last_read or None
+        if back is None:
+            back = self.state.last_read or None
+        self.window_.statusBar().clearMessage()
+        self._reload_timer.stop()       # this read covers the edits waiting for one
         self.run_job("Reading data", self.state.load_all_job(), self.state.apply_loaded,
                      "Could not read the files of the run.",
                      None if back is None else (lambda: self.state.restore(back)))
 
-    def _detected(self, path, kind: str) -> str:
-        from ..state.data import detect
-        return detect(path, kind)
+    def reload_soon(self) -> None:
+        """Read the files again shortly (edits in a row read them once)."""
+        if self.state.last_read:
+            self._reload_timer.start()
+
+    def _reload_when_idle(self) -> None:
+        if self.window_.runner.busy:
+            self._reload_timer.start()
+        else:
+            self.load()
 
     def _imu_option(self, key: str, value: str) -> None:
         if not self._updating and self.state.imu.get(key) != value:
             self.state.set_imu_option(key, value)
 
-    def _mount_changed(self) -> None:
+    def _imu_value(self, key: str, value: float) -> None:
+        if not self._updating and self.state.imu.get(key, 0.0) != value:
+            self.state.set_imu_option(key, float(value))
+            self.reload_soon()
+
+    def _mount_changed(self, k: int, value: float) -> None:
         if not self._updating:
-            self.state.set_imu_option("sensor_to_body_rpy_deg", [s.value() for s in self.mount])
+            self.state.set_mounting(k, value)
+            self.reload_soon()
 
     def _gnss_item_changed(self, item: QTableWidgetItem) -> None:
         if self._updating:
@@ -235,22 +311,38 @@ class DataTab(Tab):
         try:
             if col == 0:
                 self.state.set_antenna(row, "name", item.text().strip())
-            elif col >= 3:
+            elif 3 <= col <= 5:
                 lever = list(self.state.antennas[row].get("lever_arm_m", [0.0, 0.0, 0.0]))
                 lever[col - 3] = float(item.text())
                 self.state.set_antenna(row, "lever_arm_m", lever)
-        except ValueError:
-            message.show_info(self, f"{item.text()!r} is not a number; the lever arm is in "
-                                    "metres, e.g. -1.25.")
+            elif col == SD_COL:
+                self.state.set_antenna_sd(row, item.text())
+            if col != 0:
+                self.reload_soon()
+        except ValueError as exc:
+            message.show_info(self, f"{item.text()!r} is not usable here.",
+                              "Lever arms are in metres, e.g. -1.25; σ N, E, D are three "
+                              "numbers in metres (empty: the file's)." if not str(exc) else
+                              str(exc))
             self.refresh("data-settings")
 
     def _gnss_format_changed(self, row: int, fmt: str) -> None:
         if not self._updating:
             self.state.set_antenna(row, "format", fmt)
 
+    def _gnss_quality_changed(self, row: int, preset: str) -> None:
+        if not self._updating and preset in QUALITY_PRESETS:
+            self.state.set_antenna(row, "qualities", list(QUALITY_PRESETS[preset]))
+            self.reload_soon()
+
     def _ref_format_changed(self, fmt: str) -> None:
         if not self._updating:
             self.state.set_reference_format(fmt)
+
+    def _ref_quality_changed(self) -> None:
+        preset = self.ref_quality.currentData()
+        if not self._updating and preset in QUALITY_PRESETS:
+            self.state.set_reference_option("qualities", list(QUALITY_PRESETS[preset]))
 
     # -- view ------------------------------------------------------------------------------
     def refresh(self, topic: str) -> None:
@@ -258,7 +350,7 @@ class DataTab(Tab):
             self._show_settings()
         if topic in ("all", "data"):
             self._show_plots()
-            self._show_report()
+            self.report.setPlainText(inspection_text(self.session))
 
     def _show_settings(self) -> None:
         self._updating = True
@@ -268,84 +360,92 @@ class DataTab(Tab):
             self.imu_format.setCurrentText(imu.get("format", "auto"))
             self.imu_grade.setCurrentText(imu.get("grade", "tactical"))
             self.imu_frame.setCurrentText(imu.get("frame", "frd"))
-            for s, v in zip(self.mount, imu.get("sensor_to_body_rpy_deg", [0.0, 0.0, 0.0])):
-                s.setValue(float(v))
-            ants = self.session.run.get("gnss", [])
-            self.gnss_table.setRowCount(len(ants))
-            for i, a in enumerate(ants):
-                self.gnss_table.setItem(i, 0, QTableWidgetItem(a.get("name", f"ant{i + 1}")))
-                fi = QTableWidgetItem(Path(a.get("file", "")).name)
-                fi.setToolTip(a.get("file", ""))
-                fi.setFlags(fi.flags() & ~Qt.ItemFlag.ItemIsEditable)
-                self.gnss_table.setItem(i, 1, fi)
-                combo = QComboBox()
-                combo.addItems(GNSS_FORMATS)
-                combo.setCurrentText(a.get("format", "auto"))
-                combo.currentTextChanged.connect(lambda t, i=i: self._gnss_format_changed(i, t))
-                self.gnss_table.setCellWidget(i, 2, combo)
-                for k, v in enumerate(a.get("lever_arm_m", [0.0, 0.0, 0.0])):
-                    self.gnss_table.setItem(i, 3 + k, QTableWidgetItem(f"{float(v):.3f}"))
-            self.gnss_add.setEnabled(len(ants) < 3)
+            for s, v in zip(self.mount, mounting_for_display(
+                    imu.get("sensor_to_body_rpy_deg", [0.0, 0.0, 0.0]))):
+                s.setValue(v)
+            self.time_offset.setValue(float(imu.get("time_offset_s", 0.0)))
+            self._show_antennas(self.session.run.get("gnss", []))
             ref = self.session.run.get("reference")
             self.ref_file.setText("" if not ref else ref.get("file", ""))
             self.ref_format.setCurrentText("auto" if not ref else ref.get("format", "auto"))
-            self.ref_format.setEnabled(bool(ref))
+            self._set_quality_combo(self.ref_quality, (ref or {}).get("qualities"))
+            for w in (self.ref_format, self.ref_clear):
+                w.setEnabled(bool(ref))
+            self.ref_quality.setEnabled(bool(ref) and self.state.reference_is_gnss())
         finally:
             self._updating = False
+
+    def _show_antennas(self, ants: list) -> None:
+        table = self.gnss_table
+        table.setRowCount(len(ants))
+        for i, a in enumerate(ants):
+            table.setItem(i, 0, QTableWidgetItem(a.get("name", f"ant{i + 1}")))
+            fi = QTableWidgetItem(Path(a.get("file", "")).name)
+            fi.setToolTip(a.get("file", ""))
+            fi.setFlags(fi.flags() & ~Qt.ItemFlag.ItemIsEditable)
+            table.setItem(i, 1, fi)
+            combo = table.cellWidget(i, 2)
+            if not isinstance(combo, QComboBox):
+                combo = QComboBox()
+                combo.addItems(GNSS_FORMATS)
+                combo.currentTextChanged.connect(lambda t, i=i: self._gnss_format_changed(i, t))
+                table.setCellWidget(i, 2, combo)
+            combo.setCurrentText(a.get("format", "auto"))
+            for k, v in enumerate(a.get("lever_arm_m", [0.0, 0.0, 0.0])):
+                table.setItem(i, 3 + k, QTableWidgetItem(f"{float(v):.3f}"))
+            quality = table.cellWidget(i, QUALITY_COL)
+            if not isinstance(quality, QComboBox):
+                quality = QComboBox()
+                quality.currentIndexChanged.connect(
+                    lambda *_, i=i, c=quality: self._gnss_quality_changed(i, c.currentData()))
+                table.setCellWidget(i, QUALITY_COL, quality)
+            self._set_quality_combo(quality, a.get("qualities"))
+            sd = QTableWidgetItem(sd_text(a.get("sd_m")))
+            sd.setToolTip("σ north, east, down (m) used instead of the file's; empty: the "
+                          "file's σ")
+            table.setItem(i, SD_COL, sd)
+        self.gnss_add.setEnabled(len(ants) < 3)
+        self.gnss_remove.setEnabled(bool(ants))
+
+    @staticmethod
+    def _set_quality_combo(combo: QComboBox, qualities) -> None:
+        """The presets, plus the run's own list when it is none of them (kept as it is)."""
+        was = combo.blockSignals(True)
+        try:
+            combo.clear()
+            for name, values in QUALITY_PRESETS.items():
+                combo.addItem(quality_label(values), name)
+            current = list(QUALITY_PRESETS["all"]) if qualities is None else list(qualities)
+            match = [n for n, v in QUALITY_PRESETS.items() if sorted(v) == sorted(current)]
+            if match:
+                combo.setCurrentIndex(combo.findData(match[0]))
+            else:
+                combo.addItem(quality_label(current), None)
+                combo.setCurrentIndex(combo.count() - 1)
+        finally:
+            combo.blockSignals(was)
 
     def _show_plots(self) -> None:
         for p in (self.gyro_plot, self.accel_plot, self.track_plot):
             plots.clear(p)
+        origin = self.session.time_origin()
+        for p in (self.gyro_plot, self.accel_plot):
+            plots.set_time_origin(p, origin)
         imu = self.session.imu
         if imu is not None:
+            gyro, accel = imu.rates()
             for k, axis in enumerate("xyz"):
-                plots.fast_curve(self.gyro_plot, imu.time_s, imu.gyro[:, k],
+                plots.fast_curve(self.gyro_plot, imu.time_s, gyro[:, k] / DEG,
                                  plots.AXIS_COLOURS[k], axis)
-                plots.fast_curve(self.accel_plot, imu.time_s, imu.accel[:, k],
+                plots.fast_curve(self.accel_plot, imu.time_s, accel[:, k],
                                  plots.AXIS_COLOURS[k], axis)
-            unit_g, unit_a = (("rad/s", "m/s²") if imu.kind == "rate" else ("rad", "m/s"))
-            self.gyro_plot.getPlotItem().setLabel("left", unit_g)
-            self.accel_plot.getPlotItem().setLabel("left", unit_a)
         gnss = self.session.gnss
         if gnss:
             from gino.earth import ned_offset
-            origin = gnss[0].llh[0]
+            origin_llh = gnss[0].llh[0]
             for k, g in enumerate(gnss):
-                ned = ned_offset(origin, g.llh)
-                plots.fast_curve(self.track_plot, ned[:, 1], ned[:, 0],
-                                 plots.ANTENNA_COLOURS[k % 3], g.name, symbol="o",
-                                 symbolSize=3, symbolPen=None,
-                                 symbolBrush=plots.ANTENNA_COLOURS[k % 3])
-
-    def _show_report(self) -> None:
-        lines = []
-        for path, rep in self.session.inspect.items():
-            lines.append(path)
-            for key in ("format", "columns", "units", "n", "t0_s", "t1_s", "rate_hz",
-                        "dropped", "gps_week"):
-                value = rep.get(key)
-                if value in (None, [], {}, ""):
-                    continue
-                if isinstance(value, float):
-                    value = f"{value:.6g}" if key == "rate_hz" else f"{value:.3f}"
-                lines.append(f"  {key:9s} {value}")
-            gaps = rep.get("gaps", [])
-            if "n" in rep:
-                lines.append(f"  gaps      {len(gaps)}")
-            for t0, length in gaps[:10]:
-                lines.append(f"    at {t0:.3f} s, {length:.3f} s long")
-            if len(gaps) > 10:
-                lines.append(f"    ... and {len(gaps) - 10} more")
-            for p in rep.get("problems", []):
-                lines.append(f"  problem: {p}")
-            lines.append("")
-        imu = self.session.imu
-        if imu is not None and not lines:
-            lines.append(f"IMU: {len(imu)} samples at {imu.rate_hz:.1f} Hz, "
-                         f"{imu.time_s[0]:.3f} to {imu.time_s[-1]:.3f} s")
-        for g in self.session.gnss:
-            if not self.session.inspect:
-                lines.append(f"{g.name}: {len(g)} epochs, {g.time_s[0]:.3f} to "
-                             f"{g.time_s[-1]:.3f} s, fix {np.mean(g.quality == 1):.0%}")
-        self.report.setPlainText("\n".join(lines))
-
+                ned = ned_offset(origin_llh, g.llh)
+                plots.xy_curve(self.track_plot, ned[:, 1], ned[:, 0],
+                               plots.ANTENNA_COLOURS[k % 3], g.name, symbol="o",
+                               symbolSize=3, symbolPen=None,
+                               symbolBrush=plots.ANTENNA_COLOURS[k % 3])

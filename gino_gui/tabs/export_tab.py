@@ -54,6 +54,8 @@ class ExportTab(Tab):
         self.window_.statusBar().showMessage(f"{len(paths)} files written", 5000)
 
     def refresh(self, topic: str) -> None:
+        if topic == "all":
+            self.log.clear()        # File > New, Open: the old list is not this run's
         if topic in ("all", "settings", "saved", "result", "data"):
             self.form.refresh()
             self.export_button.setEnabled(self.session.result is not None)

@@ -22,6 +22,7 @@ from ..dialogs import message
 from ..forms import SettingsForm
 from ..state.integration import ERROR_KEYS, IntegrationState
 from . import Tab
+from .engine_fit import EngineFitBanner
 
 GRADES = grade_names()
 
@@ -124,6 +125,8 @@ class IntegrationTab(Tab):
         left = QWidget()
         lv = QVBoxLayout(left)
         lv.setContentsMargins(0, 0, 0, 0)
+        self.fit_banner = EngineFitBanner()
+        lv.addWidget(self.fit_banner)
         lv.addWidget(eng_box)
         lv.addWidget(err_box, 1)
         lv.addLayout(rb)
@@ -148,6 +151,11 @@ class IntegrationTab(Tab):
     # -- actions ---------------------------------------------------------------------------
     @message.guarded("Could not start processing.")
     def run(self) -> None:
+        self.fit_banner.show_for(self.session)
+        if self.fit_banner.refuses:
+            message.show_info(self, "This engine does not fit the data.",
+                              self.fit_banner.fit.reason)
+            return
         self.run_job("Processing", self.state.process_job(), self.state.apply_result,
                      "Processing failed.")
 
@@ -193,6 +201,8 @@ class IntegrationTab(Tab):
 
     # -- view ------------------------------------------------------------------------------
     def refresh(self, topic: str) -> None:
+        if topic in ("all", "settings", "saved", "data-settings", "data"):
+            self.fit_banner.show_for(self.session)
         if topic in ("all", "settings", "saved", "data-settings"):
             self._show_settings()
         if topic in ("all", "data", "settings"):
@@ -246,6 +256,7 @@ class IntegrationTab(Tab):
 
     def _show_timeline(self) -> None:
         plots.clear(self.timeline)
+        plots.set_time_origin(self.timeline, self.session.time_origin())
         for k, g in enumerate(self.session.gnss):
             plots.fast_curve(self.timeline, g.time_s, g.llh[:, 2],
                              plots.ANTENNA_COLOURS[k % 3], g.name)
@@ -259,4 +270,6 @@ class IntegrationTab(Tab):
             self.summary.setPlainText("")
             return
         from gino.report import format_summary
-        self.summary.setPlainText(format_summary(result))
+
+        from ..state.wording import gui_terms
+        self.summary.setPlainText(gui_terms(format_summary(result)))

@@ -20,25 +20,27 @@ MAX_TRACK_POINTS = 20000
 
 
 class _Stack(pg.GraphicsLayoutWidget):
-    """Three plots stacked on one time axis with a linked cursor."""
+    """Three plots stacked on one time axis (seconds since the start) with a linked cursor
+    that tells the GPS time of week; one curve a plot, named by its axis (no legend)."""
 
     def __init__(self, titles):
         super().__init__()
         self.plots = []
         for i, t in enumerate(titles):
-            p = self.addPlot(row=i, col=0, title=t)
-            plots.plain_axes(p)
-            p.showGrid(x=True, y=True, alpha=0.25)
-            p.addLegend(offset=(5, 5))
+            p = plots.time_plot(self, i, title=t)
             if self.plots:
                 p.setXLink(self.plots[0])
             self.plots.append(p)
-        self.plots[-1].setLabel("bottom", "time (s)")
+        self.plots[-1].setLabel("bottom", plots.TIME_LABEL)
         self.cursor = None
 
     def clear_plots(self):
         for p in self.plots:
             p.clear()
+
+    def set_origin(self, origin):
+        for p in self.plots:
+            plots.set_time_origin(p, origin)
 
     def show_series(self, series: rs.Series, outages=(), colour_from: int = 0):
         self.clear_plots()
@@ -91,6 +93,7 @@ class ResultsTab(Tab):
         rv.setContentsMargins(0, 0, 0, 0)
         self.ref_note = QLabel("Load a reference trajectory (truth, another run) on the Data "
                                "tab to see the differences.")
+        self.ref_note.setWordWrap(True)
         rv.addWidget(self.ref_note)
         rv.addWidget(self.err_pos, 3)
         rv.addWidget(QLabel("Drift during GNSS outages"))
@@ -104,7 +107,7 @@ class ResultsTab(Tab):
         ev = QVBoxLayout(eng)
         ev.setContentsMargins(0, 0, 0, 0)
         self.series_choice = QComboBox()
-        self.series_choice.currentTextChanged.connect(lambda *_: self._show_engine_series())
+        self.series_choice.currentIndexChanged.connect(lambda *_: self._show_engine_series())
         row = QHBoxLayout()
         row.addWidget(QLabel("Engine series (e.g. forward − smoothed separation, sensor biases)"))
         row.addWidget(self.series_choice, 1)
@@ -166,6 +169,9 @@ class ResultsTab(Tab):
             outages = list(self.session.extras.get("gnss_outages", []))
         self.info.setText(f"{result.engine}: {len(traj)} epochs, {len(result.outliers)} "
                           f"outliers; {len(outages)} simulated outages")
+        origin = self.session.time_origin()
+        for stack in (self.att, self.pos, self.vel, self.err_pos, self.err_att, self.eng):
+            stack.set_origin(origin)
         self.att.show_series(rs.attitude(traj), outages)
         self.pos.show_series(rs.position(traj), outages)
         self.vel.show_series(rs.velocity(traj), outages)
@@ -173,24 +179,29 @@ class ResultsTab(Tab):
         self._innovations(result)
         self._reference(traj, outages)
         self._outages = outages
-        current = self.series_choice.currentText()
+        current = self.series_choice.currentData()
         self.series_choice.blockSignals(True)
         self.series_choice.clear()
-        self.series_choice.addItems(rs.plottable_series(result))
-        if current:
-            self.series_choice.setCurrentText(current)
+        for name in rs.plottable_series(result):
+            self.series_choice.addItem(rs.series_label(name), name)
+        if current and self.series_choice.findData(current) >= 0:
+            self.series_choice.setCurrentIndex(self.series_choice.findData(current))
         self.series_choice.blockSignals(False)
         self._show_engine_series()
 
+    def choose_series(self, name: str) -> None:
+        """Show engine series ``name`` (e.g. "separation_ned_m")."""
+        self.series_choice.setCurrentIndex(self.series_choice.findData(name))
+
     def _show_engine_series(self) -> None:
         result = self.session.result
-        name = self.series_choice.currentText()
+        name = self.series_choice.currentData()
         self.eng.clear_plots()
         if result is None or not name:
             return
         self.eng.show_series(rs.engine_series(result, name), getattr(self, "_outages", ()))
         for k, p in enumerate(self.eng.plots):
-            p.setTitle(name if k == 0 else None)
+            p.setTitle(rs.series_label(name) if k == 0 else None)
 
     def _track(self, traj) -> None:
         p = rs.position(traj)
@@ -212,33 +223,36 @@ class ResultsTab(Tab):
         """One plot per measurement type: normalised innovations per component, rejected
         observations as red crosses."""
         series = sorted(result.innovations.items())
+        origin = self.session.time_origin()
         for row, (name, inn) in enumerate(series):
-            p = self.innov.addPlot(row=row, col=0, title=f"{name}: innovation / predicted σ")
-            plots.plain_axes(p)
-            p.showGrid(x=True, y=True, alpha=0.25)
-            p.addLegend(offset=(5, 5))
+            p = plots.time_plot(self.innov, row,
+                                title=f"{rs.innovation_title(name)}: innovation / predicted σ")
+            plots.set_time_origin(p, origin)
+            plots.legend(p)
             if self.innov_plots:
                 p.setXLink(self.innov_plots[0])
             self.innov_plots.append(p)
             z = inn.normalised
-            for j, comp in enumerate(inn.components):
+            for j, comp in enumerate(rs.component_labels(name, inn.components)):
                 plots.scatter(p, inn.time_s, z[:, j], plots.AXIS_COLOURS[j % 3], comp)
             bad = ~np.asarray(inn.accepted, bool)
             if bad.any():
                 p.plot(np.repeat(inn.time_s[bad], z.shape[1]), z[bad].ravel(), pen=None,
                        symbol="x", symbolSize=10, symbolPen="r", symbolBrush="r",
                        name="rejected")
-        if self.innov_plots:
-            self.innov_plots[-1].setLabel("bottom", "time (s)")
         others = [o for o in result.outliers if o.source not in result.innovations]
         if others:
-            p = self.innov.addPlot(row=len(series), col=0, title="Other outliers (test value)")
-            plots.plain_axes(p)
+            p = plots.time_plot(self.innov, len(series), title="Other outliers (test value)")
+            plots.set_time_origin(p, origin)
             p.plot([o.time_s for o in others], [o.statistic for o in others], pen=None,
                    symbol="x", symbolPen="r", symbolSize=10)
             self.innov_plots.append(p)
+        if self.innov_plots:
+            self.innov_plots[-1].setLabel("bottom", plots.TIME_LABEL)
+            self.innov_cursor = plots.LinkedCursor(self.innov.scene(), self.innov_plots)
 
     def _reference(self, traj, outages) -> None:
+        self.err_att.plots[0].setTitle("roll error")
         ref = self.session.reference
         if ref is None and self.session.inputs is not None:
             ref = self.session.inputs.reference
@@ -253,12 +267,17 @@ class ResultsTab(Tab):
         ratio = ("" if "rms_error_over_sd_ned" not in stats else
                  "; RMS error/σ N E D " + " ".join(f"{v:.2g}"
                                                    for v in stats["rms_error_over_sd_ned"]))
-        self.ref_note.setText(f"Solution minus reference ({Path(ref.name).name or 'reference'}), "
-                              f"σ bands from the solution. Horizontal RMS "
-                              f"{stats['rms_horizontal_m']:.3g} m, max "
-                              f"{stats['max_horizontal_m']:.3g} m{ratio}.")
+        what = rs.reference_words(ref, self.session.run.get("reference", {}))
+        self.ref_note.setText(f"Solution minus {what}, σ bands from the solution. "
+                              f"Horizontal RMS {stats['rms_horizontal_m']:.3g} m, max "
+                              f"{stats['max_horizontal_m']:.3g} m, vertical RMS "
+                              f"{stats['rms_vertical_m']:.3g} m over {stats['n']} epochs"
+                              f"{ratio}.")
         self.err_pos.show_series(pos_err, outages)
-        self.err_att.show_series(att_err, outages)
+        if found.has_attitude:
+            self.err_att.show_series(att_err, outages)
+        else:
+            self.err_att.plots[0].setTitle("roll error: the reference has no attitude")
         for k, c in enumerate(rs.outage_curves(found, outages)):
             plots.fast_curve(self.drift_plot, c["dt_s"], c["horizontal_m"],
                              plots.ANTENNA_COLOURS[k % 3], f"outage at {c['start_s']:.0f} s")
@@ -268,5 +287,6 @@ class ResultsTab(Tab):
                 "max_pitch_deg", "max_heading_deg")
         for i, row in enumerate(rows):
             for j, k in enumerate(keys):
-                self.drift.setItem(i, j, QTableWidgetItem(f"{row[k]:.4g}" if j >= 2
-                                                          else f"{row[k]:.1f}"))
+                text = (f"{row[k]:.1f}" if j < 2 else f"{row[k]:.4g}" if np.isfinite(row[k])
+                        else "—")
+                self.drift.setItem(i, j, QTableWidgetItem(text))

@@ -306,7 +306,7 @@ class StaticTab(Tab):
     @message.guarded("These denoising settings are not valid.")
     def apply_denoise(self) -> None:
         self.state.set_denoise(self.denoise_table())
-        self.dn_status.setText("Stored in [imu.denoise]; applied when processing.")
+        self.dn_status.setText("Kept for this run; applied when processing.")
 
     @message.guarded("Could not fit the bias.")
     def fit_bias(self) -> None:
@@ -323,7 +323,8 @@ class StaticTab(Tab):
             message.show_info(self, "Fit the bias first.")
             return
         self.state.apply_bias(fit)
-        self.bias_info.appendPlainText("Stored in [imu.bias].")
+        self.bias_info.appendPlainText("This bias is removed from the IMU data when "
+                                       "processing.")
 
     @message.guarded("Could not compute the Allan deviation.")
     def allan(self) -> None:
@@ -342,9 +343,13 @@ class StaticTab(Tab):
 
     @message.guarded("Could not use the Allan fit.")
     def use_allan(self) -> None:
-        errors = self.state.allan_to_error_model()
-        if errors:
-            self.allan_info.appendPlainText("Stored in [imu.errors].")
+        terms, notes = self.state.allan_to_error_model()
+        if not terms:
+            message.show_info(self, "Compute the Allan deviation first.")
+            return
+        self.allan_info.appendPlainText(
+            "Used as the IMU error model of the run (Integration tab): "
+            + ", ".join(terms) + "." + "".join(f"\n{n}." for n in notes))
 
     # -- view ------------------------------------------------------------------------------
     def refresh(self, topic: str) -> None:
@@ -362,6 +367,9 @@ class StaticTab(Tab):
     def _show_record(self) -> None:
         plots.clear(self.record)
         plots.clear(self.record_accel)
+        origin = self.session.time_origin()
+        for p in (self.record, self.record_accel, self.dn_time, self.drift_plot):
+            plots.set_time_origin(p, origin)
         self.regions = []
         imu = self.session.imu
         if imu is None:
@@ -441,9 +449,11 @@ class StaticTab(Tab):
         plots.clear(self.bias_res)
         model = fit["model"]
         x = fit["x"]
-        bottom = "time (s)" if model.variable == "time" else "temperature (°C)"
+        timed = model.variable == "time"
         for p in (self.bias_plot, self.bias_res):
-            p.getPlotItem().setLabel("bottom", bottom)
+            plots.set_time_origin(p, self.session.time_origin() if timed else None)
+            p.getPlotItem().setLabel("bottom", plots.TIME_LABEL if timed else
+                                     "temperature (°C)")
         lines = []
         for name, data, bias, scale, unit in (
                 ("gyro", fit["gyro"], fit["bias_gyro"], 3600 / DEG, "deg/h"),
