@@ -90,3 +90,18 @@ def test_straight_stretches_split_at_turns_and_gaps():
     vel = np.stack([10 * np.cos(course), 10 * np.sin(course), 0 * t], axis=1)
     st = straight_stretches(t, vel)
     assert [(t[a], t[b]) for a, b in st] == [(0.0, 19.75), (30.25, 59.75)]
+
+
+def test_carried_back_to_the_start_keeps_the_standing_start():
+    """back_to_start: the attitude of the stretch carried back with the gyros to the first
+    IMU epoch, where the vehicle still stands; the sigma grows with the time carried."""
+    line, inputs = _inputs(1)
+    later = align(inputs, _run()).initial
+    rep = align(inputs, _run(back_to_start=True))
+    s = rep.initial
+    assert s.time_s == inputs.imu.time_s[0] and not rep.warnings
+    err = wrap_pi(s.rpy_rad - line.rpy_v)
+    assert np.all(np.abs(err) < 3 * s.sd_rpy_rad), (np.degrees(err), np.degrees(s.sd_rpy_rad))
+    assert np.all(s.sd_rpy_rad > later.sd_rpy_rad)
+    assert_allclose(s.vel_n, 0.0, atol=0.05)
+    assert np.all(np.abs(ned_error(s.llh, line.llh0)) < 0.05)

@@ -11,6 +11,7 @@ from PySide6.QtWidgets import QMessageBox
 def gui_env(tmp_path, monkeypatch):
     from gino_gui.dialogs import message
     monkeypatch.setenv("GINO_CONFIG_DIR", str(tmp_path / "config"))
+    monkeypatch.setenv("GINO_DOCUMENTS_DIR", str(tmp_path / "documents" / "GINO"))
     monkeypatch.setattr(message, "RAISE", True)
     boxes = []
     monkeypatch.setattr(message, "present", lambda box: boxes.append(box) or 0)

@@ -14,7 +14,7 @@ from .data import six_face_session
 def tab(window):
     t = window.tab_pages["calibration"]
     window.tabs.setCurrentWidget(t)
-    t.state.apply_loaded(("/data/six_face.txt", six_face_session()))
+    t.state.apply_loaded(("/data/six_face.txt", six_face_session(), None))
     return t
 
 
@@ -33,6 +33,10 @@ def test_six_face_session_gives_bias_and_scale(qtbot, window, tab):
     assert tab.res_table.rowCount() == 12
     assert "gyro scale factor not estimated" in tab.messages.toPlainText()
     assert len(tab.resid.getPlotItem().listDataItems()) >= 2
+    # scaled to the faces, not to the spikes of the turns between them
+    (_, _), (y0, y1) = tab.resid.getPlotItem().getViewBox().viewRange()
+    raw = [d.yData for d in tab.resid.getPlotItem().listDataItems()][0]
+    assert y1 - y0 < 0.5 * (np.max(raw) - np.min(raw))
     tab.apply_to_run()
     table = window.session.run["imu"]["calibration"]
     assert table["method"] == "six-face"
@@ -85,7 +89,7 @@ def test_an_imu_file_of_another_format_is_refused_with_advice(tmp_path):
 def test_multi_position_calibration(qtbot, window):
     from .data import multi_pose_session
     tab = window.tab_pages["calibration"]
-    tab.state.apply_loaded(("/data/poses.txt", multi_pose_session()))
+    tab.state.apply_loaded(("/data/poses.txt", multi_pose_session(), None))
     tab.method.setCurrentText("multi-position")
     assert tab.state.cal.method == "multi-position"
     tab.detect()
@@ -99,3 +103,12 @@ def test_multi_position_calibration(qtbot, window):
     assert after < 0.05
     tab.apply_to_run()
     assert window.session.run["imu"]["calibration"]["method"] == "multi-position"
+
+
+def test_the_calibration_site_comes_from_the_gnss_of_the_run(qtbot, loaded, six_face_run):
+    from gino_gui.state.calibration import session_site
+    lat, h, note = session_site(six_face_run.parent / "imu.txt", loaded.session.gnss)
+    first = loaded.session.gnss[0].llh[0]
+    assert lat == pytest.approx(np.degrees(first[0])) and h == pytest.approx(first[2])
+    assert "Data tab" in note
+    assert session_site(six_face_run.parent / "imu.txt", []) is None

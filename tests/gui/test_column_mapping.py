@@ -29,8 +29,8 @@ def imu_csv(tmp_path):
 def _map_as_user(dlg):
     for j, field in enumerate(["time", "temperature", "ax", "ay", "az", "gx", "gy", "gz"]):
         dlg.grid.cellWidget(0, j).setCurrentText(field)
-    dlg.combos["accel_unit"].setCurrentText("g")
-    dlg.combos["gyro_unit"].setCurrentText("deg/s")
+    dlg.choose("accel_unit", "g")
+    dlg.choose("gyro_unit", "deg/s")
     dlg.update_preview()
 
 

@@ -96,7 +96,7 @@ def test_saving_an_incomplete_run_says_why(window, tmp_path, gui_env, monkeypatc
     monkeypatch.setattr(files, "save_file", lambda *a, **k: str(tmp_path / "p.h5"))
     assert not window.save_project()
     assert gui_env[0].text() == "Could not save the project."
-    assert "imu" in gui_env[0].informativeText()
+    assert "IMU file on the Data tab" in gui_env[0].informativeText()
     assert not (tmp_path / "p.h5").exists()
 
 

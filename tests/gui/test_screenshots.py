@@ -1,8 +1,9 @@
 """A screenshot of every tab after a short session, for people to look at.
 
 Written to ``tests/screenshots/`` (ignored by git); set ``GINO_SCREENSHOTS`` to another
-folder (relative to the repository), e.g. ``GINO_SCREENSHOTS=docs/screenshots`` to refresh
-the ones the documentation shows.
+folder (relative to the repository), e.g. ``GINO_SCREENSHOTS=docs/user-guide/images`` to
+refresh the ones the user's guide shows (``data_*.png``: the real drive, when
+``../shared/data`` is there).
 """
 
 import os
@@ -99,7 +100,7 @@ def test_screenshot_of_every_tab(qtbot, loaded, six_face_run, tmp_path, monkeypa
                               "15_results_innovations", "15b_results_engine_series")):
         res.views.setCurrentIndex(i)
         if name.endswith("engine_series"):
-            res.series_choice.setCurrentText("separation_ned_m")
+            res.choose_series("separation_ned_m")
         _shot(w, name, folder, shots)
 
     exp = tabs["export"]
@@ -109,4 +110,68 @@ def test_screenshot_of_every_tab(qtbot, loaded, six_face_run, tmp_path, monkeypa
     exp.export_now(out_dir=tmp_path / "out")
     wait_job(qtbot, w)
     _shot(w, "16_export", folder, shots)
+    assert all(p.stat().st_size > 10000 for p in shots)
+
+
+def test_screenshots_of_the_real_drive(qtbot, window, shared_data, monkeypatch):
+    """The pictures of docs/user-guide/data.md: the raw drive read through the columns
+    dialog, the Data tab, time sync, lever arms, the engine check and the comparison with
+    the receiver's RTK fixes."""
+    from gino_gui.dialogs import files
+
+    from .test_real_drive import MOUNTING_DEG, _columns_as_user
+    folder_in = shared_data / "rtklibexplorer_gnss_imu" / "drive_0708"
+    w = window
+    w.resize(1400, 900)
+    folder, shots = _folder(), []
+    data = w.tab_pages["data"]
+
+    def columns(dlg):
+        _columns_as_user(dlg)
+        dlg.resize(1100, 760)
+        path = folder / "data_columns_dialog.png"
+        assert dlg.grab().save(str(path))
+        shots.append(path)
+        return True
+
+    monkeypatch.setattr(files, "exec_dialog", columns)
+    monkeypatch.setattr(files, "open_file", lambda *a, **k: str(folder_in / "imu_1934.csv"))
+    data.choose_imu()
+    monkeypatch.setattr(files, "open_file",
+                        lambda *a, **k: str(folder_in / "gnss_1934_sf.pos"))
+    data.add_antenna()
+    wait_job(qtbot, w)
+    data.imu_grade.setCurrentText("mems")
+    for spin, value in zip(data.mount, MOUNTING_DEG):
+        spin.setValue(value)
+    data.gnss_table.item(0, 4).setText("-0.05")
+    qtbot.waitUntil(lambda: not data._reload_timer.isActive() and not w.runner.busy,
+                    timeout=60000)
+    _shot(w, "data_drive", folder, shots)
+    data.estimate_offset()
+    wait_job(qtbot, w)
+    _shot(w, "data_time_sync", folder, shots)
+    w.tab_pages["calibration"].sync_page.apply()
+    wait_job(qtbot, w)
+    integ = w.tab_pages["integration"]
+    w.tabs.setCurrentWidget(integ)
+    integ.engine.setCurrentIndex(integ.engine.findData("seed-kalman"))
+    _shot(w, "data_engine_check", folder, shots)
+    integ.engine.setCurrentIndex(integ.engine.findData("eskf"))
+    al = w.tab_pages["alignment"]
+    al.method.setCurrentIndex(al.method.findData("kinematic"))
+    data.choose_reference()          # the receiver's .pos, its RTK fixes
+    wait_job(qtbot, w)
+    integ.run()
+    wait_job(qtbot, w)
+    res = w.tab_pages["results"]
+    w.tabs.setCurrentWidget(res)
+    res.views.setCurrentIndex(3)
+    _shot(w, "data_reference_pos", folder, shots)
+    cal = w.tab_pages["calibration"]
+    w.tabs.setCurrentWidget(cal)
+    cal.show_page("boresight")
+    cal.boresight_page.calibrate()
+    wait_job(qtbot, w)
+    _shot(w, "data_lever_arms", folder, shots)
     assert all(p.stat().st_size > 10000 for p in shots)

@@ -97,6 +97,14 @@ def test_allan_deviation_and_error_model(qtbot, window, tab):
     # white gyro noise 1e-4 rad/s at 100 Hz -> ARW = 1e-4/sqrt(100) rad/sqrt(s)
     arw = 1e-4 / 10 * 180 / np.pi * 60
     assert errors["gyro_arw_deg_sqrth"] == pytest.approx(arw, rel=0.3)
+    # a bias state with a correlation time of seconds is noise the filter would turn into
+    # bias: such terms are left to the grade, and the panel says so
+    fit = window.session.extras["allan"].errors_table()
+    for sensor in ("gyro", "accel"):
+        kept = f"{sensor}_bias_corr_time_s" in errors
+        assert kept == (fit[f"{sensor}_bias_corr_time_s"] >= 30.0)
+        if not kept:
+            assert f"{sensor} bias instability" in tab.allan_info.toPlainText()
 
 
 def test_detect_without_a_record_says_what_to_do(window):

@@ -20,7 +20,8 @@ def test_open_run_shows_data_and_report(loaded):
     assert len(data.gyro_plot.getPlotItem().listDataItems()) == 3
     assert len(data.track_plot.getPlotItem().listDataItems()) == 3
     text = data.report.toPlainText()
-    assert "imu.txt" in text and "rate_hz" in text and "ant3.pos" in text
+    assert "imu.txt" in text and "  rate      " in text and "ant3.pos" in text
+    assert "[" not in text and "{" not in text    # no Python reprs
     assert not s.dirty
     assert loaded.windowTitle() == "run.toml — GINO"
     assert len(loaded.session.static_windows) == 2
@@ -63,8 +64,9 @@ def test_run_an_engine_and_look_at_the_results(qtbot, loaded, engine):
     assert len(res.att.plots[2].listDataItems()) >= 1
     assert len(res.err_pos.plots[0].listDataItems()) >= 1
     if engine in ("eskf", "seed-kalman"):
-        res.series_choice.setCurrentText("separation_ned_m")
-        assert res.series_choice.currentText() == "separation_ned_m"
+        res.choose_series("separation_ned_m")
+        # in words, not the identifier
+        assert res.series_choice.currentText() == "forward filter minus smoothed position (m)"
         assert len(res.eng.plots[0].listDataItems()) == 1
         assert res.eng.plots[0].getAxis("left").labelText == "north (m)"
     if engine == "eskf":
