@@ -102,6 +102,15 @@ def legend(item, columns: int = 4):
                           labelTextSize="8pt", verSpacing=-5)
 
 
+def keyed_title(title: str, key) -> str:
+    """``title`` followed by a colour key (``(colour, mark, label)``, the mark as the curve
+    draws it) as HTML: a key in the title takes no room from the data, where a legend
+    inside the axes hides the points under it."""
+    marks = "&nbsp;&nbsp;".join(f'<span style="color:{colour}">{mark}&nbsp;{label}</span>'
+                                for colour, mark, label in key)
+    return f"{title}&nbsp;&nbsp;&nbsp;{marks}"
+
+
 def time_plot(layout, row: int, col: int = 0, title: str | None = None):
     """A PlotItem with a :class:`TimeAxis` added to a GraphicsLayoutWidget."""
     p = layout.addPlot(row=row, col=col, title=title, axisItems={"bottom": TimeAxis("bottom")})

@@ -272,17 +272,20 @@ class ResultsTab(Tab):
         series = sorted(result.innovations.items())
         origin = self.session.time_origin()
         for row, (name, inn) in enumerate(series):
-            p = plots.time_plot(self.innov, row,
-                                title=f"{rs.innovation_title(name)}: innovation / predicted σ")
+            labels = rs.component_labels(name, inn.components)
+            bad = ~np.asarray(inn.accepted, bool)
+            key = [(plots.AXIS_COLOURS[j % 3], "&#9679;", comp) for j, comp in enumerate(labels)]
+            if bad.any():
+                key.append(("red", "&#10005;", "rejected"))
+            p = plots.time_plot(self.innov, row, title=plots.keyed_title(
+                f"{rs.innovation_title(name)}: innovation / predicted σ", key))
             plots.set_time_origin(p, origin)
-            plots.legend(p)
             if self.innov_plots:
                 p.setXLink(self.innov_plots[0])
             self.innov_plots.append(p)
             z = inn.normalised
-            for j, comp in enumerate(rs.component_labels(name, inn.components)):
+            for j, comp in enumerate(labels):
                 plots.scatter(p, inn.time_s, z[:, j], plots.AXIS_COLOURS[j % 3], comp)
-            bad = ~np.asarray(inn.accepted, bool)
             if bad.any():
                 p.plot(np.repeat(inn.time_s[bad], z.shape[1]), z[bad].ravel(), pen=None,
                        symbol="x", symbolSize=10, symbolPen="r", symbolBrush="r",

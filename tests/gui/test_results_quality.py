@@ -49,3 +49,23 @@ def test_without_a_reference_the_error_plots_are_hidden_behind_the_note(qtbot, w
     res = window.tab_pages["results"]
     assert res.err_pos.isHidden() and res.drift_plot.isHidden()
     assert res.ref_note.text().startswith("Load a reference trajectory")
+
+
+def test_innovation_plots_carry_their_colour_key_in_the_title_not_over_the_points(qtbot,
+                                                                                  window):
+    from gino.result import InnovationSeries
+
+    base = _result([1, 1], {})
+    t = np.arange(5.0)
+    inn = InnovationSeries(t, np.ones((5, 3)), np.ones((5, 3)),
+                           np.array([True, True, False, True, True]), ("N", "E", "D"))
+    window.session.result = Result("eskf", base.trajectory, base.initial,
+                                   innovations={"gnss_pos": inn})
+    res = window.tab_pages["results"]
+    res._show_result()
+    (plot,) = res.innov_plots
+    assert plot.legend is None
+    title = plot.titleLabel.text
+    for mark, label in (("&#9679;", "north"), ("&#9679;", "east"), ("&#9679;", "down"),
+                        ("&#10005;", "rejected")):
+        assert f"{mark}&nbsp;{label}</span>" in title
