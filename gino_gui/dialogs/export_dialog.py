@@ -59,6 +59,17 @@ def _line(placeholder: str, on_done) -> QLineEdit:
     return w
 
 
+def _check_boxes(labels: dict, on_toggled, lay) -> dict[str, QCheckBox]:
+    """One check box per ``labels`` item in ``lay``; ``on_toggled(name, on)``."""
+    boxes = {}
+    for name, label in labels.items():
+        cb = QCheckBox(label)
+        cb.toggled.connect(lambda on, name=name: on_toggled(name, on))
+        lay.addWidget(cb)
+        boxes[name] = cb
+    return boxes
+
+
 class FramePage(_Page):
     """Datum, projection, epoch and heights."""
 
@@ -126,12 +137,7 @@ class TimePage(_Page):
     def __init__(self, state, parent=None):
         super().__init__(state, parent)
         lay = QVBoxLayout(self)
-        self.boxes = {}
-        for name, label in TIME_LABELS.items():
-            cb = QCheckBox(label)
-            cb.toggled.connect(lambda on, name=name: self._time(name, on))
-            lay.addWidget(cb)
-            self.boxes[name] = cb
+        self.boxes = _check_boxes(TIME_LABELS, self._time, lay)
         self.week = QSpinBox()
         self.week.setRange(0, 9999)
         self.week.setSpecialValueText("not set")
@@ -330,12 +336,7 @@ class ExportForm(QWidget):
         self._updating = False
         fmt_box = QGroupBox("Formats")
         fl = QVBoxLayout(fmt_box)
-        self.format_boxes = {}
-        for name, label in FORMAT_LABELS.items():
-            cb = QCheckBox(label)
-            cb.toggled.connect(lambda on, name=name: self._format(name, on))
-            fl.addWidget(cb)
-            self.format_boxes[name] = cb
+        self.format_boxes = _check_boxes(FORMAT_LABELS, self._format, fl)
         fl.addStretch(1)
         self.format_boxes["csv"].setEnabled(False)
         self.dir = QLineEdit()
