@@ -4,42 +4,42 @@ import numpy as np
 from numpy.testing import assert_allclose, assert_array_equal
 
 from gino.engines.thesis import attitude_filter, filter_steps
-from gino.engines.thesis.inputs import SpecificForce, epochs_from_imu, specific_force
+from gino.engines.thesis.bundles import AttitudeNoise, AttitudePrior, GyroEpochs
+from gino.engines.thesis.inputs import (AttitudeObs, SpecificForce, epochs_from_imu,
+                                        specific_force)
 from gino.engines.thesis.model import gyro_design
 from gino.simulate import simulate_mmv
 
 
-# [q_scale, q_misalignment] (s) of the attitude turn noise
-Q_ROT = np.array([1e-5, 1e-4])
+# q_omega, sd_gyro_bias, tau_gyro_bias and [q_scale, q_misalignment] (s) of the turn noise
+NOISE = AttitudeNoise(1e-6, 1e-5, 300.0, np.array([1e-5, 1e-4]))
 
 
 def _attitude_forward(n_ep, rng):
     dt = np.full(n_ep, 0.01)
     omega = rng.normal(0.0, 0.05, (n_ep, 3))
     P0 = np.diag(np.r_[np.full(3, 1e-4), np.full(3, 1e-2), np.full(3, 1e-8)])
-    q0 = np.array([0.0, 0.0, 0.0, 1.0])
-    empty = np.zeros(0, np.int64)
+    prior = AttitudePrior(np.array([0.0, 0.0, 0.0, 1.0]), omega[0], P0)
+    ep = GyroEpochs(dt, omega, np.r_[np.ones(n_ep - 1, bool), False])
     P = np.empty((n_ep, 9, 9))
-    out = attitude_filter.attitude_forward(
-        np.cumsum(dt), dt, omega, np.r_[np.ones(n_ep - 1, bool), False], q0, omega[0], P0,
-        np.eye(3) * 1e-6, gyro_design(), 1e-6, 1e-5, 300.0, Q_ROT, empty, np.zeros(0),
-        np.zeros((0, 4)), np.zeros((0, 3, 3)), 0.0, P)
-    return dt, out[0], out[1], out[2], P
+    filt, _, _ = attitude_filter.attitude_forward(ep, prior, NOISE, np.eye(3) * 1e-6,
+                                                  gyro_design(), AttitudeObs.empty(), 0.0, P)
+    return dt, filt, P
 
 
 def test_smoother_with_overlapped_gains_equals_the_sequential_one(monkeypatch):
     rng = np.random.default_rng(3)
-    dt, q, w, b, P = _attitude_forward(1000, rng)
+    dt, filt, P = _attitude_forward(1000, rng)
     monkeypatch.setattr(filter_steps, "SMOOTH_BLOCK", 128)
     results = []
     for cores in (1, 2):
         monkeypatch.setattr(filter_steps, "_usable_cores", lambda: cores)
-        results.append(attitude_filter.attitude_smooth(dt, q, w, b, P.copy(), 1e-6, 1e-5,
-                                                       300.0, Q_ROT))
+        smooth, cov = attitude_filter.attitude_smooth(dt, filt, P.copy(), NOISE)
+        results.append((*smooth, cov))
     for serial, overlapped in zip(*results):
         assert_array_equal(serial, overlapped)
     # the smoother moved the forward solution and did not grow its attitude sigma
-    assert np.abs(results[0][0] - q).max() > 1e-9
+    assert np.abs(results[0][0] - filt.q).max() > 1e-9
     assert np.all(results[0][3][:, 2, 2] <= P[:, 2, 2] * (1.0 + 1e-9))
 
 

@@ -6,6 +6,7 @@ adjustment each (``seed-batch``, :mod:`.batch`).
 :mod:`.model`          state and measurement equations of both models
 :mod:`.params`         their noise parameters, the engines' ``[processing]`` options
 :mod:`.inputs`         observations and frames: from the run's inputs to arrays, and back
+:mod:`.bundles`        the named bundles of arrays the compiled kernels take
 :mod:`.filter_steps`   per-epoch filter and smoother steps shared by both filters
 :mod:`.attitude_filter`, :mod:`.position_filter`  the compiled filters and smoothers
 :mod:`.normals`        the banded normal equations of the batch solution, data snooping

@@ -43,17 +43,16 @@ from ...progress import check_stop, report
 from ...result import Result
 from ...settings import Choice
 from ...types import InitialState
-from .inputs import (Epochs, antenna_attitude_obs, epochs_from_imu, gnss_obs,
-                          specific_force)
-from .kalman import attitude_prior, position_prior, tilt_variance
+from .inputs import (Epochs, antenna_attitude_obs, antenna_names, epochs_from_imu, gnss_obs,
+                     specific_force)
+from .kalman import attitude_prior, position_model
 from .model import N_ATT, N_POS
 from .normals import (apply_attitude, attitude_nominal, attitude_normals,
                            attitude_residuals, diagonal_blocks, gnss_changes, gnss_residuals,
                            masked_weights, position_nominal, position_normals, snoop,
                            specific_force_weights)
-from .params import (SeedBatchOptions, SeedParams, accel_error_sd,
-                          accel_error_wander_sd, accel_variance, gyro_variance,
-                          seed_consider, seed_params, tilt_growth)
+from .params import (SeedBatchOptions, SeedParams, accel_variance, gyro_variance,
+                     seed_consider, seed_params)
 from .result import BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs, build_result
 
 ENGINE = Choice("seed-batch", "Thesis: batch least squares (banded)",
@@ -203,7 +202,8 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
                    work: Workspace | None = None):
     """Attitude by Gauss-Newton on the banded normal equations, with data snooping."""
     n_ep = ep.time_s.size
-    q0, P0 = attitude_prior(initial, p)
+    prior = attitude_prior(initial, p, ep.omega_m[0])
+    q0, P0 = prior.q, prior.P
     gyro_weight = 1.0 / gyro_variance(p, float(np.median(ep.dt_s)))
     q = attitude_nominal(ep.dt_s, ep.omega_m, q0, obs.k, obs.tau, obs.q_ib, obs.R)
     w = ep.omega_m.copy()
@@ -250,11 +250,8 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     W_am = specific_force_weights(R_am)
     del R_am
     obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
-    tilt_var = tilt_variance(att.cov_theta)
-    sd_b, sd_w = accel_error_sd(p, tilt_var), accel_error_wander_sd(p, tilt_var)
-    prior, P0 = position_prior(initial, a_m[0], sd_b)
+    (prior, P0), noise = position_model(ep, initial, p, att, a_m[0])
     P0_inv = np.linalg.inv(P0)
-    q_tilt = tilt_growth(att.cov_theta, att.omega, ep.dt_s, p.q_rot)
     s = position_nominal(ep.time_s, ep.dt_s, a_m, prior, obs.k, obs.tau, obs.z)
     diag, lower, rhs = (work or Workspace(n_ep)).blocks(N_POS)
     keep = np.ones((obs.k.size, 3), bool)
@@ -263,8 +260,9 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     adjust = True
     for last in _rounds(MAX_SNOOPING_ROUNDS):
         if adjust:
-            args = (ep.dt_s, a_m, W_am, C_eb, ep.has_next, s, prior, P0_inv, p.q_accel,
-                    sd_w, p.tau_accel_error, q_tilt, obs.k, obs.tau, obs.z, obs.R, keep)
+            args = (ep.dt_s, a_m, W_am, C_eb, ep.has_next, s, prior, P0_inv, noise.q_accel,
+                    noise.sd_accel_error, noise.tau_accel_error, noise.q_tilt, obs.k, obs.tau,
+                    obs.z, obs.R, keep)
             factors, n_it, _, has_cov = _iterate(
                 lambda with_matrix: position_normals(diag, lower, rhs, *args, with_matrix),
                 lambda delta: _apply_position(s, delta), diag, lower, rhs,
@@ -294,7 +292,7 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
             iterations += 1
         check_stop(should_stop)
     sd = np.sqrt(np.maximum(np.diagonal(Q_e, axis1=1, axis2=2), 0.0))
-    tested = TestedObs(obs.time_s, obs.antenna, e, sd, keep, w_stat, obs.names, NED)
+    tested = TestedObs(obs.time_s, obs.antenna, e, sd, keep, w_stat, antenna_names(gnss), NED)
     cov_pos, cov_vel = diagonal_blocks(diag, np.array([0, 3]), 3)
     sol = PositionSolution(s, cov_pos, cov_vel)
     return sol, tested, iterations, lower

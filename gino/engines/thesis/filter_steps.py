@@ -18,6 +18,7 @@ import numpy as np
 
 from ...chunks import usable_cores as _usable_cores
 from ...estimation.dense import chol_lower, chol_solve, put, put_vector
+from .bundles import SmootherBlock
 
 
 @numba.njit(cache=True)
@@ -184,23 +185,28 @@ def rts_apply(x, P, x_p, P_p, x_next, P_next, X, W):
 SMOOTH_BLOCK = 2048
 
 
-def two_stage(gains, apply, n_ep: int, make_buffers) -> None:
-    """Run a smoother over the epochs ``n_ep - 2 .. 0`` in blocks: ``gains(hi, lo, buf)``
-    then ``apply(hi, lo, buf)`` for each block ``hi .. lo + 1`` (descending), ``buf``
-    from ``make_buffers(m)`` for blocks of at most ``m`` epochs, the gains
-    of the next block overlapping the smoothing of the current one when two cores are
-    available.  The results do not depend on the overlap."""
+def _smoother_block(m: int, n: int) -> SmootherBlock:
+    """Work arrays for a smoother block of at most ``m`` epochs of ``n`` states."""
+    return SmootherBlock(np.empty((m, n, n)), np.empty((m, n, n)), np.empty((m, n)))
+
+
+def two_stage(gains, apply, n_ep: int, n_states: int) -> None:
+    """Run a smoother of ``n_states`` states over the epochs ``n_ep - 2 .. 0`` in blocks:
+    ``gains(hi, lo, blk)`` then ``apply(hi, lo, blk)`` for each block ``hi .. lo + 1``
+    (descending), ``blk`` a :class:`.bundles.SmootherBlock` of the size of a block, the
+    gains of the next block overlapping the smoothing of the current one when two cores
+    are available.  The results do not depend on the overlap."""
     blocks = [(hi, max(hi - SMOOTH_BLOCK, -1)) for hi in range(n_ep - 2, -1, -SMOOTH_BLOCK)]
     if not blocks:
         return
     m = min(SMOOTH_BLOCK, n_ep)
     if _usable_cores() < 2 or len(blocks) == 1:
-        buf = make_buffers(m)
+        buf = _smoother_block(m, n_states)
         for hi, lo in blocks:
             gains(hi, lo, buf)
             apply(hi, lo, buf)
         return
-    bufs = (make_buffers(m), make_buffers(m))
+    bufs = (_smoother_block(m, n_states), _smoother_block(m, n_states))
     with ThreadPoolExecutor(1) as pool:
         pending = pool.submit(gains, *blocks[0], bufs[0])
         for i, (hi, lo) in enumerate(blocks):
@@ -208,7 +214,6 @@ def two_stage(gains, apply, n_ep: int, make_buffers) -> None:
             if i + 1 < len(blocks):
                 pending = pool.submit(gains, *blocks[i + 1], bufs[(i + 1) % 2])
             apply(hi, lo, bufs[i % 2])
-
 
 
 @numba.njit(cache=True)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import math
 
@@ -26,6 +27,7 @@ from ...estimation.dense import sandwich_into
 from ...mechanization import q_ei_t
 from ...rotation import dcm_quat, quat_dcm, quat_product, rotvec_quat, skew
 from ...types import InitialState, Trajectory
+from .bundles import ForceEpochs, GyroEpochs
 
 #: An undetermined initial angle (sigma inf) enters the filters with this sigma (rad).
 MAX_INITIAL_ANGLE_SD_RAD = 0.5
@@ -51,6 +53,15 @@ class Epochs:
     dv_b: np.ndarray
     has_next: np.ndarray
     t0: float
+
+    def gyro(self) -> GyroEpochs:
+        """The attitude model's inputs per epoch."""
+        return GyroEpochs(self.dt_s, self.omega_m, self.has_next)
+
+    def force(self, a_m, C_eb) -> ForceEpochs:
+        """The position model's inputs per epoch, with the specific force ``a_m`` (N, 3)
+        rotated by ``C_eb`` (N, 3, 3) (:func:`specific_force`)."""
+        return ForceEpochs(self.dt_s, a_m, C_eb, self.has_next)
 
 
 def epochs_from_imu(imu, start_s: float) -> Epochs:
@@ -105,12 +116,12 @@ def initial_position(initial: InitialState) -> tuple[np.ndarray, np.ndarray, np.
 
 
 # ----------------------------------------------------------------------------- attitude
-@dataclass(frozen=True, eq=False)
-class AttitudeObs:
-    """Three-antenna attitudes as measurements of the attitude filter.
+class AttitudeObs(NamedTuple):
+    """Three-antenna attitudes as measurements of the attitude model (a bundle the
+    compiled filters and normal equations read, :mod:`.bundles`).
 
-    ``k`` (J,) epoch index, ``tau`` (J,) seconds after it, ``time_s`` (J,),
-    ``q_ib`` (J, 4) measured attitude, ``R`` (J, 3, 3) body-frame error covariance.
+    ``k`` (J,) int epoch index, ``tau`` (J,) seconds after it, ``time_s`` (J,) s,
+    ``q_ib`` (J, 4) measured attitude, ``R`` (J, 3, 3) body-frame error covariance (rad^2).
     """
 
     k: np.ndarray
@@ -177,13 +188,14 @@ def antenna_attitude_obs(inputs, ep: Epochs, opts) -> AttitudeObs:
 
 
 # ----------------------------------------------------------------------------- position
-@dataclass(frozen=True, eq=False)
-class GnssObs:
-    """GNSS antenna positions reduced to the IMU origin, sorted by epoch.
+class GnssObs(NamedTuple):
+    """GNSS antenna positions reduced to the IMU origin, sorted by epoch (a bundle the
+    compiled filter and normal equations read, :mod:`.bundles`).
 
-    ``k`` (J,) epoch index, ``tau`` (J,) seconds after it, ``time_s`` (J,), ``antenna``
-    (J,) index into ``names``, ``z`` (J, 3) ECEF position minus the rotated lever arm,
-    ``R`` (J, 3, 3) its ECEF covariance (GNSS sigma plus the lever arm's attitude part).
+    ``k`` (J,) int epoch index, ``tau`` (J,) seconds after it, ``time_s`` (J,) s,
+    ``antenna`` (J,) int index of the run's antenna, ``z`` (J, 3) ECEF position (m) minus
+    the rotated lever arm, ``R`` (J, 3, 3) its ECEF covariance (m^2: GNSS sigma plus the
+    lever arm's attitude part).
     """
 
     k: np.ndarray
@@ -192,7 +204,11 @@ class GnssObs:
     antenna: np.ndarray
     z: np.ndarray
     R: np.ndarray
-    names: tuple[str, ...]
+
+
+def antenna_names(gnss) -> tuple[str, ...]:
+    """The names of the run's antennas, by the index :attr:`GnssObs.antenna`."""
+    return tuple(g.name for g in gnss)
 
 
 def attitude_at(ep: Epochs, q_ib, omega, k, tau) -> Rotation:
@@ -220,14 +236,13 @@ def gnss_obs(gnss, ep: Epochs, q_ib, omega, cov_theta_b) -> GnssObs:
         L = C_eb @ skew(g.lever_arm_b)
         R = R + L @ cov_theta_b[k] @ np.swapaxes(L, 1, 2)
         parts.append((k, tau, t, np.full(k.size, j), g.pos_e()[ok] - lever_e, R))
-    names = tuple(g.name for g in gnss)
     if not parts:
         return GnssObs(np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(0, np.int64),
-                       np.zeros((0, 3)), np.zeros((0, 3, 3)), names)
+                       np.zeros((0, 3)), np.zeros((0, 3, 3)))
     cols = [np.concatenate(c) for c in zip(*parts)]
     order = np.lexsort((cols[3], cols[0]))
     k, tau, t, ant, z, R = (np.ascontiguousarray(c[order]) for c in cols)
-    return GnssObs(k.astype(np.int64), tau, t, ant.astype(np.int64), z, R, names)
+    return GnssObs(k.astype(np.int64), tau, t, ant.astype(np.int64), z, R)
 
 
 @numba.njit(cache=True, nogil=True)

@@ -27,8 +27,10 @@ from ...result import Result
 from ...settings import Choice
 from ...types import InitialState
 from .attitude_filter import attitude_forward, attitude_smooth
-from .inputs import (Epochs, SpecificForce, antenna_attitude_obs, epochs_from_imu,
-                          gnss_obs, initial_attitude, initial_position, specific_force)
+from .bundles import AttitudePrior, PositionNoise, PositionPrior
+from .inputs import (Epochs, SpecificForce, antenna_attitude_obs, antenna_names,
+                     epochs_from_imu, gnss_obs, initial_attitude, initial_position,
+                     specific_force)
 from .model import N_ATT, N_POS, gyro_design
 from .params import (SeedKalmanOptions, SeedParams, accel_error_sd,
                           accel_error_wander_sd, accel_variance, gyro_variance,
@@ -44,29 +46,36 @@ ENGINE = Choice("seed-kalman", "Thesis: decoupled attitude and position filters"
 NAME = ENGINE.name
 
 
-def attitude_prior(initial: InitialState, p: SeedParams):
-    """Initial nominal ``q_ib``, ``omega`` and error covariance (9, 9)."""
+def attitude_prior(initial: InitialState, p: SeedParams, omega0) -> AttitudePrior:
+    """Initial nominal ``q_ib``, the rate ``omega0`` (3,) and the error covariance."""
     q0, cov_theta = initial_attitude(initial)
     P0 = np.zeros((N_ATT, N_ATT))
     P0[0:3, 0:3] = cov_theta
     P0[3:6, 3:6] = np.eye(3) * 1e-2
     P0[6:9, 6:9] = np.eye(3) * max(p.sd_gyro_bias, 1e-9) ** 2
-    return q0, P0
-
-
-def position_prior(initial: InitialState, a0, sd_b: float):
-    x0, v0, Pxv = initial_position(initial)
-    s0 = np.concatenate([x0, v0, a0, np.zeros(3)])
-    P0 = np.zeros((N_POS, N_POS))
-    P0[0:6, 0:6] = Pxv
-    P0[6:9, 6:9] = np.eye(3)
-    P0[9:12, 9:12] = np.eye(3) * sd_b ** 2
-    return s0, P0
+    return AttitudePrior(q0, omega0, P0)
 
 
 def tilt_variance(cov_theta) -> float:
     """Typical variance (rad^2) of the roll/pitch error of an attitude solution."""
     return float(np.median(cov_theta[:, 0, 0] + cov_theta[:, 1, 1])) / 2.0
+
+
+def position_model(ep: Epochs, initial: InitialState, p: SeedParams, att,
+                   a0) -> tuple[PositionPrior, PositionNoise]:
+    """The prior (starting with the specific force ``a0``) and the process noise of the
+    position model driven by the attitude solution ``att``, whose tilt error enters both
+    the accelerometer error ``b`` and its growth."""
+    tilt_var = tilt_variance(att.cov_theta)
+    x0, v0, Pxv = initial_position(initial)
+    s0 = np.concatenate([x0, v0, a0, np.zeros(3)])
+    P0 = np.zeros((N_POS, N_POS))
+    P0[0:6, 0:6] = Pxv
+    P0[6:9, 6:9] = np.eye(3)
+    P0[9:12, 9:12] = np.eye(3) * accel_error_sd(p, tilt_var) ** 2
+    q_tilt = tilt_growth(att.cov_theta, att.omega, ep.dt_s, p.q_rot)
+    return PositionPrior(s0, P0), PositionNoise(p.q_accel, accel_error_wander_sd(p, tilt_var),
+                                                p.tau_accel_error, q_tilt)
 
 
 def covariance_buffer(n_ep: int) -> np.ndarray:
@@ -84,23 +93,19 @@ def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, s
     """
     n_ep = ep.time_s.size
     buffer = covariance_buffer(n_ep) if buffer is None else buffer
-    q0, P0 = attitude_prior(initial, p)
     R_gyro = np.eye(3) * gyro_variance(p, float(np.median(ep.dt_s)))
-    q, w, b, P, cov_f, innov, sd, acc, stat = attitude_forward(
-        ep.time_s, ep.dt_s, ep.omega_m, ep.has_next, q0, ep.omega_m[0], P0, R_gyro,
-        gyro_design(), p.q_omega, p.sd_gyro_bias, p.tau_gyro_bias, p.q_rot, att_obs.k,
-        att_obs.tau,
-        att_obs.q_ib, att_obs.R, p.critical,
-        buffer[:n_ep * N_ATT * N_ATT].reshape(n_ep, N_ATT, N_ATT))
-    forward = AttitudeSolution(q, w, b, cov_f)
-    tested = TestedObs(att_obs.time_s, np.zeros(att_obs.k.size, np.int64), innov, sd, acc,
-                       stat, ("attitude",), BODY_AXES)
+    noise = p.attitude_noise()
+    P = buffer[:n_ep * N_ATT * N_ATT].reshape(n_ep, N_ATT, N_ATT)
+    filt, cov_f, inn = attitude_forward(ep.gyro(), attitude_prior(initial, p, ep.omega_m[0]),
+                                        noise, R_gyro, gyro_design(), att_obs, p.critical, P)
+    forward = AttitudeSolution(filt.q, filt.omega, filt.bias, cov_f)
+    tested = TestedObs.of(att_obs.time_s, np.zeros(att_obs.k.size, np.int64), inn,
+                          ("attitude",), BODY_AXES)
     if not smoother:
         return forward, forward, tested
-    q_s, w_s, b_s, cov_s = attitude_smooth(ep.dt_s, q, w, b, P, p.q_omega, p.sd_gyro_bias,
-                                           p.tau_gyro_bias, p.q_rot,
-                                           None if force is None else force.fill)
-    return AttitudeSolution(q_s, w_s, b_s, cov_s), forward, tested
+    smooth, cov_s = attitude_smooth(ep.dt_s, filt, P, noise,
+                                    None if force is None else force.fill)
+    return AttitudeSolution(smooth.q, smooth.omega, smooth.bias, cov_s), forward, tested
 
 
 def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att, smoother,
@@ -115,20 +120,15 @@ def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     else:
         a_m, R_am, C_eb = force.a_m, force.R, force.C_eb
     obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
-    tilt_var = tilt_variance(att.cov_theta)
-    sd_b, sd_w = accel_error_sd(p, tilt_var), accel_error_wander_sd(p, tilt_var)
-    s0, P0 = position_prior(initial, a_m[0], sd_b)
-    q_tilt = tilt_growth(att.cov_theta, att.omega, ep.dt_s, p.q_rot)
-    s, P, cov_pos, cov_vel, innov, sd, acc, stat = position_forward(
-        ep.time_s, ep.dt_s, a_m, R_am, C_eb, ep.has_next, s0, P0, p.q_accel, sd_w,
-        p.tau_accel_error, q_tilt, obs.antenna, obs.k, obs.tau, obs.z, obs.R, p.critical,
-        buffer.reshape(n_ep, N_POS, N_POS))
-    tested = TestedObs(obs.time_s, obs.antenna, innov, sd, acc, stat, obs.names, NED)
+    prior, noise = position_model(ep, initial, p, att, a_m[0])
+    P = buffer.reshape(n_ep, N_POS, N_POS)
+    s, cov_pos, cov_vel, inn = position_forward(ep.force(a_m, C_eb), R_am, prior, noise, obs,
+                                                p.critical, P)
+    tested = TestedObs.of(obs.time_s, obs.antenna, inn, antenna_names(gnss), NED)
     forward = PositionSolution(s.copy() if smoother else s, cov_pos, cov_vel)
     if not smoother:
         return forward, forward, tested
-    cov_pos, cov_vel = position_smooth(ep.dt_s, s, P, p.q_accel, sd_w, p.tau_accel_error,
-                                       q_tilt)
+    cov_pos, cov_vel = position_smooth(ep.dt_s, s, P, noise)
     return PositionSolution(s, cov_pos, cov_vel), forward, tested
 
 

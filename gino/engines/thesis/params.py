@@ -13,6 +13,7 @@ from ...types import ImuErrorModel
 from ..consider import ConsiderOptions, consider_variance
 from ..options import AntennaAttitudeOption, SmootherOption
 from ..windows import WindowOptions
+from .bundles import AttitudeNoise
 
 #: Default vehicle dynamics: white angular acceleration (rad/s^2/sqrt(Hz)) and white jerk
 #: (m/s^3/sqrt(Hz)) densities, large enough for speed bumps and kerbs, so that the rate
@@ -116,6 +117,10 @@ class SeedParams:
     sd_accel_wander: float
     tau_accel_error: float
     critical: float
+
+    def attitude_noise(self) -> AttitudeNoise:
+        """The attitude model's process noise (for the compiled filter and normal equations)."""
+        return AttitudeNoise(self.q_omega, self.sd_gyro_bias, self.tau_gyro_bias, self.q_rot)
 
 
 def _gm_density(sd: float, tau_s: float) -> float:

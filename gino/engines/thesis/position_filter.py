@@ -18,15 +18,16 @@ from ...estimation.dense import put, put_vector, sandwich
 from ...estimation.kalman import correct
 from ...estimation.outliers import slippage_test
 from ...memory import empty
-from .filter_steps import (predict_cov, rts_apply, rts_gain, select_kept,
-                           two_stage, update_imu)
+from .bundles import Innovations, StepModel
+from .filter_steps import (predict_cov, rts_apply, rts_gain, select_kept, two_stage,
+                           update_imu)
 from .model import (N_POS, add_tilt_growth, coriolis_coefficients, gnss_design,
                     gravity_cache, position_noise, position_step, position_transition)
 
 
 @numba.njit(cache=True)
-def _gnss_rows(s, g_k, obs_z, obs_R, obs_tau, j0, j1):
-    """Stacked NED rows of the GNSS observations ``j0:j1`` of one epoch."""
+def _gnss_rows(s, g_k, obs, j0, j1):
+    """Stacked NED rows of the GNSS observations ``j0:j1`` (of ``obs``) of one epoch."""
     m = 3 * (j1 - j0)
     H = np.zeros((m, N_POS))
     v = np.empty(m)
@@ -35,38 +36,40 @@ def _gnss_rows(s, g_k, obs_z, obs_R, obs_tau, j0, j1):
     Cne = C_ne_kernel(lat, lon)
     for j in range(j0, j1):
         r = 3 * (j - j0)
-        tau = obs_tau[j]
+        tau = obs.tau[j]
         He = gnss_design(tau)
         pred = He @ s + 0.5 * tau * tau * g_k
         put(H, r, 0, Cne @ He)
-        put_vector(v, r, Cne @ (obs_z[j] - pred))
-        put(R, r, r, Cne @ obs_R[j] @ Cne.T)
+        put_vector(v, r, Cne @ (obs.z[j] - pred))
+        put(R, r, r, Cne @ obs.R[j] @ Cne.T)
     return H, v, R
 
 
 @numba.njit(cache=True)
-def _position_step_update(x, h, model, cache, q_accel, sd_b, tau_b):
-    """Transition ``F``, noise ``Q`` and the step coefficients for an interval ``h``.
+def _step_model(x, h, model, cache, noise):
+    """The :class:`.bundles.StepModel` for an interval ``h`` from the position ``x``.
 
-    ``model`` is the previous ``(h, phi, A, B, F, Q)``; it is recomputed only when the
-    interval changes or gravity is re-evaluated (IMU intervals are nearly all equal).
-    Returns the gravity at ``x`` and the (possibly new) model.
+    ``model`` is the previous one; it is recomputed only when the interval changes or
+    gravity is re-evaluated (IMU intervals are nearly all equal), with the process
+    ``noise`` (:class:`.bundles.PositionNoise`).  Returns the gravity at ``x`` and the
+    (possibly new) model.
     """
     g, refreshed = gravity_cache(x, cache)
-    h_prev, phi, A, B, F, Q = model
-    if h != h_prev:
-        phi = math.exp(-h / tau_b)
+    phi, A, B, F, Q = model.phi, model.A, model.B, model.F, model.Q
+    if h != model.h:
+        phi = math.exp(-h / noise.tau_accel_error)
         A, B = coriolis_coefficients(h)
-        Q = position_noise(math.sqrt(q_accel * h), sd_b, phi)
+        Q = position_noise(math.sqrt(noise.q_accel * h), noise.sd_accel_error, phi)
         refreshed = True
     if refreshed:
         F = position_transition(A, B, cache[2:5], phi)
-    return g, (h, phi, A, B, F, Q)
+    return g, StepModel(h, phi, A, B, F, Q)
 
 
 @numba.njit(cache=True)
 def _initial_step_model():
-    return (-1.0, 1.0, np.eye(6), np.zeros((6, 3)), np.eye(N_POS), np.zeros((N_POS, N_POS)))
+    return StepModel(-1.0, 1.0, np.eye(6), np.zeros((6, 3)), np.eye(N_POS),
+                     np.zeros((N_POS, N_POS)))
 
 
 #: Consecutive epochs whose single antenna rejects the same component before the
@@ -114,16 +117,19 @@ def _state_anomaly(keep, v, S, antennas, n_antennas, streak, last):
 
 
 @numba.njit(cache=True)
-def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, tau_b, q_tilt,
-                     obs_ant, obs_k, obs_tau, obs_z, obs_R, critical, P_f):
-    """Forward position filter; ``P_f`` (N, 12, 12) receives the covariances.
+def position_forward(ep, R_am, prior, noise, obs, critical, P_f):
+    """Forward position filter over the epochs ``ep`` (:class:`.bundles.ForceEpochs`, the
+    specific force of covariance ``R_am`` (N, 3, 3)) from the ``prior``
+    (:class:`.bundles.PositionPrior`) with the process ``noise``
+    (:class:`.bundles.PositionNoise`) and the GNSS positions ``obs``
+    (:class:`.inputs.GnssObs`), tested when ``critical`` > 0; ``P_f`` (N, 12, 12)
+    receives the covariances.
 
-    Returns the filtered state (N, 12), covariance (N, 12, 12), its position and
-    velocity blocks (N, 3, 3) each and per GNSS observation its NED innovation (J, 3),
-    innovation sigma (J, 3), acceptance (J, 3) and slippage statistic (J, 3).
+    Returns the filtered state (N, 12), its position and velocity covariances (N, 3, 3)
+    each and the :class:`.bundles.Innovations` (NED) of the GNSS positions.
     """
-    n_ep = t.size
-    n_obs = obs_k.size
+    n_ep = ep.dt.size
+    n_obs = obs.k.size
     s_f = np.empty((n_ep, N_POS))
     cov_pos = np.empty((n_ep, 3, 3))
     cov_vel = np.empty((n_ep, 3, 3))
@@ -131,7 +137,7 @@ def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, ta
     sd = np.zeros((n_obs, 3))
     acc = np.ones((n_obs, 3), np.bool_)
     stat = np.zeros((n_obs, 3))
-    s = s0.copy()
+    s = prior.s.copy()
     T = np.empty((6, N_POS))
     W = np.empty((9, N_POS))
     j = 0
@@ -139,29 +145,27 @@ def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, ta
     cache = np.zeros((5, 3))
     streak = np.zeros(3, np.int64)
     last = np.full(3, -1, np.int64)
-    n_antennas = np.unique(obs_ant).size
+    n_antennas = np.unique(obs.antenna).size
     for k in range(n_ep):
         P = P_f[k]
         if k > 0:
-            g, model = _position_step_update(s[0:3], dt[k - 1], model, cache, q_accel, sd_b,
-                                             tau_b)
-            predict_cov(model[4], model[5], 6, 3, P_f[k - 1], P, T)
-            add_tilt_growth(P, q_tilt[k - 1])
-            s = position_step(s, model[2], model[3], g, model[1])
+            g, model = _step_model(s[0:3], ep.dt[k - 1], model, cache, noise)
+            predict_cov(model.F, model.Q, 6, 3, P_f[k - 1], P, T)
+            add_tilt_growth(P, noise.q_tilt[k - 1])
+            s = position_step(s, model.A, model.B, g, model.phi)
         else:
-            put(P, 0, 0, P0)
-        if has_next[k]:
-            update_imu(s, P, C_eb[k], a_m[k], R_am[k], W)
+            put(P, 0, 0, prior.P)
+        if ep.has_next[k]:
+            update_imu(s, P, ep.C_eb[k], ep.a_m[k], R_am[k], W)
         j1 = j
-        while j1 < n_obs and obs_k[j1] == k:
+        while j1 < n_obs and obs.k[j1] == k:
             j1 += 1
         if j1 > j:
-            H, v, R = _gnss_rows(s, gravity_cache(s[0:3], cache)[0], obs_z, obs_R, obs_tau,
-                                 j, j1)
+            H, v, R = _gnss_rows(s, gravity_cache(s[0:3], cache)[0], obs, j, j1)
             S = sandwich(H, P) + R
             if critical > 0.0:
                 keep, wstat = slippage_test(v, S, critical)
-                inflate = _state_anomaly(keep, v, S, obs_ant[j:j1], n_antennas, streak,
+                inflate = _state_anomaly(keep, v, S, obs.antenna[j:j1], n_antennas, streak,
                                          last)
                 if inflate > 1.0:
                     P *= inflate
@@ -182,40 +186,40 @@ def position_forward(t, dt, a_m, R_am, C_eb, has_next, s0, P0, q_accel, sd_b, ta
         put_vector(s_f[k], 0, s)
         put(cov_pos[k], 0, 0, P[0:3, 0:3])
         put(cov_vel[k], 0, 0, P[3:6, 3:6])
-    return s_f, P_f, cov_pos, cov_vel, innov, sd, acc, stat
+    return s_f, cov_pos, cov_vel, Innovations(innov, sd, acc, stat)
 
 
 @numba.njit(cache=True, nogil=True)
-def _position_gains(hi, lo, dt, s, P, q_accel, sd_b, tau_b, q_tilt, model, cache, X, P_p,
-                    s_p):
-    """Gains ``X``, predicted covariances ``P_p`` and states ``s_p`` of the epochs
-    ``hi .. lo + 1`` (row ``hi - k``) of :func:`position_smooth`; ``model`` and ``cache``
+def _position_gains(hi, lo, dt, s, P, noise, model, cache, blk):
+    """Gains, predicted covariances and states (:class:`.bundles.SmootherBlock` ``blk``)
+    of the epochs ``hi .. lo + 1`` of :func:`position_smooth`; ``model`` and ``cache``
     carry over blocks (the new ``model`` is returned)."""
     T = np.empty((6, N_POS))
     L = np.empty((N_POS, N_POS))
     for k in range(hi, lo, -1):
         i = hi - k
-        g, model = _position_step_update(s[k, 0:3], dt[k], model, cache, q_accel, sd_b, tau_b)
-        put_vector(s_p[i], 0, position_step(s[k], model[2], model[3], g, model[1]))
-        predict_cov(model[4], model[5], 6, 3, P[k], P_p[i], T)
-        add_tilt_growth(P_p[i], q_tilt[k])
-        rts_gain(model[4], 6, 3, P[k], P_p[i], T, L, X[i])
+        g, model = _step_model(s[k, 0:3], dt[k], model, cache, noise)
+        put_vector(blk.x_pred[i], 0, position_step(s[k], model.A, model.B, g, model.phi))
+        predict_cov(model.F, model.Q, 6, 3, P[k], blk.P_pred[i], T)
+        add_tilt_growth(blk.P_pred[i], noise.q_tilt[k])
+        rts_gain(model.F, 6, 3, P[k], blk.P_pred[i], T, L, blk.X[i])
     return model
 
 
 @numba.njit(cache=True, nogil=True)
-def _position_apply(hi, lo, s, P, X, P_p, s_p, cov_pos, cov_vel):
+def _position_apply(hi, lo, s, P, blk, cov_pos, cov_vel):
     """Smooth the epochs ``hi .. lo + 1`` with the gains of :func:`_position_gains`."""
     W = np.empty((2 * N_POS + 1, N_POS))
     for k in range(hi, lo, -1):
         i = hi - k
-        rts_apply(s[k], P[k], s_p[i], P_p[i], s[k + 1], P[k + 1], X[i], W)
+        rts_apply(s[k], P[k], blk.x_pred[i], blk.P_pred[i], s[k + 1], P[k + 1], blk.X[i], W)
         put(cov_pos[k], 0, 0, P[k, 0:3, 0:3])
         put(cov_vel[k], 0, 0, P[k, 3:6, 3:6])
 
 
-def position_smooth(dt, s, P, q_accel, sd_b, tau_b, q_tilt):
-    """RTS smoother of :func:`position_forward`, in place on ``s`` and ``P``.
+def position_smooth(dt, s, P, noise):
+    """RTS smoother of :func:`position_forward` (with its process ``noise``), in place on
+    ``s`` and ``P``.
 
     Returns the smoothed position and velocity covariances (N, 3, 3) each.
     """
@@ -226,14 +230,9 @@ def position_smooth(dt, s, P, q_accel, sd_b, tau_b, q_tilt):
     cov_vel[-1] = P[-1, 3:6, 3:6]
     state = [_initial_step_model(), np.zeros((5, 3))]
 
-    def gains(hi, lo, b):
-        state[0] = _position_gains(hi, lo, dt, s, P, q_accel, sd_b, tau_b, q_tilt, state[0],
-                                   state[1], *b)
+    def gains(hi, lo, blk):
+        state[0] = _position_gains(hi, lo, dt, s, P, noise, state[0], state[1], blk)
 
-    def buffers(m):
-        return (np.empty((m, N_POS, N_POS)), np.empty((m, N_POS, N_POS)),
-                np.empty((m, N_POS)))
-
-    two_stage(gains, lambda hi, lo, b: _position_apply(hi, lo, s, P, *b, cov_pos, cov_vel),
-               n_ep, buffers)
+    two_stage(gains, lambda hi, lo, blk: _position_apply(hi, lo, s, P, blk, cov_pos, cov_vel),
+              n_ep, N_POS)
     return cov_pos, cov_vel

@@ -8,6 +8,7 @@ import numpy as np
 
 from ...result import InnovationSeries, Outlier, Result
 from ...types import InitialState, Trajectory
+from .bundles import Innovations
 from .inputs import Epochs, trajectory
 
 NED = ("N", "E", "D")
@@ -48,6 +49,12 @@ class TestedObs:
     statistic: np.ndarray
     sources: tuple[str, ...]
     components: tuple[str, ...]
+
+    @classmethod
+    def of(cls, time_s, source, inn: Innovations, sources, components) -> "TestedObs":
+        """From the :class:`.bundles.Innovations` of a filter or an adjustment."""
+        return cls(time_s, source, inn.value, inn.sd, inn.accepted, inn.statistic, sources,
+                   components)
 
     def series(self) -> dict:
         out = {}

@@ -1,0 +1,184 @@
+"""The arrays the compiled loops of the thesis engines share, bundled by what they hold.
+
+numba passes a :class:`typing.NamedTuple` of arrays to a compiled function as one typed
+argument whose fields are read by name, so the filters, smoothers and normal equations
+take a few bundles instead of twenty arrays and scalars, and no caller counts positions.
+A bundle only refers to arrays: building one copies nothing, and a kernel writes into the
+caller's arrays through it.  The observations are bundles of :mod:`.inputs`
+(:class:`~.inputs.AttitudeObs`, :class:`~.inputs.GnssObs`).
+
+Units are SI and radians; ``N`` is the number of IMU epochs, ``J`` of observations.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+
+class GyroEpochs(NamedTuple):
+    """The attitude model's inputs per IMU epoch.
+
+    Attributes
+    ----------
+    dt : (N,) s, interval to the next epoch (the last repeats the one before)
+    omega_m : (N, 3) rad/s, measured body rate of that interval
+    has_next : (N,) bool, False at the last epoch (no sample after it)
+    """
+
+    dt: np.ndarray
+    omega_m: np.ndarray
+    has_next: np.ndarray
+
+
+class ForceEpochs(NamedTuple):
+    """The position model's inputs per IMU epoch.
+
+    Attributes
+    ----------
+    dt : (N,) s, interval to the next epoch
+    a_m : (N, 3) m/s^2, specific force in ECEF at mid-interval (``C_eb f_b``)
+    C_eb : (N, 3, 3) the attitude that rotated it (designs the accelerometer error ``b``)
+    has_next : (N,) bool, False at the last epoch (no sample after it)
+    """
+
+    dt: np.ndarray
+    a_m: np.ndarray
+    C_eb: np.ndarray
+    has_next: np.ndarray
+
+
+class AttitudeNoise(NamedTuple):
+    """Process noise of the attitude model (:func:`.model.attitude_noise_into`).
+
+    Attributes
+    ----------
+    q_omega : float, rad^2/s^3, density of the angular-rate random walk
+    sd_gyro_bias : float, rad/s, steady sigma of the Gauss-Markov gyro bias
+    tau_gyro_bias : float, s, its correlation time
+    q_rot : (2,) s, ``[q_scale, q_misalignment]``, growth of the attitude-error variance
+        per rad^2/s^2 of rotation rate (gyro scale factor and axis misalignment)
+    """
+
+    q_omega: float
+    sd_gyro_bias: float
+    tau_gyro_bias: float
+    q_rot: np.ndarray
+
+
+class PositionNoise(NamedTuple):
+    """Process noise of the position model (:func:`.model.position_noise`).
+
+    Attributes
+    ----------
+    q_accel : float, m^2/s^5, density of the specific-force random walk
+    sd_accel_error : float, m/s^2, steady sigma of the wander of the slow accelerometer
+        error ``b`` (Gauss-Markov)
+    tau_accel_error : float, s, its correlation time
+    q_tilt : (N,) m^2/s^4, growth per step of the variance of g times the tilt error
+        (:func:`.params.tilt_growth`)
+    """
+
+    q_accel: float
+    sd_accel_error: float
+    tau_accel_error: float
+    q_tilt: np.ndarray
+
+
+class AttitudePrior(NamedTuple):
+    """The attitude state known at the first epoch.
+
+    Attributes
+    ----------
+    q : (4,) ``q_ib`` (scalar last)
+    omega : (3,) rad/s, body rate
+    P : (9, 9) covariance of the error ``[theta, omega, gyro bias]`` (rad, rad/s, rad/s)
+    """
+
+    q: np.ndarray
+    omega: np.ndarray
+    P: np.ndarray
+
+
+class PositionPrior(NamedTuple):
+    """The position state known at the first epoch.
+
+    Attributes
+    ----------
+    s : (12,) ECEF ``[x, v, a, b]`` (m, m/s, m/s^2, m/s^2)
+    P : (12, 12) its covariance
+    """
+
+    s: np.ndarray
+    P: np.ndarray
+
+
+class AttitudeStates(NamedTuple):
+    """The attitude state at every epoch: a nominal, filtered or smoothed solution.
+
+    Attributes
+    ----------
+    q : (N, 4) ``q_ib`` (scalar last)
+    omega : (N, 3) rad/s, body rate
+    bias : (N, 3) rad/s, gyro bias
+    """
+
+    q: np.ndarray
+    omega: np.ndarray
+    bias: np.ndarray
+
+
+class Innovations(NamedTuple):
+    """Per observation, what the forward filter's test made of it (written by the filter).
+
+    Attributes
+    ----------
+    value : (J, 3) innovation (rad for antenna attitudes, m NED for GNSS positions)
+    sd : (J, 3) its sigma (same units)
+    accepted : (J, 3) bool, components used in the update
+    statistic : (J, 3) slippage-test statistic of each component (0 without the test)
+    """
+
+    value: np.ndarray
+    sd: np.ndarray
+    accepted: np.ndarray
+    statistic: np.ndarray
+
+
+class SmootherBlock(NamedTuple):
+    """Work arrays of one block of smoother epochs (:func:`.filter_steps.two_stage`), row
+    ``hi - k`` for epoch ``k``.
+
+    Attributes
+    ----------
+    X : (m, n, n) transposed Rauch-Tung-Striebel gain ``J_k'``
+    P_pred : (m, n, n) covariance predicted from ``k`` to ``k + 1``
+    x_pred : (m, n) that prediction of ``k + 1``: the error w.r.t. the filtered nominal
+        (attitude) or the state (position)
+    """
+
+    X: np.ndarray
+    P_pred: np.ndarray
+    x_pred: np.ndarray
+
+
+class StepModel(NamedTuple):
+    """The position model's step over one interval, kept while the interval and the
+    gravity reference stay the same (:func:`.position_filter._step_model`).
+
+    Attributes
+    ----------
+    h : float, s, the interval (-1 before the first step)
+    phi : float, ``exp(-h / tau)`` of the accelerometer error
+    A : (6, 6), B : (6, 3) Coriolis coefficients of position and velocity
+    F : (12, 12) transition
+    Q : (12, 12) process noise
+    """
+
+    h: float
+    phi: float
+    A: np.ndarray
+    B: np.ndarray
+    F: np.ndarray
+    Q: np.ndarray
