@@ -11,12 +11,24 @@ from numpy.testing import assert_allclose
 from scipy.spatial.transform import Rotation
 
 from gino.earth import llh_to_ecef
+from gino.engines.thesis import attitude_batch, position_batch
 from gino.engines.thesis import model as sm
-from gino.engines.thesis import normals as sn
+from gino.engines.thesis.bundles import (AttitudeNoise, AttitudePrior, AttitudeStates,
+                                         AttitudeWeights, ForceEpochs, GyroEpochs,
+                                         NormalEquations, PositionNoise, PositionPrior,
+                                         PositionWeights)
+from gino.engines.thesis.inputs import AttitudeObs, GnssObs
+from gino.engines.thesis.snooping import masked_weight
 from gino.estimation import banded
 
 Q_OMEGA, SD_BG, TAU_G, Q_ROT = 1e-6, 1e-5, 300.0, np.array([1e-5, 1e-4])
 Q_ACCEL, SD_B, TAU_B = 1e-4, 1e-3, 1000.0
+
+
+def _nan_equations(n, m):
+    """Normal equations full of NaN: every block must be cleared before it is accumulated."""
+    return NormalEquations(np.full((n, m, m), np.nan), np.full((n - 1, m, m), np.nan),
+                           np.full((n, m), np.nan))
 
 
 def _attitude_inputs(rng, n):
@@ -32,13 +44,21 @@ def _attitude_inputs(rng, n):
     obs_W = np.broadcast_to(np.diag([1e4, 2e4, 5e4]), (3, 3, 3)).copy()
     P0_inv = np.diag(rng.uniform(1.0, 1e4, 9))
     prior_q = Rotation.from_rotvec(rng.normal(0.0, 0.1, 3)).as_quat()
-    return (dt, omega_m, has_next, q, w, b, prior_q, omega_m[0], P0_inv, 1e6, Q_OMEGA, SD_BG,
-            TAU_G, Q_ROT, obs_k, obs_tau, obs_q, obs_W)
+    # the normals read the weights, not the covariances of the prior and the observations
+    obs = AttitudeObs(obs_k, obs_tau, np.zeros(3), obs_q, np.full((3, 3, 3), np.nan))
+    return (GyroEpochs(dt, omega_m, has_next), AttitudeStates(q, w, b),
+            AttitudePrior(prior_q, omega_m[0], np.full((9, 9), np.nan)),
+            AttitudeWeights(P0_inv, 1e6, obs_W), AttitudeNoise(Q_OMEGA, SD_BG, TAU_G, Q_ROT),
+            obs)
 
 
 def _attitude_reference(n, args):
-    (dt, omega_m, has_next, q, w, b, prior_q, prior_w, P0_inv, gyro_weight, q_omega, sd_bg,
-     tau_g, q_rot, obs_k, obs_tau, obs_q, obs_W) = args
+    ep, nominal, prior, weights, noise, obs = args
+    dt, omega_m, has_next = ep
+    q, w, b = nominal
+    prior_q, prior_w, P0_inv, gyro_weight = prior.q, prior.omega, weights.prior, weights.gyro
+    q_omega, sd_bg, tau_g, q_rot = noise
+    obs_k, obs_tau, obs_q, obs_W = obs.k, obs.tau, obs.q_ib, weights.antenna
     D, L, r = np.zeros((n, 9, 9)), np.zeros((n - 1, 9, 9)), np.zeros((n, 9))
     for k in range(n - 1):
         h = dt[k]
@@ -66,16 +86,14 @@ def test_attitude_normals_equal_the_per_epoch_reference(n):
     rng = np.random.default_rng(n)
     args = _attitude_inputs(rng, n)
     D, L, r = _attitude_reference(n, args)
-    # NaN first: every block must be cleared before it is accumulated
-    diag, lower, rhs = (np.full((n, 9, 9), np.nan), np.full((n - 1, 9, 9), np.nan),
-                        np.full((n, 9), np.nan))
-    sn.attitude_normals(diag, lower, rhs, *args)
-    assert_allclose(diag, D, rtol=1e-12, atol=1e-9)
-    assert_allclose(lower, L, rtol=1e-12, atol=1e-9)
-    assert_allclose(rhs, r, rtol=1e-12, atol=1e-9)
-    sn.attitude_normals(diag, lower, np.full((n, 9), np.nan), *args, False)
-    sn.attitude_normals(diag, lower, rhs, *args, False)
-    assert_allclose(rhs, r, rtol=1e-12, atol=1e-9)
+    eqs = _nan_equations(n, 9)
+    attitude_batch.attitude_normals(eqs, *args)
+    assert_allclose(eqs.diag, D, rtol=1e-12, atol=1e-9)
+    assert_allclose(eqs.lower, L, rtol=1e-12, atol=1e-9)
+    assert_allclose(eqs.rhs, r, rtol=1e-12, atol=1e-9)
+    attitude_batch.attitude_normals(eqs._replace(rhs=np.full((n, 9), np.nan)), *args, False)
+    attitude_batch.attitude_normals(eqs, *args, False)
+    assert_allclose(eqs.rhs, r, rtol=1e-12, atol=1e-9)
 
 
 def _position_inputs(rng, n):
@@ -99,13 +117,18 @@ def _position_inputs(rng, n):
     obs_z = s[obs_k, 0:3] + rng.normal(0.0, 0.02, (2, 3))
     obs_R = np.broadcast_to(np.eye(3) * 4e-4, (2, 3, 3)).copy()
     keep = np.array([[True, True, True], [True, False, True]])
-    return (dt, a_m, W_am, C_eb, has_next, s, prior, P0_inv, Q_ACCEL, SD_B, TAU_B, q_tilt,
-            obs_k, obs_tau, obs_z, obs_R, keep)
+    obs = GnssObs(obs_k, obs_tau, np.zeros(2), np.zeros(2, np.int64), obs_z, obs_R)
+    return (ForceEpochs(dt, a_m, C_eb, has_next), s,
+            PositionPrior(prior, np.full((12, 12), np.nan)), PositionWeights(P0_inv, W_am, keep),
+            PositionNoise(Q_ACCEL, SD_B, TAU_B, q_tilt), obs)
 
 
 def _position_reference(n, args):
-    (dt, a_m, W_am, C_eb, has_next, s, prior, P0_inv, q_accel, sd_b, tau_b, q_tilt, obs_k,
-     obs_tau, obs_z, obs_R, keep) = args
+    ep, s, prior, weights, noise, obs = args
+    dt, a_m, C_eb, has_next = ep
+    prior, P0_inv, W_am, keep = prior.s, weights.prior, weights.accel, weights.gnss_keep
+    q_accel, sd_b, tau_b, q_tilt = noise
+    obs_k, obs_tau, obs_z, obs_R = obs.k, obs.tau, obs.z, obs.R
     D, L, r = np.zeros((n, 12, 12)), np.zeros((n - 1, 12, 12)), np.zeros((n, 12))
     for k in range(n - 1):
         h = dt[k]
@@ -124,8 +147,8 @@ def _position_reference(n, args):
     for j, k in enumerate(obs_k):
         cache = np.zeros((5, 3))
         g, _ = sm.gravity_cache(s[k, 0:3], cache)
-        Hn, en, Rn = sn._gnss_ned(s[k], g, obs_z[j], obs_R[j], obs_tau[j])
-        banded.add_observation(D, r, k, Hn, sn._masked_weight(Rn, keep[j]), en)
+        Hn, en, Rn = position_batch._gnss_ned(s[k], g, obs_z[j], obs_R[j], obs_tau[j])
+        banded.add_observation(D, r, k, Hn, masked_weight(Rn, keep[j]), en)
     return D, L, r
 
 
@@ -134,15 +157,14 @@ def test_position_normals_equal_the_per_epoch_reference(n):
     rng = np.random.default_rng(100 + n)
     args = _position_inputs(rng, n)
     D, L, r = _position_reference(n, args)
-    diag, lower, rhs = (np.full((n, 12, 12), np.nan), np.full((n - 1, 12, 12), np.nan),
-                        np.full((n, 12), np.nan))
-    sn.position_normals(diag, lower, rhs, *args)
+    eqs = _nan_equations(n, 12)
+    position_batch.position_normals(eqs, *args)
     scale = np.sqrt(np.abs(np.diagonal(D, axis1=1, axis2=2)))
-    for got, want in ((diag, D), (lower, L)):
+    for got, want in ((eqs.diag, D), (eqs.lower, L)):
         # gravity linearised about each chunk's reference point: below 1e-9 m/s^2
         s = scale[:len(got)]
         assert np.max(np.abs(got - want) / (s[:, :, None] * s[:, None, :])) < 1e-9
-    assert_allclose(rhs, r, rtol=1e-8, atol=1e-6 * np.abs(r).max())
+    assert_allclose(eqs.rhs, r, rtol=1e-8, atol=1e-6 * np.abs(r).max())
 
 
 def test_the_nominal_attitude_is_re_anchored_on_two_far_antenna_attitudes_in_a_row():
@@ -156,8 +178,10 @@ def test_the_nominal_attitude_is_re_anchored_on_two_far_antenna_attitudes_in_a_r
     k = np.array([100, 200, 300, 400], np.int64)
     tau = np.zeros(4)
 
-    def heading(obs):
-        q = sn.attitude_nominal(dt, omega, q0, k, tau, np.array(obs), R)
+    ep = GyroEpochs(dt, omega, np.r_[np.ones(n - 1, bool), False])
+
+    def heading(obs, R=R):
+        q = attitude_batch.attitude_nominal(ep, q0, AttitudeObs(k, tau, tau, np.array(obs), R))
         return Rotation.from_quat(q).as_rotvec()[:, 2]
 
     # one far attitude alone (a gross error) and near ones: the gyros are kept
@@ -168,5 +192,4 @@ def test_the_nominal_attitude_is_re_anchored_on_two_far_antenna_attitudes_in_a_r
     assert_allclose(h[300:], 0.5, atol=1e-12)
     # far but within 5 sigma of a noisy antenna attitude: not re-anchored
     noisy = np.broadcast_to(np.eye(3) * 0.2 ** 2, (4, 3, 3)).copy()
-    q = sn.attitude_nominal(dt, omega, q0, k, tau, np.array([far, far, far, far]), noisy)
-    assert_allclose(Rotation.from_quat(q).as_rotvec()[:, 2], 0.0, atol=1e-12)
+    assert_allclose(heading([far, far, far, far], noisy), 0.0, atol=1e-12)

@@ -9,7 +9,9 @@ adjustment each (``seed-batch``, :mod:`.batch`).
 :mod:`.bundles`        the named bundles of arrays the compiled kernels take
 :mod:`.filter_steps`   per-epoch filter and smoother steps shared by both filters
 :mod:`.attitude_filter`, :mod:`.position_filter`  the compiled filters and smoothers
-:mod:`.normals`        the banded normal equations of the batch solution, data snooping
+:mod:`.assembly`       the chunked assembly of the batch solution's normal equations
+:mod:`.attitude_batch`, :mod:`.position_batch`  the normal equations of each model
+:mod:`.snooping`       data snooping of the batch solution (w-test), kept components
 :mod:`.result`         the solutions and their :class:`gino.result.Result`
 =====================  =======================================================================
 """

@@ -43,17 +43,19 @@ from ...progress import check_stop, report
 from ...result import Result
 from ...settings import Choice
 from ...types import InitialState
+from .assembly import diagonal_blocks
+from .attitude_batch import apply_attitude, attitude_nominal, attitude_normals, attitude_residuals
+from .bundles import AttitudeStates, AttitudeWeights, NormalEquations, PositionWeights
 from .inputs import (Epochs, antenna_attitude_obs, antenna_names, epochs_from_imu, gnss_obs,
                      specific_force)
 from .kalman import attitude_prior, position_model
 from .model import N_ATT, N_POS
-from .normals import (apply_attitude, attitude_nominal, attitude_normals,
-                           attitude_residuals, diagonal_blocks, gnss_changes, gnss_residuals,
-                           masked_weights, position_nominal, position_normals, snoop,
-                           specific_force_weights)
 from .params import (SeedBatchOptions, SeedParams, accel_variance, gyro_variance,
                      seed_consider, seed_params)
+from .position_batch import (gnss_changes, gnss_residuals, position_nominal, position_normals,
+                             specific_force_weights)
 from .result import BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs, build_result
+from .snooping import masked_weights, snoop
 
 ENGINE = Choice("seed-batch", "Thesis: batch least squares (banded)",
                 "the thesis' batch least-squares solution (§4.2) with its in-band covariance "
@@ -188,14 +190,15 @@ class Workspace:
                                          daemon=True)
         self._toucher.start()
 
-    def blocks(self, n: int):
-        """``diag`` (N, n, n), ``lower`` (N - 1, n, n) and ``rhs`` (N, n) views."""
+    def blocks(self, n: int) -> NormalEquations:
+        """The normal equations of ``n`` states: ``diag`` (N, n, n), ``lower``
+        (N - 1, n, n) and ``rhs`` (N, n) views."""
         if n > min(N_ATT, N_POS):
             self._toucher.join()
         m = self.n_ep
-        return (self._diag[:m * n * n].reshape(m, n, n),
-                self._lower[:(m - 1) * n * n].reshape(m - 1, n, n),
-                self._rhs[:m * n].reshape(m, n))
+        return NormalEquations(self._diag[:m * n * n].reshape(m, n, n),
+                               self._lower[:(m - 1) * n * n].reshape(m - 1, n, n),
+                               self._rhs[:m * n].reshape(m, n))
 
 
 def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should_stop=None,
@@ -203,31 +206,29 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
     """Attitude by Gauss-Newton on the banded normal equations, with data snooping."""
     n_ep = ep.time_s.size
     prior = attitude_prior(initial, p, ep.omega_m[0])
-    q0, P0 = prior.q, prior.P
     gyro_weight = 1.0 / gyro_variance(p, float(np.median(ep.dt_s)))
-    q = attitude_nominal(ep.dt_s, ep.omega_m, q0, obs.k, obs.tau, obs.q_ib, obs.R)
-    w = ep.omega_m.copy()
-    b = np.zeros((n_ep, 3))
-    diag, lower, rhs = (work or Workspace(n_ep)).blocks(N_ATT)
+    gyro, noise = ep.gyro(), p.attitude_noise()
+    nominal = AttitudeStates(attitude_nominal(gyro, prior.q, obs), ep.omega_m.copy(),
+                             np.zeros((n_ep, 3)))
+    eqs = (work or Workspace(n_ep)).blocks(N_ATT)
+    diag, lower, rhs = eqs
     keep = np.ones((obs.k.size, 3), bool)
-    P0_inv = np.linalg.inv(P0)
+    P0_inv = np.linalg.inv(prior.P)
     iterations = 0
     w_stat = np.zeros((obs.k.size, 3))
     contraction = np.inf
     for last in _rounds(MAX_ATTITUDE_SNOOPING_ROUNDS):
-        obs_W = masked_weights(obs.R, keep)
-        args = (ep.dt_s, ep.omega_m, ep.has_next, q, w, b, q0, ep.omega_m[0], P0_inv,
-                gyro_weight, p.q_omega, p.sd_gyro_bias, p.tau_gyro_bias,
-                p.q_rot, obs.k, obs.tau, obs.q_ib, obs_W)
+        weights = AttitudeWeights(P0_inv, gyro_weight, masked_weights(obs.R, keep))
         factors, n_it, contraction, has_cov = _iterate(
-            lambda with_matrix: attitude_normals(diag, lower, rhs, *args, with_matrix),
-            lambda delta: apply_attitude(q, w, b, delta), diag, lower, rhs,
+            lambda with_matrix: attitude_normals(eqs, gyro, nominal, prior, weights, noise, obs,
+                                                 with_matrix),
+            lambda delta: apply_attitude(nominal, delta), diag, lower, rhs,
             GN_TOLERANCE_RAD, MAX_GN_ITERATIONS, CHORD_MAX_STEP_RAD, contraction, should_stop,
             speculate=iterations > 0)
         iterations += n_it
         if not has_cov:
             banded.inband_covariance(diag, lower, factors)
-        e, Q_e = attitude_residuals(q, w, diag, obs.k, obs.tau, obs.q_ib, obs.R)
+        e, Q_e = attitude_residuals(nominal, diag, obs)
         if p.critical <= 0 or obs.k.size == 0:
             break
         w_stat, new = snoop(obs.time_s, np.zeros(obs.k.size, np.int64), e, obs.R, Q_e,
@@ -238,7 +239,8 @@ def batch_attitude(ep: Epochs, initial: InitialState, p: SeedParams, obs, should
     tested = TestedObs(obs.time_s, np.zeros(obs.k.size, np.int64), e, sd, keep, w_stat,
                        ("attitude",), BODY_AXES)
     cov_theta, = diagonal_blocks(diag, np.array([0]), 3)
-    return AttitudeSolution(q, w, b, cov_theta), tested, iterations
+    return (AttitudeSolution(nominal.q, nominal.omega, nominal.bias, cov_theta), tested,
+            iterations)
 
 
 def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
@@ -250,28 +252,28 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     W_am = specific_force_weights(R_am)
     del R_am
     obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
-    (prior, P0), noise = position_model(ep, initial, p, att, a_m[0])
-    P0_inv = np.linalg.inv(P0)
-    s = position_nominal(ep.time_s, ep.dt_s, a_m, prior, obs.k, obs.tau, obs.z)
-    diag, lower, rhs = (work or Workspace(n_ep)).blocks(N_POS)
+    prior, noise = position_model(ep, initial, p, att, a_m[0])
+    force = ep.force(a_m, C_eb)
+    s = position_nominal(ep.time_s, force, prior.s, obs)
+    eqs = (work or Workspace(n_ep)).blocks(N_POS)
+    diag, lower, rhs = eqs
     keep = np.ones((obs.k.size, 3), bool)
+    weights = PositionWeights(np.linalg.inv(prior.P), W_am, keep)
     w_stat = np.zeros((obs.k.size, 3))
     iterations = 0
     adjust = True
     for last in _rounds(MAX_SNOOPING_ROUNDS):
         if adjust:
-            args = (ep.dt_s, a_m, W_am, C_eb, ep.has_next, s, prior, P0_inv, noise.q_accel,
-                    noise.sd_accel_error, noise.tau_accel_error, noise.q_tilt, obs.k, obs.tau,
-                    obs.z, obs.R, keep)
             factors, n_it, _, has_cov = _iterate(
-                lambda with_matrix: position_normals(diag, lower, rhs, *args, with_matrix),
+                lambda with_matrix: position_normals(eqs, force, s, prior, weights, noise, obs,
+                                                     with_matrix),
                 lambda delta: _apply_position(s, delta), diag, lower, rhs,
                 POSITION_TOLERANCE_M, MAX_POSITION_ITERATIONS, np.inf, LINEAR_CONTRACTION,
                 should_stop, speculate=iterations > 0)
             iterations += n_it
             if not has_cov:
                 banded.inband_covariance(diag, lower, factors)
-        e, Q_e, R_n = gnss_residuals(s, diag, obs.k, obs.tau, obs.z, obs.R)
+        e, Q_e, R_n = gnss_residuals(s, diag, obs)
         if p.critical <= 0 or obs.k.size == 0:
             break
         before = keep.copy()
@@ -283,8 +285,7 @@ def batch_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
         # in the solution and its in-band covariance (Woodbury) is exact; re-assembled and
         # re-factored when that is singular or would cost more (banded.reweight declines)
         changed = np.flatnonzero(np.any(keep != before, axis=1))
-        H, e_changed, dW = gnss_changes(s, obs.k, obs.tau, obs.z, obs.R, changed, before,
-                                        keep)
+        H, e_changed, dW = gnss_changes(s, obs, changed, before, keep)
         delta = banded.reweight(diag, lower, obs.k[changed], H, dW, e_changed)
         adjust = delta is None
         if not adjust:

@@ -163,6 +163,52 @@ class SmootherBlock(NamedTuple):
     x_pred: np.ndarray
 
 
+class NormalEquations(NamedTuple):
+    """The block-tridiagonal normal equations of one model (:mod:`gino.estimation.banded`).
+
+    Attributes
+    ----------
+    diag : (N, n, n) diagonal blocks
+    lower : (N - 1, n, n) blocks below the diagonal (row ``k + 1``, column ``k``)
+    rhs : (N, n) right-hand side
+    """
+
+    diag: np.ndarray
+    lower: np.ndarray
+    rhs: np.ndarray
+
+
+class AttitudeWeights(NamedTuple):
+    """Weights (inverse covariances) of the observations of the attitude adjustment.
+
+    Attributes
+    ----------
+    prior : (9, 9) of the prior of the first epoch (:class:`AttitudePrior`)
+    gyro : float, s^2/rad^2, isotropic weight of one gyro rate sample
+    antenna : (J, 3, 3) 1/rad^2, of each antenna attitude, zero for rejected components
+    """
+
+    prior: np.ndarray
+    gyro: float
+    antenna: np.ndarray
+
+
+class PositionWeights(NamedTuple):
+    """Weights (inverse covariances) of the observations of the position adjustment.
+
+    Attributes
+    ----------
+    prior : (12, 12) of the prior of the first epoch (:class:`PositionPrior`)
+    accel : (N, 3, 3) s^4/m^2, of the specific force of each epoch
+    gnss_keep : (J, 3) bool, the NED components of each GNSS position that are weighted
+        (by the inverse of their covariance), the others rejected
+    """
+
+    prior: np.ndarray
+    accel: np.ndarray
+    gnss_keep: np.ndarray
+
+
 class StepModel(NamedTuple):
     """The position model's step over one interval, kept while the interval and the
     gravity reference stay the same (:func:`.position_filter._step_model`).
