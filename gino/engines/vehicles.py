@@ -13,7 +13,8 @@ Odometers: GINO reads no wheel-speed data yet, so no profile can use one.
 ==============  ==============================================================================
 profile         constraints
 ==============  ==============================================================================
-car             NHC 0.1 m/s with its boresight estimated, ZUPT 0.01 m/s and ZARU at stops
+car             NHC 0.1 m/s with its boresight and pitch compliance (squat and dive on the
+                suspension) estimated, ZUPT 0.01 m/s and ZARU at stops
 van             as car, NHC 0.15 m/s (more body roll and pitch on the suspension)
 rail-trolley    NHC 0.02 m/s (the rails hold it), boresight, ZUPT and ZARU
 survey-cart     NHC 0.05 m/s (a pushed cart on firm ground), boresight, ZUPT and ZARU
@@ -49,17 +50,20 @@ class VehicleProfile:
     defaults: dict
 
 
-def _land(nhc_sd_mps: float) -> dict:
-    return {"nhc": True, "nhc_sd_mps": nhc_sd_mps, "nhc_boresight": True, "zupt": True,
-            "zupt_sd_mps": 0.01, "zaru": True}
+def _land(nhc_sd_mps: float, suspension: bool) -> dict:
+    """A land vehicle's constraints; ``suspension``: its body pitches on springs when it
+    speeds up or brakes (the NHC pitch compliance)."""
+    return {"nhc": True, "nhc_sd_mps": nhc_sd_mps, "nhc_boresight": True,
+            "nhc_pitch_compliance": suspension, "zupt": True, "zupt_sd_mps": 0.01,
+            "zaru": True}
 
 
 PROFILES: dict[str, VehicleProfile] = {p.name: p for p in (
     VehicleProfile("none", "No profile (only the run file's settings)", {}),
-    VehicleProfile("car", "Car", _land(0.1)),
-    VehicleProfile("van", "Van", _land(0.15)),
-    VehicleProfile("rail-trolley", "Rail trolley", _land(0.02)),
-    VehicleProfile("survey-cart", "Survey cart", _land(0.05)),
+    VehicleProfile("car", "Car", _land(0.1, True)),
+    VehicleProfile("van", "Van", _land(0.15, True)),
+    VehicleProfile("rail-trolley", "Rail trolley", _land(0.02, False)),
+    VehicleProfile("survey-cart", "Survey cart", _land(0.05, False)),
     VehicleProfile("pedestrian", "Pedestrian / backpack",
                    {"nhc": False, "zupt": True, "zupt_sd_mps": 0.02, "zaru": False}),
 )}

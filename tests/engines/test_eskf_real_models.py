@@ -58,6 +58,18 @@ def test_nhc_boresight_recovers_the_mounting_of_the_imu_in_the_vehicle():
     assert np.all(np.abs(est - [-0.5, 0.8]) < 3 * sd + 0.05), (est, sd)
 
 
+def test_nhc_pitch_compliance_recovers_the_squat_and_dive_of_the_body():
+    # the simulated body pitches 0.3 deg up per m/s^2 of forward acceleration
+    sim = _sim(42)
+    res = _run(sim, {"nhc": True, "nhc_boresight": True, "nhc_pitch_compliance": True,
+                     "smoother": False})
+    est = res.summary["nhc_pitch_compliance_deg_mps2"]
+    sd = res.summary["nhc_pitch_compliance_sd_deg_mps2"]
+    assert 0 < sd < 0.1
+    assert abs(est - 0.3) < 3 * sd + 0.02, (est, sd)
+    assert res.series["nhc_pitch_compliance_rad_mps2"].shape == (len(sim.imu), 1)
+
+
 def test_gyro_bias_that_steps_under_way_is_followed_within_its_sigma():
     """A 0.15 deg/s step of the pitch gyro's bias at 150 s: the grade's slow Gauss-Markov
     bias (20 deg/h, 300 s) cannot follow it, a faster one (0.1 deg/s, 60 s) can."""
@@ -98,6 +110,7 @@ def test_profile_fills_only_what_the_run_file_leaves_open():
     car = apply_profile(eskf.EskfOptions.from_table({"vehicle": "car", "nhc_sd_mps": 0.3},
                                                     "processing"))
     assert car.nhc and car.zupt and car.nhc_boresight and car.nhc_sd_mps == 0.3
+    assert car.nhc_pitch_compliance
     walker = with_profile({"vehicle": "pedestrian"})
     assert not walker["nhc"] and walker["zupt"] and not walker["zaru"]
     assert set(PROFILES) == {"none", "car", "van", "rail-trolley", "survey-cart", "pedestrian"}
@@ -110,7 +123,7 @@ def test_car_profile_switches_the_constraints_on():
     res = _run(_sim(42), {"vehicle": "car", "smoother": False})
     assert res.summary["vehicle"] == "car"
     assert {"nhc", "zupt", "zaru"} <= set(res.summary["n_observations"])
-    assert "nhc_boresight_deg" in res.summary
+    assert "nhc_boresight_deg" in res.summary and "nhc_pitch_compliance_deg_mps2" in res.summary
 
 
 def test_noise_estimate_stays_inside_the_grade_ranges_and_reports_what_it_changed(

@@ -141,6 +141,14 @@ class EskfOptions(ConsiderOptions, AntennaAttitudeOption, SmootherOption):
                                           needs={"nhc_boresight": True}, advanced=True,
                                           label="Boresight sigma",
                                           help="prior sigma of the NHC boresight")
+    nhc_pitch_compliance: bool = setting(
+        False, needs={"nhc_boresight": True}, label="Estimate the pitch compliance",
+        help="estimate how far the body pitches on its suspension per m/s^2 of forward "
+             "acceleration (squat and dive), which tilts the frame the NHC holds in")
+    nhc_pitch_compliance_sd_deg_mps2: float = setting(
+        0.5, unit="deg/(m/s^2)", lo=0.0, hi=10.0, lo_open=True,
+        needs={"nhc_pitch_compliance": True}, advanced=True, label="Pitch compliance sigma",
+        help="prior sigma of the pitch compliance")
 
 
 ENGINE = Choice("eskf", "Error-state Kalman filter and smoother",
@@ -151,8 +159,9 @@ NAME = ENGINE.name
 
 def layout_for(opts: EskfOptions) -> StateLayout:
     """The error-state layout the options ask for."""
-    return state_layout(opts.states == 21, opts.estimate_time_offset,
-                        opts.nhc and opts.nhc_boresight)
+    boresight = opts.nhc and opts.nhc_boresight
+    return state_layout(opts.states == 21, opts.estimate_time_offset, boresight,
+                        boresight and opts.nhc_pitch_compliance)
 
 
 def _static_windows(inputs, enabled: bool):
@@ -182,7 +191,8 @@ def schedule_for(inputs, opts, t0: float, t1: float) -> meas.Schedule:
         parts += meas.static_parts(imu.time_s, gyro, windows, ZUPT_RATE_HZ, opts.zupt_sd_mps,
                                    inputs.error_model.gyro_arw_rad_sqrts, opts.zaru)
     if opts.nhc:
-        parts += meas.nhc_parts(imu.time_s, windows, NHC_RATE_HZ, opts.nhc_sd_mps)
+        force = imu.rates()[1] if layout_for(opts).nc >= 0 else None
+        parts += meas.nhc_parts(imu.time_s, windows, NHC_RATE_HZ, opts.nhc_sd_mps, force)
     parts = [(tt[(tt > t0) & (tt <= t1)], kind, pay[(tt > t0) & (tt <= t1)], src)
              for tt, kind, pay, src in parts]
     alpha = None if opts.outlier_test == "none" else opts.outlier_alpha
@@ -212,7 +222,8 @@ def initial_covariance(initial, model, lay: StateLayout, opts: EskfOptions | Non
               (lay.sg, 3, model.gyro_scale, 1e-12), (lay.sa, 3, model.accel_scale, 1e-12)]
     if opts is not None:
         blocks += [(lay.td, 1, opts.time_offset_sd_s, 1e-12),
-                   (lay.nb, 2, math.radians(opts.nhc_boresight_sd_deg), 1e-12)]
+                   (lay.nb, 2, math.radians(opts.nhc_boresight_sd_deg), 1e-12),
+                   (lay.nc, 1, math.radians(opts.nhc_pitch_compliance_sd_deg_mps2), 1e-12)]
     for slot, size, sd, low in blocks:
         if slot >= 0:
             P[slot:slot + size, slot:slot + size] = np.diag(
@@ -258,7 +269,8 @@ def _blocks(lay: StateLayout) -> tuple:
     """``(series name, slot, size)`` of the non-navigation state blocks of ``lay``."""
     blocks = (("gyro_bias_rps", BG, 3), ("accel_bias_mps2", BA, 3),
               ("gyro_scale", lay.sg, 3), ("accel_scale", lay.sa, 3),
-              ("gnss_time_delay_s", lay.td, 1), ("nhc_boresight_rad", lay.nb, 2))
+              ("gnss_time_delay_s", lay.td, 1), ("nhc_boresight_rad", lay.nb, 2),
+              ("nhc_pitch_compliance_rad_mps2", lay.nc, 1))
     return tuple(b for b in blocks if b[1] >= 0)
 
 
@@ -280,8 +292,8 @@ def _node_of_epoch(fp) -> np.ndarray:
 
 
 def _estimates(err: np.ndarray, P: np.ndarray, lay: StateLayout) -> dict:
-    """The time delay and the NHC boresight (pitch and yaw of the IMU body frame in the
-    vehicle frame) at the last epoch, with their 1-sigma (for a constant the forward
+    """The time delay, the NHC boresight (pitch and yaw of the IMU body frame in the
+    vehicle frame) and its pitch compliance at the last epoch, with their 1-sigma (for a constant the forward
     filter's last value uses all the data)."""
     out = {}
     if lay.td >= 0:
@@ -293,6 +305,11 @@ def _estimates(err: np.ndarray, P: np.ndarray, lay: StateLayout) -> dict:
         sd = np.sqrt(np.diag(P)[lay.nb:lay.nb + 2])
         out["nhc_boresight_deg"] = [round(-math.degrees(v), 4) for v in err[lay.nb:lay.nb + 2]]
         out["nhc_boresight_sd_deg"] = [round(math.degrees(v), 4) for v in sd]
+    if lay.nc >= 0:
+        # likewise the body's pitch on its suspension per m/s^2 of forward acceleration
+        out["nhc_pitch_compliance_deg_mps2"] = round(-math.degrees(err[lay.nc]), 4)
+        out["nhc_pitch_compliance_sd_deg_mps2"] = round(math.degrees(math.sqrt(
+            P[lay.nc, lay.nc])), 4)
     return out
 
 

@@ -15,7 +15,8 @@ Payloads
 ``ZUPT``       sd (m/s): the IMU is at rest, velocity NED = 0
 ``ZARU``       mean measured angular rate over the preceding interval (3, rad/s), sd (3):
                at rest the gyros see only the Earth rate
-``NHC``        sd lateral, sd vertical (m/s): no sideways or vertical body velocity
+``NHC``        sd lateral, sd vertical (m/s): no sideways or vertical body velocity; with
+               the pitch compliance, the mean body specific force around the epoch (3, m/s^2)
 """
 
 from __future__ import annotations
@@ -165,14 +166,26 @@ def static_parts(imu_time, gyro_rate, windows, rate_hz: float, zupt_sd: float,
     return parts
 
 
-def nhc_parts(imu_time, windows, rate_hz: float, sd: float):
-    """NHC epochs at ``rate_hz`` outside the static windows."""
+def nhc_parts(imu_time, windows, rate_hz: float, sd: float, specific_force=None):
+    """NHC epochs at ``rate_hz`` outside the static windows.
+
+    With ``specific_force`` (n, 3; body, m/s^2, at ``imu_time``) each row also carries its
+    mean over the NHC interval centred on the epoch, from which the pitch compliance takes
+    the longitudinal acceleration (a mean, because a single sample of a car's
+    accelerometers is mostly vibration).
+    """
     t = np.arange(imu_time[0] + 1.0 / rate_hz, imu_time[-1], 1.0 / rate_hz)
     keep = np.ones(t.size, bool)
     for w in windows:
         keep &= ~((t >= w.start_s) & (t <= w.end_s))
     t = t[keep]
-    return [(t, NHC, np.full((t.size, 2), sd), "nhc")]
+    if specific_force is None:
+        return [(t, NHC, np.full((t.size, 2), sd), "nhc")]
+    s1 = np.vstack([np.zeros((1, 3)), np.cumsum(specific_force, axis=0)])
+    a = np.searchsorted(imu_time, t - 0.5 / rate_hz)
+    b = np.maximum(np.searchsorted(imu_time, t + 0.5 / rate_hz), a + 1)
+    mean = (s1[b] - s1[a]) / (b - a)[:, None]
+    return [(t, NHC, np.column_stack([np.full((t.size, 2), sd), mean]), "nhc")]
 
 
 def antenna_parts(gnss, attitude):
@@ -347,11 +360,21 @@ def model(kind, pay, tau, r_e, v_e, q_eb, w_b, f_b, err, lay):
             # boresight (small-angle model, linear in beta); own names, so that the arrays
             # above keep their layout (and their sums their rounding) when it is off
             Vb = _skew(v_b)
-            C_vb = np.eye(3) - _skew(np.array([0.0, err[lay.nb], err[lay.nb + 1]]))
+            pitch = err[lay.nb]
+            a_x = 0.0
+            if lay.nc >= 0:
+                # the compliance adds k a_x to the pitch, a_x = (f_b + C_be g_e)_x the
+                # longitudinal acceleration from the interval's mean specific force
+                gx, gy, gz = gravity_ecef_kernel(r_e[0], r_e[1], r_e[2])
+                a_x = pay[2] + C_be[0, 0] * gx + C_be[0, 1] * gy + C_be[0, 2] * gz
+                pitch += err[lay.nc] * a_x
+            C_vb = np.eye(3) - _skew(np.array([0.0, pitch, err[lay.nb + 1]]))
             _nhc_rows(C_vb @ v_b, C_vb @ C_be, C_vb @ CV, pay, y, H, R)
             for i in range(2):
                 H[i, lay.nb] = Vb[1 + i, 1]
                 H[i, lay.nb + 1] = Vb[1 + i, 2]
+                if lay.nc >= 0:
+                    H[i, lay.nc] = Vb[1 + i, 1] * a_x
         else:
             _nhc_rows(v_b, C_be, CV, pay, y, H, R)
     return y, H, R

@@ -18,6 +18,9 @@ BA 12:15   dba     accelerometer bias error (m/s^2)
                    ``t - td`` (the residual of ``[imu] time_offset_s``, which it adds to)
 ``nb`` +2  dnb     NHC boresight (rad): pitch and yaw of the vehicle frame, in which the
                    non-holonomic constraint holds, from the IMU body frame
+``nc`` +1  dnc     NHC pitch compliance (rad per m/s^2): the boresight pitch grows by this
+                   times the longitudinal acceleration (the body squats and dives on its
+                   suspension)
 ========== ======= =========================================================================
 
 The sensor model is ``w_meas = (1 + s_g) w_true + b_g + noise`` (and the same for the
@@ -30,6 +33,7 @@ specific force), so the error dynamics are, with ``f_e = C_eb f_b``::
     d(ds)/dt  = 0                    (random constant)
     d(dtd)/dt = n_td                 (random walk: the drift of the two clocks)
     d(dnb)/dt = 0                    (random constant)
+    d(dnc)/dt = 0                    (random constant)
 
 ``G`` is the gradient of normal gravity (gravitation plus centrifugal) in ECEF.
 
@@ -66,15 +70,17 @@ class StateLayout(NamedTuple):
     sa: int
     td: int
     nb: int
+    nc: int
 
 
 def state_layout(scale_factors: bool = True, time_delay: bool = False,
-                 nhc_boresight: bool = False) -> StateLayout:
+                 nhc_boresight: bool = False, nhc_compliance: bool = False) -> StateLayout:
     """The layout with the optional blocks appended in a fixed order."""
     slots = {}
     nx = N_CORE
     for name, on, size in (("sg", scale_factors, 3), ("sa", scale_factors, 3),
-                           ("td", time_delay, 1), ("nb", nhc_boresight, 2)):
+                           ("td", time_delay, 1), ("nb", nhc_boresight, 2),
+                           ("nc", nhc_compliance, 1)):
         slots[name] = nx if on else -1
         nx += size if on else 0
     return StateLayout(nx=nx, **slots)
@@ -121,7 +127,8 @@ def fill_F(F, C_eb, f_b, w_b, pos_e, inv_tau_g, inv_tau_a, lay):
 
     ``f_b`` and ``w_b`` are the corrected specific force (m/s^2) and angular rate (rad/s)
     in the body frame; ``inv_tau_*`` are 1/correlation time (0 for a random walk);
-    ``lay`` the :class:`StateLayout`.  The time delay and the boresight have no dynamics.
+    ``lay`` the :class:`StateLayout`.  The time delay, the boresight and the compliance have no
+    dynamics.
     """
     F[:, :] = 0.0
     f_e = C_eb @ f_b
