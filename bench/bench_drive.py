@@ -14,7 +14,8 @@ north/east error over its sigma in the outages.  The KF-GINS row is the issue's
 
 ``--scan`` also moves 30 s outages over the whole drive (a start every 15 s from 80 s to
 500 s after the first epoch, five per run) for the recommended set-up; ``--estimate-noise``
-adds the recommended set-up with ``estimate_noise = true`` (about a minute).
+adds the recommended set-up with ``estimate_noise = true`` (about a minute).  A row without
+the car profile's NHC pitch compliance shows what that state gives.
 
 Usage: ``python bench/bench_drive.py [--scan] [--estimate-noise] [--write-run drive.toml]``
 """
@@ -74,7 +75,7 @@ def setups() -> list[tuple[str, dict]]:
     return [("issue #22: ticks stretched, offset vs velocities, eskf defaults", today),
             ("the same + NHC", nhc),
             ("ticks on the tag's write times, offset vs positions", tags),
-            ("+ vehicle = car (NHC, boresight, ZUPT/ZARU)", car),
+            ("+ vehicle = car (NHC, boresight, pitch compliance, ZUPT/ZARU)", car),
             ("+ gyro_arw_deg_sqrth = 15", arw),
             ("+ GNSS velocity with its latency, sigma floors", vel),
             ("+ alignment back_to_start = recommended", rec)]
@@ -92,12 +93,14 @@ def main(argv=None) -> int:
         print(f"bench_drive: {SHARED_DATA} not found; nothing to do")
         return 0
     runs = [(label, parse_run(data, RUN_FILE)) for label, data in setups()]
+    rec = runs[-1][1]
+    runs.append(("recommended without the pitch compliance", rec.updated(
+        {"processing": {"nhc_pitch_compliance": False}})))
     if args.estimate_noise:
-        rec = runs[-1][1]
         runs.append(("recommended + estimate_noise", rec.updated(
             {"processing": {"estimate_noise": True}})))
     if args.write_run:
-        write_run(runs[-1][1], args.write_run)
+        write_run(rec, args.write_run)
     t0 = first_gnss_s(runs[-1][1])
     outages = windows(t0, STARTS_S, LENGTH_S)
     scores = [score(run, outages, label) for label, run in runs]
