@@ -289,7 +289,8 @@ class Trajectory:
         norm = np.sqrt(np.einsum("ij,ij->i", q, q))
         if not np.all(np.isfinite(norm)) or np.any(np.abs(norm - 1.0) > 1e-6):
             raise InputError("Trajectory.q_nb must hold unit quaternions")
-        object.__setattr__(self, "q_nb", _array("Trajectory.q_nb", q / norm[:, None], (4,), n))
+        q /= norm[:, None]          # q is this trajectory's own copy: no second one
+        object.__setattr__(self, "q_nb", _array("Trajectory.q_nb", q, (4,), n))
         for name in ("sd_ned_m", "sd_vel_ned_mps", "sd_rpy_rad"):
             object.__setattr__(self, name,
                                _optional(f"Trajectory.{name}", getattr(self, name), (3,), n))
