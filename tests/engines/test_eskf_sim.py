@@ -298,3 +298,21 @@ def test_cancel_is_honoured_inside_the_forward_pass_and_the_smoother(monkeypatch
         with pytest.raises(Cancelled):
             eskf.run(_inputs(sim), _initial(sim), _opts(eskf, {"smoother": True}), should_stop=should_stop)
         assert len(calls) == stop_at
+
+
+def test_smoothing_in_pieces_equals_smoothing_in_one(monkeypatch):
+    """The smoother converts its epochs a few node intervals at a time into small buffers;
+    where the pieces join changes no bit of the trajectory, the separation or the series."""
+    sim = _sim("tactical", 1)
+    opts = _opts(eskf, {"smoother": True, "estimate_time_offset": True})
+    one = eskf.run(_inputs(sim), _initial(sim), opts)
+    monkeypatch.setattr(eskf.engine, "NODE_CHUNK", 7)
+    monkeypatch.setattr(eskf.engine, "CHUNK", 1_013)
+    pieces = eskf.run(_inputs(sim), _initial(sim), opts)
+    for name in ("trajectory", "forward"):
+        a, b = getattr(one, name), getattr(pieces, name)
+        for field in ("llh", "vel_n", "q_nb", "sd_ned_m", "sd_vel_ned_mps", "sd_rpy_rad"):
+            np.testing.assert_array_equal(getattr(a, field), getattr(b, field), err_msg=field)
+    assert list(one.series) == list(pieces.series)
+    for key, value in one.series.items():
+        np.testing.assert_array_equal(value, pieces.series[key], err_msg=key)

@@ -29,7 +29,8 @@ class Epochs(NamedTuple):
     """A solution at every IMU epoch, written by the kernels.
 
     r : (n, 3) ECEF position, m; v : (n, 3) ECEF velocity, m/s; q : (n, 4) ``q_eb``
-    (scalar last); sig : (n, 9) 1-sigma NED position, velocity (m, m/s) and attitude (rad).
+    (scalar last); sig : (3, n, 3) 1-sigma NED position, velocity (m, m/s) and attitude
+    (rad), each block (n, 3) contiguous so that it can become a trajectory's sigma in place.
     """
 
     r: np.ndarray

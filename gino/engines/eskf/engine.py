@@ -223,17 +223,17 @@ def initial_covariance(initial, model, lay: StateLayout, opts: EskfOptions | Non
     return P
 
 
-def _to_trajectory(time_s, r_e, v_e, q_eb, sig, name, consider, should_stop) -> Trajectory:
+def _trajectory_in_place(time_s, sol: Epochs, name, consider, should_stop) -> Trajectory:
+    """The trajectory of the ECEF solution ``sol``, converted in its own arrays (``sol``
+    holds the navigation values afterwards: the caller lets it go)."""
     n = time_s.size
-    llh, vel_n, q_nb = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 4))
-    sd = [np.empty((n, 3)) for _ in range(3)]
     for a in range(0, n, CHUNK):
         check_stop(should_stop)
         b = min(n, a + CHUNK)
-        ecef_to_navigation(r_e[a:b], v_e[a:b], q_eb[a:b], sig[a:b], consider, llh[a:b],
-                           vel_n[a:b], q_nb[a:b], *(s[a:b] for s in sd))
-    return Trajectory(time_s, llh, vel_n, q_nb, sd_ned_m=sd[0], sd_vel_ned_mps=sd[1],
-                      sd_rpy_rad=sd[2], name=name)
+        ecef_to_navigation(sol.r[a:b], sol.v[a:b], sol.q[a:b], sol.sig[:, a:b], consider,
+                           sol.r[a:b], sol.v[a:b], sol.q[a:b], sol.sig[:, a:b])
+    return Trajectory(time_s, sol.r, sol.v, sol.q, sd_ned_m=sol.sig[0],
+                      sd_vel_ned_mps=sol.sig[1], sd_rpy_rad=sol.sig[2], name=name)
 
 
 def _innovations(sched, inn_val, inn_sd, inn_ok, used) -> dict:
@@ -262,21 +262,32 @@ def _blocks(lay: StateLayout) -> tuple:
     return tuple(b for b in blocks if b[1] >= 0)
 
 
-def _state_series(errors: np.ndarray, sd: np.ndarray, lay: StateLayout) -> dict:
+def _state_series(errors: np.ndarray, node_sd: np.ndarray, fp: "ForwardPass") -> dict:
     """Per-epoch series of the non-navigation states and, for those that vary (not the
-    scale factors: their sigma only shrinks), their 1-sigma ``sd_<name>``, from ``errors``
-    and ``sd`` (n, nx)."""
-    out = {}
-    for name, slot, size in _blocks(lay):
-        out[name] = errors[:, slot:slot + size]
-        if slot not in (lay.sg, lay.sa):
-            out["sd_" + name] = sd[:, slot:slot + size]
+    scale factors: their sigma only shrinks), their 1-sigma ``sd_<name>``, held from one
+    node to the next.  ``errors`` (n, nx - BG) holds state ``BG + i`` in column ``i``;
+    ``node_sd`` (nodes, nx) is the 1-sigma at the nodes, of which only the columns of the
+    series are spread to the epochs."""
+    lay = fp.lay
+    blocks = _blocks(lay)
+    varying = [b for b in blocks if b[1] not in (lay.sg, lay.sa)]
+    cols = np.concatenate([np.arange(slot, slot + size) for _, slot, size in varying])
+    sd = node_sd[:, cols][_node_of_epoch(fp)]
+    out, c = {}, 0
+    for block in blocks:
+        name, slot, size = block
+        out[name] = errors[:, slot - BG:slot - BG + size]
+        if block in varying:
+            out["sd_" + name] = sd[:, c:c + size]
+            c += size
     return out
 
 
 def _node_of_epoch(fp) -> np.ndarray:
-    """Index of the node at or before every IMU epoch."""
-    return np.searchsorted(fp.node_k[:fp.n_nodes], np.arange(fp.t.size), side="right") - 1
+    """Index of the node at or before every IMU epoch (node 0 is epoch 0, one node per
+    epoch at most)."""
+    k = fp.node_k[:fp.n_nodes]
+    return np.repeat(np.arange(k.size), np.diff(k, append=fp.t.size))
 
 
 def _estimates(err: np.ndarray, P: np.ndarray, lay: StateLayout) -> dict:
@@ -300,8 +311,9 @@ def _estimates(err: np.ndarray, P: np.ndarray, lay: StateLayout) -> dict:
 class ForwardPass:
     """Everything the forward filter leaves for the smoother and the report.
 
-    ``out_*`` (n, .) are the nominal ECEF position, velocity, ``q_eb`` and the 1-sigma of
-    every IMU epoch ``t``; ``node_*`` the smoother's nodes (:mod:`.kernels`);
+    ``out_*`` are the nominal ECEF position, velocity, ``q_eb`` and the 1-sigma of every
+    IMU epoch ``t`` (the arrays of :class:`.bundles.Epochs`); ``node_*`` the smoother's
+    nodes (:mod:`.kernels`);
     ``inn_*`` per schedule row the innovation, its sigma, acceptance, statistics
     (``STAT_NIS``, ``STAT_LOGDET``) and the IMU epoch it was applied at (-1: not used).
     """
@@ -342,6 +354,19 @@ class ForwardPass:
     def nodes(self) -> Nodes:
         return Nodes(self.node_k, self.node_Ppred, self.node_Ppost, self.node_Phi,
                      self.node_delta, self.node_err)
+
+    def release_covariances(self) -> None:
+        """Let the nodes' covariances and transitions go once the RTS pass has used them
+        (``nodes()`` then holds empty ones; the epochs' smoothing reads none)."""
+        none = np.empty((0,) + self.node_Ppost.shape[1:])
+        self.node_Ppred = self.node_Ppost = self.node_Phi = none
+
+    def take_solution(self) -> Epochs:
+        """The forward solution, which this pass lets go (it becomes the forward trajectory
+        in place, :func:`_trajectory_in_place`)."""
+        sol = self.epochs()
+        self.out_r = self.out_v = self.out_q = self.out_sig = None
+        return sol
 
     def innovation_arrays(self) -> Innovations:
         return Innovations(self.inn_val, self.inn_sd, self.inn_ok, self.inn_stat, self.inn_k)
@@ -396,7 +421,7 @@ def forward_pass(inputs, initial, opts: EskfOptions, progress=None, should_stop=
     fp = ForwardPass(
         lay=lay, sched=sched, t=t, dtheta=dtheta, dvel=dvel, scale=scale,
         out_r=np.empty((n, 3)), out_v=np.empty((n, 3)), out_q=np.empty((n, 4)),
-        out_sig=np.empty((n, 9)), node_k=np.zeros(n_nodes_max, np.int64),
+        out_sig=np.empty((3, n, 3)), node_k=np.zeros(n_nodes_max, np.int64),
         node_Ppred=np.empty((n_nodes_max, nx, nx)), node_Ppost=np.empty((n_nodes_max, nx, nx)),
         node_Phi=np.empty((n_nodes_max, nx, nx)), node_delta=np.zeros((n_nodes_max, nx)),
         node_err=np.zeros((n_nodes_max, nx)), n_nodes=0, inn_val=np.zeros((n_m, 3)),
@@ -405,7 +430,7 @@ def forward_pass(inputs, initial, opts: EskfOptions, progress=None, should_stop=
     reject_run = np.zeros(len(meas.TYPE_NAMES), np.int64)
 
     fp.out_r[0], fp.out_v[0], fp.out_q[0] = nav[0:3], nav[3:6], nav[6:10]
-    fp.out_sig[0] = sigma9(P, nav[0:3])
+    fp.out_sig[:, 0] = sigma9(P, nav[0:3]).reshape(3, 3)
     fp.node_Ppred[0] = fp.node_Ppost[0] = P
     fp.node_Phi[0] = np.eye(nx)
     ist[I_NODE] = 1
@@ -422,6 +447,47 @@ def forward_pass(inputs, initial, opts: EskfOptions, progress=None, should_stop=
     return fp
 
 
+def _smoothed(fp: ForwardPass, consider, should_stop):
+    """The RTS pass over the nodes and the smoothed solution at every epoch: the smoothed
+    trajectory, its separation (n, 3) from the forward solution (NED, m), the smoothed
+    non-navigation states (n, nx - BG) (:func:`_state_series`) and their 1-sigma at the
+    nodes (nodes, nx).
+
+    Memory: after the RTS pass only the nodes' corrections and nominal states stay; the
+    epochs are smoothed ``NODE_CHUNK`` node intervals at a time into small ECEF buffers
+    and converted from there into the trajectory's arrays, so beside the forward solution
+    only the outputs are held at the full rate.
+    """
+    lay, n_nodes, node_k = fp.lay, fp.n_nodes, fp.node_k
+    n, nx = fp.t.size, lay.nx
+    dxs, Ps = rts(fp.node_Ppred, fp.node_Ppost, fp.node_Phi, fp.node_delta, n_nodes,
+                  fp.scale, NODE_CHUNK, should_stop)
+    sig_nodes = node_sigmas(Ps, fp.out_r, node_k, n_nodes)
+    node_sd = np.sqrt(np.maximum(np.diagonal(Ps, axis1=1, axis2=2), 0.0))
+    del Ps
+    fp.release_covariances()
+    llh, vel_n, q_nb = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 4))
+    sd = np.empty((3, n, 3))
+    separation = np.empty((n, 3))
+    errors = np.empty((n, nx - BG))
+    starts = np.append(node_k[0:n_nodes:NODE_CHUNK], n)
+    m = int(np.diff(starts).max())
+    buf = Epochs(np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 4)), np.empty((3, m, 3)))
+    imu, fwd, nodes = fp.increments(), fp.epochs(), fp.nodes()
+    for c, j0 in enumerate(range(0, n_nodes, NODE_CHUNK)):
+        check_stop(should_stop)
+        a, b = starts[c], starts[c + 1]
+        sm = Epochs(buf.r[:b - a], buf.v[:b - a], buf.q[:b - a], buf.sig[:, :b - a])
+        smooth_epochs(j0, min(n_nodes, j0 + NODE_CHUNK), imu, fwd, nodes, dxs, sig_nodes,
+                      n_nodes, lay, sm, errors[a:b])
+        ecef_to_navigation(sm.r, sm.v, sm.q, sm.sig, consider, llh[a:b], vel_n[a:b],
+                           q_nb[a:b], sd[:, a:b])
+        ned_difference(llh[a:b], fwd.r[a:b], sm.r, separation[a:b])
+    trajectory = Trajectory(fp.t, llh, vel_n, q_nb, sd_ned_m=sd[0], sd_vel_ned_mps=sd[1],
+                            sd_rpy_rad=sd[2], name="eskf smoothed")
+    return trajectory, separation, errors, node_sd
+
+
 def run(inputs, initial, opts: EskfOptions, progress=None, should_stop=None) -> Result:
     """Process ``inputs`` from ``initial`` with the options ``opts`` (module docstring)."""
     t_start = time.perf_counter()
@@ -435,54 +501,39 @@ def run(inputs, initial, opts: EskfOptions, progress=None, should_stop=None) -> 
     weight_fwd = 0.8 if opts.smoother else 0.95
     fp = forward_pass(inputs, initial, opts, progress, should_stop, weight_fwd)
     lay, sched, t, n_nodes = fp.lay, fp.sched, fp.t, fp.n_nodes
-    n, nx = t.size, lay.nx
+    nx = lay.nx
     t_forward = time.perf_counter() - t_start
     used = fp.used
     consider = consider_variance(inputs.gnss, inputs.error_model, opts.gnss_corr_fraction,
                                  opts.gnss_corr_time_s)
-    forward = _to_trajectory(t, fp.out_r, fp.out_v, fp.out_q, fp.out_sig, "eskf forward",
-                             consider, should_stop)
-
     series = {}
     summary = dict(vehicle=opts.vehicle, states=nx, n_nodes=n_nodes,
                    forward_time_s=round(t_forward, 3),
                    n_observations={name: int(((sched.kind == k) & used).sum())
                                    for k, name in enumerate(meas.TYPE_NAMES)
                                    if ((sched.kind == k) & used).any()})
+    estimates = _estimates(fp.node_err[n_nodes - 1], fp.node_Ppost[n_nodes - 1], lay)
     if opts.smoother:
         check_stop(should_stop)
         report(progress, weight_fwd, "smoother")
-        dxs, Ps = rts(fp.node_Ppred, fp.node_Ppost, fp.node_Phi, fp.node_delta, n_nodes,
-                      fp.scale, NODE_CHUNK, should_stop)
-        sig_nodes = node_sigmas(Ps, fp.out_r, fp.node_k, n_nodes)
-        node_sd = np.sqrt(np.maximum(np.diagonal(Ps, axis1=1, axis2=2), 0.0))
-        sm = Epochs(np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 9)))
-        sm_err = np.zeros((n, nx))
-        imu, fwd, nodes = fp.increments(), fp.epochs(), fp.nodes()
-        for j0 in range(0, n_nodes, NODE_CHUNK):
-            check_stop(should_stop)
-            smooth_epochs(j0, min(n_nodes, j0 + NODE_CHUNK), imu, fwd, nodes, dxs, sig_nodes,
-                          n_nodes, lay, sm, sm_err)
-        trajectory = _to_trajectory(t, sm.r, sm.v, sm.q, sm.sig, "eskf smoothed", consider,
-                                    should_stop)
-        separation = np.empty((n, 3))
-        ned_difference(trajectory.llh, fp.out_r, sm.r, separation)
-        series["separation_ned_m"] = separation
-        errors = sm_err
+        trajectory, series["separation_ned_m"], errors, node_sd = _smoothed(
+            fp, consider, should_stop)
         summary["smoother_time_s"] = round(time.perf_counter() - t_start - t_forward, 3)
     else:
-        trajectory = forward
         node_sd = np.sqrt(np.maximum(np.diagonal(fp.node_Ppost[:n_nodes], axis1=1, axis2=2),
                                      0.0))
-        errors = fp.node_err[:n_nodes][_node_of_epoch(fp)]
-    series.update(_state_series(errors, node_sd[_node_of_epoch(fp)], lay))
-    summary.update(_estimates(fp.node_err[n_nodes - 1], fp.node_Ppost[n_nodes - 1], lay))
+        errors = fp.node_err[:n_nodes, BG:][_node_of_epoch(fp)]
+    forward = _trajectory_in_place(t, fp.take_solution(), "eskf forward", consider,
+                                   should_stop)
+    series.update(_state_series(errors, node_sd, fp))
+    summary.update(estimates)
     outliers = _outliers(sched, fp.inn_stat[:, STAT_NIS], fp.inn_ok, used)
     innovations = _innovations(sched, fp.inn_val, fp.inn_sd, fp.inn_ok, used)
     summary["n_rejected"] = len(outliers)
     if noise_estimate is not None:
         summary["noise_estimate"] = noise_estimate.to_dict()
     report(progress, 1.0, "eskf done")
-    return Result(engine=NAME, trajectory=trajectory, initial=initial,
-                  forward=forward if opts.smoother else None, outliers=outliers,
-                  innovations=innovations, series=series, summary=summary)
+    return Result(engine=NAME, trajectory=forward if not opts.smoother else trajectory,
+                  initial=initial, forward=forward if opts.smoother else None,
+                  outliers=outliers, innovations=innovations, series=series,
+                  summary=summary)

@@ -186,7 +186,10 @@ def forward_chunk(k0, k1, imu, st, tun, sched, out, nodes, inn):
     Phi = np.zeros((nx, nx))
     wa = np.zeros((nx, nx))
     wb = np.zeros((nx, nx))
-    sig_now = out.sig[k0 - 1].copy()
+    sig_now = np.empty(9)
+    for b in range(3):
+        for i in range(3):
+            sig_now[3 * b + i] = out.sig[b, k0 - 1, i]
     m_total = sched.t.size
     for k in range(k0, k1):
         dt = t[k] - t[k - 1]
@@ -234,25 +237,29 @@ def forward_chunk(k0, k1, imu, st, tun, sched, out, nodes, inn):
         out.r[k, :] = nav[0:3]
         out.v[k, :] = nav[3:6]
         out.q[k, :] = nav[6:10]
-        out.sig[k, :] = sig_now
+        for b in range(3):
+            for i in range(3):
+                out.sig[b, k, i] = sig_now[3 * b + i]
 
 
 @numba.njit(cache=True)
-def ecef_to_navigation(r_e, v_e, q_eb, sig, consider, llh, vel_n, q_nb, sd_pos, sd_vel, sd_att):
-    """Geodetic position, NED velocity, ``q_nb`` and sigmas of every epoch, in place.
+def ecef_to_navigation(r_e, v_e, q_eb, sig, consider, llh, vel_n, q_nb, sd):
+    """Geodetic position, NED velocity, ``q_nb`` and sigmas of every epoch.
 
-    The sigmas (each (n, 3), separate so that they are contiguous) are
-    ``sqrt(sig^2 + consider)``: the filter's sigma (n, 9) with the variance (9,) of the
-    errors it does not estimate added.  Serial: the caller converts in chunks (for
-    cancel), and numba's thread pool costs more than it gains on chunks of this size on a
-    loaded two-core machine.
+    The sigmas ``sd`` (3, n, 3) (position, velocity, attitude) are
+    ``sqrt(sig^2 + consider)``: the filter's sigma ``sig`` (3, n, 3) with the variance
+    (9,) of the errors it does not estimate added.  Every output may be its input (``llh``
+    the array of ``r_e``, ``vel_n`` of ``v_e``, ``q_nb`` of ``q_eb``, ``sd`` of ``sig``):
+    each epoch is read before it is written, so a solution can become a trajectory in place
+    without a second copy.  Serial: the caller converts in chunks (for cancel), and numba's
+    thread pool costs more than it gains on chunks of this size on a loaded two-core
+    machine.
     """
     for k in range(r_e.shape[0]):
         llh[k], vel_n[k], q_nb[k] = navigation_state_kernel(r_e[k], v_e[k], q_eb[k], 0.0)
-        for i in range(3):
-            sd_pos[k, i] = math.sqrt(sig[k, i] * sig[k, i] + consider[i])
-            sd_vel[k, i] = math.sqrt(sig[k, 3 + i] * sig[k, 3 + i] + consider[3 + i])
-            sd_att[k, i] = math.sqrt(sig[k, 6 + i] * sig[k, 6 + i] + consider[6 + i])
+        for b in range(3):
+            for i in range(3):
+                sd[b, k, i] = math.sqrt(sig[b, k, i] * sig[b, k, i] + consider[3 * b + i])
 
 
 @numba.njit(cache=True)

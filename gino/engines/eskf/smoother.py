@@ -129,8 +129,9 @@ def _propagate_error(dx, q_eb, dtheta, dvel, err, dt, lay):
 
 
 @numba.njit(cache=True)
-def _smooth_interval(j, imu, fwd, nodes, dxs, sig_nodes, n_nodes, lay, sm, sm_err):
-    """Smoothed state at the epochs from node ``j`` up to (not including) node ``j + 1``."""
+def _smooth_interval(j, imu, fwd, nodes, dxs, sig_nodes, n_nodes, lay, base, sm, sm_err):
+    """Smoothed state at the epochs from node ``j`` up to (not including) node ``j + 1``,
+    written at row ``k - base`` of ``sm`` and ``sm_err`` for epoch ``k``."""
     t, out_q = imu.t, fwd.q
     nx = dxs.shape[1]
     jb = min(j + 1, n_nodes - 1)
@@ -161,19 +162,20 @@ def _smooth_interval(j, imu, fwd, nodes, dxs, sig_nodes, n_nodes, lay, sm, sm_er
             w = (t[k] - t[ka]) / span
             for i in range(nx):
                 e[i] = traj[k - ka - 1, i] + w * mismatch[i]
+        row = k - base
         for i in range(3):
-            sm.r[k, i] = fwd.r[k, i] + e[POS + i]
-            sm.v[k, i] = fwd.v[k, i] + e[VEL + i]
+            sm.r[row, i] = fwd.r[k, i] + e[POS + i]
+            sm.v[row, i] = fwd.v[k, i] + e[VEL + i]
         q = quat_mult_kernel(rotvec_to_quat_kernel(e[ATT:ATT + 3]), out_q[k])
         nrm = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
         for i in range(4):
-            sm.q[k, i] = q[i] / nrm
+            sm.q[row, i] = q[i] / nrm
         for i in range(9):
             va = sig_nodes[j, i] ** 2
             vb = sig_nodes[jb, i] ** 2
-            sm.sig[k, i] = math.sqrt((1.0 - w) * va + w * vb)
+            sm.sig[i // 3, row, i % 3] = math.sqrt((1.0 - w) * va + w * vb)
         for i in range(BG, nx):
-            sm_err[k, i] = err[i] + e[i]
+            sm_err[row, i - BG] = err[i] + e[i]
 
 
 @numba.njit(cache=True)
@@ -193,9 +195,12 @@ def smooth_epochs(j0, j1, imu, fwd, nodes, dxs, sig_nodes, n_nodes, lay, sm, sm_
 
     ``imu``, ``fwd`` (the forward solution), ``nodes`` and ``sm`` (the smoothed solution,
     written) are bundles of :mod:`.bundles`; ``dxs`` (m, nx) the smoothed errors and
-    ``sig_nodes`` (m, 9) the smoothed sigmas at the nodes; ``sm_err`` (n, nx) receives the
-    smoothed values of the non-navigation states.  Serial: numba's thread pool made this
-    slower on a loaded two-core machine.
+    ``sig_nodes`` (m, 9) the smoothed sigmas at the nodes; ``sm_err`` (., nx - BG)
+    receives the smoothed values of the non-navigation states (state ``BG + i`` in column
+    ``i``).  ``sm`` and ``sm_err`` hold only these intervals' epochs, from node ``j0``'s
+    on, so that the caller can smooth a long run piece by piece in small buffers.  Serial:
+    numba's thread pool made this slower on a loaded two-core machine.
     """
+    base = nodes.k[j0]
     for j in range(j0, j1):
-        _smooth_interval(j, imu, fwd, nodes, dxs, sig_nodes, n_nodes, lay, sm, sm_err)
+        _smooth_interval(j, imu, fwd, nodes, dxs, sig_nodes, n_nodes, lay, base, sm, sm_err)
