@@ -23,7 +23,7 @@ from .bundles import (Epochs, FilterState, Increments, Innovations, Nodes, Sched
 from .kernels import (I_NODE, STAT_NIS, ecef_to_navigation, forward_chunk, ned_difference,
                       sigma9)
 from .model import BA, BG, StateLayout, state_layout
-from .smoother import node_sigmas, rts, smooth_epochs
+from .smoother import rts, smooth_epochs
 from ..options import ATTITUDE_ANTENNAS, AntennaAttitudeOption, SmootherOption
 from ..vehicles import VEHICLES, apply_profile
 
@@ -267,19 +267,15 @@ def _state_series(errors: np.ndarray, node_sd: np.ndarray, fp: "ForwardPass") ->
     scale factors: their sigma only shrinks), their 1-sigma ``sd_<name>``, held from one
     node to the next.  ``errors`` (n, nx - BG) holds state ``BG + i`` in column ``i``;
     ``node_sd`` (nodes, nx) is the 1-sigma at the nodes, of which only the columns of the
-    series are spread to the epochs."""
+    series are spread to the epochs, one small array each (they fit in the memory the
+    trajectories' temporaries left)."""
     lay = fp.lay
-    blocks = _blocks(lay)
-    varying = [b for b in blocks if b[1] not in (lay.sg, lay.sa)]
-    cols = np.concatenate([np.arange(slot, slot + size) for _, slot, size in varying])
-    sd = node_sd[:, cols][_node_of_epoch(fp)]
-    out, c = {}, 0
-    for block in blocks:
-        name, slot, size = block
+    node = _node_of_epoch(fp)
+    out = {}
+    for name, slot, size in _blocks(lay):
         out[name] = errors[:, slot - BG:slot - BG + size]
-        if block in varying:
-            out["sd_" + name] = sd[:, c:c + size]
-            c += size
+        if slot not in (lay.sg, lay.sa):
+            out["sd_" + name] = node_sd[:, slot:slot + size][node]
     return out
 
 
@@ -453,18 +449,18 @@ def _smoothed(fp: ForwardPass, consider, should_stop):
     non-navigation states (n, nx - BG) (:func:`_state_series`) and their 1-sigma at the
     nodes (nodes, nx).
 
-    Memory: after the RTS pass only the nodes' corrections and nominal states stay; the
-    epochs are smoothed ``NODE_CHUNK`` node intervals at a time into small ECEF buffers
-    and converted from there into the trajectory's arrays, so beside the forward solution
-    only the outputs are held at the full rate.
+    Memory: the RTS pass keeps of the smoothed covariances only their sigmas, and after it
+    only the nodes' corrections and nominal states stay of what the forward pass stored
+    there; the epochs are smoothed ``NODE_CHUNK`` node intervals at a time into small ECEF
+    buffers and converted from there into the trajectory's arrays, so beside the forward
+    solution only the outputs are held at the full rate.
     """
     lay, n_nodes, node_k = fp.lay, fp.n_nodes, fp.node_k
     n, nx = fp.t.size, lay.nx
-    dxs, Ps = rts(fp.node_Ppred, fp.node_Ppost, fp.node_Phi, fp.node_delta, n_nodes,
-                  fp.scale, NODE_CHUNK, should_stop)
-    sig_nodes = node_sigmas(Ps, fp.out_r, node_k, n_nodes)
-    node_sd = np.sqrt(np.maximum(np.diagonal(Ps, axis1=1, axis2=2), 0.0))
-    del Ps
+    dxs, sig_nodes, var_nodes = rts(fp.node_Ppred, fp.node_Ppost, fp.node_Phi, fp.node_delta,
+                                    n_nodes, fp.scale, fp.out_r[node_k[:n_nodes]], NODE_CHUNK,
+                                    should_stop)
+    node_sd = np.sqrt(np.maximum(var_nodes, 0.0))
     fp.release_covariances()
     llh, vel_n, q_nb = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 4))
     sd = np.empty((3, n, 3))

@@ -35,8 +35,12 @@ from .model import ATT, BA, BG, POS, VEL
 
 @numba.njit(cache=True)
 def rts_range(node_Ppred, node_Ppost, node_Phi, node_delta, j_lo, j_hi, scale, x_next,
-              P_next, dxs, Ps):
+              P_next, r_nodes, dxs, sig, var):
     """Backward RTS steps over the nodes ``j_hi - 1`` down to ``j_lo``, in place.
+
+    Writes at each node ``j`` the smoothed error ``dxs[j]``, the smoothed 1-sigma NED
+    position, velocity and attitude ``sig[j]`` (9,) (at the node's position ``r_nodes[j]``)
+    and the diagonal ``var[j]`` of the smoothed covariance, which is not kept.
 
     ``x_next``/``P_next`` hold the smoothed (scaled) error and covariance at node
     ``j_hi`` on entry and at ``j_lo`` on return, so successive ranges continue the
@@ -60,31 +64,39 @@ def rts_range(node_Ppred, node_Ppost, node_Phi, node_delta, j_lo, j_hi, scale, x
                                node_Ppred[j + 1] * D, x_next, P_next,
                                node_Phi[j + 1] * Phi_scale)
         dxs[j] = x_s * scale
-        Ps[j] = P_s / D
+        P_j = P_s / D
+        sig[j] = sigma9(P_j, r_nodes[j])
+        for a in range(nx):
+            var[j, a] = P_j[a, a]
         x_next[:] = x_s
         P_next[:, :] = P_s
 
 
-def rts(node_Ppred, node_Ppost, node_Phi, node_delta, n_nodes, scale, chunk=None,
+def rts(node_Ppred, node_Ppost, node_Phi, node_delta, n_nodes, scale, r_nodes, chunk=None,
         should_stop=None):
-    """Smoothed error ``dx`` (N, nx) and covariance (N, nx, nx) at the nodes.
+    """Smoothed error ``dx`` (N, nx), 1-sigma NED position, velocity and attitude (N, 9)
+    and covariance diagonal (N, nx) at the nodes, whose ECEF positions are ``r_nodes``
+    (N, 3).
 
     Runs :func:`rts_range` over ``chunk`` nodes at a time (all at once when None) and
-    calls ``should_stop`` (:func:`gino.progress.check_stop`) between them.
+    calls ``should_stop`` (:func:`gino.progress.check_stop`) between them.  The smoothed
+    covariances themselves are not kept (as large as the nodes' own).
     """
     from ...progress import check_stop
     nx = node_Ppost.shape[1]
     dxs = np.zeros((n_nodes, nx))
-    Ps = np.empty((n_nodes, nx, nx))
-    Ps[n_nodes - 1] = node_Ppost[n_nodes - 1]
+    sig = np.empty((n_nodes, 9))
+    var = np.empty((n_nodes, nx))
+    sig[n_nodes - 1] = sigma9(node_Ppost[n_nodes - 1], r_nodes[n_nodes - 1])
+    var[n_nodes - 1] = np.diagonal(node_Ppost[n_nodes - 1])
     x_next = np.zeros(nx)
     P_next = node_Ppost[n_nodes - 1] / np.outer(scale, scale)
     step = chunk or n_nodes
     for j_hi in range(n_nodes - 1, 0, -step):
         check_stop(should_stop)
         rts_range(node_Ppred, node_Ppost, node_Phi, node_delta, max(0, j_hi - step), j_hi,
-                  scale, x_next, P_next, dxs, Ps)
-    return dxs, Ps
+                  scale, x_next, P_next, r_nodes, dxs, sig, var)
+    return dxs, sig, var
 
 
 @numba.njit(cache=True)
@@ -176,17 +188,6 @@ def _smooth_interval(j, imu, fwd, nodes, dxs, sig_nodes, n_nodes, lay, base, sm,
             sm.sig[i // 3, row, i % 3] = math.sqrt((1.0 - w) * va + w * vb)
         for i in range(BG, nx):
             sm_err[row, i - BG] = err[i] + e[i]
-
-
-@numba.njit(cache=True)
-def node_sigmas(Ps, out_r, node_k, n_nodes):
-    """1-sigma (n_nodes, 9) NED position, velocity and attitude at every node."""
-    sig_nodes = np.empty((n_nodes, 9))
-    for j in range(n_nodes):
-        s = sigma9(Ps[j], out_r[node_k[j]])
-        for i in range(9):
-            sig_nodes[j, i] = s[i]
-    return sig_nodes
 
 
 @numba.njit(cache=True)
