@@ -26,6 +26,7 @@ import numba
 import numpy as np
 
 from ...earth import C_ne_kernel, ecef_to_llh_kernel
+from ...estimation.dense import put, put_vector
 from ...estimation.kalman import correct
 from ...mechanization import (increments_kernel, navigation_state_kernel, q_eb_kernel,
                              strapdown_step_kernel)
@@ -123,7 +124,7 @@ def _flush_block(k, nav_q, st, tun, F, Qc, Phi, wa, wb, sig_now):
     fill_Qc(Qc, tun.noise, tun.lay)
     discretise_propagate(F, Qc, T, st.P, Phi, wa, wb)
     Pc = Phi @ st.Phi_chain
-    st.Phi_chain[:, :] = Pc
+    put(st.Phi_chain, 0, 0, Pc)
     for i in range(6):
         blk[i] = 0.0
     ist[I_BLOCK_N] = 0
@@ -149,7 +150,7 @@ def _update(p, k, j, imu, st, tun, sched, nodes, inn, w_last, f_last):
     ok = not (gate > 0.0 and nis > gate)
     if ok:
         dx, Pn, _, _ = correct(np.zeros(nx), st.P, y, H, R)
-        st.P[:, :] = Pn
+        put(st.P, 0, 0, Pn)
         apply_correction(st.nav, st.err, dx, tun.lay)
         for a in range(nx):
             nodes.delta[j, a] += dx[a]
@@ -199,18 +200,18 @@ def forward_chunk(k0, k1, imu, st, tun, sched, out, nodes, inn):
         # the inertial frame of the step coincides with ECEF at its start, so q_ib = q_eb
         dphi, dv_b = increments_kernel(th, dv, st.prev[0:3], st.prev[3:6], True)
         r, v, q_ib = strapdown_step_kernel(nav[0:3], nav[3:6], nav[6:10], 0.0, dphi, dv_b, dt)
-        nav[0:3] = r
-        nav[3:6] = v
-        nav[6:10] = q_eb_kernel(q_ib, dt)
-        st.prev[0:3] = th
-        st.prev[3:6] = dv
+        put_vector(nav, 0, r)
+        put_vector(nav, 3, v)
+        put_vector(nav, 6, q_eb_kernel(q_ib, dt))
+        put_vector(st.prev, 0, th)
+        put_vector(st.prev, 3, dv)
         for i in range(3):
             st.blk[i] += imu.dtheta[k, i]
             st.blk[3 + i] += imu.dvel[k, i]
         fst[F_BLOCK_T] += dt
         ist[I_BLOCK_N] += 1
         # nominal before any update at this epoch (the middle-of-block attitude uses it)
-        out.q[k, :] = nav[6:10]
+        put_vector(out.q[k], 0, nav[6:10])
         due = ist[I_PTR] < m_total and sched.t[ist[I_PTR]] <= t[k] + 1e-9
         new_node = due or (t[k] - fst[F_T_NODE] >= tun.node_spacing_s) or k == t.size - 1
         if ist[I_BLOCK_N] >= tun.block_len or new_node:
@@ -234,9 +235,9 @@ def forward_chunk(k0, k1, imu, st, tun, sched, out, nodes, inn):
             s = sigma9(st.P, nav[0:3])
             for i in range(9):
                 sig_now[i] = s[i]
-        out.r[k, :] = nav[0:3]
-        out.v[k, :] = nav[3:6]
-        out.q[k, :] = nav[6:10]
+        put_vector(out.r[k], 0, nav[0:3])
+        put_vector(out.v[k], 0, nav[3:6])
+        put_vector(out.q[k], 0, nav[6:10])
         for b in range(3):
             for i in range(3):
                 out.sig[b, k, i] = sig_now[3 * b + i]

@@ -29,6 +29,7 @@ import numpy as np
 from scipy.special import chdtri
 
 from ...earth import OMEGA_E, C_ne_kernel, ecef_to_llh_kernel, gravity_ecef_kernel
+from ...estimation.dense import put, put_vector
 from ...rotation import quat_to_dcm_kernel, rotvec_to_quat_kernel
 from .model import ATT, BG, POS, VEL
 
@@ -295,18 +296,18 @@ def model(kind, pay, tau, r_e, v_e, q_eb, w_b, f_b, err, lay):
     if kind == GNSS_POS:
         lever = pay[6:9]
         l_e = C_eb @ lever
-        H[:, POS:POS + 3] = C_ne
+        put(H, 0, POS, C_ne)
         if lay.td >= 0:
             v_ant, J = _antenna_velocity(v_e, C_eb, w_b, lever)
             pred = r_e + l_e - v_ant * delay
-            H[:, VEL:VEL + 3] = -delay * C_ne
-            H[:, ATT:ATT + 3] = -C_ne @ _skew(l_e) - delay * (C_ne @ J)
-            H[:, lay.td] = -(C_ne @ v_ant)
+            put(H, 0, VEL, -delay * C_ne)
+            put(H, 0, ATT, -C_ne @ _skew(l_e) - delay * (C_ne @ J))
+            put(H, 0, lay.td, (-(C_ne @ v_ant)).reshape((3, 1)))
         else:
             # the sample interval (tau) is too short for the lever-arm velocity to matter
             pred = r_e + l_e - v_e * tau
             _minus_skew_times(C_ne, l_e, H, 0, ATT)
-        y[:] = C_ne @ (pay[0:3] - pred)
+        put_vector(y, 0, C_ne @ (pay[0:3] - pred))
         for i in range(3):
             R[i, i] = pay[3 + i] ** 2
     elif kind == GNSS_VEL:
@@ -318,11 +319,11 @@ def model(kind, pay, tau, r_e, v_e, q_eb, w_b, f_b, err, lay):
         a_e = f_e + np.array([gx, gy, gz]) - 2.0 * _cross(w_ie, v_e)
         back = delay + pay[9]
         pred = v_ant - a_e * back
-        y[:] = pay[0:3] - C_ne @ pred
-        H[:, VEL:VEL + 3] = C_ne @ (np.eye(3) + 2.0 * back * _skew(w_ie))
-        H[:, ATT:ATT + 3] = C_ne @ (J + back * _skew(f_e))
+        put_vector(y, 0, pay[0:3] - C_ne @ pred)
+        put(H, 0, VEL, C_ne @ (np.eye(3) + 2.0 * back * _skew(w_ie)))
+        put(H, 0, ATT, C_ne @ (J + back * _skew(f_e)))
         if lay.td >= 0:
-            H[:, lay.td] = -(C_ne @ a_e)
+            put(H, 0, lay.td, (-(C_ne @ a_e)).reshape((3, 1)))
         for i in range(3):
             R[i, i] = pay[3 + i] ** 2
     elif kind == ATTITUDE:
@@ -332,25 +333,25 @@ def model(kind, pay, tau, r_e, v_e, q_eb, w_b, f_b, err, lay):
         y[0] = 0.5 * (D[2, 1] - D[1, 2])
         y[1] = 0.5 * (D[0, 2] - D[2, 0])
         y[2] = 0.5 * (D[1, 0] - D[0, 1])
-        H[:, ATT:ATT + 3] = C_ne
+        put(H, 0, ATT, C_ne)
         R[0, 0], R[1, 1], R[2, 2] = pay[3], pay[4], pay[5]
         R[0, 1] = R[1, 0] = pay[6]
         R[0, 2] = R[2, 0] = pay[7]
         R[1, 2] = R[2, 1] = pay[8]
     elif kind == ZUPT:
-        y[:] = -(C_ne @ v_e)
-        H[:, VEL:VEL + 3] = C_ne
+        put_vector(y, 0, -(C_ne @ v_e))
+        put(H, 0, VEL, C_ne)
         for i in range(3):
             R[i, i] = pay[0] ** 2
     elif kind == ZARU:
         C_be = C_eb.T
         w_ie = np.array([0.0, 0.0, OMEGA_E])
-        y[:] = pay[0:3] - err[BG:BG + 3] - C_be @ w_ie
+        put_vector(y, 0, pay[0:3] - err[BG:BG + 3] - C_be @ w_ie)
         for i in range(3):
             H[i, BG + i] = 1.0
             R[i, i] = pay[3 + i] ** 2
         # C_be_true w_ie = C_be w_ie + C_be [w_ie x] phi
-        H[:, ATT:ATT + 3] = C_be @ _skew(w_ie)
+        put(H, 0, ATT, C_be @ _skew(w_ie))
     elif kind == NHC:
         C_be = C_eb.T
         v_b = C_be @ v_e

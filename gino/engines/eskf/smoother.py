@@ -27,6 +27,7 @@ import math
 import numba
 import numpy as np
 
+from ...estimation.dense import put, put_vector
 from ...estimation.kalman import rts_step
 from ...rotation import quat_mult_kernel, quat_to_dcm_kernel, rotvec_to_quat_kernel
 from .kernels import corrected_rates, sigma9
@@ -68,8 +69,8 @@ def rts_range(node_Ppred, node_Ppost, node_Phi, node_delta, j_lo, j_hi, scale, x
         sig[j] = sigma9(P_j, r_nodes[j])
         for a in range(nx):
             var[j, a] = P_j[a, a]
-        x_next[:] = x_s
-        P_next[:, :] = P_s
+        put_vector(x_next, 0, x_s)
+        put(P_next, 0, 0, P_s)
 
 
 def rts(node_Ppred, node_Ppost, node_Phi, node_delta, n_nodes, scale, r_nodes, chunk=None,
@@ -158,7 +159,7 @@ def _smooth_interval(j, imu, fwd, nodes, dxs, sig_nodes, n_nodes, lay, base, sm,
     for k in range(ka + 1, kb):
         _propagate_error(dx, out_q[k - 1], imu.dtheta[k], imu.dvel[k], err, t[k] - t[k - 1],
                          lay)
-        traj[k - ka - 1] = dx
+        put_vector(traj[k - ka - 1], 0, dx)
     if m > 0:
         if kb > ka + 1:
             _propagate_error(dx, out_q[kb - 1], imu.dtheta[kb], imu.dvel[kb], err,
@@ -169,7 +170,7 @@ def _smooth_interval(j, imu, fwd, nodes, dxs, sig_nodes, n_nodes, lay, base, sm,
     for k in range(ka, max(kb, ka + 1)):
         w = 0.0
         if k == ka:
-            e[:] = dxs[j]
+            put_vector(e, 0, dxs[j])
         else:
             w = (t[k] - t[ka]) / span
             for i in range(nx):
