@@ -231,7 +231,9 @@ _TAGS = st.sampled_from(["gino.types:ImuData", "gino.result:Result", "gino.__mai
                          "os:system", "builtins:eval", "", "gino_gui.state.calibration:"
                          "CalibrationSession", "gino.types:Trajectory"])
 _ATTR = st.one_of(st.integers(-2**62, 2**62), st.floats(allow_nan=True),
-                  st.text(st.characters(blacklist_characters="\x00"), max_size=8),
+                  # HDF5 strings are UTF-8: no NUL, no lone surrogates (h5py cannot write them)
+                  st.text(st.characters(blacklist_characters="\x00",
+                                        blacklist_categories=("Cs",)), max_size=8),
                   st.binary(min_size=1, max_size=8), st.booleans())
 
 
