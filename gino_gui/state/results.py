@@ -15,12 +15,13 @@ from gino.units import DEG
 
 @dataclass(frozen=True)
 class Series:
-    """One plotted quantity: time (n,), values (n, 3), optional σ (n, 3), labels, unit."""
+    """One plotted quantity: time (n,), values (n, k), optional σ (n, k), k labels (k is
+    1 to 3), unit."""
 
     time_s: np.ndarray
     values: np.ndarray
     sd: np.ndarray | None
-    labels: tuple[str, str, str]
+    labels: tuple[str, ...]
     unit: str
 
 
@@ -41,9 +42,11 @@ def velocity(traj) -> Series:
     return Series(traj.time_s, traj.vel_n, traj.sd_vel_ned_mps, ("vn", "ve", "vd"), "m/s")
 
 
-#: display unit of an engine series by the suffix of its name: (suffix, factor, unit)
+#: display unit of an engine series by the suffix of its name: (suffix, factor, unit); the
+#: longest suffix that fits wins (``_rad_mps2`` before ``_mps2``)
 SERIES_UNITS = (("_rps", 3600.0 / DEG, "deg/h"), ("_mps2", 1.0e5, "mGal"), ("_m", 1.0, "m"),
-                ("_mps", 1.0, "m/s"), ("_rad", 1.0 / DEG, "deg"), ("_scale", 1.0e6, "ppm"))
+                ("_mps", 1.0, "m/s"), ("_rad", 1.0 / DEG, "deg"), ("_scale", 1.0e6, "ppm"),
+                ("_rad_mps2", 1.0 / DEG, "deg per m/s²"), ("_s", 1.0, "s"))
 #: what the engines' series are, in words
 SERIES_LABELS = {
     "separation_ned_m": "forward filter minus smoothed position",
@@ -53,7 +56,18 @@ SERIES_LABELS = {
     "accel_scale": "accelerometer scale error",
     "omega_ib_b_rps": "angular rate (body axes)",
     "accel_error_e_mps2": "specific-force error (Earth-fixed axes)",
+    "gnss_time_delay_s": "GNSS time delay",
+    "nhc_boresight_rad": "IMU mounting in the vehicle (NHC boresight)",
+    "nhc_pitch_compliance_rad_mps2": "pitch compliance (body pitch per forward acceleration)",
 }
+#: the column names of series that are not x, y, z
+SERIES_COLUMNS = {"separation_ned_m": ("north", "east", "down"),
+                  "gnss_time_delay_s": ("delay",), "nhc_boresight_rad": ("pitch", "yaw"),
+                  "nhc_pitch_compliance_rad_mps2": ("compliance",)}
+#: series whose state is the opposite of what the run report gives (the IMU's mounting
+#: in the vehicle where the state rotates the body into the vehicle frame): shown as the
+#: report gives them
+SERIES_SIGN = {"nhc_boresight_rad": -1.0, "nhc_pitch_compliance_rad_mps2": -1.0}
 #: measurement types of the innovations, in words
 INNOVATION_LABELS = {"gnss_pos": "GNSS positions", "gnss_vel": "GNSS velocities",
                      "attitude": "antenna attitude", "zupt": "zero-velocity updates",
@@ -66,9 +80,15 @@ ATTITUDE_COMPONENTS = {"N": "about north", "E": "about east", "D": "about down (
                        "x": "about x (roll)", "y": "about y (pitch)", "z": "about z (yaw)"}
 
 
+def _unit(name: str) -> tuple[float, str]:
+    """Display factor and unit of an engine series, by the longest suffix of its name."""
+    fits = [(len(suffix), f, u) for suffix, f, u in SERIES_UNITS if name.endswith(suffix)]
+    return max(fits)[1:] if fits else (1.0, "")
+
+
 def series_label(name: str) -> str:
     """An engine series in words with its display unit."""
-    unit = next((u for suffix, _, u in SERIES_UNITS if name.endswith(suffix)), "")
+    unit = _unit(name)[1]
     words = SERIES_LABELS.get(name, name.replace("_", " "))
     return f"{words} ({unit})" if unit else words
 
@@ -84,22 +104,24 @@ def component_labels(name: str, components) -> list[str]:
 
 
 def engine_series(result, name: str) -> Series:
-    """One of ``result.series`` (per epoch, 3 columns) in display units."""
+    """One of ``result.series`` (per epoch, 1 to 3 columns) in display units, with its
+    1-sigma ``sd_<name>`` when the engine gives one."""
+    factor, unit = _unit(name)
     values = np.asarray(result.series[name], dtype=float)
-    factor, unit = 1.0, ""
-    for suffix, f, u in SERIES_UNITS:
-        if name.endswith(suffix):
-            factor, unit = f, u
-            break
-    cols = ("x", "y", "z") if not name.endswith("ned_m") else ("north", "east", "down")
-    return Series(result.trajectory.time_s, values * factor, None, cols, unit)
+    sd = result.series.get("sd_" + name)
+    sd = None if sd is None else np.asarray(sd, dtype=float) * factor
+    cols = SERIES_COLUMNS.get(name, ("x", "y", "z")[:values.shape[1]])
+    return Series(result.trajectory.time_s, values * factor * SERIES_SIGN.get(name, 1.0), sd,
+                  cols, unit)
 
 
 def plottable_series(result) -> list[str]:
-    """Names of the engine series that have one 3-vector per solution epoch."""
+    """Names of the engine series with one to three values per solution epoch (not their
+    ``sd_`` companions, drawn as the series' sigma band)."""
     n = len(result.trajectory)
     return [k for k, v in sorted(result.series.items())
-            if np.ndim(v) == 2 and np.shape(v) == (n, 3)]
+            if np.ndim(v) == 2 and np.shape(v)[0] == n and 1 <= np.shape(v)[1] <= 3
+            and not (k.startswith("sd_") and k[3:] in result.series)]
 
 
 def comparison(traj, reference):

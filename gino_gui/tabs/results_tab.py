@@ -69,8 +69,14 @@ class _Stack(pg.GraphicsLayoutWidget):
             plots.set_time_origin(p, origin)
 
     def show_series(self, series: rs.Series, outages=(), colour_from: int = 0):
+        """One plot per column of ``series``; the plots it has no column for are hidden."""
         self.clear_plots()
+        m = len(series.labels)
         for k, p in enumerate(self.plots):
+            p.setVisible(k < m)
+            p.showLabel("bottom", k == m - 1)
+        self.plots[m - 1].setLabel("bottom", plots.TIME_LABEL)
+        for k, p in zip(range(m), self.plots):
             c = plots.AXIS_COLOURS[(k + colour_from) % 3]
             if series.sd is not None:
                 plots.sigma_band(p, series.time_s, series.values[:, k], series.sd[:, k], c)

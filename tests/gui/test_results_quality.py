@@ -69,3 +69,40 @@ def test_innovation_plots_carry_their_colour_key_in_the_title_not_over_the_point
     for mark, label in (("&#9679;", "north"), ("&#9679;", "east"), ("&#9679;", "down"),
                         ("&#10005;", "rejected")):
         assert f"{mark}&nbsp;{label}</span>" in title
+
+
+def test_engine_series_of_one_to_three_columns_carry_their_unit_sign_and_sigma():
+    base = _result([1] * 4, {})
+    k = np.radians(-0.32)          # the state: the opposite of the IMU's compliance
+    series = {"nhc_pitch_compliance_rad_mps2": np.full((4, 1), k),
+              "sd_nhc_pitch_compliance_rad_mps2": np.full((4, 1), np.radians(0.05)),
+              "nhc_boresight_rad": np.tile(np.radians([0.5, -0.8]), (4, 1)),
+              "accel_bias_mps2": np.full((4, 3), 1e-3), "sd_accel_bias_mps2": np.ones((4, 3)),
+              "gnss_time_delay_s": np.full((4, 1), 0.02), "not_per_epoch": np.ones((2, 3))}
+    res = Result("eskf", base.trajectory, base.initial, series=series)
+    assert rs.plottable_series(res) == ["accel_bias_mps2", "gnss_time_delay_s",
+                                        "nhc_boresight_rad", "nhc_pitch_compliance_rad_mps2"]
+    assert rs.series_label("nhc_pitch_compliance_rad_mps2").endswith("(deg per m/s²)")
+    assert rs.series_label("accel_bias_mps2") == "accelerometer bias (mGal)"
+    s = rs.engine_series(res, "nhc_pitch_compliance_rad_mps2")
+    assert s.labels == ("compliance",) and s.unit == "deg per m/s²"
+    np.testing.assert_allclose(s.values, 0.32, rtol=1e-12)       # as the run report gives it
+    np.testing.assert_allclose(s.sd, 0.05, rtol=1e-12)
+    s = rs.engine_series(res, "nhc_boresight_rad")
+    assert s.labels == ("pitch", "yaw") and s.sd is None
+    np.testing.assert_allclose(s.values[0], [-0.5, 0.8], rtol=1e-12)
+    np.testing.assert_allclose(rs.engine_series(res, "accel_bias_mps2").sd, 1e5)
+
+
+def test_a_one_column_engine_series_shows_one_plot(qtbot, window):
+    base = _result([1] * 4, {})
+    window.session.result = Result("eskf", base.trajectory, base.initial, series={
+        "gnss_time_delay_s": np.full((4, 1), 0.02), "gyro_bias_rps": np.zeros((4, 3))})
+    res = window.tab_pages["results"]
+    res._show_result()
+    res.choose_series("gnss_time_delay_s")
+    assert [p.isVisible() for p in res.eng.plots] == [True, False, False]
+    assert res.eng.plots[0].getAxis("left").labelText == "delay (s)"
+    res.choose_series("gyro_bias_rps")
+    assert [p.isVisible() for p in res.eng.plots] == [True] * 3
+    assert res.eng.plots[2].getAxis("left").labelText == "z (deg/h)"
