@@ -17,7 +17,8 @@ POS_E = llh_to_ecef(np.array([0.79, 0.16, 210.0]))
 
 
 LAYOUTS = {15: state_layout(False), 21: state_layout(True),
-           24: state_layout(True, time_delay=True, nhc_boresight=True)}
+           24: state_layout(True, time_delay=True, nhc_boresight=True),
+           25: state_layout(True, time_delay=True, nhc_boresight=True, nhc_compliance=True)}
 
 
 def _model(nx, rng):
@@ -101,6 +102,8 @@ def test_observation_jacobian_matches_finite_differences(kind, nx):
     if lay.td >= 0:
         err[lay.td] = 0.2
         err[lay.nb:lay.nb + 2] = [0.01, -0.02]
+    if lay.nc >= 0:
+        err[lay.nc] = -0.0056      # the drive's 0.32 deg per m/s^2
     w_b = np.array([0.05, -0.2, 0.3])
     f_b = np.array([0.4, -0.3, -9.7])
     if kind == meas.ATTITUDE:

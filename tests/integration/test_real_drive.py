@@ -60,9 +60,9 @@ def test_outages_are_bridged_with_honest_sigmas(drive):
         for name, traj in (("forward", result.forward), ("smoothed", result.trajectory)):
             e, sd = _errors(traj, fixes, a, b)
             worst = np.hypot(e[:, 0], e[:, 1]).max()
-            # measured: forward 1.8-6.8 m; smoothed 0.27-1.08 m (issue #22 asks for 1 m:
-            # the first outage, a turn at 5 m/s and the car speeding up, stays above it)
-            assert worst < (half_peer if name == "forward" else 1.15), (name, a, worst)
+            # measured: forward 1.8-7.4 m; smoothed 0.27-1.003 m (issue #22 asks for 1 m:
+            # the first outage, a turn at 5 m/s and the car speeding up, sits at it)
+            assert worst < (half_peer if name == "forward" else 1.05), (name, a, worst)
             z[name].append(e[:, :2] / sd[:, :2])
     for name, parts in z.items():
         rms = np.sqrt(np.mean(np.concatenate(parts) ** 2))

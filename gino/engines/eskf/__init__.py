@@ -18,7 +18,8 @@ innovation (``outlier_test = "chi2"``, significance ``outlier_alpha`` or the thr
 ``gating_chi2``); rejected ones are reported as :class:`gino.result.Outlier`.
 
 For real consumer-grade data (docs/methods/eskf-real-data.md): the GNSS time delay as a
-state (``estimate_time_offset``), the NHC boresight (``nhc_boresight``), the receiver's
+state (``estimate_time_offset``), the NHC boresight (``nhc_boresight``) and the body's
+pitch on its suspension (``nhc_pitch_compliance``), the receiver's
 velocity latency (``gnss_velocity_latency_s``), vehicle profiles that switch the land
 constraints on (``vehicle``, :mod:`gino.engines.vehicles`) and noise parameters by
 maximum likelihood (``estimate_noise``, :mod:`.noise`).

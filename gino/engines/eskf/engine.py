@@ -205,7 +205,7 @@ def schedule_for(inputs, opts, t0: float, t1: float) -> meas.Schedule:
 def initial_covariance(initial, model, lay: StateLayout, opts: EskfOptions | None = None
                        ) -> np.ndarray:
     """P0 in ECEF from the alignment sigmas (NED), the IMU error model and, for the time
-    delay and the NHC boresight, the prior sigmas of ``opts``."""
+    delay, the NHC boresight and its pitch compliance, the prior sigmas of ``opts``."""
     nx = lay.nx
     lat, lon = initial.llh[0], initial.llh[1]
     Cen = C_en(lat, lon)
@@ -300,8 +300,8 @@ def _node_of_epoch(fp) -> np.ndarray:
 
 def _estimates(err: np.ndarray, P: np.ndarray, lay: StateLayout) -> dict:
     """The time delay, the NHC boresight (pitch and yaw of the IMU body frame in the
-    vehicle frame) and its pitch compliance at the last epoch, with their 1-sigma (for a constant the forward
-    filter's last value uses all the data)."""
+    vehicle frame) and its pitch compliance at the last epoch, with their 1-sigma (for a
+    constant the forward filter's last value uses all the data)."""
     out = {}
     if lay.td >= 0:
         out["gnss_time_delay_s"] = round(float(err[lay.td]), 5)

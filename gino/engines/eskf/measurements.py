@@ -16,7 +16,8 @@ Payloads
 ``ZARU``       mean measured angular rate over the preceding interval (3, rad/s), sd (3):
                at rest the gyros see only the Earth rate
 ``NHC``        sd lateral, sd vertical (m/s): no sideways or vertical body velocity; with
-               the pitch compliance, the mean body specific force around the epoch (3, m/s^2)
+               the pitch compliance, the mean forward (x) body specific force around the
+               epoch (m/s^2)
 """
 
 from __future__ import annotations
@@ -170,10 +171,10 @@ def static_parts(imu_time, gyro_rate, windows, rate_hz: float, zupt_sd: float,
 def nhc_parts(imu_time, windows, rate_hz: float, sd: float, specific_force=None):
     """NHC epochs at ``rate_hz`` outside the static windows.
 
-    With ``specific_force`` (n, 3; body, m/s^2, at ``imu_time``) each row also carries its
-    mean over the NHC interval centred on the epoch, from which the pitch compliance takes
-    the longitudinal acceleration (a mean, because a single sample of a car's
-    accelerometers is mostly vibration).
+    With ``specific_force`` (n, 3; body, m/s^2, at ``imu_time``) each row also carries the
+    mean of its forward (x) component over the NHC interval centred on the epoch, from
+    which the pitch compliance takes the longitudinal acceleration (a mean, because a
+    single sample of a car's accelerometers is mostly vibration).
     """
     t = np.arange(imu_time[0] + 1.0 / rate_hz, imu_time[-1], 1.0 / rate_hz)
     keep = np.ones(t.size, bool)
@@ -182,11 +183,11 @@ def nhc_parts(imu_time, windows, rate_hz: float, sd: float, specific_force=None)
     t = t[keep]
     if specific_force is None:
         return [(t, NHC, np.full((t.size, 2), sd), "nhc")]
-    s1 = np.vstack([np.zeros((1, 3)), np.cumsum(specific_force, axis=0)])
+    s1 = np.concatenate([[0.0], np.cumsum(specific_force[:, 0])])
     a = np.searchsorted(imu_time, t - 0.5 / rate_hz)
     b = np.maximum(np.searchsorted(imu_time, t + 0.5 / rate_hz), a + 1)
-    mean = (s1[b] - s1[a]) / (b - a)[:, None]
-    return [(t, NHC, np.column_stack([np.full((t.size, 2), sd), mean]), "nhc")]
+    mean_x = (s1[b] - s1[a]) / (b - a)
+    return [(t, NHC, np.column_stack([np.full((t.size, 2), sd), mean_x]), "nhc")]
 
 
 def antenna_parts(gnss, attitude):
@@ -363,12 +364,16 @@ def model(kind, pay, tau, r_e, v_e, q_eb, w_b, f_b, err, lay):
             Vb = _skew(v_b)
             pitch = err[lay.nb]
             a_x = 0.0
+            da_x = np.zeros(3)
             if lay.nc >= 0:
                 # the compliance adds k a_x to the pitch, a_x = (f_b + C_be g_e)_x the
                 # longitudinal acceleration from the interval's mean specific force
                 gx, gy, gz = gravity_ecef_kernel(r_e[0], r_e[1], r_e[2])
                 a_x = pay[2] + C_be[0, 0] * gx + C_be[0, 1] * gy + C_be[0, 2] * gz
                 pitch += err[lay.nc] * a_x
+                # a_x by the attitude error, through the gravity it adds back:
+                # C_be_true g_e = C_be g_e + C_be [g_e x] phi
+                da_x = (C_be @ _skew(np.array([gx, gy, gz])))[0]
             C_vb = np.eye(3) - _skew(np.array([0.0, pitch, err[lay.nb + 1]]))
             _nhc_rows(C_vb @ v_b, C_vb @ C_be, C_vb @ CV, pay, y, H, R)
             for i in range(2):
@@ -376,6 +381,8 @@ def model(kind, pay, tau, r_e, v_e, q_eb, w_b, f_b, err, lay):
                 H[i, lay.nb + 1] = Vb[1 + i, 2]
                 if lay.nc >= 0:
                     H[i, lay.nc] = Vb[1 + i, 1] * a_x
+                    for j in range(3):
+                        H[i, ATT + j] += Vb[1 + i, 1] * err[lay.nc] * da_x[j]
         else:
             _nhc_rows(v_b, C_be, CV, pay, y, H, R)
     return y, H, R
