@@ -91,7 +91,12 @@ def test_attitude_normals_equal_the_per_epoch_reference(n):
     assert_allclose(eqs.diag, D, rtol=1e-12, atol=1e-9)
     assert_allclose(eqs.lower, L, rtol=1e-12, atol=1e-9)
     assert_allclose(eqs.rhs, r, rtol=1e-12, atol=1e-9)
-    attitude_batch.attitude_normals(eqs._replace(rhs=np.full((n, 9), np.nan)), *args, False)
+    # without the matrix only the right-hand side is written, whole, and the matrix is kept
+    fresh = eqs._replace(rhs=np.full((n, 9), np.nan))
+    attitude_batch.attitude_normals(fresh, *args, False)
+    assert_allclose(fresh.rhs, r, rtol=1e-12, atol=1e-9)
+    assert_allclose(eqs.diag, D, rtol=1e-12, atol=1e-9)
+    assert_allclose(eqs.lower, L, rtol=1e-12, atol=1e-9)
     attitude_batch.attitude_normals(eqs, *args, False)
     assert_allclose(eqs.rhs, r, rtol=1e-12, atol=1e-9)
 
