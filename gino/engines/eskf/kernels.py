@@ -219,8 +219,8 @@ def forward_chunk(k0, k1, imu, st, tun, sched, out, nodes, inn):
         if new_node:
             j = ist[I_NODE]
             nodes.k[j] = k
-            nodes.Ppred[j] = st.P
-            nodes.Phi[j] = st.Phi_chain
+            put(nodes.Ppred[j], 0, 0, st.P)
+            put(nodes.Phi[j], 0, 0, st.Phi_chain)
             nodes.delta[j, :] = 0.0
             for a in range(nx):
                 for b in range(nx):
@@ -228,8 +228,8 @@ def forward_chunk(k0, k1, imu, st, tun, sched, out, nodes, inn):
             while ist[I_PTR] < m_total and sched.t[ist[I_PTR]] <= t[k] + 1e-9:
                 _update(ist[I_PTR], k, j, imu, st, tun, sched, nodes, inn, w_last, f_last)
                 ist[I_PTR] += 1
-            nodes.Ppost[j] = st.P
-            nodes.err[j] = st.err
+            put(nodes.Ppost[j], 0, 0, st.P)
+            put_vector(nodes.err[j], 0, st.err)
             ist[I_NODE] = j + 1
             fst[F_T_NODE] = t[k]
             s = sigma9(st.P, nav[0:3])

@@ -64,9 +64,9 @@ def rts_range(node_Ppred, node_Ppost, node_Phi, node_delta, j_lo, j_hi, scale, x
         x_s, P_s, _ = rts_step(x_f, node_Ppost[j] * D, -node_delta[j + 1] * d,
                                node_Ppred[j + 1] * D, x_next, P_next,
                                node_Phi[j + 1] * Phi_scale)
-        dxs[j] = x_s * scale
+        put_vector(dxs[j], 0, x_s * scale)
         P_j = P_s / D
-        sig[j] = sigma9(P_j, r_nodes[j])
+        put_vector(sig[j], 0, sigma9(P_j, r_nodes[j]))
         for a in range(nx):
             var[j, a] = P_j[a, a]
         put_vector(x_next, 0, x_s)
@@ -88,8 +88,8 @@ def rts(node_Ppred, node_Ppost, node_Phi, node_delta, n_nodes, scale, r_nodes, c
     dxs = np.zeros((n_nodes, nx))
     sig = np.empty((n_nodes, 9))
     var = np.empty((n_nodes, nx))
-    sig[n_nodes - 1] = sigma9(node_Ppost[n_nodes - 1], r_nodes[n_nodes - 1])
-    var[n_nodes - 1] = np.diagonal(node_Ppost[n_nodes - 1])
+    put_vector(sig[n_nodes - 1], 0, sigma9(node_Ppost[n_nodes - 1], r_nodes[n_nodes - 1]))
+    put_vector(var[n_nodes - 1], 0, np.diagonal(node_Ppost[n_nodes - 1]))
     x_next = np.zeros(nx)
     P_next = node_Ppost[n_nodes - 1] / np.outer(scale, scale)
     step = chunk or n_nodes
