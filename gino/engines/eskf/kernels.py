@@ -257,7 +257,10 @@ def ecef_to_navigation(r_e, v_e, q_eb, sig, consider, llh, vel_n, q_nb, sd):
     machine.
     """
     for k in range(r_e.shape[0]):
-        llh[k], vel_n[k], q_nb[k] = navigation_state_kernel(r_e[k], v_e[k], q_eb[k], 0.0)
+        llh_k, vel_k, q_k = navigation_state_kernel(r_e[k], v_e[k], q_eb[k], 0.0)
+        put_vector(llh[k], 0, llh_k)
+        put_vector(vel_n[k], 0, vel_k)
+        put_vector(q_nb[k], 0, q_k)
         for b in range(3):
             for i in range(3):
                 sd[b, k, i] = math.sqrt(sig[b, k, i] * sig[b, k, i] + consider[3 * b + i])
