@@ -3,12 +3,14 @@
 import numpy as np
 from numpy.testing import assert_allclose, assert_array_equal
 
-from gino.engines.thesis import attitude_filter, filter_steps
+from gino.engines.thesis import attitude_filter, filter_steps, kalman
 from gino.engines.thesis.bundles import AttitudeNoise, AttitudePrior, GyroEpochs
 from gino.engines.thesis.inputs import (AttitudeObs, SpecificForce, epochs_from_imu,
                                         specific_force)
 from gino.engines.thesis.model import gyro_design
+from gino.pipeline import RunInputs
 from gino.simulate import simulate_mmv
+from gino.types import InitialState
 
 
 # q_omega, sd_gyro_bias, tau_gyro_bias and [q_scale, q_misalignment] (s) of the turn noise
@@ -21,26 +23,53 @@ def _attitude_forward(n_ep, rng):
     P0 = np.diag(np.r_[np.full(3, 1e-4), np.full(3, 1e-2), np.full(3, 1e-8)])
     prior = AttitudePrior(np.array([0.0, 0.0, 0.0, 1.0]), omega[0], P0)
     ep = GyroEpochs(dt, omega, np.r_[np.ones(n_ep - 1, bool), False])
-    P = np.empty((n_ep, 9, 9))
-    filt, _, _ = attitude_filter.attitude_forward(ep, prior, NOISE, np.eye(3) * 1e-6,
-                                                  gyro_design(), AttitudeObs.empty(), 0.0, P)
-    return dt, filt, P
+    fwd = attitude_filter.AttitudeForward(ep, prior, NOISE, np.eye(3) * 1e-6, gyro_design(),
+                                          AttitudeObs.empty(), 0.0)
+    filt, cov, _ = fwd.run(checkpoints=True)
+    return dt, filt, cov, fwd
 
 
 def test_smoother_with_overlapped_gains_equals_the_sequential_one(monkeypatch):
     rng = np.random.default_rng(3)
-    dt, filt, P = _attitude_forward(1000, rng)
     monkeypatch.setattr(filter_steps, "SMOOTH_BLOCK", 128)
+    dt, filt, cov_f, fwd = _attitude_forward(1000, rng)
     results = []
     for cores in (1, 2):
         monkeypatch.setattr(filter_steps, "_usable_cores", lambda: cores)
-        smooth, cov = attitude_filter.attitude_smooth(dt, filt, P.copy(), NOISE)
+        smooth, cov = attitude_filter.attitude_smooth(dt, filt, fwd, NOISE)
         results.append((*smooth, cov))
     for serial, overlapped in zip(*results):
         assert_array_equal(serial, overlapped)
     # the smoother moved the forward solution and did not grow its attitude sigma
     assert np.abs(results[0][0] - filt.q).max() > 1e-9
-    assert np.all(results[0][3][:, 2, 2] <= P[:, 2, 2] * (1.0 + 1e-9))
+    assert np.all(results[0][3][:, 2, 2] <= cov_f[:, 2, 2] * (1.0 + 1e-9))
+
+
+def test_filtering_blocks_again_from_checkpoints_equals_keeping_every_covariance(
+        monkeypatch):
+    # one block holds every epoch's covariance, as the filters did before checkpoints;
+    # blocks of 100 epochs keep a checkpoint each and are filtered again for the smoother
+    sim = simulate_mmv(75.0, imu_rate_hz=50.0, seed=5, static_start_s=10.0, static_end_s=5.0)
+    tr = sim.truth
+    init = InitialState(time_s=tr.time_s[0], llh=tr.llh[0], vel_n=tr.vel_n[0], q_nb=tr.q_nb[0],
+                        sd_ned_m=np.array([0.02, 0.02, 0.04]), sd_vel_ned_mps=np.full(3, 0.01),
+                        sd_rpy_rad=np.radians([0.05, 0.05, 0.3]))
+    inputs = RunInputs(imu=sim.imu, gnss=sim.gnss, error_model=sim.error_model)
+    opts = kalman.ENGINE.options.from_table({}, "processing")
+    results = []
+    for block in (10 ** 9, 100):
+        monkeypatch.setattr(filter_steps, "SMOOTH_BLOCK", block)
+        results.append(kalman.run(inputs, init, opts))
+    whole, blocks = results
+    for name in ("trajectory", "forward"):
+        a, b = getattr(whole, name), getattr(blocks, name)
+        for field in ("llh", "vel_n", "q_nb", "sd_ned_m", "sd_vel_ned_mps", "sd_rpy_rad"):
+            assert_array_equal(getattr(a, field), getattr(b, field))
+    for key, value in whole.series.items():
+        assert_array_equal(value, blocks.series[key])
+    assert [o.time_s for o in whole.outliers] == [o.time_s for o in blocks.outliers]
+    # the smoother did something: the smoothed and forward solutions differ
+    assert np.abs(whole.trajectory.llh - whole.forward.llh).max() > 1e-10
 
 
 def test_specific_force_filled_by_blocks_equals_all_at_once():

@@ -17,9 +17,9 @@ from ...estimation.dense import put, put_vector, sandwich
 from ...estimation.kalman import correct
 from ...estimation.outliers import slippage_test
 from ...memory import empty
-from .bundles import AttitudeStates, Innovations
-from .filter_steps import (predict_cov, rts_apply, rts_gain, select_kept, two_stage,
-                           update_imu)
+from .bundles import AttitudeCarry, AttitudeStates, Innovations
+from .filter_steps import (block_rows, copied, filter_blocks, predict_cov, rts_apply,
+                           rts_gain, select_kept, two_stage, update_imu)
 from .model import (N_ATT, antenna_attitude_design, attitude_noise_into,
                     attitude_predicted_error_into, attitude_step, attitude_step_t,
                     attitude_transition_into, rotation_residual)
@@ -35,38 +35,25 @@ def _apply_attitude_correction(q, w, b, dx, q_out, w_out, b_out):
         b_out[i] = b[i] + dx[6 + i]
 
 
-@numba.njit(cache=True)
-def attitude_forward(ep, prior, noise, R_gyro, H_gyro, obs, critical, P_f):
-    """Forward attitude filter over the epochs ``ep`` (:class:`.bundles.GyroEpochs`) from
-    the ``prior`` (:class:`.bundles.AttitudePrior`) with the process ``noise``
-    (:class:`.bundles.AttitudeNoise`), the gyro rates (covariance ``R_gyro`` (3, 3), design
-    ``H_gyro`` (3, 9)) and the antenna attitudes ``obs`` (:class:`.inputs.AttitudeObs`),
-    tested when ``critical`` > 0; ``P_f`` (N, 9, 9) receives the error covariances.
-
-    Returns the filtered :class:`.bundles.AttitudeStates`, the attitude block (N, 3, 3) of
-    ``P_f`` and the :class:`.bundles.Innovations` of the antenna attitudes.
-    """
-    n_ep = ep.dt.size
-    n_obs = obs.k.size
-    q_f = np.empty((n_ep, 4))
-    w_f = np.empty((n_ep, 3))
-    b_f = np.empty((n_ep, 3))
-    cov_f = np.empty((n_ep, 3, 3))
-    innov = np.zeros((n_obs, 3))
-    sd = np.zeros((n_obs, 3))
-    acc = np.ones((n_obs, 3), np.bool_)
-    stat = np.zeros((n_obs, 3))
-    q, w, b = prior.q.copy(), prior.omega.copy(), np.zeros(3)
-    M_gyro = np.ascontiguousarray(H_gyro[:, 6:9])
+@numba.njit(cache=True, nogil=True)
+def _attitude_epochs(k0, k1, ep, prior_P, noise, R_gyro, M_gyro, obs, critical, carry, P_rows,
+                     record, states, cov_f, inn):
+    """Epochs ``k0 .. k1 - 1`` of :func:`attitude_forward` from the ``carry``
+    (:class:`.bundles.AttitudeCarry`, left with the state of ``k1 - 1``); ``P_rows``
+    receives their covariances (row ``k - k0``); ``states``, ``cov_f`` and ``inn`` their
+    solution when ``record``."""
+    innov, sd, acc, stat = inn
+    q, w, b = carry.q, carry.omega, carry.bias
     dx = np.zeros(N_ATT)
     z = np.empty(3)
     T = np.empty((3, N_ATT))
     W = np.empty((9, N_ATT))
     F = np.zeros((N_ATT, N_ATT))
     Q = np.zeros((N_ATT, N_ATT))
-    j = 0
-    for k in range(n_ep):
-        P = P_f[k]
+    n_obs = obs.k.size
+    j = carry.j[0]
+    for k in range(k0, k1):
+        P = P_rows[k - k0]
         if k > 0:
             h = ep.dt[k - 1]
             phi = math.exp(-h / noise.tau_gyro_bias)
@@ -75,9 +62,9 @@ def attitude_forward(ep, prior, noise, R_gyro, H_gyro, obs, critical, P_f):
                                 noise.q_rot, w)
             q[0], q[1], q[2], q[3] = attitude_step_t(q, w, h)
             b *= phi
-            predict_cov(F, Q, 3, 3, P_f[k - 1], P, T)
+            predict_cov(F, Q, 3, 3, carry.P if k == k0 else P_rows[k - k0 - 1], P, T)
         else:
-            put(P, 0, 0, prior.P)
+            put(P, 0, 0, prior_P)
         if ep.has_next[k]:
             dx[:] = 0.0
             for i in range(3):
@@ -89,15 +76,17 @@ def attitude_forward(ep, prior, noise, R_gyro, H_gyro, obs, critical, P_f):
             v = rotation_residual(q_pred, obs.q_ib[j])
             H = antenna_attitude_design(w, obs.tau[j])
             S = sandwich(H, P) + obs.R[j]
-            for c in range(3):
-                sd[j, c] = math.sqrt(S[c, c])
-            put_vector(innov[j], 0, v)
+            if record:
+                for c in range(3):
+                    sd[j, c] = math.sqrt(S[c, c])
+                put_vector(innov[j], 0, v)
             if critical > 0.0:
                 keep, wstat = slippage_test(v, S, critical)
             else:
                 keep, wstat = np.ones(3, np.bool_), np.zeros(3)
-            put_vector(acc[j], 0, keep)
-            put_vector(stat[j], 0, wstat)
+            if record:
+                put_vector(acc[j], 0, keep)
+                put_vector(stat[j], 0, wstat)
             if keep.any():
                 Hs, vs, Rs = select_kept(H, v, obs.R[j], keep)
                 dx[:] = 0.0
@@ -105,18 +94,80 @@ def attitude_forward(ep, prior, noise, R_gyro, H_gyro, obs, critical, P_f):
                 put(P, 0, 0, P_a)
                 _apply_attitude_correction(q, w, b, dx_a, q, w, b)
             j += 1
-        put_vector(q_f[k], 0, q)
-        put_vector(w_f[k], 0, w)
-        put_vector(b_f[k], 0, b)
-        put(cov_f[k], 0, 0, P[0:3, 0:3])
-    return AttitudeStates(q_f, w_f, b_f), cov_f, Innovations(innov, sd, acc, stat)
+        if record:
+            put_vector(states.q[k], 0, q)
+            put_vector(states.omega[k], 0, w)
+            put_vector(states.bias[k], 0, b)
+            put(cov_f[k], 0, 0, P[0:3, 0:3])
+    put(carry.P, 0, 0, P_rows[k1 - 1 - k0])
+    carry.j[0] = j
+
+
+class AttitudeForward:
+    """The forward attitude filter over the epochs ``ep`` (:class:`.bundles.GyroEpochs`)
+    from the ``prior`` (:class:`.bundles.AttitudePrior`) with the process ``noise``
+    (:class:`.bundles.AttitudeNoise`), the gyro rates (covariance ``R_gyro`` (3, 3), design
+    ``H_gyro`` (3, 9)) and the antenna attitudes ``obs`` (:class:`.inputs.AttitudeObs`),
+    tested when ``critical`` > 0.
+
+    :meth:`run` filters every epoch, keeping a checkpoint at the start of each block of
+    :func:`.filter_steps.filter_blocks` when ``checkpoints``; :meth:`again` filters one
+    block again from its checkpoint for its covariances (the smoother's).
+    """
+
+    def __init__(self, ep, prior, noise, R_gyro, H_gyro, obs, critical):
+        self._args = (ep, prior.P, noise, R_gyro, np.ascontiguousarray(H_gyro[:, 6:9]), obs,
+                      critical)
+        self._prior = prior
+        self._checkpoints = {}
+        self.P_last = None
+
+    def run(self, checkpoints: bool):
+        """Returns the filtered :class:`.bundles.AttitudeStates`, their attitude
+        covariances (N, 3, 3) and the :class:`.bundles.Innovations` of the antenna
+        attitudes."""
+        ep, obs = self._args[0], self._args[5]
+        n_ep, n_obs = ep.dt.size, obs.k.size
+        states = AttitudeStates(np.empty((n_ep, 4)), np.empty((n_ep, 3)), np.empty((n_ep, 3)))
+        cov_f = np.empty((n_ep, 3, 3))
+        inn = Innovations(np.zeros((n_obs, 3)), np.zeros((n_obs, 3)),
+                          np.ones((n_obs, 3), np.bool_), np.zeros((n_obs, 3)))
+        carry = AttitudeCarry(self._prior.q.copy(), self._prior.omega.copy(), np.zeros(3),
+                              np.zeros((N_ATT, N_ATT)), np.zeros(1, np.int64))
+        rows = block_rows(n_ep, N_ATT)
+        for k0 in filter_blocks(n_ep):
+            if checkpoints:
+                self._checkpoints[k0] = copied(carry)
+            _attitude_epochs(k0, min(k0 + rows.shape[0], n_ep), *self._args, carry, rows,
+                             True, states, cov_f, inn)
+        self.P_last = carry.P
+        return states, cov_f, inn
+
+    def again(self, k0: int, k1: int, P_rows) -> None:
+        """The covariances of the epochs ``k0 .. k1 - 1`` (``k0`` the start of a block,
+        ``k1`` at most the next one's) into ``P_rows``."""
+        _attitude_epochs(k0, k1, *self._args, copied(self._checkpoints[k0]), P_rows, False,
+                         *_NO_SOLUTION)
+
+
+#: The solution arrays :meth:`AttitudeForward.again` does not record.
+_NO_SOLUTION = (AttitudeStates(np.empty((0, 4)), np.empty((0, 3)), np.empty((0, 3))),
+                np.empty((0, 3, 3)), Innovations(np.empty((0, 3)), np.empty((0, 3)),
+                                                 np.empty((0, 3), np.bool_), np.empty((0, 3))))
+
+
+def attitude_forward(ep, prior, noise, R_gyro, H_gyro, obs, critical):
+    """:class:`AttitudeForward` run without checkpoints: the filtered
+    :class:`.bundles.AttitudeStates`, their attitude covariances (N, 3, 3) and the
+    :class:`.bundles.Innovations` of the antenna attitudes."""
+    return AttitudeForward(ep, prior, noise, R_gyro, H_gyro, obs, critical).run(False)
 
 
 @numba.njit(cache=True, nogil=True)
-def _attitude_gains(hi, lo, dt, filt, P, noise, blk):
+def _attitude_gains(hi, lo, dt, filt, noise, blk):
     """Gains, predicted covariances and predicted errors (:class:`.bundles.SmootherBlock`
     ``blk``) of the epochs ``hi .. lo + 1`` of :func:`attitude_smooth`, from the filtered
-    states ``filt`` and covariances ``P`` (N, 9, 9)."""
+    states ``filt`` and covariances ``blk.P``."""
     T = np.empty((3, N_ATT))
     L = np.empty((N_ATT, N_ATT))
     F = np.zeros((N_ATT, N_ATT))
@@ -124,38 +175,43 @@ def _attitude_gains(hi, lo, dt, filt, P, noise, blk):
     q_f, w_f, b_f = filt.q, filt.omega, filt.bias
     for k in range(hi, lo, -1):
         i = hi - k
+        P = blk.P[k - lo - 1]
         h = dt[k]
         phi = math.exp(-h / noise.tau_gyro_bias)
         attitude_transition_into(F, w_f[k], h, phi)
         attitude_noise_into(Q, h, math.sqrt(noise.q_omega * h), noise.sd_gyro_bias, phi,
                             noise.q_rot, w_f[k])
-        predict_cov(F, Q, 3, 3, P[k], blk.P_pred[i], T)
+        predict_cov(F, Q, 3, 3, P, blk.P_pred[i], T)
         attitude_predicted_error_into(blk.x_pred[i], q_f[k], w_f[k], b_f[k], q_f[k + 1],
                                       w_f[k + 1], b_f[k + 1], h, phi)
-        rts_gain(F, 3, 3, P[k], blk.P_pred[i], T, L, blk.X[i])
+        rts_gain(F, 3, 3, P, blk.P_pred[i], T, L, blk.X[i])
 
 
 @numba.njit(cache=True, nogil=True)
-def _attitude_apply(hi, lo, filt, P, blk, e_next, smooth, cov_s):
+def _attitude_apply(hi, lo, filt, blk, P_next, e_next, smooth, cov_s):
     """Smooth the epochs ``hi .. lo + 1`` with the gains of :func:`_attitude_gains` into
-    the states ``smooth`` and attitude covariances ``cov_s`` (N, 3, 3); ``e_next`` holds
-    the smoothed error of ``hi + 1`` and is left with that of ``lo + 1``."""
+    the states ``smooth`` and attitude covariances ``cov_s`` (N, 3, 3); ``e_next`` and
+    ``P_next`` hold the smoothed error and covariance of ``hi + 1`` and are left with those
+    of ``lo + 1``."""
     W = np.empty((2 * N_ATT + 1, N_ATT))
     e = np.empty(N_ATT)
     for k in range(hi, lo, -1):
         i = hi - k
+        P = blk.P[k - lo - 1]
         # delta_{k+1} = F delta_k + c, so the prediction of k+1 is c when x_f(k) = 0
         e[:] = 0.0
-        rts_apply(e, P[k], blk.x_pred[i], blk.P_pred[i], e_next, P[k + 1], blk.X[i], W)
+        rts_apply(e, P, blk.x_pred[i], blk.P_pred[i], e_next,
+                  P_next if k == hi else blk.P[k - lo], blk.X[i], W)
         _apply_attitude_correction(filt.q[k], filt.omega[k], filt.bias[k], e, smooth.q[k],
                                    smooth.omega[k], smooth.bias[k])
-        put(cov_s[k], 0, 0, P[k, 0:3, 0:3])
+        put(cov_s[k], 0, 0, P[0:3, 0:3])
         put_vector(e_next, 0, e)
+    put(P_next, 0, 0, blk.P[0])
 
 
-def attitude_smooth(dt, filt: AttitudeStates, P, noise, smoothed=None):
-    """RTS smoother of :func:`attitude_forward` (its states ``filt``, covariances ``P``,
-    which become the smoothed ones, and process ``noise``).
+def attitude_smooth(dt, filt: AttitudeStates, forward: AttitudeForward, noise, smoothed=None):
+    """RTS smoother of the forward filter ``forward`` (run with checkpoints; its states
+    ``filt``) with the process ``noise``.
 
     The forward errors are zero after each reset, so the smoothed error w.r.t. the
     filtered nominal obeys ``e_k = J_k (e_{k+1} - c_k)`` with ``c_k`` the filtered nominal
@@ -168,15 +224,19 @@ def attitude_smooth(dt, filt: AttitudeStates, P, noise, smoothed=None):
     n_ep = filt.q.shape[0]
     smooth = AttitudeStates(filt.q.copy(), filt.omega.copy(), filt.bias.copy())
     cov_s = empty((n_ep, 3, 3))
-    cov_s[-1] = P[-1, 0:3, 0:3]
+    P_next = forward.P_last.copy()
+    cov_s[-1] = P_next[0:3, 0:3]
     e_next = np.zeros(N_ATT)
     done = smoothed if smoothed is not None else (lambda k0, k1, q, w, cov: None)
     done(n_ep - 1, n_ep, smooth.q, smooth.omega, cov_s)
 
+    def gains(hi, lo, blk):
+        forward.again(lo + 1, hi + 1, blk.P)
+        _attitude_gains(hi, lo, dt, filt, noise, blk)
+
     def apply(hi, lo, blk):
-        _attitude_apply(hi, lo, filt, P, blk, e_next, smooth, cov_s)
+        _attitude_apply(hi, lo, filt, blk, P_next, e_next, smooth, cov_s)
         done(lo + 1, hi + 1, smooth.q, smooth.omega, cov_s)
 
-    two_stage(lambda hi, lo, blk: _attitude_gains(hi, lo, dt, filt, P, noise, blk),
-              apply, n_ep, N_ATT)
+    two_stage(gains, apply, n_ep, N_ATT)
     return smooth, cov_s

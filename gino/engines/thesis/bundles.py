@@ -147,8 +147,9 @@ class Innovations(NamedTuple):
 
 
 class SmootherBlock(NamedTuple):
-    """Work arrays of one block of smoother epochs (:func:`.filter_steps.two_stage`), row
-    ``hi - k`` for epoch ``k``.
+    """Work arrays of one block ``hi .. lo + 1`` of smoother epochs
+    (:func:`.filter_steps.two_stage`), row ``hi - k`` for epoch ``k`` (``P``: row
+    ``k - lo - 1``).
 
     Attributes
     ----------
@@ -156,11 +157,53 @@ class SmootherBlock(NamedTuple):
     P_pred : (m, n, n) covariance predicted from ``k`` to ``k + 1``
     x_pred : (m, n) that prediction of ``k + 1``: the error w.r.t. the filtered nominal
         (attitude) or the state (position)
+    P : (m, n, n) the filtered covariances of the block, recomputed by the forward filter
+        from its checkpoint (:class:`AttitudeCarry`, :class:`PositionCarry`); the
+        smoothed ones once the block is smoothed
     """
 
     X: np.ndarray
     P_pred: np.ndarray
     x_pred: np.ndarray
+    P: np.ndarray
+
+
+class AttitudeCarry(NamedTuple):
+    """What the forward attitude filter carries from one epoch to the next: after a block
+    of epochs, a checkpoint from which the next block can be filtered again.
+
+    Attributes
+    ----------
+    q : (4,) ``q_ib``, omega : (3,) rad/s, bias : (3,) rad/s, the state
+    P : (9, 9) its error covariance
+    j : (1,) int, the next antenna attitude to use
+    """
+
+    q: np.ndarray
+    omega: np.ndarray
+    bias: np.ndarray
+    P: np.ndarray
+    j: np.ndarray
+
+
+class PositionCarry(NamedTuple):
+    """What the forward position filter carries from one epoch to the next (besides its
+    :class:`StepModel`), as :class:`AttitudeCarry`.
+
+    Attributes
+    ----------
+    s : (12,) the state, P : (12, 12) its covariance
+    cache : (5, 3) the gravity reference (:func:`.model.gravity_cache`)
+    streak : (3,) int, last : (3,) int, the rejections of :func:`.position_filter._state_anomaly`
+    j : (1,) int, the next GNSS position to use
+    """
+
+    s: np.ndarray
+    P: np.ndarray
+    cache: np.ndarray
+    streak: np.ndarray
+    last: np.ndarray
+    j: np.ndarray
 
 
 class NormalEquations(NamedTuple):

@@ -180,23 +180,44 @@ def rts_apply(x, P, x_p, P_p, x_next, P_next, X, W):
             P[j, i] = t
 
 
-#: Epochs per block of the smoothers: the gains of one block are computed (in a second
-#: thread when there is a second core) while the previous block is smoothed.
+#: Epochs per block of the filters and smoothers.  The forward filters keep their state
+#: and covariance only at the start of each block (a checkpoint); the smoother filters a
+#: block again from its checkpoint to have its covariances, and computes the gains of one
+#: block (in a second thread when there is a second core) while the previous block is
+#: smoothed.  Memory: one block's covariances instead of every epoch's.
 SMOOTH_BLOCK = 2048
+
+
+def filter_blocks(n_ep: int) -> range:
+    """The first epochs of the blocks of a forward filter over ``n_ep`` epochs."""
+    return range(0, n_ep, SMOOTH_BLOCK)
+
+
+def block_rows(n_ep: int, n_states: int) -> np.ndarray:
+    """Memory for the covariances of one block of ``n_states`` states."""
+    return np.empty((min(SMOOTH_BLOCK, n_ep), n_states, n_states))
+
+
+def copied(carry):
+    """A copy of a forward filter's carry (a bundle of arrays), as a checkpoint."""
+    return type(carry)(*(a.copy() for a in carry))
 
 
 def _smoother_block(m: int, n: int) -> SmootherBlock:
     """Work arrays for a smoother block of at most ``m`` epochs of ``n`` states."""
-    return SmootherBlock(np.empty((m, n, n)), np.empty((m, n, n)), np.empty((m, n)))
+    return SmootherBlock(np.empty((m, n, n)), np.empty((m, n, n)), np.empty((m, n)),
+                         np.empty((m, n, n)))
 
 
 def two_stage(gains, apply, n_ep: int, n_states: int) -> None:
     """Run a smoother of ``n_states`` states over the epochs ``n_ep - 2 .. 0`` in blocks:
     ``gains(hi, lo, blk)`` then ``apply(hi, lo, blk)`` for each block ``hi .. lo + 1``
-    (descending), ``blk`` a :class:`.bundles.SmootherBlock` of the size of a block, the
-    gains of the next block overlapping the smoothing of the current one when two cores
-    are available.  The results do not depend on the overlap."""
-    blocks = [(hi, max(hi - SMOOTH_BLOCK, -1)) for hi in range(n_ep - 2, -1, -SMOOTH_BLOCK)]
+    (descending; ``lo + 1`` the first epoch of a block of :func:`filter_blocks`), ``blk`` a
+    :class:`.bundles.SmootherBlock` of the size of a block, the gains of the next block
+    overlapping the smoothing of the current one when two cores are available.  The
+    results do not depend on the overlap."""
+    blocks = [(min(k0 + SMOOTH_BLOCK, n_ep - 1) - 1, k0 - 1)
+              for k0 in reversed(filter_blocks(n_ep - 1))]
     if not blocks:
         return
     m = min(SMOOTH_BLOCK, n_ep)

@@ -19,14 +19,13 @@ import time
 
 import numpy as np
 
-from ...memory import empty
 from ..options import ATTITUDE_ANTENNAS
 from ..windows import run_windowed
 from ...progress import check_stop, report
 from ...result import Result
 from ...settings import Choice
 from ...types import InitialState
-from .attitude_filter import attitude_forward, attitude_smooth
+from .attitude_filter import AttitudeForward, attitude_smooth
 from .bundles import AttitudePrior, PositionNoise, PositionPrior
 from .inputs import (Epochs, SpecificForce, antenna_attitude_obs, antenna_names,
                      epochs_from_imu, gnss_obs, initial_attitude, initial_position,
@@ -35,7 +34,7 @@ from .model import N_ATT, N_POS, gyro_design
 from .params import (SeedKalmanOptions, SeedParams, accel_error_sd,
                           accel_error_wander_sd, accel_variance, gyro_variance,
                           seed_consider, seed_params, tilt_growth)
-from .position_filter import position_forward, position_smooth
+from .position_filter import PositionForward, position_smooth
 from .result import (BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs,
                           build_result, solution_trajectory)
 
@@ -78,42 +77,31 @@ def position_model(ep: Epochs, initial: InitialState, p: SeedParams, att,
                                                 p.tau_accel_error, q_tilt)
 
 
-def covariance_buffer(n_ep: int) -> np.ndarray:
-    """Memory for the filtered covariances of both filters, one after the other: the
-    attitude filter's (N, 9, 9) are no longer needed when the position filter starts."""
-    return empty(n_ep * N_POS * N_POS)
-
-
 def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, smoother: bool,
-                    buffer=None, force: SpecificForce | None = None):
+                    force: SpecificForce | None = None):
     """Attitude filter (and smoother): the solution, the forward solution, the tests.
 
-    ``buffer`` (:func:`covariance_buffer`) holds the covariances while filtering;
     ``force``, when given, is filled from the smoothed attitude as the smoother goes.
     """
-    n_ep = ep.time_s.size
-    buffer = covariance_buffer(n_ep) if buffer is None else buffer
     R_gyro = np.eye(3) * gyro_variance(p, float(np.median(ep.dt_s)))
     noise = p.attitude_noise()
-    P = buffer[:n_ep * N_ATT * N_ATT].reshape(n_ep, N_ATT, N_ATT)
-    filt, cov_f, inn = attitude_forward(ep.gyro(), attitude_prior(initial, p, ep.omega_m[0]),
-                                        noise, R_gyro, gyro_design(), att_obs, p.critical, P)
+    fwd = AttitudeForward(ep.gyro(), attitude_prior(initial, p, ep.omega_m[0]), noise, R_gyro,
+                          gyro_design(), att_obs, p.critical)
+    filt, cov_f, inn = fwd.run(checkpoints=smoother)
     forward = AttitudeSolution(filt.q, filt.omega, filt.bias, cov_f)
     tested = TestedObs.of(att_obs.time_s, np.zeros(att_obs.k.size, np.int64), inn,
                           ("attitude",), BODY_AXES)
     if not smoother:
         return forward, forward, tested
-    smooth, cov_s = attitude_smooth(ep.dt_s, filt, P, noise,
+    smooth, cov_s = attitude_smooth(ep.dt_s, filt, fwd, noise,
                                     None if force is None else force.fill)
     return AttitudeSolution(smooth.q, smooth.omega, smooth.bias, cov_s), forward, tested
 
 
 def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att, smoother,
-                    buffer=None, force: SpecificForce | None = None):
+                    force: SpecificForce | None = None):
     """Position filter (and smoother) driven by the attitude solution ``att`` (``force``:
     its specific force when already computed)."""
-    n_ep = ep.time_s.size
-    buffer = covariance_buffer(n_ep) if buffer is None else buffer
     if force is None:
         a_m, R_am, C_eb = specific_force(ep, att.q_ib, att.omega, att.cov_theta,
                                          accel_variance(p, ep.dt_s))
@@ -121,14 +109,13 @@ def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
         a_m, R_am, C_eb = force.a_m, force.R, force.C_eb
     obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
     prior, noise = position_model(ep, initial, p, att, a_m[0])
-    P = buffer.reshape(n_ep, N_POS, N_POS)
-    s, cov_pos, cov_vel, inn = position_forward(ep.force(a_m, C_eb), R_am, prior, noise, obs,
-                                                p.critical, P)
+    fwd = PositionForward(ep.force(a_m, C_eb), R_am, prior, noise, obs, p.critical)
+    s, cov_pos, cov_vel, inn = fwd.run(checkpoints=smoother)
     tested = TestedObs.of(obs.time_s, obs.antenna, inn, antenna_names(gnss), NED)
     forward = PositionSolution(s.copy() if smoother else s, cov_pos, cov_vel)
     if not smoother:
         return forward, forward, tested
-    cov_pos, cov_vel = position_smooth(ep.dt_s, s, P, noise)
+    cov_pos, cov_vel = position_smooth(ep.dt_s, s, fwd, noise)
     return PositionSolution(s, cov_pos, cov_vel), forward, tested
 
 
@@ -154,15 +141,13 @@ def _run_one(inputs, initial: InitialState, opts: SeedKalmanOptions, progress=No
     p = seed_params(inputs.error_model, opts, float(np.median(ep.dt_s)))
     report(progress, 0.0, "attitude filter")
     att_obs = antenna_attitude_obs(inputs, ep, opts)
-    buffer = covariance_buffer(ep.time_s.size)
     force = SpecificForce(ep, accel_variance(p, ep.dt_s)) if smoother else None
-    att, att_fwd, att_tested = kalman_attitude(ep, initial, p, att_obs, smoother, buffer,
-                                               force)
+    att, att_fwd, att_tested = kalman_attitude(ep, initial, p, att_obs, smoother, force)
     check_stop(should_stop)
     report(progress, 0.4, "position filter")
     pos, pos_fwd, gnss_tested = kalman_position(ep, initial, p, inputs.gnss, att, smoother,
-                                                buffer, force)
-    del buffer, force
+                                                force)
+    del force
     check_stop(should_stop)
     report(progress, 0.9, "result")
     consider = seed_consider(inputs, opts)

@@ -18,9 +18,9 @@ from ...estimation.dense import put, put_vector, sandwich
 from ...estimation.kalman import correct
 from ...estimation.outliers import slippage_test
 from ...memory import empty
-from .bundles import Innovations, StepModel
-from .filter_steps import (predict_cov, rts_apply, rts_gain, select_kept, two_stage,
-                           update_imu)
+from .bundles import Innovations, PositionCarry, StepModel
+from .filter_steps import (block_rows, copied, filter_blocks, predict_cov, rts_apply,
+                           rts_gain, select_kept, two_stage, update_imu)
 from .model import (N_POS, add_tilt_growth, coriolis_coefficients, gnss_design,
                     gravity_cache, position_noise, position_step, position_transition)
 
@@ -116,45 +116,31 @@ def _state_anomaly(keep, v, S, antennas, n_antennas, streak, last):
     return inflate
 
 
-@numba.njit(cache=True)
-def position_forward(ep, R_am, prior, noise, obs, critical, P_f):
-    """Forward position filter over the epochs ``ep`` (:class:`.bundles.ForceEpochs`, the
-    specific force of covariance ``R_am`` (N, 3, 3)) from the ``prior``
-    (:class:`.bundles.PositionPrior`) with the process ``noise``
-    (:class:`.bundles.PositionNoise`) and the GNSS positions ``obs``
-    (:class:`.inputs.GnssObs`), tested when ``critical`` > 0; ``P_f`` (N, 12, 12)
-    receives the covariances.
-
-    Returns the filtered state (N, 12), its position and velocity covariances (N, 3, 3)
-    each and the :class:`.bundles.Innovations` (NED) of the GNSS positions.
-    """
-    n_ep = ep.dt.size
+@numba.njit(cache=True, nogil=True)
+def _position_epochs(k0, k1, ep, R_am, prior_P, noise, obs, critical, n_antennas, carry,
+                     model, P_rows, record, s_f, cov_pos, cov_vel, inn):
+    """Epochs ``k0 .. k1 - 1`` of :class:`PositionForward` from the ``carry``
+    (:class:`.bundles.PositionCarry`, left with the state of ``k1 - 1``) and the step
+    ``model``; ``P_rows`` receives their covariances (row ``k - k0``); ``s_f``,
+    ``cov_pos``, ``cov_vel`` and ``inn`` their solution when ``record``.  Returns the
+    step model."""
+    innov, sd, acc, stat = inn
     n_obs = obs.k.size
-    s_f = np.empty((n_ep, N_POS))
-    cov_pos = np.empty((n_ep, 3, 3))
-    cov_vel = np.empty((n_ep, 3, 3))
-    innov = np.zeros((n_obs, 3))
-    sd = np.zeros((n_obs, 3))
-    acc = np.ones((n_obs, 3), np.bool_)
-    stat = np.zeros((n_obs, 3))
-    s = prior.s.copy()
+    s = carry.s.copy()
+    cache, streak, last = carry.cache, carry.streak, carry.last
     T = np.empty((6, N_POS))
     W = np.empty((9, N_POS))
-    j = 0
-    model = _initial_step_model()
-    cache = np.zeros((5, 3))
-    streak = np.zeros(3, np.int64)
-    last = np.full(3, -1, np.int64)
-    n_antennas = np.unique(obs.antenna).size
-    for k in range(n_ep):
-        P = P_f[k]
+    j = carry.j[0]
+    for k in range(k0, k1):
+        P = P_rows[k - k0]
         if k > 0:
             g, model = _step_model(s[0:3], ep.dt[k - 1], model, cache, noise)
-            predict_cov(model.F, model.Q, 6, 3, P_f[k - 1], P, T)
+            predict_cov(model.F, model.Q, 6, 3, carry.P if k == k0 else P_rows[k - k0 - 1],
+                        P, T)
             add_tilt_growth(P, noise.q_tilt[k - 1])
             s = position_step(s, model.A, model.B, g, model.phi)
         else:
-            put(P, 0, 0, prior.P)
+            put(P, 0, 0, prior_P)
         if ep.has_next[k]:
             update_imu(s, P, ep.C_eb[k], ep.a_m[k], R_am[k], W)
         j1 = j
@@ -171,68 +157,144 @@ def position_forward(ep, R_am, prior, noise, obs, critical, P_f):
                     P *= inflate
             else:
                 keep, wstat = np.ones(v.size, np.bool_), np.zeros(v.size)
-            for jj in range(j, j1):
-                for c in range(3):
-                    r = 3 * (jj - j) + c
-                    innov[jj, c] = v[r]
-                    sd[jj, c] = math.sqrt(S[r, r])
-                    acc[jj, c] = keep[r]
-                    stat[jj, c] = wstat[r]
+            if record:
+                for jj in range(j, j1):
+                    for c in range(3):
+                        r = 3 * (jj - j) + c
+                        innov[jj, c] = v[r]
+                        sd[jj, c] = math.sqrt(S[r, r])
+                        acc[jj, c] = keep[r]
+                        stat[jj, c] = wstat[r]
             if keep.any():
                 Hs, vs, Rs = select_kept(H, v, R, keep)
                 s, P_g, _, _ = correct(s, P, Hs @ s + vs, Hs, Rs)
                 put(P, 0, 0, P_g)
             j = j1
-        put_vector(s_f[k], 0, s)
-        put(cov_pos[k], 0, 0, P[0:3, 0:3])
-        put(cov_vel[k], 0, 0, P[3:6, 3:6])
-    return s_f, cov_pos, cov_vel, Innovations(innov, sd, acc, stat)
+        if record:
+            put_vector(s_f[k], 0, s)
+            put(cov_pos[k], 0, 0, P[0:3, 0:3])
+            put(cov_vel[k], 0, 0, P[3:6, 3:6])
+    put_vector(carry.s, 0, s)
+    put(carry.P, 0, 0, P_rows[k1 - 1 - k0])
+    carry.j[0] = j
+    return model
+
+
+class PositionForward:
+    """The forward position filter over the epochs ``ep`` (:class:`.bundles.ForceEpochs`,
+    the specific force of covariance ``R_am`` (N, 3, 3)) from the ``prior``
+    (:class:`.bundles.PositionPrior`) with the process ``noise``
+    (:class:`.bundles.PositionNoise`) and the GNSS positions ``obs``
+    (:class:`.inputs.GnssObs`), tested when ``critical`` > 0.
+
+    :meth:`run` filters every epoch, keeping a checkpoint at the start of each block of
+    :func:`.filter_steps.filter_blocks` when ``checkpoints``; :meth:`again` filters one
+    block again from its checkpoint for its covariances (the smoother's).
+    """
+
+    def __init__(self, ep, R_am, prior, noise, obs, critical):
+        self._args = (ep, R_am, prior.P, noise, obs, critical, np.unique(obs.antenna).size)
+        self._s0 = prior.s
+        self._checkpoints = {}
+        self.P_last = None
+
+    def run(self, checkpoints: bool):
+        """Returns the filtered state (N, 12), its position and velocity covariances
+        (N, 3, 3) each and the :class:`.bundles.Innovations` (NED) of the GNSS
+        positions."""
+        ep, obs = self._args[0], self._args[4]
+        n_ep, n_obs = ep.dt.size, obs.k.size
+        s_f = np.empty((n_ep, N_POS))
+        cov_pos = np.empty((n_ep, 3, 3))
+        cov_vel = np.empty((n_ep, 3, 3))
+        inn = Innovations(np.zeros((n_obs, 3)), np.zeros((n_obs, 3)),
+                          np.ones((n_obs, 3), np.bool_), np.zeros((n_obs, 3)))
+        carry = PositionCarry(self._s0.copy(), np.zeros((N_POS, N_POS)), np.zeros((5, 3)),
+                              np.zeros(3, np.int64), np.full(3, -1, np.int64),
+                              np.zeros(1, np.int64))
+        model = _initial_step_model()
+        rows = block_rows(n_ep, N_POS)
+        for k0 in filter_blocks(n_ep):
+            if checkpoints:
+                self._checkpoints[k0] = (copied(carry), model)
+            model = _position_epochs(k0, min(k0 + rows.shape[0], n_ep), *self._args, carry,
+                                     model, rows, True, s_f, cov_pos, cov_vel, inn)
+        self.P_last = carry.P
+        return s_f, cov_pos, cov_vel, inn
+
+    def again(self, k0: int, k1: int, P_rows) -> None:
+        """The covariances of the epochs ``k0 .. k1 - 1`` (``k0`` the start of a block,
+        ``k1`` at most the next one's) into ``P_rows``."""
+        carry, model = self._checkpoints[k0]
+        _position_epochs(k0, k1, *self._args, copied(carry), model, P_rows, False,
+                         *_NO_SOLUTION)
+
+
+#: The solution arrays :meth:`PositionForward.again` does not record.
+_NO_SOLUTION = (np.empty((0, N_POS)), np.empty((0, 3, 3)), np.empty((0, 3, 3)),
+                Innovations(np.empty((0, 3)), np.empty((0, 3)), np.empty((0, 3), np.bool_),
+                            np.empty((0, 3))))
+
+
+def position_forward(ep, R_am, prior, noise, obs, critical):
+    """:class:`PositionForward` run without checkpoints."""
+    return PositionForward(ep, R_am, prior, noise, obs, critical).run(False)
 
 
 @numba.njit(cache=True, nogil=True)
-def _position_gains(hi, lo, dt, s, P, noise, model, cache, blk):
+def _position_gains(hi, lo, dt, s, noise, model, cache, blk):
     """Gains, predicted covariances and states (:class:`.bundles.SmootherBlock` ``blk``)
-    of the epochs ``hi .. lo + 1`` of :func:`position_smooth`; ``model`` and ``cache``
-    carry over blocks (the new ``model`` is returned)."""
+    of the epochs ``hi .. lo + 1`` of :func:`position_smooth` from the filtered states
+    ``s`` and covariances ``blk.P``; ``model`` and ``cache`` carry over blocks (the new
+    ``model`` is returned)."""
     T = np.empty((6, N_POS))
     L = np.empty((N_POS, N_POS))
     for k in range(hi, lo, -1):
         i = hi - k
+        P = blk.P[k - lo - 1]
         g, model = _step_model(s[k, 0:3], dt[k], model, cache, noise)
         put_vector(blk.x_pred[i], 0, position_step(s[k], model.A, model.B, g, model.phi))
-        predict_cov(model.F, model.Q, 6, 3, P[k], blk.P_pred[i], T)
+        predict_cov(model.F, model.Q, 6, 3, P, blk.P_pred[i], T)
         add_tilt_growth(blk.P_pred[i], noise.q_tilt[k])
-        rts_gain(model.F, 6, 3, P[k], blk.P_pred[i], T, L, blk.X[i])
+        rts_gain(model.F, 6, 3, P, blk.P_pred[i], T, L, blk.X[i])
     return model
 
 
 @numba.njit(cache=True, nogil=True)
-def _position_apply(hi, lo, s, P, blk, cov_pos, cov_vel):
-    """Smooth the epochs ``hi .. lo + 1`` with the gains of :func:`_position_gains`."""
+def _position_apply(hi, lo, s, blk, P_next, cov_pos, cov_vel):
+    """Smooth the epochs ``hi .. lo + 1`` with the gains of :func:`_position_gains`;
+    ``P_next`` holds the smoothed covariance of ``hi + 1`` and is left with that of
+    ``lo + 1``."""
     W = np.empty((2 * N_POS + 1, N_POS))
     for k in range(hi, lo, -1):
         i = hi - k
-        rts_apply(s[k], P[k], blk.x_pred[i], blk.P_pred[i], s[k + 1], P[k + 1], blk.X[i], W)
-        put(cov_pos[k], 0, 0, P[k, 0:3, 0:3])
-        put(cov_vel[k], 0, 0, P[k, 3:6, 3:6])
+        P = blk.P[k - lo - 1]
+        rts_apply(s[k], P, blk.x_pred[i], blk.P_pred[i], s[k + 1],
+                  P_next if k == hi else blk.P[k - lo], blk.X[i], W)
+        put(cov_pos[k], 0, 0, P[0:3, 0:3])
+        put(cov_vel[k], 0, 0, P[3:6, 3:6])
+    put(P_next, 0, 0, blk.P[0])
 
 
-def position_smooth(dt, s, P, noise):
-    """RTS smoother of :func:`position_forward` (with its process ``noise``), in place on
-    ``s`` and ``P``.
+def position_smooth(dt, s, forward: PositionForward, noise):
+    """RTS smoother of the forward filter ``forward`` (run with checkpoints; with its
+    process ``noise``), in place on its states ``s``.
 
     Returns the smoothed position and velocity covariances (N, 3, 3) each.
     """
     n_ep = s.shape[0]
     cov_pos = empty((n_ep, 3, 3))
     cov_vel = empty((n_ep, 3, 3))
-    cov_pos[-1] = P[-1, 0:3, 0:3]
-    cov_vel[-1] = P[-1, 3:6, 3:6]
+    P_next = forward.P_last.copy()
+    cov_pos[-1] = P_next[0:3, 0:3]
+    cov_vel[-1] = P_next[3:6, 3:6]
     state = [_initial_step_model(), np.zeros((5, 3))]
 
     def gains(hi, lo, blk):
-        state[0] = _position_gains(hi, lo, dt, s, P, noise, state[0], state[1], blk)
+        forward.again(lo + 1, hi + 1, blk.P)
+        state[0] = _position_gains(hi, lo, dt, s, noise, state[0], state[1], blk)
 
-    two_stage(gains, lambda hi, lo, blk: _position_apply(hi, lo, s, P, blk, cov_pos, cov_vel),
+    two_stage(gains, lambda hi, lo, blk: _position_apply(hi, lo, s, blk, P_next, cov_pos,
+                                                         cov_vel),
               n_ep, N_POS)
     return cov_pos, cov_vel
