@@ -99,9 +99,14 @@ def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, s
 
 
 def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att, smoother,
-                    force: SpecificForce | None = None):
+                    force: SpecificForce | None = None, with_forward=None):
     """Position filter (and smoother) driven by the attitude solution ``att`` (``force``:
-    its specific force when already computed)."""
+    its specific force when already computed): the solution and the tests.
+
+    ``with_forward(solution)``, when the smoother runs, receives the forward
+    :class:`PositionSolution` before the smoother overwrites its states in place (so that
+    the forward states are not copied).
+    """
     if force is None:
         a_m, R_am, C_eb = specific_force(ep, att.q_ib, att.omega, att.cov_theta,
                                          accel_variance(p, ep.dt_s))
@@ -112,11 +117,12 @@ def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     fwd = PositionForward(ep.force(a_m, C_eb), R_am, prior, noise, obs, p.critical)
     s, cov_pos, cov_vel, inn = fwd.run(checkpoints=smoother)
     tested = TestedObs.of(obs.time_s, obs.antenna, inn, antenna_names(gnss), NED)
-    forward = PositionSolution(s.copy() if smoother else s, cov_pos, cov_vel)
-    if not smoother:
-        return forward, forward, tested
-    cov_pos, cov_vel = position_smooth(ep.dt_s, s, fwd, noise)
-    return PositionSolution(s, cov_pos, cov_vel), forward, tested
+    if smoother:
+        if with_forward is not None:
+            with_forward(PositionSolution(s, cov_pos, cov_vel))
+        del cov_pos, cov_vel
+        cov_pos, cov_vel = position_smooth(ep.dt_s, s, fwd, noise)
+    return PositionSolution(s, cov_pos, cov_vel), tested
 
 
 def run(inputs, initial: InitialState, opts: SeedKalmanOptions, progress=None,
@@ -145,20 +151,25 @@ def _run_one(inputs, initial: InitialState, opts: SeedKalmanOptions, progress=No
     att, att_fwd, att_tested = kalman_attitude(ep, initial, p, att_obs, smoother, force)
     check_stop(should_stop)
     report(progress, 0.4, "position filter")
-    pos, pos_fwd, gnss_tested = kalman_position(ep, initial, p, inputs.gnss, att, smoother,
-                                                force)
-    del force
+    consider = seed_consider(inputs, opts)
+    # the forward-only solution: forward position driven by the smoothed attitude is what
+    # a surveyor compares with; its attitude sigma is the forward one.  Its trajectory is
+    # made before the position smoother overwrites the forward states, and the forward
+    # solutions are let go before that smoother runs (``pending`` holds the only reference
+    # to the forward attitude).  (Each trajectory uses both cores, one after the other:
+    # gino.chunks.)
+    pending, forward = [att_fwd], []
+    del att_fwd
+    pos, gnss_tested = kalman_position(
+        ep, initial, p, inputs.gnss, att, smoother, force,
+        lambda pos_fwd: forward.append(solution_trajectory(ep, pending.pop(), pos_fwd,
+                                                           NAME + " forward", consider)))
+    del force, pending
     check_stop(should_stop)
     report(progress, 0.9, "result")
-    consider = seed_consider(inputs, opts)
-    forward = traj = None
-    if smoother:
-        # the forward-only solution: forward position driven by the smoothed attitude
-        # is what a surveyor compares with; its attitude sigma is the forward one.  (Each
-        # trajectory uses both cores, one after the other: gino.chunks.)
-        forward = solution_trajectory(ep, att_fwd, pos_fwd, NAME + " forward", consider)
-        traj = solution_trajectory(ep, att, pos, NAME, consider)
+    traj = solution_trajectory(ep, att, pos, NAME, consider) if smoother else None
     summary = {"smoother": smoother, "n_antenna_attitudes": int(att_obs.k.size),
                "engine_time_s": round(time.perf_counter() - t_start, 3)}
     return build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested],
-                        opts.outlier_test, forward, summary, consider, traj)
+                        opts.outlier_test, forward[0] if forward else None, summary, consider,
+                        traj)
