@@ -119,17 +119,32 @@ def _trim(res: Result, lo: float, hi: float) -> Result:
                    series={k: np.asarray(v)[keep] for k, v in res.series.items()})
 
 
-def _concat_trajectories(parts) -> Trajectory | None:
-    if parts[0] is None:
-        return None
+#: The arrays of a :class:`Trajectory`, in the order of its fields.
+_TRAJECTORY_ARRAYS = ("time_s", "llh", "vel_n", "q_nb", "sd_ned_m", "sd_vel_ned_mps",
+                      "sd_rpy_rad", "cov")
+_INNOVATION_ARRAYS = ("time_s", "value", "sd", "accepted")
 
-    def cat(name):
-        values = [getattr(p, name) for p in parts]
-        return None if values[0] is None else np.concatenate(values)
-    return Trajectory(time_s=cat("time_s"), llh=cat("llh"), vel_n=cat("vel_n"),
-                      q_nb=cat("q_nb"), sd_ned_m=cat("sd_ned_m"),
-                      sd_vel_ned_mps=cat("sd_vel_ned_mps"), sd_rpy_rad=cat("sd_rpy_rad"),
-                      cov=cat("cov"), name=parts[0].name)
+
+def _arrays(res: Result) -> dict:
+    """The per-epoch and per-observation arrays of a window's result, by a key naming
+    where each goes in the joined result."""
+    out = {}
+    for name in ("trajectory", "forward", "backward"):
+        traj = getattr(res, name)
+        if traj is not None:
+            out.update({(name, f): getattr(traj, f) for f in _TRAJECTORY_ARRAYS})
+    for name, s in res.innovations.items():
+        out.update({("innovations", name, f): getattr(s, f) for f in _INNOVATION_ARRAYS})
+    out.update({("series", k): v for k, v in res.series.items()})
+    return out
+
+
+def _drained(windows: list[dict], key):
+    """The windows' arrays under ``key`` joined, each let go once copied: the join holds
+    the windows' arrays and the joined ones of one key at a time beside each other, not
+    two results."""
+    values = [w.pop(key) for w in windows if key in w]
+    return None if values[0] is None else np.concatenate(values)
 
 
 def _summed(key: str) -> bool:
@@ -149,23 +164,30 @@ def _join_summaries(summaries, windows) -> dict:
 
 
 def join(parts: list[Result], initial: InitialState, windows) -> Result:
-    """One result from the trimmed results of consecutive windows."""
+    """One result from the trimmed results of consecutive windows (``parts``, which the
+    join empties: each window's arrays are let go as they are copied)."""
     first = parts[0]
-    innovations = {}
-    for name in first.innovations:
-        ss = [p.innovations[name] for p in parts if name in p.innovations]
-        innovations[name] = InnovationSeries(
-            np.concatenate([s.time_s for s in ss]), np.concatenate([s.value for s in ss]),
-            np.concatenate([s.sd for s in ss]), np.concatenate([s.accepted for s in ss]),
-            ss[0].components)
-    return replace(
-        first, initial=initial,
-        trajectory=_concat_trajectories([p.trajectory for p in parts]),
-        forward=_concat_trajectories([p.forward for p in parts]),
-        backward=_concat_trajectories([p.backward for p in parts]),
-        outliers=tuple(o for p in parts for o in p.outliers), innovations=innovations,
-        series={k: np.concatenate([p.series[k] for p in parts]) for k in first.series},
-        summary=_join_summaries([p.summary for p in parts], windows))
+    skeleton = replace(first, trajectory=None, forward=None, backward=None, innovations={},
+                       series={})
+    names = {n: getattr(first, n).name for n in ("trajectory", "forward", "backward")
+             if getattr(first, n) is not None}
+    components = {name: s.components for name, s in first.innovations.items()}
+    series_keys = list(first.series)
+    outliers = tuple(o for p in parts for o in p.outliers)
+    summary = _join_summaries([p.summary for p in parts], windows)
+    arrays = [_arrays(p) for p in parts]
+    del first
+    parts.clear()
+    joined = {key: _drained(arrays, key) for key in list(arrays[0])}
+    trajectories = {n: Trajectory(**{f: joined[(n, f)] for f in _TRAJECTORY_ARRAYS},
+                                  name=name) for n, name in names.items()}
+    innovations = {name: InnovationSeries(*(joined[("innovations", name, f)]
+                                            for f in _INNOVATION_ARRAYS), c)
+                   for name, c in components.items()}
+    return replace(skeleton, initial=initial, trajectory=trajectories["trajectory"],
+                   forward=trajectories.get("forward"), backward=trajectories.get("backward"),
+                   outliers=outliers, innovations=innovations,
+                   series={k: joined[("series", k)] for k in series_keys}, summary=summary)
 
 
 def run_windowed(run_one, prior, inputs, initial: InitialState, opts, progress=None,
@@ -189,6 +211,7 @@ def run_windowed(run_one, prior, inputs, initial: InitialState, opts, progress=N
         if k + 1 < n:
             traj, inflation = prior(res)
             start = state_at(traj, windows[k + 1][0], inflation, initial)
+            del traj
         parts.append(_trim(res, lo, hi))
         del res
     return join(parts, initial, windows)
