@@ -38,7 +38,7 @@ def _apply_attitude_correction(q, w, b, dx, q_out, w_out, b_out):
 @numba.njit(cache=True, nogil=True)
 def _attitude_epochs(k0, k1, ep, prior_P, noise, R_gyro, M_gyro, obs, critical, carry, P_rows,
                      record, states, cov_f, inn):
-    """Epochs ``k0 .. k1 - 1`` of :func:`attitude_forward` from the ``carry``
+    """Epochs ``k0 .. k1 - 1`` of :class:`AttitudeForward` from the ``carry``
     (:class:`.bundles.AttitudeCarry`, left with the state of ``k1 - 1``); ``P_rows``
     receives their covariances (row ``k - k0``); ``states``, ``cov_f`` and ``inn`` their
     solution when ``record``."""
@@ -154,13 +154,6 @@ class AttitudeForward:
 _NO_SOLUTION = (AttitudeStates(np.empty((0, 4)), np.empty((0, 3)), np.empty((0, 3))),
                 np.empty((0, 3, 3)), Innovations(np.empty((0, 3)), np.empty((0, 3)),
                                                  np.empty((0, 3), np.bool_), np.empty((0, 3))))
-
-
-def attitude_forward(ep, prior, noise, R_gyro, H_gyro, obs, critical):
-    """:class:`AttitudeForward` run without checkpoints: the filtered
-    :class:`.bundles.AttitudeStates`, their attitude covariances (N, 3, 3) and the
-    :class:`.bundles.Innovations` of the antenna attitudes."""
-    return AttitudeForward(ep, prior, noise, R_gyro, H_gyro, obs, critical).run(False)
 
 
 @numba.njit(cache=True, nogil=True)

@@ -236,11 +236,6 @@ _NO_SOLUTION = (np.empty((0, N_POS)), np.empty((0, 3, 3)), np.empty((0, 3, 3)),
                             np.empty((0, 3))))
 
 
-def position_forward(ep, R_am, prior, noise, obs, critical):
-    """:class:`PositionForward` run without checkpoints."""
-    return PositionForward(ep, R_am, prior, noise, obs, critical).run(False)
-
-
 @numba.njit(cache=True, nogil=True)
 def _position_gains(hi, lo, dt, s, noise, model, cache, blk):
     """Gains, predicted covariances and states (:class:`.bundles.SmootherBlock` ``blk``)
