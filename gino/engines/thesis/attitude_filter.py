@@ -17,7 +17,7 @@ from ...estimation.dense import put, put_vector, sandwich
 from ...estimation.kalman import correct
 from ...estimation.outliers import slippage_test
 from ...memory import empty
-from .bundles import AttitudeCarry, AttitudeStates, Innovations
+from .bundles import AttitudeCarry, AttitudeFilterInputs, AttitudeStates, Innovations
 from .filter_steps import (block_rows, copied, filter_blocks, predict_cov, rts_apply,
                            rts_gain, select_kept, two_stage, update_imu)
 from .model import (N_ATT, antenna_attitude_design, attitude_noise_into,
@@ -36,12 +36,13 @@ def _apply_attitude_correction(q, w, b, dx, q_out, w_out, b_out):
 
 
 @numba.njit(cache=True, nogil=True)
-def _attitude_epochs(k0, k1, ep, prior_P, noise, R_gyro, M_gyro, obs, critical, carry, P_rows,
-                     record, states, cov_f, inn):
-    """Epochs ``k0 .. k1 - 1`` of :class:`AttitudeForward` from the ``carry``
+def _attitude_epochs(k0, k1, inputs, carry, P_rows, record, states, cov_f, inn):
+    """Epochs ``k0 .. k1 - 1`` of :class:`AttitudeForward` (its
+    :class:`.bundles.AttitudeFilterInputs`) from the ``carry``
     (:class:`.bundles.AttitudeCarry`, left with the state of ``k1 - 1``); ``P_rows``
     receives their covariances (row ``k - k0``); ``states``, ``cov_f`` and ``inn`` their
     solution when ``record``."""
+    ep, prior_P, noise, R_gyro, M_gyro, obs, critical = inputs
     innov, sd, acc, stat = inn
     q, w, b = carry.q, carry.omega, carry.bias
     dx = np.zeros(N_ATT)
@@ -116,8 +117,8 @@ class AttitudeForward:
     """
 
     def __init__(self, ep, prior, noise, R_gyro, H_gyro, obs, critical):
-        self._args = (ep, prior.P, noise, R_gyro, np.ascontiguousarray(H_gyro[:, 6:9]), obs,
-                      critical)
+        self._inputs = AttitudeFilterInputs(ep, prior.P, noise, R_gyro,
+                                            np.ascontiguousarray(H_gyro[:, 6:9]), obs, critical)
         self._prior = prior
         self._checkpoints = {}
         self.P_last = None
@@ -126,7 +127,7 @@ class AttitudeForward:
         """Returns the filtered :class:`.bundles.AttitudeStates`, their attitude
         covariances (N, 3, 3) and the :class:`.bundles.Innovations` of the antenna
         attitudes."""
-        ep, obs = self._args[0], self._args[5]
+        ep, obs = self._inputs.ep, self._inputs.obs
         n_ep, n_obs = ep.dt.size, obs.k.size
         states = AttitudeStates(np.empty((n_ep, 4)), np.empty((n_ep, 3)), np.empty((n_ep, 3)))
         cov_f = np.empty((n_ep, 3, 3))
@@ -138,7 +139,7 @@ class AttitudeForward:
         for k0 in filter_blocks(n_ep):
             if checkpoints:
                 self._checkpoints[k0] = copied(carry)
-            _attitude_epochs(k0, min(k0 + rows.shape[0], n_ep), *self._args, carry, rows,
+            _attitude_epochs(k0, min(k0 + rows.shape[0], n_ep), self._inputs, carry, rows,
                              True, states, cov_f, inn)
         self.P_last = carry.P
         return states, cov_f, inn
@@ -146,7 +147,7 @@ class AttitudeForward:
     def again(self, k0: int, k1: int, P_rows) -> None:
         """The covariances of the epochs ``k0 .. k1 - 1`` (``k0`` the start of a block,
         ``k1`` at most the next one's) into ``P_rows``."""
-        _attitude_epochs(k0, k1, *self._args, copied(self._checkpoints[k0]), P_rows, False,
+        _attitude_epochs(k0, k1, self._inputs, copied(self._checkpoints[k0]), P_rows, False,
                          *_NO_SOLUTION)
 
 

@@ -168,6 +168,54 @@ class SmootherBlock(NamedTuple):
     P: np.ndarray
 
 
+class AttitudeFilterInputs(NamedTuple):
+    """What the forward attitude filter reads and never changes, each time it filters a
+    block (:class:`.attitude_filter.AttitudeForward`).
+
+    Attributes
+    ----------
+    ep : :class:`GyroEpochs`
+    prior_P : (9, 9) covariance of the prior
+    noise : :class:`AttitudeNoise`
+    R_gyro : (3, 3) (rad/s)^2, covariance of the gyro rates
+    M_gyro : (3, 3) the gyro design's bias columns
+    obs : :class:`.inputs.AttitudeObs`, the antenna attitudes
+    critical : float, the test's critical value (tested when > 0)
+    """
+
+    ep: GyroEpochs
+    prior_P: np.ndarray
+    noise: AttitudeNoise
+    R_gyro: np.ndarray
+    M_gyro: np.ndarray
+    obs: object
+    critical: float
+
+
+class PositionFilterInputs(NamedTuple):
+    """What the forward position filter reads and never changes, each time it filters a
+    block (:class:`.position_filter.PositionForward`).
+
+    Attributes
+    ----------
+    ep : :class:`ForceEpochs`
+    R_am : (N, 3, 3) (m/s^2)^2, covariance of the specific force
+    prior_P : (12, 12) covariance of the prior
+    noise : :class:`PositionNoise`
+    obs : :class:`.inputs.GnssObs`, the GNSS positions
+    critical : float, the test's critical value (tested when > 0)
+    n_antennas : int, antennas among ``obs``
+    """
+
+    ep: ForceEpochs
+    R_am: np.ndarray
+    prior_P: np.ndarray
+    noise: PositionNoise
+    obs: object
+    critical: float
+    n_antennas: int
+
+
 class AttitudeCarry(NamedTuple):
     """What the forward attitude filter carries from one epoch to the next: after a block
     of epochs, a checkpoint from which the next block can be filtered again.

@@ -18,7 +18,7 @@ from ...estimation.dense import put, put_vector, sandwich
 from ...estimation.kalman import correct
 from ...estimation.outliers import slippage_test
 from ...memory import empty
-from .bundles import Innovations, PositionCarry, StepModel
+from .bundles import Innovations, PositionCarry, PositionFilterInputs, StepModel
 from .filter_steps import (block_rows, copied, filter_blocks, predict_cov, rts_apply,
                            rts_gain, select_kept, two_stage, update_imu)
 from .model import (N_POS, add_tilt_growth, coriolis_coefficients, gnss_design,
@@ -117,13 +117,15 @@ def _state_anomaly(keep, v, S, antennas, n_antennas, streak, last):
 
 
 @numba.njit(cache=True, nogil=True)
-def _position_epochs(k0, k1, ep, R_am, prior_P, noise, obs, critical, n_antennas, carry,
-                     model, P_rows, record, s_f, cov_pos, cov_vel, inn):
-    """Epochs ``k0 .. k1 - 1`` of :class:`PositionForward` from the ``carry``
+def _position_epochs(k0, k1, inputs, carry, model, P_rows, record, s_f, cov_pos, cov_vel,
+                     inn):
+    """Epochs ``k0 .. k1 - 1`` of :class:`PositionForward` (its
+    :class:`.bundles.PositionFilterInputs`) from the ``carry``
     (:class:`.bundles.PositionCarry`, left with the state of ``k1 - 1``) and the step
     ``model``; ``P_rows`` receives their covariances (row ``k - k0``); ``s_f``,
     ``cov_pos``, ``cov_vel`` and ``inn`` their solution when ``record``.  Returns the
     step model."""
+    ep, R_am, prior_P, noise, obs, critical, n_antennas = inputs
     innov, sd, acc, stat = inn
     n_obs = obs.k.size
     s = carry.s.copy()
@@ -193,7 +195,8 @@ class PositionForward:
     """
 
     def __init__(self, ep, R_am, prior, noise, obs, critical):
-        self._args = (ep, R_am, prior.P, noise, obs, critical, np.unique(obs.antenna).size)
+        self._inputs = PositionFilterInputs(ep, R_am, prior.P, noise, obs, critical,
+                                            np.unique(obs.antenna).size)
         self._s0 = prior.s
         self._checkpoints = {}
         self.P_last = None
@@ -202,7 +205,7 @@ class PositionForward:
         """Returns the filtered state (N, 12), its position and velocity covariances
         (N, 3, 3) each and the :class:`.bundles.Innovations` (NED) of the GNSS
         positions."""
-        ep, obs = self._args[0], self._args[4]
+        ep, obs = self._inputs.ep, self._inputs.obs
         n_ep, n_obs = ep.dt.size, obs.k.size
         s_f = np.empty((n_ep, N_POS))
         cov_pos = np.empty((n_ep, 3, 3))
@@ -217,7 +220,7 @@ class PositionForward:
         for k0 in filter_blocks(n_ep):
             if checkpoints:
                 self._checkpoints[k0] = (copied(carry), model)
-            model = _position_epochs(k0, min(k0 + rows.shape[0], n_ep), *self._args, carry,
+            model = _position_epochs(k0, min(k0 + rows.shape[0], n_ep), self._inputs, carry,
                                      model, rows, True, s_f, cov_pos, cov_vel, inn)
         self.P_last = carry.P
         return s_f, cov_pos, cov_vel, inn
@@ -226,7 +229,7 @@ class PositionForward:
         """The covariances of the epochs ``k0 .. k1 - 1`` (``k0`` the start of a block,
         ``k1`` at most the next one's) into ``P_rows``."""
         carry, model = self._checkpoints[k0]
-        _position_epochs(k0, k1, *self._args, copied(carry), model, P_rows, False,
+        _position_epochs(k0, k1, self._inputs, copied(carry), model, P_rows, False,
                          *_NO_SOLUTION)
 
 
