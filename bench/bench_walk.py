@@ -35,7 +35,9 @@ def setups() -> list[tuple[str, dict]]:
     rec = tomllib.loads(RUN_FILE.read_text())
     # each choice of the recommended set-up, the last one first, and what taking it away
     # leaves
-    steps = [("+ estimate_noise = recommended", ("processing", "estimate_noise")),
+    steps = [("+ back_to_start (the standing start processed too) = recommended",
+              ("alignment", "back_to_start")),
+             ("+ estimate_noise", ("processing", "estimate_noise")),
              ("+ estimate_time_offset", ("processing", "estimate_time_offset",
                                          "time_offset_sd_s")),
              ("+ float sigma floor 0.15 m", ("gnss", "sd_floor_m")),

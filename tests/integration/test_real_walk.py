@@ -31,11 +31,14 @@ def walk(shared_data):
 def test_walk_rejects_under_5_percent_and_bridges_10_s_outages_within_half_a_metre(walk):
     result, fixes = walk
     assert np.mean(~result.innovations["gnss_pos"].accepted) < 0.05
+    # back_to_start: the 14 s standing start before the alignment is processed too
+    # (326 GNSS epochs instead of 270)
+    assert len(result.innovations["gnss_pos"].time_s) > 320
     for a, b in OUTAGES:
         m = (fixes.time_s > a) & (fixes.time_s < b) & (fixes.quality == Q_FIX)
         e = ned_error(interpolate(result.trajectory, fixes.time_s[m]).llh, fixes.llh[m])
-        # measured: 0.10-0.16 m
+        # measured: 0.11-0.18 m
         assert np.hypot(e[:, 0], e[:, 1]).max() < 0.5, a
-    # the walker's offset from the filter: about -18 ms, a few ms sigma
+    # the walker's offset from the filter: about -29 ms, a few ms sigma
     assert abs(result.summary["gnss_time_delay_s"]) < 0.05
     assert result.summary["noise_estimate"]["evaluations"] > 0
