@@ -43,6 +43,16 @@ def _array(name: str, value, shape_tail: tuple[int, ...], n: int | None = None,
     return arr
 
 
+def _read_only(arr: np.ndarray) -> np.ndarray:
+    """``arr``, made read-only.  Derived IMU arrays are read-only like the stored ones, so a
+    compiled kernel sees the same array types whether the file held rates or increments
+    (numba compiles a kernel again for each combination of read-only and writable
+    arguments: a whole second set of the engine's kernels on the first real run after the
+    sample)."""
+    arr.setflags(write=False)
+    return arr
+
+
 def _optional(name, value, shape_tail, n, finite=True):
     return None if value is None else _array(name, value, shape_tail, n, finite)
 
@@ -121,18 +131,18 @@ class ImuData:
         return float(1.0 / np.median(np.diff(self.time_s)))
 
     def rates(self) -> tuple[np.ndarray, np.ndarray]:
-        """Angular rate (rad/s) and specific force (m/s^2), each (n, 3)."""
+        """Angular rate (rad/s) and specific force (m/s^2), each (n, 3), read-only."""
         if self.kind == "rate":
             return self.gyro, self.accel
         dt = self.dt_s[:, None]
-        return self.gyro / dt, self.accel / dt
+        return _read_only(self.gyro / dt), _read_only(self.accel / dt)
 
     def increments(self) -> tuple[np.ndarray, np.ndarray]:
-        """Angle (rad) and velocity (m/s) increments, each (n, 3)."""
+        """Angle (rad) and velocity (m/s) increments, each (n, 3), read-only."""
         if self.kind == "increment":
             return self.gyro, self.accel
         dt = self.dt_s[:, None]
-        return self.gyro * dt, self.accel * dt
+        return _read_only(self.gyro * dt), _read_only(self.accel * dt)
 
     def as_kind(self, kind: ImuKind) -> "ImuData":
         """The same samples as rates or as increments."""

@@ -14,7 +14,7 @@ from gino.mechanization import (coriolis_step_kernel, coriolis_transition, incre
                                 initial_ecef, mechanize, navigation_state_kernel, q_eb_kernel,
                                 q_ib_kernel, strapdown_step_kernel)
 from gino.simulate import simulate_mmv, simulate_static
-from gino.types import InitialState
+from gino.types import ImuData, InitialState
 
 
 def _initial(truth, index=0, time_s=None):
@@ -158,3 +158,17 @@ def test_progress_is_reported_and_a_stop_request_cancels(ideal_mmv):
     assert seen == sorted(seen) and seen[-1] == 1.0 and len(seen) >= 6
     with pytest.raises(Cancelled):
         mechanize(ideal_mmv.imu, _initial(ideal_mmv.truth), should_stop=lambda: True)
+
+
+@pytest.mark.parametrize("kind", ["rate", "increment"])
+def test_derived_imu_arrays_are_read_only_like_the_stored_ones(kind):
+    """numba compiles a kernel again for every mix of read-only and writable arguments: the
+    rates and increments of any IMU file must reach the kernels with one set of flags, or
+    the first real run after the sample compiles the engine's kernels a second time."""
+    n = 5
+    imu = ImuData(time_s=np.arange(n) * 0.01, gyro=np.full((n, 3), 0.1),
+                  accel=np.full((n, 3), 9.8), kind=kind)
+    for arr in (*imu.rates(), *imu.increments()):
+        assert not arr.flags.writeable
+    derived = imu.increments()[0] if kind == "rate" else imu.rates()[0]
+    assert_allclose(derived, np.full((n, 3), 0.1 * 0.01 if kind == "rate" else 0.1 / 0.01))
