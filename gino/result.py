@@ -9,6 +9,14 @@ import numpy as np
 from .types import InitialState, Trajectory
 
 
+def forward_epochs(time_s: np.ndarray) -> slice:
+    """The epochs of a trajectory at ``time_s`` (n,) where ``Result.forward`` is kept: one
+    a second, every ``round(1 / dt)``-th epoch from the first (``dt`` the median interval),
+    the epochs the separation check reads."""
+    dt = float(np.median(np.diff(time_s))) if len(time_s) > 1 else 1.0
+    return slice(None, None, max(1, int(round(1.0 / dt))))
+
+
 @dataclass(frozen=True)
 class Outlier:
     """One observation rejected by a statistical test.
@@ -76,14 +84,19 @@ class Result:
     initial : InitialState
         The initial state the engine started from.
     forward : Trajectory or None
-        The forward-only solution when a smoother ran (for the separation plot).
+        The forward-only solution when a smoother ran, for the separation check
+        (:mod:`gino.qc.separation`) and the window joins, at the epochs
+        :func:`forward_epochs` of ``trajectory.time_s`` (one a second; in a windowed run
+        each window's own): the engines keep no forward solution at every epoch.  Its
+        epochs are a subset of the trajectory's; readers match them by time.
     backward : Trajectory or None
         The backward-only solution when the engine made one.
     outliers : tuple of Outlier
     innovations : dict of str -> InnovationSeries
     series : dict of str -> (n, k) arrays
         Engine-specific per-epoch series on ``trajectory.time_s`` (e.g. ``"gyro_bias_rps"``,
-        ``"accel_bias_mps2"``, ``"separation_ned_m"``).
+        ``"accel_bias_mps2"``, ``"separation_ned_m"``: the forward minus the smoothed
+        position, NED, at every epoch).
     summary : dict
         Scalars for the report (run time, counts, RMS values ...), JSON-serialisable;
         ``summary["qc"]`` is the QC verdict (:mod:`gino.qc`).

@@ -104,6 +104,12 @@ def _inside(t: np.ndarray, lo: float, hi: float) -> np.ndarray:
     return np.flatnonzero((t >= lo) & (t < hi))
 
 
+def _trim_trajectory(traj: Trajectory | None, lo: float, hi: float) -> Trajectory | None:
+    """The part ``[lo, hi)`` of a trajectory at epochs of its own (the forward one's are
+    a subset of the solution's)."""
+    return None if traj is None else traj.select(_inside(traj.time_s, lo, hi))
+
+
 def _trim(res: Result, lo: float, hi: float) -> Result:
     """The part ``[lo, hi)`` of a window's result."""
     keep = _inside(res.trajectory.time_s, lo, hi)
@@ -113,8 +119,8 @@ def _trim(res: Result, lo: float, hi: float) -> Result:
         innovations[name] = InnovationSeries(s.time_s[k], s.value[k], s.sd[k], s.accepted[k],
                                              s.components)
     return replace(res, trajectory=res.trajectory.select(keep),
-                   forward=None if res.forward is None else res.forward.select(keep),
-                   backward=None if res.backward is None else res.backward.select(keep),
+                   forward=_trim_trajectory(res.forward, lo, hi),
+                   backward=_trim_trajectory(res.backward, lo, hi),
                    outliers=tuple(o for o in res.outliers if lo <= o.time_s < hi),
                    innovations=innovations,
                    series={k: np.asarray(v)[keep] for k, v in res.series.items()})

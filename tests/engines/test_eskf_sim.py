@@ -44,8 +44,19 @@ def _inputs(sim, gnss=None, windows=None):
                      static_windows=tuple(sim.static_windows if windows is None else windows))
 
 
+def _truth_at(traj, sim):
+    """The simulated truth at the epochs of ``traj`` (every IMU epoch or, for
+    ``Result.forward``, one a second)."""
+    return sim.truth.select(np.searchsorted(sim.truth.time_s, traj.time_s - 1e-9))
+
+
+def _after(traj, seconds):
+    """The epochs of ``traj`` from ``seconds`` after its first on."""
+    return traj.time_s >= traj.time_s[0] + seconds - 1e-6
+
+
 def _errors(traj, sim):
-    tr = sim.truth.select(slice(0, len(traj)))
+    tr = _truth_at(traj, sim)
     e = ned_error(traj.llh, tr.llh)
     d_hdg = (traj.rpy_rad[:, 2] - tr.rpy_rad[:, 2] + np.pi) % (2 * np.pi) - np.pi
     return e, d_hdg
@@ -65,24 +76,26 @@ def test_every_grade_follows_the_simulated_drive(grade, seed, fwd_h, smo_h, smo_
     sim = _sim(grade, seed)
     res = eskf.run(_inputs(sim), _initial(sim, 3.0 if grade == "mems" else 0.5),
                    _opts(eskf, {"states": 21, "smoother": True}))
-    moving = slice(int(90 * 100), None)        # after the first turns
+    moving = _after(res.trajectory, 90.0)        # after the first turns
     e_f, _ = _errors(res.forward, sim)
     e_s, d_hdg = _errors(res.trajectory, sim)
-    assert _h_rms(e_f, moving) < fwd_h
+    assert _h_rms(e_f, _after(res.forward, 90.0)) < fwd_h
     assert _h_rms(e_s, moving) < smo_h
-    assert _h_rms(e_s, moving) < _h_rms(e_f, moving)
+    assert _h_rms(e_s, moving) < _h_rms(e_f, _after(res.forward, 90.0))
     assert np.degrees(np.sqrt(np.mean(d_hdg[moving] ** 2))) < smo_hdg_deg
     assert res.engine == "eskf" and len(res.trajectory) == len(sim.imu)
+    # the forward solution is kept one epoch a second, the separation at every epoch
+    assert_allclose(np.diff(res.forward.time_s), 1.0, atol=1e-9)
     assert res.series["separation_ned_m"].shape == (len(sim.imu), 3)
-    assert_allclose(res.series["separation_ned_m"], ned_error(res.forward.llh,
-                                                              res.trajectory.llh), atol=1e-6)
+    assert_allclose(res.series["separation_ned_m"][::100],
+                    ned_error(res.forward.llh, res.trajectory.llh[::100]), atol=1e-6)
 
 
 def test_sigma_is_consistent_with_the_errors():
     sim = _sim("tactical", 31, 600.0, gnss=tuple(WHITE_RTK.items()))
     res = eskf.run(_inputs(sim), _initial(sim), _opts(eskf, {"states": 21, "smoother": True}))
-    moving = slice(int(90 * 100), None)
     for traj in (res.forward, res.trajectory):
+        moving = _after(traj, 90.0)
         e, d_hdg = _errors(traj, sim)
         z = np.sqrt(np.mean((e[moving] / traj.sd_ned_m[moving]) ** 2, axis=0))
         z_hdg = np.sqrt(np.mean((d_hdg[moving] / traj.sd_rpy_rad[moving, 2]) ** 2))
@@ -246,7 +259,7 @@ def test_run_file_default_is_21_states():
 
 def _z(traj, sim, sel):
     e, _ = _errors(traj, sim)
-    tr = sim.truth.select(slice(0, len(traj)))
+    tr = _truth_at(traj, sim)
     d_att = (traj.rpy_rad - tr.rpy_rad + np.pi) % (2 * np.pi) - np.pi
     return np.sqrt(np.mean((np.hstack([e / traj.sd_ned_m, d_att / traj.sd_rpy_rad])[sel]) ** 2,
                            axis=0))
@@ -258,9 +271,8 @@ def test_sigma_covers_misalignment_and_correlated_gnss_errors():
     down and roll error/sigma were 3.5 and 10 on the sample run."""
     sim = _sim("tactical", 20260614, 400.0, antennas=3)
     res = eskf.run(_inputs(sim), _initial(sim), _opts(eskf, {"smoother": True}))
-    moving = slice(int(120 * 100), None)
     for traj in (res.forward, res.trajectory):
-        z = _z(traj, sim, moving)
+        z = _z(traj, sim, _after(traj, 120.0))
         assert np.all((z[[0, 1, 2, 5]] > 0.5) & (z[[0, 1, 2, 5]] < 2.0)), z
         # roll and pitch errors are one constant draw of the misalignment per run
         assert np.all(z[3:5] < 2.0), z

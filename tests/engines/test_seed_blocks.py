@@ -69,7 +69,8 @@ def test_filtering_blocks_again_from_checkpoints_equals_keeping_every_covariance
         assert_array_equal(value, blocks.series[key])
     assert [o.time_s for o in whole.outliers] == [o.time_s for o in blocks.outliers]
     # the smoother did something: the smoothed and forward solutions differ
-    assert np.abs(whole.trajectory.llh - whole.forward.llh).max() > 1e-10
+    step = round(1.0 / float(np.median(np.diff(whole.trajectory.time_s))))
+    assert np.abs(whole.trajectory.llh[::step] - whole.forward.llh).max() > 1e-10
 
 
 def test_specific_force_filled_by_blocks_equals_all_at_once():

@@ -12,6 +12,7 @@ from gino.engines.thesis import kalman as seed_kalman
 from gino.engines.windows import MAX_EPOCHS, plan
 from gino.errors import InputError
 from gino.pipeline import RunInputs
+from gino.qc.separation import epochs_compared
 from gino.rotation import quat_to_rpy, wrap_pi
 from gino.simulate import simulate_mmv
 from gino.types import InitialState
@@ -84,3 +85,20 @@ def test_joined_windows_agree_with_the_one_piece_solution_within_its_sigma(run, 
         assert np.all(np.diff(s.time_s) >= 0), name
     assert {k: v.shape[1:] for k, v in joined.series.items()} == {
         k: v.shape[1:] for k, v in full.series.items()}
+    if full.forward is not None:
+        _check_joined_forward(full, joined)
+
+
+def _check_joined_forward(full, joined):
+    """The joined forward solution: each window's, one epoch a second, at epochs of the
+    joined trajectory, all of them read by the separation check, and within its sigma of
+    the one-piece forward solution where both have an epoch."""
+    fwd, traj = joined.forward, joined.trajectory
+    gaps = np.diff(fwd.time_s)
+    assert np.all(gaps > 0) and gaps.max() < 2.0, (gaps.min(), gaps.max())
+    assert np.isin(fwd.time_s, traj.time_s).all()
+    assert len(epochs_compared(fwd, traj)[0]) == len(fwd)
+    common, i, j = np.intersect1d(full.forward.time_s, fwd.time_s, return_indices=True)
+    assert common.size > len(fwd) / 3
+    d_pos = ned_error(fwd.llh[j], full.forward.llh[i])
+    assert np.all(np.abs(d_pos) < fwd.sd_ned_m[j]), np.abs(d_pos / fwd.sd_ned_m[j]).max(axis=0)

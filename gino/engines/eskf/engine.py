@@ -14,7 +14,7 @@ from ...mechanization import initial_ecef
 from ...errors import InputError
 from ...progress import check_stop, report, sub_progress
 from ...settings import Choice, declare, setting
-from ...result import InnovationSeries, Outlier, Result
+from ...result import InnovationSeries, Outlier, Result, forward_epochs
 from ...types import Trajectory
 from . import measurements as meas
 from ..consider import ConsiderOptions, consider_variance
@@ -462,15 +462,17 @@ def forward_pass(inputs, initial, opts: EskfOptions, progress=None, should_stop=
 
 def _smoothed(fp: ForwardPass, consider, should_stop):
     """The RTS pass over the nodes and the smoothed solution at every epoch: the smoothed
-    trajectory, its separation (n, 3) from the forward solution (NED, m), the smoothed
-    non-navigation states (n, nx - BG) (:func:`_state_series`) and their 1-sigma at the
-    nodes (nodes, nx).
+    trajectory, the forward trajectory at the epochs :func:`gino.result.forward_epochs`,
+    the separation (n, 3) of the two (NED, m), the smoothed non-navigation states
+    (n, nx - BG) (:func:`_state_series`) and their 1-sigma at the nodes (nodes, nx).
 
     Memory: the RTS pass keeps of the smoothed covariances only their sigmas, and after it
     only the nodes' corrections and nominal states stay of what the forward pass stored
     there; the epochs are smoothed ``NODE_CHUNK`` node intervals at a time into small ECEF
-    buffers and converted from there into the trajectory's arrays, so beside the forward
-    solution only the outputs are held at the full rate.
+    buffers, and each piece of the forward solution, once the forward trajectory's epochs
+    in it are converted and the separation is taken, is overwritten by the smoothed
+    trajectory: beside the forward solution only the separation and the series are held
+    at the full rate.
     """
     lay, n_nodes, node_k = fp.lay, fp.n_nodes, fp.node_k
     n, nx = fp.t.size, lay.nx
@@ -479,26 +481,42 @@ def _smoothed(fp: ForwardPass, consider, should_stop):
                                     should_stop)
     node_sd = np.sqrt(np.maximum(var_nodes, 0.0))
     fp.release_covariances()
-    llh, vel_n, q_nb = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 4))
-    sd = np.empty((3, n, 3))
+    step = forward_epochs(fp.t).step
+    m_fwd = len(range(0, n, step))
+    f_llh, f_vel, f_q = np.empty((m_fwd, 3)), np.empty((m_fwd, 3)), np.empty((m_fwd, 4))
+    f_sd = np.empty((3, m_fwd, 3))
     separation = np.empty((n, 3))
     errors = np.empty((n, nx - BG))
     starts = np.append(node_k[0:n_nodes:NODE_CHUNK], n)
     m = int(np.diff(starts).max())
     buf = Epochs(np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 4)), np.empty((3, m, 3)))
+    llh_buf = np.empty((m, 3))
     imu, fwd, nodes = fp.increments(), fp.epochs(), fp.nodes()
     for c, j0 in enumerate(range(0, n_nodes, NODE_CHUNK)):
         check_stop(should_stop)
         a, b = starts[c], starts[c + 1]
+        # the forward trajectory's epochs in [a, b), before the smoothed one overwrites them
+        i0, i1 = -(-a // step), -(-b // step)
+        if i1 > i0:
+            rows = slice(i0 * step, b, step)
+            ecef_to_navigation(np.ascontiguousarray(fwd.r[rows]),
+                               np.ascontiguousarray(fwd.v[rows]),
+                               np.ascontiguousarray(fwd.q[rows]), fwd.sig[:, rows], consider,
+                               f_llh[i0:i1], f_vel[i0:i1], f_q[i0:i1], f_sd[:, i0:i1])
         sm = Epochs(buf.r[:b - a], buf.v[:b - a], buf.q[:b - a], buf.sig[:, :b - a])
         smooth_epochs(j0, min(n_nodes, j0 + NODE_CHUNK), imu, fwd, nodes, dxs, sig_nodes,
                       n_nodes, lay, sm, errors[a:b])
-        ecef_to_navigation(sm.r, sm.v, sm.q, sm.sig, consider, llh[a:b], vel_n[a:b],
-                           q_nb[a:b], sd[:, a:b])
-        ned_difference(llh[a:b], fwd.r[a:b], sm.r, separation[a:b])
-    trajectory = Trajectory(fp.t, llh, vel_n, q_nb, sd_ned_m=sd[0], sd_vel_ned_mps=sd[1],
-                            sd_rpy_rad=sd[2], name="eskf smoothed")
-    return trajectory, separation, errors, node_sd
+        llh = llh_buf[:b - a]
+        ecef_to_navigation(sm.r, sm.v, sm.q, sm.sig, consider, llh, sm.v, sm.q, sm.sig)
+        ned_difference(llh, fwd.r[a:b], sm.r, separation[a:b])
+        fwd.r[a:b], fwd.v[a:b], fwd.q[a:b], fwd.sig[:, a:b] = llh, sm.v, sm.q, sm.sig
+    sol = fp.take_solution()
+    trajectory = Trajectory(fp.t, sol.r, sol.v, sol.q, sd_ned_m=sol.sig[0],
+                            sd_vel_ned_mps=sol.sig[1], sd_rpy_rad=sol.sig[2],
+                            name="eskf smoothed")
+    forward = Trajectory(fp.t[::step], f_llh, f_vel, f_q, sd_ned_m=f_sd[0],
+                         sd_vel_ned_mps=f_sd[1], sd_rpy_rad=f_sd[2], name="eskf forward")
+    return trajectory, forward, separation, errors, node_sd
 
 
 def run(inputs, initial, opts: EskfOptions, progress=None, should_stop=None) -> Result:
@@ -529,15 +547,16 @@ def run(inputs, initial, opts: EskfOptions, progress=None, should_stop=None) -> 
     if opts.smoother:
         check_stop(should_stop)
         report(progress, weight_fwd, "smoother")
-        trajectory, series["separation_ned_m"], errors, node_sd = _smoothed(
+        trajectory, forward, series["separation_ned_m"], errors, node_sd = _smoothed(
             fp, consider, should_stop)
         summary["smoother_time_s"] = round(time.perf_counter() - t_start - t_forward, 3)
     else:
         node_sd = np.sqrt(np.maximum(np.diagonal(fp.node_Ppost[:n_nodes], axis1=1, axis2=2),
                                      0.0))
         errors = fp.node_err[:n_nodes, BG:][_node_of_epoch(fp)]
-    forward = _trajectory_in_place(t, fp.take_solution(), "eskf forward", consider,
-                                   should_stop)
+        trajectory = _trajectory_in_place(t, fp.take_solution(), "eskf forward", consider,
+                                          should_stop)
+        forward = None
     series.update(_state_series(errors, node_sd, fp))
     summary.update(estimates)
     outliers = _outliers(sched, fp.inn_stat[:, STAT_NIS], fp.inn_ok, used)
@@ -546,7 +565,6 @@ def run(inputs, initial, opts: EskfOptions, progress=None, should_stop=None) -> 
     if noise_estimate is not None:
         summary["noise_estimate"] = noise_estimate.to_dict()
     report(progress, 1.0, "eskf done")
-    return Result(engine=NAME, trajectory=forward if not opts.smoother else trajectory,
-                  initial=initial, forward=forward if opts.smoother else None,
+    return Result(engine=NAME, trajectory=trajectory, initial=initial, forward=forward,
                   outliers=outliers, innovations=innovations, series=series,
                   summary=summary)

@@ -367,21 +367,23 @@ def _trajectory_chunk(k0, k1, t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e,
 
 
 def trajectory(ep: Epochs, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_vel_e,
-               name: str, consider=None) -> Trajectory:
+               name: str, consider=None, rows: slice = slice(None)) -> Trajectory:
     """A :class:`Trajectory` (IMU origin, NED) from the ECEF states and covariances, with
     the variances ``consider`` (9,: NED position, NED velocity, roll pitch heading) added
-    to the standard deviations (:mod:`.consider`)."""
+    to the standard deviations (:mod:`.consider`), at the epochs ``rows`` of ``ep``."""
+    pos_e = pos_e[rows]
     if not np.all(np.isfinite(pos_e)):
         raise ProcessingError("the seed engine diverged (non-finite position); check the "
                               "initial state and the IMU error model")
     c = np.ascontiguousarray
-    n = ep.time_s.size
+    time_s = ep.time_s[rows]
+    n = time_s.size
     out = (np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 3)),
            np.empty((n, 3)), np.empty((n, 3)))
-    args = (ep.time_s - ep.t0, c(q_ib), c(cov_theta_b), c(pos_e), c(vel_e), c(cov_pos_e),
-            c(cov_vel_e), np.zeros(9) if consider is None else c(consider, dtype=np.float64),
-            out)
+    args = (time_s - ep.t0, c(q_ib[rows]), c(cov_theta_b[rows]), c(pos_e), c(vel_e[rows]),
+            c(cov_pos_e[rows]), c(cov_vel_e[rows]),
+            np.zeros(9) if consider is None else c(consider, dtype=np.float64), out)
     run_chunks(lambda k0, k1: _trajectory_chunk(k0, k1, *args), n)
     llh, vel_n, q_nb, sd_ned, sd_vel, sd_rpy = out
-    return Trajectory(time_s=ep.time_s, llh=llh, vel_n=vel_n, q_nb=q_nb, sd_ned_m=sd_ned,
+    return Trajectory(time_s=time_s, llh=llh, vel_n=vel_n, q_nb=q_nb, sd_ned_m=sd_ned,
                       sd_vel_ned_mps=sd_vel, sd_rpy_rad=sd_rpy, name=name)

@@ -36,7 +36,7 @@ from .params import (SeedKalmanOptions, SeedParams, accel_error_sd,
                           seed_consider, seed_params, tilt_growth)
 from .position_filter import PositionForward, position_smooth
 from .result import (BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs,
-                          build_result, solution_trajectory)
+                          build_result, forward_trajectory, solution_trajectory)
 
 ENGINE = Choice("seed-kalman", "Thesis: decoupled attitude and position filters",
                 "the thesis' decoupled attitude and position Kalman filters and smoother "
@@ -153,8 +153,9 @@ def _run_one(inputs, initial: InitialState, opts: SeedKalmanOptions, progress=No
     report(progress, 0.4, "position filter")
     consider = seed_consider(inputs, opts)
     # the forward-only solution: forward position driven by the smoothed attitude is what
-    # a surveyor compares with; its attitude sigma is the forward one.  Its trajectory is
-    # made before the position smoother overwrites the forward states, and the forward
+    # a surveyor compares with; its attitude sigma is the forward one.  Its trajectory (at
+    # one epoch a second, with its position at every epoch for the separation) is made
+    # before the position smoother overwrites the forward states, and the forward
     # solutions are let go before that smoother runs (``pending`` holds the only reference
     # to the forward attitude).  (Each trajectory uses both cores, one after the other:
     # gino.chunks.)
@@ -162,8 +163,8 @@ def _run_one(inputs, initial: InitialState, opts: SeedKalmanOptions, progress=No
     del att_fwd
     pos, gnss_tested = kalman_position(
         ep, initial, p, inputs.gnss, att, smoother, force,
-        lambda pos_fwd: forward.append(solution_trajectory(ep, pending.pop(), pos_fwd,
-                                                           NAME + " forward", consider)))
+        lambda pos_fwd: forward.append(forward_trajectory(ep, pending.pop(), pos_fwd,
+                                                          NAME + " forward", consider)))
     del force, pending
     check_stop(should_stop)
     report(progress, 0.9, "result")

@@ -6,7 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...result import InnovationSeries, Outlier, Result
+from ...result import InnovationSeries, Outlier, Result, forward_epochs
+from ...segments import concat_trajectories
 from ...types import InitialState, Trajectory
 from .bundles import Innovations
 from .inputs import Epochs, trajectory
@@ -73,21 +74,46 @@ class TestedObs:
                 for r, c in zip(rows, cols)]
 
 
+#: Epochs per piece of :func:`forward_trajectory` (rounded to whole seconds).
+FORWARD_PIECE = 1 << 16
+
+
 def solution_trajectory(ep: Epochs, att: AttitudeSolution, pos: PositionSolution,
-                        name: str, consider: np.ndarray) -> Trajectory:
-    """The trajectory of a solution, with the variances ``consider`` (9,) added
-    (:mod:`.consider`)."""
+                        name: str, consider: np.ndarray, rows: slice = slice(None)
+                        ) -> Trajectory:
+    """The trajectory of a solution at the epochs ``rows`` of ``ep``, with the variances
+    ``consider`` (9,) added (:mod:`.consider`)."""
     return trajectory(ep, att.q_ib, att.cov_theta, pos.state[:, 0:3], pos.state[:, 3:6],
-                      pos.cov_pos, pos.cov_vel, name, consider)
+                      pos.cov_pos, pos.cov_vel, name, consider, rows)
+
+
+def forward_trajectory(ep: Epochs, att: AttitudeSolution, pos: PositionSolution, name: str,
+                       consider: np.ndarray) -> tuple[Trajectory, np.ndarray]:
+    """The forward solution's trajectory at the epochs :func:`gino.result.forward_epochs`
+    (one a second, ``Result.forward``) and its geodetic position (n, 3) at every epoch
+    (for the separation series), converted a piece at a time: no forward trajectory at
+    every epoch is held."""
+    n = ep.time_s.size
+    step = forward_epochs(ep.time_s).step
+    piece = step * max(1, FORWARD_PIECE // step)
+    llh = np.empty((n, 3))
+    parts = []
+    for a in range(0, n, piece):
+        part = solution_trajectory(ep, att, pos, name, consider, slice(a, min(n, a + piece)))
+        llh[a:a + len(part)] = part.llh
+        parts.append(part.select(slice(None, None, step)))
+        del part
+    return concat_trajectories(parts, name), llh
 
 
 def build_result(engine: str, ep: Epochs, initial: InitialState, att: AttitudeSolution,
                  pos: PositionSolution, tested: list[TestedObs], test: str,
-                 forward: Trajectory | None, summary: dict, consider: np.ndarray,
-                 traj: Trajectory | None = None) -> Result:
+                 forward: tuple[Trajectory, np.ndarray] | None, summary: dict,
+                 consider: np.ndarray, traj: Trajectory | None = None) -> Result:
     """The :class:`Result` of a seed engine; ``traj`` is the solution's trajectory when
-    already built (``forward`` and ``traj`` by :func:`solution_trajectory` with the same
-    ``consider`` (9,), which is added to the variances, :mod:`.consider`)."""
+    already built, ``forward`` the forward solution's of :func:`forward_trajectory`
+    (both with the same ``consider`` (9,), which is added to the variances,
+    :mod:`.consider`)."""
     if traj is None:
         traj = solution_trajectory(ep, att, pos, engine, consider)
     innovations, outliers = {}, []
@@ -108,7 +134,9 @@ def build_result(engine: str, ep: Epochs, initial: InitialState, att: AttitudeSo
               "accel_error_e_mps2": pos.state[:, 9:12]}
     if forward is not None:
         from ...earth import ned_error
-        series["separation_ned_m"] = ned_error(forward.llh, traj.llh)
+        forward, forward_llh = forward
+        series["separation_ned_m"] = ned_error(forward_llh, traj.llh)
+        del forward_llh
     return Result(engine=engine, trajectory=traj, initial=initial, forward=forward,
                   outliers=tuple(outliers), innovations=innovations, series=series,
                   summary=summary)
