@@ -93,15 +93,20 @@ class Result:
         The backward-only solution when the engine made one.
     outliers : tuple of Outlier
     innovations : dict of str -> InnovationSeries
-    series : dict of str -> (n, k) arrays
-        Engine-specific per-epoch series on ``trajectory.time_s`` (e.g. ``"gyro_bias_rps"``,
-        ``"accel_bias_mps2"``, ``"separation_ned_m"``: the forward minus the smoothed
-        position, NED, at every epoch).
+    series : dict of str -> (m, k) arrays
+        Engine-specific series (e.g. ``"gyro_bias_rps"``, ``"accel_bias_mps2"``,
+        ``"separation_ned_m"``: the forward minus the smoothed position, NED), each at
+        the epochs :meth:`series_epochs` gives: ``trajectory.time_s`` unless
+        ``series_time_s`` names its own.
     summary : dict
         Scalars for the report (run time, counts, RMS values ...), JSON-serialisable;
         ``summary["qc"]`` is the QC verdict (:mod:`gino.qc`).
     quality : (n,) int8 or None
         Quality class (1 best ... 6 unusable) of every trajectory epoch, set by the QC.
+    series_time_s : dict of str -> (m,) float64
+        The epochs of the series that are not at every trajectory epoch, by name (``eskf``
+        with smoother: its state series and their sigmas at ``forward.time_s``, one a
+        second; the separation stays at every epoch).
     """
 
     engine: str
@@ -114,3 +119,8 @@ class Result:
     series: dict = field(default_factory=dict)
     summary: dict = field(default_factory=dict)
     quality: np.ndarray | None = None
+    series_time_s: dict = field(default_factory=dict)
+
+    def series_epochs(self, name: str) -> np.ndarray:
+        """The epochs of ``series[name]``."""
+        return self.series_time_s.get(name, self.trajectory.time_s)

@@ -212,10 +212,11 @@ def join_results(results: list[Result]) -> Result:
     if len(results) == 1:
         return results[0]
     first = results[0]
-    n = [len(r.trajectory) for r in results]
     series = {k: np.concatenate([r.series[k] for r in results]) for k in first.series
-              if all(k in r.series and np.shape(r.series[k])[:1] == (m,)
-                     for r, m in zip(results, n))}
+              if all(k in r.series and np.shape(r.series[k])[:1] == r.series_epochs(k).shape
+                     for r in results)}
+    series_time_s = {k: np.concatenate([r.series_epochs(k) for r in results])
+                     for k in first.series_time_s if k in series}
     summary = dict(first.summary)
     for key, value in first.summary.items():
         if isinstance(value, (int, float)) and not isinstance(value, bool) and all(
@@ -231,7 +232,8 @@ def join_results(results: list[Result]) -> Result:
                                                          first.trajectory.name),
                    forward=optional("forward"), backward=optional("backward"),
                    outliers=tuple(o for r in results for o in r.outliers),
-                   innovations=_join_innovations(results), series=series, summary=summary)
+                   innovations=_join_innovations(results), series=series,
+                   series_time_s=series_time_s, summary=summary)
 
 
 def run_in_segments(engine, inputs, initial: InitialState, options, bridge_s: float,

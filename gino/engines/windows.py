@@ -123,7 +123,11 @@ def _trim(res: Result, lo: float, hi: float) -> Result:
                    backward=_trim_trajectory(res.backward, lo, hi),
                    outliers=tuple(o for o in res.outliers if lo <= o.time_s < hi),
                    innovations=innovations,
-                   series={k: np.asarray(v)[keep] for k, v in res.series.items()})
+                   series={k: np.asarray(v)[keep if k not in res.series_time_s else
+                                            _inside(res.series_time_s[k], lo, hi)]
+                           for k, v in res.series.items()},
+                   series_time_s={k: t[_inside(t, lo, hi)]
+                                  for k, t in res.series_time_s.items()})
 
 
 #: The arrays of a :class:`Trajectory`, in the order of its fields.
@@ -143,6 +147,7 @@ def _arrays(res: Result) -> dict:
     for name, s in res.innovations.items():
         out.update({("innovations", name, f): getattr(s, f) for f in _INNOVATION_ARRAYS})
     out.update({("series", k): v for k, v in res.series.items()})
+    out.update({("series_time_s", k): v for k, v in res.series_time_s.items()})
     return out
 
 
@@ -175,11 +180,11 @@ def join(parts: list[Result], initial: InitialState, windows) -> Result:
     join empties: each window's arrays are let go as they are copied)."""
     first = parts[0]
     skeleton = replace(first, trajectory=None, forward=None, backward=None, innovations={},
-                       series={})
+                       series={}, series_time_s={})
     names = {n: getattr(first, n).name for n in ("trajectory", "forward", "backward")
              if getattr(first, n) is not None}
     components = {name: s.components for name, s in first.innovations.items()}
-    series_keys = list(first.series)
+    series_keys, own_epochs = list(first.series), list(first.series_time_s)
     outliers = tuple(o for p in parts for o in p.outliers)
     summary = _join_summaries([p.summary for p in parts], windows)
     arrays = [_arrays(p) for p in parts]
@@ -194,7 +199,9 @@ def join(parts: list[Result], initial: InitialState, windows) -> Result:
     return replace(skeleton, initial=initial, trajectory=trajectories["trajectory"],
                    forward=trajectories.get("forward"), backward=trajectories.get("backward"),
                    outliers=outliers, innovations=innovations,
-                   series={k: joined[("series", k)] for k in series_keys}, summary=summary)
+                   series={k: joined[("series", k)] for k in series_keys},
+                   series_time_s={k: joined[("series_time_s", k)] for k in own_epochs},
+                   summary=summary)
 
 
 def run_windowed(run_one, prior, inputs, initial: InitialState, opts, progress=None,

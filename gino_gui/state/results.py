@@ -111,16 +111,17 @@ def engine_series(result, name: str) -> Series:
     sd = result.series.get("sd_" + name)
     sd = None if sd is None else np.asarray(sd, dtype=float) * factor
     cols = SERIES_COLUMNS.get(name, ("x", "y", "z")[:values.shape[1]])
-    return Series(result.trajectory.time_s, values * factor * SERIES_SIGN.get(name, 1.0), sd,
-                  cols, unit)
+    return Series(result.series_epochs(name), values * factor * SERIES_SIGN.get(name, 1.0),
+                  sd, cols, unit)
 
 
 def plottable_series(result) -> list[str]:
-    """Names of the engine series with one to three values per solution epoch (not their
-    ``sd_`` companions, drawn as the series' sigma band)."""
-    n = len(result.trajectory)
+    """Names of the engine series with one to three values per epoch of their own (every
+    solution epoch, or e.g. one a second: ``Result.series_time_s``), not their ``sd_``
+    companions, drawn as the series' sigma band."""
     return [k for k, v in sorted(result.series.items())
-            if np.ndim(v) == 2 and np.shape(v)[0] == n and 1 <= np.shape(v)[1] <= 3
+            if np.ndim(v) == 2 and np.shape(v)[0] == len(result.series_epochs(k))
+            and 1 <= np.shape(v)[1] <= 3
             and not (k.startswith("sd_") and k[3:] in result.series)]
 
 

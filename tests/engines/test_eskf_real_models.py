@@ -83,8 +83,10 @@ def test_gyro_bias_that_steps_under_way_is_followed_within_its_sigma():
     rms_z = {}
     for name, model in (("grade", None), ("fast", fast)):
         res = _run(sim, {"smoother": True, "nhc": True}, error_model=model)
+        # the smoothed state series are kept one epoch a second
+        k = np.searchsorted(sim.truth.time_s, res.series_epochs("gyro_bias_rps") - 1e-9)
         est, sd = res.series["gyro_bias_rps"][:, 1], res.series["sd_gyro_bias_rps"][:, 1]
-        rms_z[name] = float(np.sqrt(np.mean(((est - true) / sd)[after] ** 2)))
+        rms_z[name] = float(np.sqrt(np.mean(((est - true[k]) / sd)[after[k]] ** 2)))
     assert rms_z["fast"] < 2.0 < 5.0 < rms_z["grade"], rms_z
 
 

@@ -6,7 +6,7 @@ from functools import lru_cache
 
 import numpy as np
 import pytest
-from numpy.testing import assert_allclose
+from numpy.testing import assert_allclose, assert_array_equal
 
 from gino.earth import ned_error
 from gino.engines import eskf
@@ -89,6 +89,9 @@ def test_every_grade_follows_the_simulated_drive(grade, seed, fwd_h, smo_h, smo_
     assert res.series["separation_ned_m"].shape == (len(sim.imu), 3)
     assert_allclose(res.series["separation_ned_m"][::100],
                     ned_error(res.forward.llh, res.trajectory.llh[::100]), atol=1e-6)
+    # the state series too, at the forward solution's epochs
+    assert res.series["gyro_bias_rps"].shape == (len(res.forward), 3)
+    assert_array_equal(res.series_epochs("sd_gyro_bias_rps"), res.forward.time_s)
 
 
 def test_sigma_is_consistent_with_the_errors():

@@ -94,6 +94,20 @@ def test_engine_series_of_one_to_three_columns_carry_their_unit_sign_and_sigma()
     np.testing.assert_allclose(rs.engine_series(res, "accel_bias_mps2").sd, 1e5)
 
 
+def test_an_engine_series_at_epochs_of_its_own_is_plotted_at_them():
+    base = _result([1] * 4, {})
+    t = base.trajectory.time_s[::2]
+    res = Result("eskf", base.trajectory, base.initial,
+                 series={"gyro_bias_rps": np.zeros((2, 3)), "sd_gyro_bias_rps": np.ones((2, 3)),
+                         "separation_ned_m": np.zeros((4, 3)), "accel_bias_mps2": np.ones((2, 3))},
+                 series_time_s={"gyro_bias_rps": t, "sd_gyro_bias_rps": t})
+    # a series of two rows without epochs of its own is not per epoch
+    assert rs.plottable_series(res) == ["gyro_bias_rps", "separation_ned_m"]
+    s = rs.engine_series(res, "gyro_bias_rps")
+    np.testing.assert_array_equal(s.time_s, t)
+    assert s.values.shape == s.sd.shape == (2, 3)
+
+
 def test_a_one_column_engine_series_shows_one_plot(qtbot, window):
     base = _result([1] * 4, {})
     window.session.result = Result("eskf", base.trajectory, base.initial, series={

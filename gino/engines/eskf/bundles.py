@@ -30,7 +30,9 @@ class Epochs(NamedTuple):
 
     r : (n, 3) ECEF position, m; v : (n, 3) ECEF velocity, m/s; q : (n, 4) ``q_eb``
     (scalar last); sig : (3, n, 3) 1-sigma NED position, velocity (m, m/s) and attitude
-    (rad), each block (n, 3) contiguous so that it can become a trajectory's sigma in place.
+    (rad), each block (n, 3) contiguous so that it can become a trajectory's sigma in place
+    (the forward pass of a smoothed run writes it at one epoch a second only:
+    ``Tuning.sig_step``).
     """
 
     r: np.ndarray
@@ -92,7 +94,8 @@ class FilterState(NamedTuple):
     sculling); P : (nx, nx) covariance; Phi_chain : (nx, nx) transition since the last
     node; blk : (6,) increments summed over the open propagation block; ist : (4,) int
     and fst : (2,) float counters at the ``I_*`` and ``F_*`` slots of :mod:`.kernels`;
-    reject_run : (types,) int consecutive rejections per observation type.
+    reject_run : (types,) int consecutive rejections per observation type; sig : (9,)
+    the 1-sigma NED position, velocity and attitude of the last epoch.
     """
 
     nav: np.ndarray
@@ -104,6 +107,7 @@ class FilterState(NamedTuple):
     ist: np.ndarray
     fst: np.ndarray
     reject_run: np.ndarray
+    sig: np.ndarray
 
 
 class Tuning(NamedTuple):
@@ -112,7 +116,8 @@ class Tuning(NamedTuple):
     noise : (7,) at the ``N_*`` slots of :mod:`.model`; lay : the state layout;
     block_len : samples per covariance propagation block; node_spacing_s : longest
     interval between nodes; max_reject : rejections in a row after which the next
-    observation is accepted untested.
+    observation is accepted untested; sig_step : the 1-sigma is written at every
+    ``sig_step``-th epoch only (row ``k // sig_step`` of :attr:`Epochs.sig`).
     """
 
     noise: np.ndarray
@@ -120,3 +125,4 @@ class Tuning(NamedTuple):
     block_len: int
     node_spacing_s: float
     max_reject: int
+    sig_step: int

@@ -274,15 +274,16 @@ def _blocks(lay: StateLayout) -> tuple:
     return tuple(b for b in blocks if b[1] >= 0)
 
 
-def _state_series(errors: np.ndarray, node_sd: np.ndarray, fp: "ForwardPass") -> dict:
-    """Per-epoch series of the non-navigation states and, for those that vary (not the
-    scale factors: their sigma only shrinks), their 1-sigma ``sd_<name>``, held from one
-    node to the next.  ``errors`` (n, nx - BG) holds state ``BG + i`` in column ``i``;
-    ``node_sd`` (nodes, nx) is the 1-sigma at the nodes, of which only the columns of the
-    series are spread to the epochs, one small array each (they fit in the memory the
-    trajectories' temporaries left)."""
+def _state_series(errors: np.ndarray, node_sd: np.ndarray, fp: "ForwardPass",
+                  rows: slice = slice(None)) -> dict:
+    """Series of the non-navigation states at the IMU epochs ``rows`` and, for those that
+    vary (not the scale factors: their sigma only shrinks), their 1-sigma ``sd_<name>``,
+    held from one node to the next.  ``errors`` (m, nx - BG) holds state ``BG + i`` in
+    column ``i`` at those epochs; ``node_sd`` (nodes, nx) is the 1-sigma at the nodes, of
+    which only the columns of the series are spread to the epochs, one small array
+    each."""
     lay = fp.lay
-    node = _node_of_epoch(fp)
+    node = _node_of_epochs(fp, rows)
     out = {}
     for name, slot, size in _blocks(lay):
         out[name] = errors[:, slot - BG:slot - BG + size]
@@ -291,11 +292,11 @@ def _state_series(errors: np.ndarray, node_sd: np.ndarray, fp: "ForwardPass") ->
     return out
 
 
-def _node_of_epoch(fp) -> np.ndarray:
-    """Index of the node at or before every IMU epoch (node 0 is epoch 0, one node per
-    epoch at most)."""
-    k = fp.node_k[:fp.n_nodes]
-    return np.repeat(np.arange(k.size), np.diff(k, append=fp.t.size))
+def _node_of_epochs(fp, rows: slice = slice(None)) -> np.ndarray:
+    """Index of the node at or before each IMU epoch of ``rows`` (node 0 is epoch 0, one
+    node per epoch at most)."""
+    epochs = np.arange(*rows.indices(fp.t.size))
+    return np.searchsorted(fp.node_k[:fp.n_nodes], epochs, side="right") - 1
 
 
 def _estimates(err: np.ndarray, P: np.ndarray, lay: StateLayout) -> dict:
@@ -324,8 +325,9 @@ def _estimates(err: np.ndarray, P: np.ndarray, lay: StateLayout) -> dict:
 class ForwardPass:
     """Everything the forward filter leaves for the smoother and the report.
 
-    ``out_*`` are the nominal ECEF position, velocity, ``q_eb`` and the 1-sigma of every
-    IMU epoch ``t`` (the arrays of :class:`.bundles.Epochs`); ``node_*`` the smoother's
+    ``out_*`` are the nominal ECEF position, velocity, ``q_eb`` of every IMU epoch ``t``
+    and the 1-sigma of every epoch, or of the forward trajectory's when the smoother runs
+    (the arrays of :class:`.bundles.Epochs`); ``node_*`` the smoother's
     nodes (:mod:`.kernels`);
     ``inn_*`` per schedule row the innovation, its sigma, acceptance, statistics
     (``STAT_NIS``, ``STAT_LOGDET``) and the IMU epoch it was applied at (-1: not used).
@@ -429,12 +431,15 @@ def forward_pass(inputs, initial, opts: EskfOptions, progress=None, should_stop=
     ist = np.zeros(4, np.int64)
     fst = np.array([t[0], 0.0])
     block_len = max(1, int(round(BLOCK_S * imu.rate_hz)))
+    # the smoother's sigma comes from its nodes: a smoothed run keeps the forward one at
+    # the forward trajectory's epochs only
+    sig_step = forward_epochs(t).step if opts.smoother else 1
 
     n_m = m_t.size
     fp = ForwardPass(
         lay=lay, sched=sched, t=t, dtheta=dtheta, dvel=dvel, scale=scale,
         out_r=np.empty((n, 3)), out_v=np.empty((n, 3)), out_q=np.empty((n, 4)),
-        out_sig=np.empty((3, n, 3)), node_k=np.zeros(n_nodes_max, np.int64),
+        out_sig=np.empty((3, len(range(0, n, sig_step)), 3)), node_k=np.zeros(n_nodes_max, np.int64),
         node_Ppred=np.empty((n_nodes_max, nx, nx)), node_Ppost=np.empty((n_nodes_max, nx, nx)),
         node_Phi=np.empty((n_nodes_max, nx, nx)), node_delta=np.zeros((n_nodes_max, nx)),
         node_err=np.zeros((n_nodes_max, nx)), n_nodes=0, inn_val=np.zeros((n_m, 3)),
@@ -443,12 +448,13 @@ def forward_pass(inputs, initial, opts: EskfOptions, progress=None, should_stop=
     reject_run = np.zeros(len(meas.TYPE_NAMES), np.int64)
 
     fp.out_r[0], fp.out_v[0], fp.out_q[0] = nav[0:3], nav[3:6], nav[6:10]
-    fp.out_sig[:, 0] = sigma9(P, nav[0:3]).reshape(3, 3)
+    sig = sigma9(P, nav[0:3])
+    fp.out_sig[:, 0] = sig.reshape(3, 3)
     fp.node_Ppred[0] = fp.node_Ppost[0] = P
     fp.node_Phi[0] = np.eye(nx)
     ist[I_NODE] = 1
-    state = FilterState(nav, err, prev, P, Phi_chain, blk, ist, fst, reject_run)
-    tuning = Tuning(noise, lay, block_len, NODE_SPACING_S, MAX_REJECT)
+    state = FilterState(nav, err, prev, P, Phi_chain, blk, ist, fst, reject_run, sig)
+    tuning = Tuning(noise, lay, block_len, NODE_SPACING_S, MAX_REJECT, sig_step)
     schedule = Schedule(m_t, m_kind, m_pay, m_gate)
     imu, epochs, nodes, inn = fp.increments(), fp.epochs(), fp.nodes(), fp.innovation_arrays()
     for k0 in range(1, n, CHUNK):
@@ -464,15 +470,17 @@ def _smoothed(fp: ForwardPass, consider, should_stop):
     """The RTS pass over the nodes and the smoothed solution at every epoch: the smoothed
     trajectory, the forward trajectory at the epochs :func:`gino.result.forward_epochs`,
     the separation (n, 3) of the two (NED, m), the smoothed non-navigation states
-    (n, nx - BG) (:func:`_state_series`) and their 1-sigma at the nodes (nodes, nx).
+    (m, nx - BG) at the forward trajectory's epochs (:func:`_state_series`) and their
+    1-sigma at the nodes (nodes, nx).
 
     Memory: the RTS pass keeps of the smoothed covariances only their sigmas, and after it
     only the nodes' corrections and nominal states stay of what the forward pass stored
     there; the epochs are smoothed ``NODE_CHUNK`` node intervals at a time into small ECEF
     buffers, and each piece of the forward solution, once the forward trajectory's epochs
     in it are converted and the separation is taken, is overwritten by the smoothed
-    trajectory: beside the forward solution only the separation and the series are held
-    at the full rate.
+    trajectory (the forward pass kept its sigma at the forward trajectory's epochs only):
+    beside the forward solution's arrays only the smoothed sigma and the separation are
+    allocated at the full rate, once the nodes' covariances are let go.
     """
     lay, n_nodes, node_k = fp.lay, fp.n_nodes, fp.node_k
     n, nx = fp.t.size, lay.nx
@@ -484,13 +492,13 @@ def _smoothed(fp: ForwardPass, consider, should_stop):
     step = forward_epochs(fp.t).step
     m_fwd = len(range(0, n, step))
     f_llh, f_vel, f_q = np.empty((m_fwd, 3)), np.empty((m_fwd, 3)), np.empty((m_fwd, 4))
-    f_sd = np.empty((3, m_fwd, 3))
+    sd = np.empty((3, n, 3))
     separation = np.empty((n, 3))
-    errors = np.empty((n, nx - BG))
+    errors = np.empty((m_fwd, nx - BG))
     starts = np.append(node_k[0:n_nodes:NODE_CHUNK], n)
     m = int(np.diff(starts).max())
     buf = Epochs(np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 4)), np.empty((3, m, 3)))
-    llh_buf = np.empty((m, 3))
+    llh_buf, err_buf = np.empty((m, 3)), np.empty((m, nx - BG))
     imu, fwd, nodes = fp.increments(), fp.epochs(), fp.nodes()
     for c, j0 in enumerate(range(0, n_nodes, NODE_CHUNK)):
         check_stop(should_stop)
@@ -499,23 +507,24 @@ def _smoothed(fp: ForwardPass, consider, should_stop):
         i0, i1 = -(-a // step), -(-b // step)
         if i1 > i0:
             rows = slice(i0 * step, b, step)
+            # (the forward pass kept its sigma at these epochs only)
             ecef_to_navigation(np.ascontiguousarray(fwd.r[rows]),
                                np.ascontiguousarray(fwd.v[rows]),
-                               np.ascontiguousarray(fwd.q[rows]), fwd.sig[:, rows], consider,
-                               f_llh[i0:i1], f_vel[i0:i1], f_q[i0:i1], f_sd[:, i0:i1])
+                               np.ascontiguousarray(fwd.q[rows]), fwd.sig[:, i0:i1], consider,
+                               f_llh[i0:i1], f_vel[i0:i1], f_q[i0:i1], fwd.sig[:, i0:i1])
         sm = Epochs(buf.r[:b - a], buf.v[:b - a], buf.q[:b - a], buf.sig[:, :b - a])
         smooth_epochs(j0, min(n_nodes, j0 + NODE_CHUNK), imu, fwd, nodes, dxs, sig_nodes,
-                      n_nodes, lay, sm, errors[a:b])
+                      n_nodes, lay, sm, err_buf[:b - a])
+        errors[i0:i1] = err_buf[i0 * step - a:b - a:step]
         llh = llh_buf[:b - a]
-        ecef_to_navigation(sm.r, sm.v, sm.q, sm.sig, consider, llh, sm.v, sm.q, sm.sig)
+        ecef_to_navigation(sm.r, sm.v, sm.q, sm.sig, consider, llh, sm.v, sm.q, sd[:, a:b])
         ned_difference(llh, fwd.r[a:b], sm.r, separation[a:b])
-        fwd.r[a:b], fwd.v[a:b], fwd.q[a:b], fwd.sig[:, a:b] = llh, sm.v, sm.q, sm.sig
+        fwd.r[a:b], fwd.v[a:b], fwd.q[a:b] = llh, sm.v, sm.q
     sol = fp.take_solution()
-    trajectory = Trajectory(fp.t, sol.r, sol.v, sol.q, sd_ned_m=sol.sig[0],
-                            sd_vel_ned_mps=sol.sig[1], sd_rpy_rad=sol.sig[2],
-                            name="eskf smoothed")
-    forward = Trajectory(fp.t[::step], f_llh, f_vel, f_q, sd_ned_m=f_sd[0],
-                         sd_vel_ned_mps=f_sd[1], sd_rpy_rad=f_sd[2], name="eskf forward")
+    trajectory = Trajectory(fp.t, sol.r, sol.v, sol.q, sd_ned_m=sd[0], sd_vel_ned_mps=sd[1],
+                            sd_rpy_rad=sd[2], name="eskf smoothed")
+    forward = Trajectory(fp.t[::step], f_llh, f_vel, f_q, sd_ned_m=sol.sig[0],
+                         sd_vel_ned_mps=sol.sig[1], sd_rpy_rad=sol.sig[2], name="eskf forward")
     return trajectory, forward, separation, errors, node_sd
 
 
@@ -550,14 +559,16 @@ def run(inputs, initial, opts: EskfOptions, progress=None, should_stop=None) -> 
         trajectory, forward, series["separation_ned_m"], errors, node_sd = _smoothed(
             fp, consider, should_stop)
         summary["smoother_time_s"] = round(time.perf_counter() - t_start - t_forward, 3)
+        series_rows = forward_epochs(t)
     else:
         node_sd = np.sqrt(np.maximum(np.diagonal(fp.node_Ppost[:n_nodes], axis1=1, axis2=2),
                                      0.0))
-        errors = fp.node_err[:n_nodes, BG:][_node_of_epoch(fp)]
+        errors = fp.node_err[:n_nodes, BG:][_node_of_epochs(fp)]
         trajectory = _trajectory_in_place(t, fp.take_solution(), "eskf forward", consider,
                                           should_stop)
-        forward = None
-    series.update(_state_series(errors, node_sd, fp))
+        forward, series_rows = None, slice(None)
+    state_series = _state_series(errors, node_sd, fp, series_rows)
+    series.update(state_series)
     summary.update(estimates)
     outliers = _outliers(sched, fp.inn_stat[:, STAT_NIS], fp.inn_ok, used)
     innovations = _innovations(sched, fp.inn_val, fp.inn_sd, fp.inn_ok, used)
@@ -567,4 +578,6 @@ def run(inputs, initial, opts: EskfOptions, progress=None, should_stop=None) -> 
     report(progress, 1.0, "eskf done")
     return Result(engine=NAME, trajectory=trajectory, initial=initial, forward=forward,
                   outliers=outliers, innovations=innovations, series=series,
+                  series_time_s={} if forward is None else dict.fromkeys(state_series,
+                                                                          forward.time_s),
                   summary=summary)

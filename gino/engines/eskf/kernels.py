@@ -187,10 +187,7 @@ def forward_chunk(k0, k1, imu, st, tun, sched, out, nodes, inn):
     Phi = np.zeros((nx, nx))
     wa = np.zeros((nx, nx))
     wb = np.zeros((nx, nx))
-    sig_now = np.empty(9)
-    for b in range(3):
-        for i in range(3):
-            sig_now[3 * b + i] = out.sig[b, k0 - 1, i]
+    sig_now = st.sig
     m_total = sched.t.size
     for k in range(k0, k1):
         dt = t[k] - t[k - 1]
@@ -238,9 +235,11 @@ def forward_chunk(k0, k1, imu, st, tun, sched, out, nodes, inn):
         put_vector(out.r[k], 0, nav[0:3])
         put_vector(out.v[k], 0, nav[3:6])
         put_vector(out.q[k], 0, nav[6:10])
-        for b in range(3):
-            for i in range(3):
-                out.sig[b, k, i] = sig_now[3 * b + i]
+        if k % tun.sig_step == 0:
+            row = k // tun.sig_step
+            for b in range(3):
+                for i in range(3):
+                    out.sig[b, row, i] = sig_now[3 * b + i]
 
 
 @numba.njit(cache=True)
