@@ -53,7 +53,10 @@ run(short, init, options)
 t = time.perf_counter()
 res = run(inputs, init, options)
 dt = time.perf_counter() - t
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+# the high-water mark of this process' own memory: ru_maxrss keeps the parent's resident
+# size at the fork across the exec (the parent has just simulated the run)
+with open("/proc/self/status") as f:
+    peak = next(int(line.split()[1]) for line in f if line.startswith("VmHWM:")) / 1024.0
 print(dt, peak, before, len(imu))
 """
 
