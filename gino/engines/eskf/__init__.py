@@ -26,8 +26,9 @@ maximum likelihood (``estimate_noise``, :mod:`.noise`).
 
 With ``smoother = true`` (default) a Rauch-Tung-Striebel pass over the filter's nodes
 (observation epochs, at most one second apart) gives the smoothed trajectory and sigma;
-the forward solution is kept in ``Result.forward`` and their difference, the separation,
-in ``Result.series["separation_ned_m"]``.
+the forward solution is kept in ``Result.forward`` at one epoch a second and their
+difference, the separation, at every epoch in ``Result.series["separation_ned_m"]``; the
+state series are then kept once a second too (``Result.series_time_s``).
 
 The package: options, forward pass and the engine's ``run`` in :mod:`.engine`; the error
 model in :mod:`.model`; the observation models in :mod:`.measurements`; the compiled loop in
