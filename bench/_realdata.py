@@ -79,11 +79,15 @@ def score(run, outages, label: str) -> Score:
     result, inputs = process(run)
     wall = time.perf_counter() - tic
     gnss = inputs.gnss_all[0]
+    forward = result.forward or result.trajectory
+    if len(forward) != len(result.trajectory):
+        # a smoothed run keeps its forward solution once a second (Result.forward); the
+        # forward filter at every epoch is the same run without the smoother
+        forward = process(run.updated({"processing": {"smoother": False}}))[0].trajectory
     per = {name: ([], []) for name in ("fwd", "smo")}
     pooled = {name: [] for name in ("fwd", "smo")}
     for a, b in outages:
-        for name, traj in (("fwd", result.forward or result.trajectory),
-                           ("smo", result.trajectory)):
+        for name, traj in (("fwd", forward), ("smo", result.trajectory)):
             e, sd = antenna_errors(traj, gnss, a, b)
             z = e[:, :2] / sd[:, :2]
             per[name][0].append(float(np.hypot(e[:, 0], e[:, 1]).max()))

@@ -30,6 +30,14 @@ def drive(shared_data):
     return result, inputs.gnss_all[0]
 
 
+@pytest.fixture(scope="module")
+def forward(shared_data):
+    """The forward filter at every epoch (a smoothed Result keeps it once a second)."""
+    run = load_run(RUN_FILE).updated({"processing": {"gnss_outages": OUTAGES,
+                                                     "smoother": False}})
+    return process(run)[0].trajectory
+
+
 def _errors(traj, fixes, a, b):
     m = (fixes.time_s > a) & (fixes.time_s < b) & (fixes.quality == Q_FIX)
     t = fixes.time_s[m]
@@ -53,11 +61,11 @@ def test_rejects_under_5_percent_of_the_gnss(drive):
         assert np.mean(~inn.accepted) < 0.05, kind
 
 
-def test_outages_are_bridged_with_honest_sigmas(drive):
+def test_outages_are_bridged_with_honest_sigmas(drive, forward):
     result, fixes = drive
     z = {"forward": [], "smoothed": []}
     for (a, b), half_peer in zip(OUTAGES, HALF_KFGINS_M):
-        for name, traj in (("forward", result.forward), ("smoothed", result.trajectory)):
+        for name, traj in (("forward", forward), ("smoothed", result.trajectory)):
             e, sd = _errors(traj, fixes, a, b)
             worst = np.hypot(e[:, 0], e[:, 1]).max()
             # measured: forward 1.8-7.4 m; smoothed 0.27-1.003 m (issue #22 asks for 1 m:
