@@ -18,10 +18,15 @@ Euler angles: roll, pitch, heading of ``C_nb`` (ZYX), heading from north, clockw
 
 The core never imports Qt; long routines take ``progress(fraction, message)`` and
 ``should_stop()`` callbacks; errors are :mod:`gino.errors` exceptions.  The compiled
-kernels are kept where :mod:`gino.kernel_cache` finds a writable folder.
+kernels are compiled for a portable CPU target (:mod:`gino.cpu_target`) and kept where
+:mod:`gino.kernel_cache` finds a writable folder.
 """
 
-from . import kernel_cache
+from . import cpu_target
+
+cpu_target.select()         # before numba is imported
+
+from . import kernel_cache  # noqa: E402
 
 kernel_cache.install()      # before any kernel is defined
 

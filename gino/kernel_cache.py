@@ -19,7 +19,8 @@ the order is:
    :func:`location` says so, and the ``gino`` command prints it as one warning line.
 
 :func:`install` adds the locators of steps 3 and 4 to numba (for GINO's source files only);
-``gino/__init__.py`` calls it before any kernel is defined.
+``gino/__init__.py`` calls it before any kernel is defined.  The kernels are compiled for
+the CPU target of :mod:`gino.cpu_target`.
 
 A kept kernel is valid for the whole of GINO's source, not only its own file: numba stamps
 a cache entry with the hash of the file that defines the function, so a kernel whose
@@ -124,12 +125,18 @@ _stamp_lock = threading.Lock()
 
 def package_stamp() -> bytes:
     """SHA-256 of every ``.py`` file of the package (names and contents), computed once
-    per process: the stamp of every GINO kernel's cache entry."""
+    per process: the stamp of every GINO kernel's cache entry.
+
+    The data package ``gino.resources`` (no kernels; ``resources/`` beside the package in
+    a checkout, ``gino/resources`` once installed) is left out, so that a checkout and a
+    wheel built from it have the same stamp."""
     global _stamp
     with _stamp_lock:
         if _stamp is None:
             h = hashlib.sha256()
             for path in sorted(PACKAGE_DIR.rglob("*.py")):
+                if path.relative_to(PACKAGE_DIR).parts[0] == "resources":
+                    continue
                 h.update(str(path.relative_to(PACKAGE_DIR)).encode())
                 h.update(hashlib.sha256(path.read_bytes()).digest())
             _stamp = h.digest()
