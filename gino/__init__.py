@@ -18,17 +18,19 @@ Euler angles: roll, pitch, heading of ``C_nb`` (ZYX), heading from north, clockw
 
 The core never imports Qt; long routines take ``progress(fraction, message)`` and
 ``should_stop()`` callbacks; errors are :mod:`gino.errors` exceptions.  The compiled
-kernels are compiled for a portable CPU target (:mod:`gino.cpu_target`) and kept where
-:mod:`gino.kernel_cache` finds a writable folder.
+kernels are compiled for a portable CPU target (:mod:`gino.cpu_target`), kept where
+:mod:`gino.kernel_cache` finds a writable folder, and come precompiled with the platform
+wheel (:mod:`gino.kernel_pack`).
 """
 
 from . import cpu_target
 
 cpu_target.select()         # before numba is imported
 
-from . import kernel_cache  # noqa: E402
+from . import kernel_cache, kernel_pack  # noqa: E402
 
 kernel_cache.install()      # before any kernel is defined
+kernel_pack.unpack()        # the platform wheel's compiled kernels, at the first start
 
 from .errors import GinoError  # noqa: E402
 from .types import (GnssData, ImuData, ImuErrorModel, InitialState,  # noqa: E402

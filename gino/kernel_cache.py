@@ -19,7 +19,9 @@ the order is:
    :func:`location` says so, and the ``gino`` command prints it as one warning line.
 
 :func:`install` adds the locators of steps 3 and 4 to numba (for GINO's source files only);
-``gino/__init__.py`` calls it before any kernel is defined.  The kernels are compiled for
+``gino/__init__.py`` calls it before any kernel is defined, and then
+:func:`gino.kernel_pack.unpack`, which fills the folder of :func:`location` from the
+platform wheel's precompiled kernels at the first start.  The kernels are compiled for
 the CPU target of :mod:`gino.cpu_target`.
 
 A kept kernel is valid for the whole of GINO's source, not only its own file: numba stamps
@@ -129,7 +131,7 @@ def package_stamp() -> bytes:
 
     The data package ``gino.resources`` (no kernels; ``resources/`` beside the package in
     a checkout, ``gino/resources`` once installed) is left out, so that a checkout and a
-    wheel built from it have the same stamp."""
+    wheel built from it have the same stamp (:mod:`gino.kernel_pack` relies on it)."""
     global _stamp
     with _stamp_lock:
         if _stamp is None:
