@@ -11,13 +11,18 @@ QT_LIBS := libglib2.0-0 libgl1 libegl1 libxkbcommon0 libfontconfig1 libdbus-1-3
 QT_X11_LIBS := libxkbcommon-x11-0 libxcb-cursor0 libxcb-icccm4 libxcb-keysyms1 \
                libxcb-image0 libxcb-render-util0 libxcb-shape0
 
-.PHONY: run test sysdeps sysdeps-x11 sample-data bench clean
+.PHONY: run test wheel sysdeps sysdeps-x11 sample-data bench clean
 
 run: sysdeps-x11 $(STAMP)
 	$(VENV)/bin/gino-gui sample_data/sample_run.toml
 
 test: sysdeps $(STAMP)
 	QT_QPA_PLATFORM=offscreen $(PY) -m pytest -q -ra
+
+# dist/: the sdist, the pure wheel (any platform: kernels compile on the first run) and the
+# platform wheel with the compiled kernels of this Python and platform (tools/build_wheel.py)
+wheel: $(STAMP)
+	nice $(PY) tools/build_wheel.py --out dist
 
 sample-data: $(STAMP)
 	$(PY) sample_data/make_sample_data.py
@@ -41,4 +46,4 @@ sysdeps-x11:
 	@LIBS="$(QT_LIBS) $(if $(DISPLAY),$(QT_X11_LIBS))" sh .ci/sysdeps.sh
 
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build dist *.egg-info

@@ -1,21 +1,22 @@
 """The distribution: every package listed, and a wheel that works outside the checkout.
 
-The wheel test builds an sdist from a copy of the sources, a wheel from that sdist (so the
-sdist is proved to carry everything), installs the wheel without dependencies into a
+The wheel test builds an sdist from a copy of the sources and the pure wheel from that sdist
+(``tools/build_wheel.py``, as ``make wheel`` does: so the sdist is proved to carry
+everything), installs the wheel without dependencies into a
 fresh venv in a temporary folder and runs ``gino process`` there on a copy of the sample
 (free-inertial over its first minute, no reference: the compile of a cold cache is most of
 the time).
 The venv sees the dependencies already installed through a ``.pth`` line naming this
-environment's site-packages, so nothing is downloaded (about a minute).
+environment's site-packages, so nothing is downloaded (about a minute).  The platform
+wheel is checked with a stand-in pack (a real one takes minutes to build: ``make wheel``).
 """
 
+import importlib.util
 import json
 import os
 import shutil
 import subprocess
 import sys
-import sysconfig
-import tarfile
 import tomllib
 import zipfile
 from pathlib import Path
@@ -24,7 +25,6 @@ import pytest
 import tomli_w
 
 ROOT = Path(__file__).resolve().parents[1]
-SOURCES = ("pyproject.toml", "README.md", "gino", "gino_gui", "resources", "docs/user-guide")
 DATA = ("imu_grades.toml", "gino.svg", "gino.desktop")
 
 
@@ -49,29 +49,18 @@ def _run(cmd, **kw):
     return r
 
 
-def _build(backend_call: str, source: Path, out: Path) -> Path:
-    code = ("import sys; from setuptools import build_meta as b; "
-            f"print(b.{backend_call}(sys.argv[1]))")
-    name = _run([sys.executable, "-c", code, out], cwd=source).stdout.split()[-1]
-    return out / name
+def _build_wheel_tool():
+    spec = importlib.util.spec_from_file_location("build_wheel", ROOT / "tools" / "build_wheel.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory):
+    """The pure wheel, built from the sdist as ``make wheel`` builds it."""
     tmp = tmp_path_factory.mktemp("dist")
-    src = tmp / "src"
-    src.mkdir()
-    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc")
-    for name in SOURCES:
-        if (ROOT / name).is_dir():
-            shutil.copytree(ROOT / name, src / name, ignore=ignore)
-        else:
-            shutil.copy2(ROOT / name, src / name)
-    sdist = _build("build_sdist", src, tmp)
-    with tarfile.open(sdist) as tar:
-        tar.extractall(tmp / "unpacked", filter="data")
-    (unpacked,) = (tmp / "unpacked").iterdir()
-    return _build("build_wheel", unpacked, tmp)
+    return _build_wheel_tool().build_pure(tmp, tmp / "work")[1]
 
 
 def test_wheel_carries_the_run_time_data_as_package_data(wheel):
@@ -79,7 +68,33 @@ def test_wheel_carries_the_run_time_data_as_package_data(wheel):
     for name in DATA:
         assert f"gino/resources/{name}" in names
     assert not any(n.startswith(("resources/", "tests/", "sample_data/")) for n in names)
+    assert not any(n.startswith("gino/_kernel_pack") for n in names)   # platform wheel only
     assert wheel.name.startswith("gino_ins-")
+
+
+def test_the_platform_wheel_is_the_pure_one_with_the_pack_a_valid_record_and_its_tag(
+        wheel, tmp_path):
+    tool = _build_wheel_tool()
+    pack = tmp_path / "pack"
+    (pack / "files" / "engines").mkdir(parents=True)
+    (pack / "manifest.json").write_text("{}")
+    (pack / "files" / "engines" / "k-1.py311.nbi").write_bytes(b"index")
+    platform_wheel = tool.add_pack(wheel, pack, tmp_path)
+    py = f"cp{sys.version_info.major}{sys.version_info.minor}"
+    assert platform_wheel.name.startswith(f"gino_ins-0.1.0-{py}-{py}-")
+    with zipfile.ZipFile(platform_wheel) as z, zipfile.ZipFile(wheel) as pure:
+        names = set(z.namelist())
+        assert names - set(pure.namelist()) == {"gino/_kernel_pack/manifest.json",
+                                                "gino/_kernel_pack/files/engines/k-1.py311.nbi"}
+        dist_info = next(n.split("/")[0] for n in names if n.endswith(".dist-info/WHEEL"))
+        meta = z.read(f"{dist_info}/WHEEL").decode()
+        assert "Root-Is-Purelib: false" in meta and f"Tag: {py}-{py}-" in meta
+        record = z.read(f"{dist_info}/RECORD").decode().splitlines()
+        assert {line.split(",")[0] for line in record} == names
+        for line in record:
+            name = line.split(",")[0]
+            if name != f"{dist_info}/RECORD":
+                assert line == tool._record_line(name, z.read(name))
 
 
 def test_wheel_carries_the_user_guide_with_its_pictures(wheel):
@@ -96,13 +111,7 @@ def test_wheel_carries_the_user_guide_with_its_pictures(wheel):
 
 def test_wheel_installed_outside_the_checkout_processes_the_sample(wheel, tmp_path):
     venv = tmp_path / "venv"
-    _run([sys.executable, "-m", "venv", "--without-pip", venv])
-    py = venv / "bin" / "python"
-    _run([sys.executable, "-m", "pip", "--python", py, "install", "--no-deps", "--no-index",
-          "--quiet", wheel])
-    site = _run([py, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"])
-    (Path(site.stdout.strip()) / "gino-test-deps.pth").write_text(
-        sysconfig.get_paths()["purelib"] + "\n")
+    py = _build_wheel_tool().install_into_venv(wheel, venv)
 
     sample = tmp_path / "sample"
     shutil.copytree(ROOT / "sample_data", sample,
