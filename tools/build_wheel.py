@@ -134,6 +134,7 @@ def main(argv=None) -> int:
     p.add_argument("--out", type=Path, default=ROOT / "dist")
     p.add_argument("--engines", help="engines of the pack (default: all)")
     args = p.parse_args(argv)
+    args.out = args.out.resolve()
     sys.path.insert(0, str(ROOT))
     from gino.cpu_target import PORTABLE_CPU, host_supports_portable_target
     if not host_supports_portable_target():
