@@ -5,9 +5,13 @@ For each engine, ``gino process`` of the bundled sample with the kernel cache in
 folder (``NUMBA_CACHE_DIR``: what a fresh installation or an upgrade sees), then again with
 that folder filled; and the same for the GUI: the window opened on the sample (time until
 its data are loaded) and its first run of the engine (time from the click to the result).
-Each measurement is a fresh process; CPU is user + system time of that process.
+With ``--pack DIR`` also the first run of a platform wheel: the empty folder and the
+kernel pack ``DIR`` (:mod:`gino.kernel_pack`, made visible through ``GINO_KERNEL_PACK``;
+``python -m gino.kernel_pack build DIR`` builds one).  Each measurement is a fresh
+process; CPU is user + system time of that process.
 
-Usage: ``python bench/bench_cold_start.py [--engines eskf,seed-batch] [--no-gui]``
+Usage: ``python bench/bench_cold_start.py [--engines eskf,seed-batch] [--no-gui]
+[--pack DIR] [--cases cold,warm,pack]``
 """
 
 from __future__ import annotations
@@ -79,44 +83,66 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--engines", default=",".join(ENGINES))
     p.add_argument("--no-gui", action="store_true", help="only the gino command")
+    p.add_argument("--pack", type=Path, help="a kernel pack folder: adds the case 'pack'")
+    p.add_argument("--cases", help="of cold (empty cache), warm (filled by the case before),"
+                                   " pack (empty cache + the pack); default: all given")
     args = p.parse_args(argv)
+    cases = (args.cases.split(",") if args.cases
+             else ["cold", "warm"] + (["pack"] if args.pack else []))
+    if "pack" in cases and not args.pack:
+        p.error("the case 'pack' needs --pack DIR")
     gino = Path(sys.executable).with_name("gino")
+    whats = ("cli",) if args.no_gui else ("cli", "gui")
     rows = []
     with tempfile.TemporaryDirectory(prefix="bench-cold-") as tmp:
         tmp = Path(tmp)
         for engine in args.engines.split(","):
             run = _run_file(engine, tmp)
             row = {"engine": engine}
-            for what in ("cli", "gui") if not args.no_gui else ("cli",):
-                cache = tmp / f"cache-{engine}-{what}"
-                env = dict(os.environ, NUMBA_CACHE_DIR=str(cache), QT_QPA_PLATFORM="offscreen")
-                for state in ("cold", "warm"):
+            for what in whats:
+                cache = None
+                for case in cases:
+                    if case != "warm":
+                        if cache is not None:
+                            shutil.rmtree(cache, ignore_errors=True)
+                        cache = tmp / f"cache-{engine}-{what}-{case}"
+                    env = {k: v for k, v in os.environ.items() if k != "GINO_KERNEL_PACK"}
+                    env.update(NUMBA_CACHE_DIR=str(cache), QT_QPA_PLATFORM="offscreen")
+                    if case == "pack":
+                        env["GINO_KERNEL_PACK"] = str(args.pack.resolve())
                     if what == "cli":
                         cmd = [gino, "process", run, "--out", tmp / "out", "--quiet"]
                         wall, cpu, _ = _child(cmd, env)
-                        row[f"cli_{state}"] = (wall, cpu)
+                        row[f"cli_{case}"] = (wall, cpu)
                     else:
                         wall, cpu, out = _child([sys.executable, "-c", GUI_CHILD, run], env)
                         times = json.loads(out.strip().splitlines()[-1])
-                        row[f"gui_{state}"] = (times["loaded_s"], times["run_s"], wall)
+                        row[f"gui_{case}"] = (times["loaded_s"], times["run_s"], wall)
                 shutil.rmtree(cache, ignore_errors=True)
             rows.append(row)
             print(json.dumps(row), file=sys.stderr, flush=True)
 
-    print(f"cold / warm first run of the bundled sample (15 min, 100 Hz, 3 antennas); "
-          f"load average {os.getloadavg()[0]:.1f}")
-    print(f"{'engine':14s} {'gino process cold':>22s} {'warm':>16s}"
-          + ("" if args.no_gui else f" {'GUI loaded':>11s} {'GUI 1st run cold':>17s}"
-                                    f" {'warm':>7s}"))
+    print(f"first run of the bundled sample (15 min, 100 Hz, 3 antennas): cold = empty "
+          f"kernel cache, pack = empty cache + kernel pack; load average "
+          f"{os.getloadavg()[0]:.1f}")
+    head = f"{'engine':14s}"
+    for case in cases:
+        head += f" {'gino process ' + case:>24s}"
+    if not args.no_gui:
+        for case in cases:
+            head += f" {'GUI loaded/1st run ' + case:>26s}"
+    print(head)
     for r in rows:
-        line = (f"{r['engine']:14s} {r['cli_cold'][0]:7.1f} s (cpu {r['cli_cold'][1]:5.1f})"
-                f" {r['cli_warm'][0]:5.1f} s (cpu {r['cli_warm'][1]:4.1f})")
+        line = f"{r['engine']:14s}"
+        for case in cases:
+            wall, cpu = r[f"cli_{case}"]
+            line += f" {wall:11.1f} s (cpu {cpu:5.1f})"
         if not args.no_gui:
-            line += (f" {r['gui_cold'][0]:9.1f} s {r['gui_cold'][1]:15.1f} s"
-                     f" {r['gui_warm'][1]:5.1f} s")
+            for case in cases:
+                loaded, run_s, _ = r[f"gui_{case}"]
+                line += f" {loaded:14.1f} s / {run_s:5.1f} s"
         print(line)
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())
