@@ -8,11 +8,15 @@ the x86-64-v3 features (AVX2, FMA, BMI1/2, F16C, LZCNT, MOVBE: Intel Haswell of 
 later, every AMD Zen), :func:`select` makes numba compile for ``x86-64-v3`` with no extra
 features instead.  Then every such machine runs the same machine code and gets the same
 bits, and compiled kernels built elsewhere (the kernel pack of the platform wheel,
-:mod:`gino.kernel_pack`) load here.  On the GINO sample the results are byte-identical to
-those of the host target, and the warm run is as fast.
+:mod:`gino.kernel_pack`) load here.  On the GINO sample eskf, seed-kalman and free-inertial
+give results byte-identical to those of the host target (znver4), seed-batch differs in the
+last printed digit (bench/RESULTS.md), and the warm run is as fast.
 
 Other CPUs (older x86-64, ARM) keep numba's default, the host CPU: they compile on the
-first run as before.  A ``NUMBA_CPU_NAME`` set by the user always wins.
+first run as before.  A ``NUMBA_CPU_NAME`` or ``NUMBA_CPU_FEATURES`` set by the user always
+wins.  The target is set in the process environment, so it holds for every numba user of
+the process and is inherited by its child processes (``gino batch`` workers); a Dask worker
+that imported numba before GINO keeps its host target (and may differ in the last bits).
 
 numba reads ``NUMBA_CPU_NAME`` and ``NUMBA_CPU_FEATURES`` from the environment (again at
 every compile, so setting its ``config`` attributes would not stick); :func:`select` must
@@ -58,8 +62,8 @@ def numba_imported() -> bool:
 def select(environ=os.environ) -> str | None:
     """Set the portable target in ``environ`` when it applies (module docstring); the CPU
     name in force for numba afterwards, None for numba's default (the host CPU)."""
-    if "NUMBA_CPU_NAME" in environ:
-        return environ["NUMBA_CPU_NAME"]
+    if "NUMBA_CPU_NAME" in environ or "NUMBA_CPU_FEATURES" in environ:
+        return environ.get("NUMBA_CPU_NAME")
     if numba_imported():
         return None
     if not host_supports_portable_target():

@@ -35,7 +35,8 @@ from .codecs import UnregisteredRecord, codec_for, codec_named
 from .errors import FileFormatError, GinoError, InputError
 
 FORMAT = "gino-project"
-VERSION = 1
+#: 2: Result.series_time_s (series at their own epochs), Result.forward once a second
+VERSION = 2
 _SCALARS = (bool, int, float, str, np.generic)
 _META = ("__class__", "__type__", "__len__", "__keys__")
 #: a compressed dataset may hold at most this many bytes per stored byte

@@ -171,6 +171,9 @@ def test_the_users_cpu_name_wins_and_numba_imported_first_is_left_alone(monkeypa
     monkeypatch.setattr(cpu_target, "numba_imported", lambda: False)
     env = {"NUMBA_CPU_NAME": "haswell"}
     assert cpu_target.select(env) == "haswell" and env == {"NUMBA_CPU_NAME": "haswell"}
+    # the user's features alone win too (the host CPU with them, as numba would do)
+    env = {"NUMBA_CPU_FEATURES": "-avx512f"}
+    assert cpu_target.select(env) is None and env == {"NUMBA_CPU_FEATURES": "-avx512f"}
     monkeypatch.setattr(cpu_target, "numba_imported", lambda: True)
     env = {}
     assert cpu_target.select(env) is None and env == {}
@@ -187,3 +190,17 @@ def test_importing_gino_sets_the_target_before_numba_reads_it():
         r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                            env=env, timeout=120)
         assert r.stdout.split() == ["x86-64-v3", "''"], r.stderr
+
+
+def test_building_into_a_folder_that_is_not_a_pack_is_refused_and_leaves_it_alone(tmp_path):
+    folder = tmp_path / "Documents"
+    folder.mkdir()
+    (folder / "report.txt").write_text("keep me")
+    with pytest.raises(ValueError, match="not empty and holds no kernel pack"):
+        pack_build.build(folder, ["free-inertial"], log=lambda m: None)
+    assert (folder / "report.txt").read_text() == "keep me"
+    r = subprocess.run([sys.executable, "-m", "gino.kernel_pack", "build", str(folder),
+                        "--engines", "free-inertial"], capture_output=True, text=True,
+                       env=_env(), timeout=120)
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    assert "holds no kernel pack" in r.stderr and (folder / "report.txt").exists()

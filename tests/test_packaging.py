@@ -77,7 +77,7 @@ def test_the_platform_wheel_is_the_pure_one_with_the_pack_a_valid_record_and_its
     tool = _build_wheel_tool()
     pack = tmp_path / "pack"
     (pack / "files" / "engines").mkdir(parents=True)
-    (pack / "manifest.json").write_text("{}")
+    (pack / "manifest.json").write_text('{"numba": "0.68.1", "llvmlite": "0.50.0"}')
     (pack / "files" / "engines" / "k-1.py311.nbi").write_bytes(b"index")
     platform_wheel = tool.add_pack(wheel, pack, tmp_path)
     py = f"cp{sys.version_info.major}{sys.version_info.minor}"
@@ -89,6 +89,15 @@ def test_the_platform_wheel_is_the_pure_one_with_the_pack_a_valid_record_and_its
         dist_info = next(n.split("/")[0] for n in names if n.endswith(".dist-info/WHEEL"))
         meta = z.read(f"{dist_info}/WHEEL").decode()
         assert "Root-Is-Purelib: false" in meta and f"Tag: {py}-{py}-" in meta
+        requires = [line for line in z.read(f"{dist_info}/METADATA").decode().splitlines()
+                    if line.startswith("Requires-Dist: ")]
+        # the pack loads with the numba it was built with only
+        assert "Requires-Dist: numba==0.68.1" in requires
+        assert "Requires-Dist: llvmlite==0.50.0" in requires
+        assert not any(r.startswith("Requires-Dist: numba>") for r in requires)
+        assert len(requires) == len([line for line in pure.read(f"{dist_info}/METADATA")
+                                     .decode().splitlines()
+                                     if line.startswith("Requires-Dist: ")]) + 1
         record = z.read(f"{dist_info}/RECORD").decode().splitlines()
         assert {line.split(",")[0] for line in record} == names
         for line in record:

@@ -8,12 +8,13 @@
    temporary venv where the wheel is installed (so it is stamped with exactly the files
    the wheel carries), on the checkout's ``sample_data``;
 3. the platform wheel: a copy of the pure wheel with the pack in ``gino/_kernel_pack/``,
-   its ``RECORD`` rewritten and its tag ``cpXY-cpXY-<platform>`` (the pack holds machine
+   numba and llvmlite pinned to the pack's versions in its ``METADATA``, its ``RECORD``
+   rewritten and its tag ``cpXY-cpXY-<platform>`` (the pack holds machine
    code for this Python, platform and numba; it loads only where its manifest matches and
    the kernels compile as without it elsewhere).
 
-Only on an x86-64-v3 host (:mod:`gino.cpu_target`): a pack for the host's own CPU would
-load on that CPU model only.
+The platform wheel only on an x86-64-v3 host (:mod:`gino.cpu_target`): a pack for the
+host's own CPU would load on that CPU model only; elsewhere the sdist and the pure wheel.
 
 Usage: ``python tools/build_wheel.py [--out dist] [--engines eskf,...]`` (``make wheel``).
 """
@@ -103,6 +104,19 @@ def platform_tag() -> str:
     return f"{py}-{py}-{plat}"
 
 
+def _pinned(metadata: str, manifest: dict) -> bytes:
+    """``metadata`` with numba and llvmlite required at the versions the pack was built
+    with: a newer numba would refuse the pack, and the first run would compile again."""
+    pins = {name: manifest[name] for name in ("numba", "llvmlite") if manifest.get(name)}
+    lines = [line for line in metadata.splitlines()
+             if not any(line.replace(" ", "").startswith(f"Requires-Dist:{name}")
+                        for name in pins)]
+    at = next((i for i, line in enumerate(lines) if line.startswith("Requires-Dist:")),
+              len(lines))
+    lines[at:at] = [f"Requires-Dist: {name}=={version}" for name, version in pins.items()]
+    return ("\n".join(lines) + "\n").encode()
+
+
 def add_pack(wheel: Path, pack: Path, out: Path) -> Path:
     """A copy of the pure ``wheel`` with ``pack`` in it, tagged for this platform."""
     tag = platform_tag()
@@ -114,6 +128,8 @@ def add_pack(wheel: Path, pack: Path, out: Path) -> Path:
         for info in z.infolist():
             if not info.is_dir() and info.filename != f"{dist_info}/RECORD":
                 files[info.filename] = z.read(info)
+    files[f"{dist_info}/METADATA"] = _pinned(files[f"{dist_info}/METADATA"].decode(),
+                                             json.loads((pack / "manifest.json").read_text()))
     wheel_meta = files[f"{dist_info}/WHEEL"].decode().splitlines()
     wheel_meta = [line for line in wheel_meta if not line.startswith(("Tag:", "Root-Is-"))]
     wheel_meta[1:1] = ["Root-Is-Purelib: false", f"Tag: {tag}"]
@@ -137,13 +153,16 @@ def main(argv=None) -> int:
     args.out = args.out.resolve()
     sys.path.insert(0, str(ROOT))
     from gino.cpu_target import PORTABLE_CPU, host_supports_portable_target
-    if not host_supports_portable_target():
-        raise SystemExit(f"this CPU is not {PORTABLE_CPU}: build the platform wheel on one "
-                         f"that is (the pure wheel works anywhere)")
     args.out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="gino-wheel-") as tmp:
         tmp = Path(tmp)
         sdist, pure = build_pure(args.out, tmp)
+        if not host_supports_portable_target():
+            print(f"this CPU is not {PORTABLE_CPU}: no platform wheel (build it on one "
+                  f"that is; the pure wheel works anywhere)", file=sys.stderr)
+            for f in (sdist, pure):
+                print(f"{f.stat().st_size / 1e6:7.1f} MB  {f}")
+            return 0
         manifest = build_pack(pure, tmp / "pack", tmp, args.engines)
         if manifest["cpu_name"] != PORTABLE_CPU:
             raise SystemExit(f"the pack was built for {manifest['cpu_name']}, not "

@@ -157,7 +157,8 @@ def _merge(caches: list[Path], out_files: Path) -> list[dict]:
 
 def build(out_dir, engines=None, sample=SAMPLE, jobs: int = 2, log=print,
           work_dir=None) -> dict:
-    """Build a kernel pack into ``out_dir`` (emptied first) from the runs of ``engines``
+    """Build a kernel pack into ``out_dir`` (new, empty, or an earlier pack, which is
+    replaced; any other folder is refused) from the runs of ``engines``
     (keys of :data:`RUNS`; all by default) on ``sample``, ``jobs`` engines at a time;
     returns the manifest.  The runs work in ``work_dir/<engine>/`` when given (their run
     files, ``out/`` of the last ``gino process`` and ``cache/``), else in a temporary
@@ -172,6 +173,10 @@ def build(out_dir, engines=None, sample=SAMPLE, jobs: int = 2, log=print,
         raise FileNotFoundError(f"kernel pack: the sample run {sample} is not there "
                                 f"(give the checkout's sample_data/sample_run.toml)")
     out_dir = Path(out_dir)
+    if out_dir.exists() and any(out_dir.iterdir()) and not (out_dir / MANIFEST).is_file():
+        raise ValueError(f"kernel pack: {out_dir} is not empty and holds no kernel pack "
+                         f"({MANIFEST}): give an empty or new folder, or an earlier pack "
+                         f"to replace")
     shutil.rmtree(out_dir, ignore_errors=True)
     (out_dir / "files").mkdir(parents=True)
     with tempfile.TemporaryDirectory(prefix="gino-kernel-pack-") as tmp:
@@ -200,8 +205,12 @@ def main(argv=None) -> int:
     b.add_argument("--sample", type=Path, default=SAMPLE, help="the sample run file")
     b.add_argument("--jobs", type=int, default=2, help="engines compiled at a time")
     args = p.parse_args(argv)
-    manifest = build(args.dir, args.engines.split(","), args.sample, args.jobs,
-                     log=lambda m: print(m, file=sys.stderr, flush=True))
+    try:
+        manifest = build(args.dir, args.engines.split(","), args.sample, args.jobs,
+                         log=lambda m: print(m, file=sys.stderr, flush=True))
+    except (ValueError, FileNotFoundError, RuntimeError) as exc:
+        print(exc, file=sys.stderr)
+        return 2
     size = sum(f.stat().st_size for f in args.dir.rglob("*") if f.is_file())
     print(f"kernel pack: {len(manifest['kernels'])} kernels, {size / 1e6:.1f} MB, "
           f"for {manifest['cpu_name']} ({manifest['python']}, numba {manifest['numba']})"
