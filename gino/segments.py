@@ -32,7 +32,8 @@ import numpy as np
 from .earth import C_en, ecef_to_llh, llh_to_ecef
 from .errors import AlignmentError
 from .progress import check_stop, sub_progress
-from .result import InnovationSeries, Result
+from .result import Result
+from .result_join import join
 from .rotation import quat_to_rpy, rpy_to_quat
 from .types import InitialState, Trajectory
 
@@ -186,54 +187,24 @@ def _gnss_velocity(gnss, t_s: float, q_nb):
     return vel, sd, bool(np.hypot(vel[0], vel[1]) > COURSE_SPEED_MPS)
 
 
-def concat_trajectories(parts: list[Trajectory], name: str) -> Trajectory:
-    """The trajectories one after the other (sigmas kept where every part has them)."""
-    def cat(attr):
-        values = [getattr(p, attr) for p in parts]
-        return None if any(v is None for v in values) else np.concatenate(values)
-    return Trajectory(cat("time_s"), cat("llh"), cat("vel_n"), cat("q_nb"),
-                      sd_ned_m=cat("sd_ned_m"), sd_vel_ned_mps=cat("sd_vel_ned_mps"),
-                      sd_rpy_rad=cat("sd_rpy_rad"), cov=cat("cov"), name=name)
-
-
-def _join_innovations(results: list[Result]) -> dict:
-    out = {}
-    names = {n for r in results for n in r.innovations}
-    for name in sorted(names):
-        parts = [r.innovations[name] for r in results if name in r.innovations]
-        out[name] = InnovationSeries(*(np.concatenate([getattr(p, f) for p in parts])
-                                       for f in ("time_s", "value", "sd", "accepted")),
-                                     components=parts[0].components)
-    return out
-
-
-def join_results(results: list[Result]) -> Result:
-    """One result from the results of consecutive pieces of a run."""
-    if len(results) == 1:
-        return results[0]
-    first = results[0]
-    series = {k: np.concatenate([r.series[k] for r in results]) for k in first.series
-              if all(k in r.series and np.shape(r.series[k])[:1] == r.series_epochs(k).shape
-                     for r in results)}
-    series_time_s = {k: np.concatenate([r.series_epochs(k) for r in results])
-                     for k in first.series_time_s if k in series}
-    summary = dict(first.summary)
-    for key, value in first.summary.items():
+def _joined_summary(results: list[Result]) -> dict:
+    """The first piece's summary with the counts and times every piece has summed and
+    every piece's warnings."""
+    summary = dict(results[0].summary)
+    for key, value in results[0].summary.items():
         if isinstance(value, (int, float)) and not isinstance(value, bool) and all(
                 isinstance(r.summary.get(key), type(value)) for r in results):
             summary[key] = sum(r.summary[key] for r in results)
     summary["warnings"] = [w for r in results for w in r.summary.get("warnings", ())]
+    return summary
 
-    def optional(attr):
-        parts = [getattr(r, attr) for r in results]
-        return None if any(p is None for p in parts) else concat_trajectories(
-            parts, parts[0].name)
-    return replace(first, trajectory=concat_trajectories([r.trajectory for r in results],
-                                                         first.trajectory.name),
-                   forward=optional("forward"), backward=optional("backward"),
-                   outliers=tuple(o for r in results for o in r.outliers),
-                   innovations=_join_innovations(results), series=series,
-                   series_time_s=series_time_s, summary=summary)
+
+def join_results(results: list[Result]) -> Result:
+    """One result from the results of consecutive pieces of a run (``results``, which
+    this empties)."""
+    if len(results) == 1:
+        return results.pop()
+    return join(results, summary=_joined_summary(results))
 
 
 def run_in_segments(engine, inputs, initial: InitialState, options, bridge_s: float,

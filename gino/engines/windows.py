@@ -34,6 +34,7 @@ import numpy as np
 
 from ..progress import check_stop, report, sub_progress
 from ..result import InnovationSeries, Result
+from ..result_join import join
 from ..settings import Options, declare, setting
 from ..types import InitialState, Trajectory
 
@@ -130,35 +131,6 @@ def _trim(res: Result, lo: float, hi: float) -> Result:
                                   for k, t in res.series_time_s.items()})
 
 
-#: The arrays of a :class:`Trajectory`, in the order of its fields.
-_TRAJECTORY_ARRAYS = ("time_s", "llh", "vel_n", "q_nb", "sd_ned_m", "sd_vel_ned_mps",
-                      "sd_rpy_rad", "cov")
-_INNOVATION_ARRAYS = ("time_s", "value", "sd", "accepted")
-
-
-def _arrays(res: Result) -> dict:
-    """The per-epoch and per-observation arrays of a window's result, by a key naming
-    where each goes in the joined result."""
-    out = {}
-    for name in ("trajectory", "forward", "backward"):
-        traj = getattr(res, name)
-        if traj is not None:
-            out.update({(name, f): getattr(traj, f) for f in _TRAJECTORY_ARRAYS})
-    for name, s in res.innovations.items():
-        out.update({("innovations", name, f): getattr(s, f) for f in _INNOVATION_ARRAYS})
-    out.update({("series", k): v for k, v in res.series.items()})
-    out.update({("series_time_s", k): v for k, v in res.series_time_s.items()})
-    return out
-
-
-def _drained(windows: list[dict], key):
-    """The windows' arrays under ``key`` joined, each let go once copied: the join holds
-    the windows' arrays and the joined ones of one key at a time beside each other, not
-    two results."""
-    values = [w.pop(key) for w in windows if key in w]
-    return None if values[0] is None else np.concatenate(values)
-
-
 def _summed(key: str) -> bool:
     return key.startswith("n_") or key.endswith("_time_s") or key.endswith("iterations")
 
@@ -173,35 +145,6 @@ def _join_summaries(summaries, windows) -> dict:
                 out[k] = list(dict.fromkeys([*out.get(k, []), *v]))
     out["windows"] = [[round(a, 3), round(b, 3)] for a, b, _, _ in windows]
     return out
-
-
-def join(parts: list[Result], initial: InitialState, windows) -> Result:
-    """One result from the trimmed results of consecutive windows (``parts``, which the
-    join empties: each window's arrays are let go as they are copied)."""
-    first = parts[0]
-    skeleton = replace(first, trajectory=None, forward=None, backward=None, innovations={},
-                       series={}, series_time_s={})
-    names = {n: getattr(first, n).name for n in ("trajectory", "forward", "backward")
-             if getattr(first, n) is not None}
-    components = {name: s.components for name, s in first.innovations.items()}
-    series_keys, own_epochs = list(first.series), list(first.series_time_s)
-    outliers = tuple(o for p in parts for o in p.outliers)
-    summary = _join_summaries([p.summary for p in parts], windows)
-    arrays = [_arrays(p) for p in parts]
-    del first
-    parts.clear()
-    joined = {key: _drained(arrays, key) for key in list(arrays[0])}
-    trajectories = {n: Trajectory(**{f: joined[(n, f)] for f in _TRAJECTORY_ARRAYS},
-                                  name=name) for n, name in names.items()}
-    innovations = {name: InnovationSeries(*(joined[("innovations", name, f)]
-                                            for f in _INNOVATION_ARRAYS), c)
-                   for name, c in components.items()}
-    return replace(skeleton, initial=initial, trajectory=trajectories["trajectory"],
-                   forward=trajectories.get("forward"), backward=trajectories.get("backward"),
-                   outliers=outliers, innovations=innovations,
-                   series={k: joined[("series", k)] for k in series_keys},
-                   series_time_s={k: joined[("series_time_s", k)] for k in own_epochs},
-                   summary=summary)
 
 
 def run_windowed(run_one, prior, inputs, initial: InitialState, opts, progress=None,
@@ -228,4 +171,5 @@ def run_windowed(run_one, prior, inputs, initial: InitialState, opts, progress=N
             del traj
         parts.append(_trim(res, lo, hi))
         del res
-    return join(parts, initial, windows)
+    return join(parts, initial=initial,
+                summary=_join_summaries([p.summary for p in parts], windows))

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...result import InnovationSeries, Outlier, Result, forward_epochs
-from ...segments import concat_trajectories
+from ...result_join import concat_trajectories
 from ...types import InitialState, Trajectory
 from .bundles import Innovations
 from .inputs import Epochs, trajectory
