@@ -168,3 +168,40 @@ def put_vector(dst, i0, src):
     """``dst[i0:i0 + n] = src`` for ``src`` (n,)."""
     for i in range(src.size):
         dst[i0 + i] = src[i]
+
+
+@numba.njit(cache=True, inline="always")
+def put_packed(dst, src):
+    """The upper triangle of the symmetric ``src`` (n, n) into ``dst`` (n (n + 1) / 2,),
+    row by row (the order of ``numpy.triu_indices``)."""
+    n = src.shape[0]
+    c = 0
+    for i in range(n):
+        for j in range(i, n):
+            dst[c] = src[i, j]
+            c += 1
+
+
+@numba.njit(cache=True)
+def unpacked(src, n):
+    """The symmetric (n, n) matrix whose upper triangle ``src`` holds (:func:`put_packed`)."""
+    out = np.empty((n, n))
+    c = 0
+    for i in range(n):
+        for j in range(i, n):
+            out[i, j] = src[c]
+            out[j, i] = src[c]
+            c += 1
+    return out
+
+
+def packed_size(n: int) -> int:
+    """Length of the packed upper triangle of an (n, n) matrix."""
+    return n * (n + 1) // 2
+
+
+def packed_diagonal(packed: np.ndarray, n: int) -> np.ndarray:
+    """The diagonals (..., n) of packed symmetric matrices (..., n (n + 1) / 2)."""
+    i = np.arange(n)
+    return packed[..., i * n - i * (i - 1) // 2]
+

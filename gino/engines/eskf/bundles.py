@@ -44,8 +44,10 @@ class Epochs(NamedTuple):
 class Nodes(NamedTuple):
     """What the RTS pass needs at each smoother node (an observation epoch, or 1 s apart).
 
-    k : (m,) int IMU epoch of the node; Ppred, Ppost : (m, nx, nx) covariance before and
-    after its observations; Phi : (m, nx, nx) transition from the previous node; delta :
+    k : (m,) int IMU epoch of the node; Ppred, Ppost : (m, nx (nx + 1) / 2) covariance
+    before and after its observations, each the packed upper triangle of the symmetric
+    matrix (:func:`gino.estimation.dense.put_packed`: a third of the nodes' memory
+    saved); Phi : (m, nx, nx) transition from the previous node; delta :
     (m, nx) the correction fed back there; err : (m, nx) the nominal values of the
     non-navigation states (biases, scale factors, ...) after it.
     """

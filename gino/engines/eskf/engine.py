@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...earth import C_en
+from ...estimation.dense import packed_diagonal, packed_size, unpacked
 from ...mechanization import initial_ecef
 from ...errors import InputError
 from ...progress import check_stop, report, sub_progress
@@ -373,8 +374,8 @@ class ForwardPass:
     def release_covariances(self) -> None:
         """Let the nodes' covariances and transitions go once the RTS pass has used them
         (``nodes()`` then holds empty ones; the epochs' smoothing reads none)."""
-        none = np.empty((0,) + self.node_Ppost.shape[1:])
-        self.node_Ppred = self.node_Ppost = self.node_Phi = none
+        self.node_Ppred = self.node_Ppost = np.empty((0,) + self.node_Ppost.shape[1:])
+        self.node_Phi = np.empty((0,) + self.node_Phi.shape[1:])
 
     def take_solution(self) -> Epochs:
         """The forward solution, which this pass lets go (it becomes the forward trajectory
@@ -440,7 +441,8 @@ def forward_pass(inputs, initial, opts: EskfOptions, progress=None, should_stop=
         lay=lay, sched=sched, t=t, dtheta=dtheta, dvel=dvel, scale=scale,
         out_r=np.empty((n, 3)), out_v=np.empty((n, 3)), out_q=np.empty((n, 4)),
         out_sig=np.empty((3, len(range(0, n, sig_step)), 3)), node_k=np.zeros(n_nodes_max, np.int64),
-        node_Ppred=np.empty((n_nodes_max, nx, nx)), node_Ppost=np.empty((n_nodes_max, nx, nx)),
+        node_Ppred=np.empty((n_nodes_max, packed_size(nx))),
+        node_Ppost=np.empty((n_nodes_max, packed_size(nx))),
         node_Phi=np.empty((n_nodes_max, nx, nx)), node_delta=np.zeros((n_nodes_max, nx)),
         node_err=np.zeros((n_nodes_max, nx)), n_nodes=0, inn_val=np.zeros((n_m, 3)),
         inn_sd=np.ones((n_m, 3)), inn_ok=np.ones(n_m, bool), inn_stat=np.zeros((n_m, 2)),
@@ -450,7 +452,7 @@ def forward_pass(inputs, initial, opts: EskfOptions, progress=None, should_stop=
     fp.out_r[0], fp.out_v[0], fp.out_q[0] = nav[0:3], nav[3:6], nav[6:10]
     sig = sigma9(P, nav[0:3])
     fp.out_sig[:, 0] = sig.reshape(3, 3)
-    fp.node_Ppred[0] = fp.node_Ppost[0] = P
+    fp.node_Ppred[0] = fp.node_Ppost[0] = P[np.triu_indices(nx)]
     fp.node_Phi[0] = np.eye(nx)
     ist[I_NODE] = 1
     state = FilterState(nav, err, prev, P, Phi_chain, blk, ist, fst, reject_run, sig)
@@ -552,7 +554,8 @@ def run(inputs, initial, opts: EskfOptions, progress=None, should_stop=None) -> 
                    n_observations={name: int(((sched.kind == k) & used).sum())
                                    for k, name in enumerate(meas.TYPE_NAMES)
                                    if ((sched.kind == k) & used).any()})
-    estimates = _estimates(fp.node_err[n_nodes - 1], fp.node_Ppost[n_nodes - 1], lay)
+    estimates = _estimates(fp.node_err[n_nodes - 1], unpacked(fp.node_Ppost[n_nodes - 1], nx),
+                           lay)
     if opts.smoother:
         check_stop(should_stop)
         report(progress, weight_fwd, "smoother")
@@ -561,8 +564,7 @@ def run(inputs, initial, opts: EskfOptions, progress=None, should_stop=None) -> 
         summary["smoother_time_s"] = round(time.perf_counter() - t_start - t_forward, 3)
         series_rows = forward_epochs(t)
     else:
-        node_sd = np.sqrt(np.maximum(np.diagonal(fp.node_Ppost[:n_nodes], axis1=1, axis2=2),
-                                     0.0))
+        node_sd = np.sqrt(np.maximum(packed_diagonal(fp.node_Ppost[:n_nodes], nx), 0.0))
         errors = fp.node_err[:n_nodes, BG:][_node_of_epochs(fp)]
         trajectory = _trajectory_in_place(t, fp.take_solution(), "eskf forward", consider,
                                           should_stop)

@@ -26,7 +26,7 @@ import numba
 import numpy as np
 
 from ...earth import C_ne_kernel, ecef_to_llh_kernel
-from ...estimation.dense import put, put_vector
+from ...estimation.dense import put, put_packed, put_vector
 from ...estimation.kalman import correct
 from ...mechanization import (increments_kernel, navigation_state_kernel, q_eb_kernel,
                              strapdown_step_kernel)
@@ -216,7 +216,7 @@ def forward_chunk(k0, k1, imu, st, tun, sched, out, nodes, inn):
         if new_node:
             j = ist[I_NODE]
             nodes.k[j] = k
-            put(nodes.Ppred[j], 0, 0, st.P)
+            put_packed(nodes.Ppred[j], st.P)
             put(nodes.Phi[j], 0, 0, st.Phi_chain)
             nodes.delta[j, :] = 0.0
             for a in range(nx):
@@ -225,7 +225,7 @@ def forward_chunk(k0, k1, imu, st, tun, sched, out, nodes, inn):
             while ist[I_PTR] < m_total and sched.t[ist[I_PTR]] <= t[k] + 1e-9:
                 _update(ist[I_PTR], k, j, imu, st, tun, sched, nodes, inn, w_last, f_last)
                 ist[I_PTR] += 1
-            put(nodes.Ppost[j], 0, 0, st.P)
+            put_packed(nodes.Ppost[j], st.P)
             put_vector(nodes.err[j], 0, st.err)
             ist[I_NODE] = j + 1
             fst[F_T_NODE] = t[k]

@@ -27,7 +27,7 @@ import math
 import numba
 import numpy as np
 
-from ...estimation.dense import put, put_vector
+from ...estimation.dense import put, put_vector, unpacked
 from ...estimation.kalman import rts_step
 from ...rotation import quat_mult_kernel, quat_to_dcm_kernel, rotvec_to_quat_kernel
 from .kernels import corrected_rates, sigma9
@@ -50,7 +50,7 @@ def rts_range(node_Ppred, node_Ppost, node_Phi, node_delta, j_lo, j_hi, scale, x
     ``scale`` (nx,) (its initial sigma), so that the solves with the predicted covariance
     see a matrix of unit diagonal order instead of one spanning 20 decades.
     """
-    nx = node_Ppost.shape[1]
+    nx = node_Phi.shape[1]
     d = 1.0 / scale
     # outer products written out (np.outer compiles a wrapper of its own)
     D = np.empty((nx, nx))
@@ -61,8 +61,8 @@ def rts_range(node_Ppred, node_Ppost, node_Phi, node_delta, j_lo, j_hi, scale, x
             Phi_scale[a, b] = d[a] * scale[b]
     x_f = np.zeros(nx)
     for j in range(j_hi - 1, j_lo - 1, -1):
-        x_s, P_s, _ = rts_step(x_f, node_Ppost[j] * D, -node_delta[j + 1] * d,
-                               node_Ppred[j + 1] * D, x_next, P_next,
+        x_s, P_s, _ = rts_step(x_f, unpacked(node_Ppost[j], nx) * D, -node_delta[j + 1] * d,
+                               unpacked(node_Ppred[j + 1], nx) * D, x_next, P_next,
                                node_Phi[j + 1] * Phi_scale)
         put_vector(dxs[j], 0, x_s * scale)
         P_j = P_s / D
@@ -84,14 +84,15 @@ def rts(node_Ppred, node_Ppost, node_Phi, node_delta, n_nodes, scale, r_nodes, c
     covariances themselves are not kept (as large as the nodes' own).
     """
     from ...progress import check_stop
-    nx = node_Ppost.shape[1]
+    nx = node_Phi.shape[1]
     dxs = np.zeros((n_nodes, nx))
     sig = np.empty((n_nodes, 9))
     var = np.empty((n_nodes, nx))
-    put_vector(sig[n_nodes - 1], 0, sigma9(node_Ppost[n_nodes - 1], r_nodes[n_nodes - 1]))
-    put_vector(var[n_nodes - 1], 0, np.diagonal(node_Ppost[n_nodes - 1]))
+    P_last = unpacked(node_Ppost[n_nodes - 1], nx)
+    put_vector(sig[n_nodes - 1], 0, sigma9(P_last, r_nodes[n_nodes - 1]))
+    put_vector(var[n_nodes - 1], 0, np.diagonal(P_last))
     x_next = np.zeros(nx)
-    P_next = node_Ppost[n_nodes - 1] / np.outer(scale, scale)
+    P_next = P_last / np.outer(scale, scale)
     step = chunk or n_nodes
     for j_hi in range(n_nodes - 1, 0, -step):
         check_stop(should_stop)
