@@ -5,9 +5,12 @@ from numpy.testing import assert_allclose, assert_array_equal
 
 from gino.engines.thesis import attitude_filter, filter_steps, kalman
 from gino.engines.thesis.bundles import AttitudeNoise, AttitudePrior, GyroEpochs
-from gino.engines.thesis.inputs import (AttitudeObs, SpecificForce, epochs_from_imu,
-                                        specific_force)
+from gino.earth import ecef_to_llh, ned_error
+from gino.engines.thesis.inputs import (AttitudeObs, SpecificForce, antenna_attitude_obs,
+                                        epochs_from_imu, specific_force)
 from gino.engines.thesis.model import gyro_design
+from gino.engines.thesis.params import seed_params
+from gino.engines.thesis.result import PositionSolution, SolutionRows, solution_trajectory
 from gino.pipeline import RunInputs
 from gino.simulate import simulate_mmv
 from gino.types import InitialState
@@ -27,6 +30,16 @@ def _attitude_forward(n_ep, rng):
                                           AttitudeObs.empty(), 0.0)
     filt, cov, _ = fwd.run(checkpoints=True)
     return dt, filt, cov, fwd
+
+
+def _run(sim):
+    """The true initial state (survey-grade sigmas), the inputs and seed-kalman's defaults."""
+    tr = sim.truth
+    init = InitialState(time_s=tr.time_s[0], llh=tr.llh[0], vel_n=tr.vel_n[0], q_nb=tr.q_nb[0],
+                        sd_ned_m=np.array([0.02, 0.02, 0.04]), sd_vel_ned_mps=np.full(3, 0.01),
+                        sd_rpy_rad=np.radians([0.05, 0.05, 0.3]))
+    inputs = RunInputs(imu=sim.imu, gnss=sim.gnss, error_model=sim.error_model)
+    return init, inputs, kalman.ENGINE.options.from_table({}, "processing")
 
 
 def test_smoother_with_overlapped_gains_equals_the_sequential_one(monkeypatch):
@@ -50,12 +63,7 @@ def test_filtering_blocks_again_from_checkpoints_equals_keeping_every_covariance
     # one block holds every epoch's covariance, as the filters did before checkpoints;
     # blocks of 100 epochs keep a checkpoint each and are filtered again for the smoother
     sim = simulate_mmv(75.0, imu_rate_hz=50.0, seed=5, static_start_s=10.0, static_end_s=5.0)
-    tr = sim.truth
-    init = InitialState(time_s=tr.time_s[0], llh=tr.llh[0], vel_n=tr.vel_n[0], q_nb=tr.q_nb[0],
-                        sd_ned_m=np.array([0.02, 0.02, 0.04]), sd_vel_ned_mps=np.full(3, 0.01),
-                        sd_rpy_rad=np.radians([0.05, 0.05, 0.3]))
-    inputs = RunInputs(imu=sim.imu, gnss=sim.gnss, error_model=sim.error_model)
-    opts = kalman.ENGINE.options.from_table({}, "processing")
+    init, inputs, opts = _run(sim)
     results = []
     for block in (10 ** 9, 100):
         monkeypatch.setattr(filter_steps, "SMOOTH_BLOCK", block)
@@ -91,3 +99,46 @@ def test_specific_force_filled_by_blocks_equals_all_at_once():
     # a_m is C_eb f_b: its norm is that of the measured specific force
     assert_allclose(np.linalg.norm(whole[0], axis=1),
                     np.linalg.norm(ep.dv_b / ep.dt_s[:, None], axis=1), rtol=1e-12)
+
+
+def test_smoothed_covariances_spread_block_by_block_equal_the_whole_array_conversion(
+        monkeypatch):
+    # the position smoother hands each block's covariances to SolutionRows (trajectory and
+    # separation rows) instead of keeping every epoch's; collected into whole arrays and
+    # converted at once they give the same bytes
+    monkeypatch.setattr(filter_steps, "SMOOTH_BLOCK", 100)
+    sim = simulate_mmv(75.0, imu_rate_hz=50.0, seed=6, static_start_s=10.0, static_end_s=5.0)
+    init, inputs, opts = _run(sim)
+    ep = epochs_from_imu(sim.imu, init.time_s)
+    p = seed_params(sim.error_model, opts, float(np.median(ep.dt_s)))
+    att, _, _ = kalman.kalman_attitude(ep, init, p, antenna_attitude_obs(inputs, ep, opts),
+                                       True)
+    consider = np.linspace(1e-6, 9e-6, 9)
+    n = ep.time_s.size
+    rows = SolutionRows(ep, att, consider)
+    whole_cov = (np.full((n, 3, 3), np.nan), np.full((n, 3, 3), np.nan))
+    forward_llh = []
+    blocks = []
+
+    def smoothed(k0, k1, state, cov_pos, cov_vel):
+        blocks.append(k1 - k0)
+        whole_cov[0][k0:k1] = cov_pos
+        whole_cov[1][k0:k1] = cov_vel
+        rows(k0, k1, state, cov_pos, cov_vel)
+
+    def with_forward(pos_fwd):
+        forward_llh.append(ecef_to_llh(pos_fwd.state[:, 0:3]))
+        rows.forward_llh = forward_llh[0]
+
+    pos, _ = kalman.kalman_position(ep, init, p, sim.gnss, att, True, None, with_forward,
+                                    smoothed)
+    assert pos.cov_pos is None and max(blocks) == 100 and sum(blocks) == n
+    whole = solution_trajectory(ep, att, PositionSolution(pos.state, *whole_cov), "x",
+                                consider)
+    by_blocks = rows.trajectory("x")
+    for field in ("time_s", "llh", "vel_n", "q_nb", "sd_ned_m", "sd_vel_ned_mps",
+                  "sd_rpy_rad"):
+        assert_array_equal(getattr(by_blocks, field), getattr(whole, field))
+    assert_array_equal(rows.separation, ned_error(forward_llh[0], whole.llh))
+    # the smoother moved the position: the separation is not zero
+    assert np.abs(rows.separation).max() > 1e-4

@@ -366,24 +366,41 @@ def _trajectory_chunk(k0, k1, t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e,
         _euler_sd(C_nb, cov_theta_b[k], sd_rpy[k], M, consider[6:9])
 
 
+def trajectory_arrays(n: int) -> tuple[np.ndarray, ...]:
+    """Empty outputs of ``n`` epochs for :func:`convert_rows`: ``(llh, vel_n, q_nb,
+    sd_ned, sd_vel, sd_rpy)``."""
+    return (np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 3)),
+            np.empty((n, 3)), np.empty((n, 3)))
+
+
+def convert_rows(t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_vel_e, consider,
+                 out) -> None:
+    """The outputs ``out`` (:func:`trajectory_arrays`, the rows of these epochs) from the
+    ECEF states and covariances of the same epochs (``t_rel``: seconds after ``t0``), with
+    the variances ``consider`` (9,) added (None: none)."""
+    if not np.all(np.isfinite(pos_e)):
+        raise ProcessingError("the seed engine diverged (non-finite position); check the "
+                              "initial state and the IMU error model")
+    c = np.ascontiguousarray
+    args = (t_rel, c(q_ib), c(cov_theta_b), c(pos_e), c(vel_e), c(cov_pos_e), c(cov_vel_e),
+            np.zeros(9) if consider is None else c(consider, dtype=np.float64), out)
+    run_chunks(lambda k0, k1: _trajectory_chunk(k0, k1, *args), t_rel.size)
+
+
+def trajectory_of(time_s, out, name: str) -> Trajectory:
+    """The :class:`Trajectory` at ``time_s`` of the outputs ``out`` of :func:`convert_rows`."""
+    llh, vel_n, q_nb, sd_ned, sd_vel, sd_rpy = out
+    return Trajectory(time_s=time_s, llh=llh, vel_n=vel_n, q_nb=q_nb, sd_ned_m=sd_ned,
+                      sd_vel_ned_mps=sd_vel, sd_rpy_rad=sd_rpy, name=name)
+
+
 def trajectory(ep: Epochs, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_vel_e,
                name: str, consider=None, rows: slice = slice(None)) -> Trajectory:
     """A :class:`Trajectory` (IMU origin, NED) from the ECEF states and covariances, with
     the variances ``consider`` (9,: NED position, NED velocity, roll pitch heading) added
     to the standard deviations (:mod:`.consider`), at the epochs ``rows`` of ``ep``."""
-    pos_e = pos_e[rows]
-    if not np.all(np.isfinite(pos_e)):
-        raise ProcessingError("the seed engine diverged (non-finite position); check the "
-                              "initial state and the IMU error model")
-    c = np.ascontiguousarray
     time_s = ep.time_s[rows]
-    n = time_s.size
-    out = (np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 3)),
-           np.empty((n, 3)), np.empty((n, 3)))
-    args = (time_s - ep.t0, c(q_ib[rows]), c(cov_theta_b[rows]), c(pos_e), c(vel_e[rows]),
-            c(cov_pos_e[rows]), c(cov_vel_e[rows]),
-            np.zeros(9) if consider is None else c(consider, dtype=np.float64), out)
-    run_chunks(lambda k0, k1: _trajectory_chunk(k0, k1, *args), n)
-    llh, vel_n, q_nb, sd_ned, sd_vel, sd_rpy = out
-    return Trajectory(time_s=time_s, llh=llh, vel_n=vel_n, q_nb=q_nb, sd_ned_m=sd_ned,
-                      sd_vel_ned_mps=sd_vel, sd_rpy_rad=sd_rpy, name=name)
+    out = trajectory_arrays(time_s.size)
+    convert_rows(time_s - ep.t0, q_ib[rows], cov_theta_b[rows], pos_e[rows], vel_e[rows],
+                 cov_pos_e[rows], cov_vel_e[rows], consider, out)
+    return trajectory_of(time_s, out, name)

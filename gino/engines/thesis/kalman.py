@@ -35,8 +35,8 @@ from .params import (SeedKalmanOptions, SeedParams, accel_error_sd,
                           accel_error_wander_sd, accel_variance, gyro_variance,
                           seed_consider, seed_params, tilt_growth)
 from .position_filter import PositionForward, position_smooth
-from .result import (BODY_AXES, NED, AttitudeSolution, PositionSolution, TestedObs,
-                          build_result, forward_trajectory, solution_trajectory)
+from .result import (BODY_AXES, NED, AttitudeSolution, PositionSolution, SolutionRows,
+                     TestedObs, build_result, forward_trajectory)
 
 ENGINE = Choice("seed-kalman", "Thesis: decoupled attitude and position filters",
                 "the thesis' decoupled attitude and position Kalman filters and smoother "
@@ -99,13 +99,15 @@ def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, s
 
 
 def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att, smoother,
-                    force: SpecificForce | None = None, with_forward=None):
+                    force: SpecificForce | None = None, with_forward=None, smoothed=None):
     """Position filter (and smoother) driven by the attitude solution ``att`` (``force``:
     its specific force when already computed): the solution and the tests.
 
-    ``with_forward(solution)``, when the smoother runs, receives the forward
+    When the smoother runs, ``with_forward(solution)`` receives the forward
     :class:`PositionSolution` before the smoother overwrites its states in place (so that
-    the forward states are not copied).
+    the forward states are not copied), and ``smoothed(k0, k1, cov_pos, cov_vel)`` the
+    smoothed covariances block by block (:func:`.position_filter.position_smooth`; the
+    solution returned has none).
     """
     if force is None:
         a_m, R_am, C_eb = specific_force(ep, att.q_ib, att.omega, att.cov_theta,
@@ -121,7 +123,8 @@ def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
         if with_forward is not None:
             with_forward(PositionSolution(s, cov_pos, cov_vel))
         del cov_pos, cov_vel
-        cov_pos, cov_vel = position_smooth(ep.dt_s, s, fwd, noise)
+        position_smooth(ep.dt_s, s, fwd, noise, smoothed)
+        return PositionSolution(s, None, None), tested
     return PositionSolution(s, cov_pos, cov_vel), tested
 
 
@@ -157,18 +160,27 @@ def _run_one(inputs, initial: InitialState, opts: SeedKalmanOptions, progress=No
     # one epoch a second, with its position at every epoch for the separation) is made
     # before the position smoother overwrites the forward states, and the forward
     # solutions are let go before that smoother runs (``pending`` holds the only reference
-    # to the forward attitude).  (Each trajectory uses both cores, one after the other:
-    # gino.chunks.)
+    # to the forward attitude).  The smoother spreads its covariances into the smoothed
+    # trajectory and the separation block by block (``rows``).
+    rows = SolutionRows(ep, att, consider) if smoother else None
     pending, forward = [att_fwd], []
     del att_fwd
-    pos, gnss_tested = kalman_position(
-        ep, initial, p, inputs.gnss, att, smoother, force,
-        lambda pos_fwd: forward.append(forward_trajectory(ep, pending.pop(), pos_fwd,
-                                                          NAME + " forward", consider)))
+
+    def with_forward(pos_fwd):
+        traj_fwd, rows.forward_llh = forward_trajectory(ep, pending.pop(), pos_fwd,
+                                                        NAME + " forward", consider)
+        forward.append(traj_fwd)
+
+    pos, gnss_tested = kalman_position(ep, initial, p, inputs.gnss, att, smoother, force,
+                                       with_forward, rows)
     del force, pending
     check_stop(should_stop)
     report(progress, 0.9, "result")
-    traj = solution_trajectory(ep, att, pos, NAME, consider) if smoother else None
+    traj = None
+    if smoother:
+        traj = rows.trajectory(NAME)
+        forward = [(forward[0], rows.separation)]
+    del rows
     summary = {"smoother": smoother, "n_antenna_attitudes": int(att_obs.k.size),
                "engine_time_s": round(time.perf_counter() - t_start, 3)}
     return build_result(NAME, ep, initial, att, pos, [gnss_tested, att_tested],

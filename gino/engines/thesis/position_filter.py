@@ -17,7 +17,6 @@ from ...earth import C_ne_kernel, ecef_to_llh_kernel
 from ...estimation.dense import put, put_vector, sandwich
 from ...estimation.kalman import correct
 from ...estimation.outliers import slippage_test
-from ...memory import empty
 from .bundles import Innovations, PositionCarry, PositionFilterInputs, StepModel
 from .filter_steps import (block_rows, copied, filter_blocks, predict_cov, rts_apply,
                            rts_gain, select_kept, two_stage, update_imu)
@@ -260,7 +259,8 @@ def _position_gains(hi, lo, dt, s, noise, model, cache, blk):
 
 @numba.njit(cache=True, nogil=True)
 def _position_apply(hi, lo, s, blk, P_next, cov_pos, cov_vel):
-    """Smooth the epochs ``hi .. lo + 1`` with the gains of :func:`_position_gains`;
+    """Smooth the epochs ``hi .. lo + 1`` with the gains of :func:`_position_gains`, their
+    position and velocity covariances into ``cov_pos``, ``cov_vel`` (row ``k - lo - 1``);
     ``P_next`` holds the smoothed covariance of ``hi + 1`` and is left with that of
     ``lo + 1``."""
     W = np.empty((2 * N_POS + 1, N_POS))
@@ -269,30 +269,32 @@ def _position_apply(hi, lo, s, blk, P_next, cov_pos, cov_vel):
         P = blk.P[k - lo - 1]
         rts_apply(s[k], P, blk.x_pred[i], blk.P_pred[i], s[k + 1],
                   P_next if k == hi else blk.P[k - lo], blk.X[i], W)
-        put(cov_pos[k], 0, 0, P[0:3, 0:3])
-        put(cov_vel[k], 0, 0, P[3:6, 3:6])
+        put(cov_pos[k - lo - 1], 0, 0, P[0:3, 0:3])
+        put(cov_vel[k - lo - 1], 0, 0, P[3:6, 3:6])
     put(P_next, 0, 0, blk.P[0])
 
 
-def position_smooth(dt, s, forward: PositionForward, noise):
+def position_smooth(dt, s, forward: PositionForward, noise, smoothed) -> None:
     """RTS smoother of the forward filter ``forward`` (run with checkpoints; with its
     process ``noise``), in place on its states ``s``.
 
-    Returns the smoothed position and velocity covariances (N, 3, 3) each.
+    ``smoothed(k0, k1, state, cov_pos, cov_vel)`` receives the smoothed states
+    ``s[k0:k1]`` and the position and velocity covariances (row ``k - k0``, arrays valid
+    during the call) of the epochs ``k0 .. k1 - 1`` as each block is done (the last epoch
+    first, then the blocks downwards): no covariance of every epoch is held.
     """
     n_ep = s.shape[0]
-    cov_pos = empty((n_ep, 3, 3))
-    cov_vel = empty((n_ep, 3, 3))
     P_next = forward.P_last.copy()
-    cov_pos[-1] = P_next[0:3, 0:3]
-    cov_vel[-1] = P_next[3:6, 3:6]
+    smoothed(n_ep - 1, n_ep, s[n_ep - 1:], P_next[None, 0:3, 0:3], P_next[None, 3:6, 3:6])
     state = [_initial_step_model(), np.zeros((5, 3))]
+    cov_pos, cov_vel = block_rows(n_ep, 3), block_rows(n_ep, 3)
 
     def gains(hi, lo, blk):
         forward.again(lo + 1, hi + 1, blk.P)
         state[0] = _position_gains(hi, lo, dt, s, noise, state[0], state[1], blk)
 
-    two_stage(gains, lambda hi, lo, blk: _position_apply(hi, lo, s, blk, P_next, cov_pos,
-                                                         cov_vel),
-              n_ep, N_POS)
-    return cov_pos, cov_vel
+    def apply(hi, lo, blk):
+        _position_apply(hi, lo, s, blk, P_next, cov_pos, cov_vel)
+        smoothed(lo + 1, hi + 1, s[lo + 1:hi + 1], cov_pos[:hi - lo], cov_vel[:hi - lo])
+
+    two_stage(gains, apply, n_ep, N_POS)

@@ -10,7 +10,7 @@ from ...result import InnovationSeries, Outlier, Result, forward_epochs
 from ...result_join import concat_trajectories
 from ...types import InitialState, Trajectory
 from .bundles import Innovations
-from .inputs import Epochs, trajectory
+from .inputs import Epochs, convert_rows, trajectory, trajectory_arrays, trajectory_of
 
 NED = ("N", "E", "D")
 BODY_AXES = ("x", "y", "z")
@@ -30,7 +30,8 @@ class AttitudeSolution:
 @dataclass(frozen=True, eq=False)
 class PositionSolution:
     """ECEF ``state`` (N, 12) ``[x, v, a, b]`` and the covariances of position and
-    velocity (N, 3, 3)."""
+    velocity (N, 3, 3); None for a smoothed solution, whose smoother spreads them into
+    its trajectory block by block (:class:`SolutionRows`)."""
 
     state: np.ndarray
     cov_pos: np.ndarray
@@ -87,6 +88,38 @@ def solution_trajectory(ep: Epochs, att: AttitudeSolution, pos: PositionSolution
                       pos.cov_pos, pos.cov_vel, name, consider, rows)
 
 
+class SolutionRows:
+    """The trajectory of the attitude solution ``att`` and the smoothed position states,
+    filled block by block as the position smoother finishes them (it calls
+    ``rows(k0, k1, state, cov_pos, cov_vel)``, the arrays of the epochs ``k0 .. k1 - 1``),
+    with the variances ``consider`` (9,) added; with :attr:`forward_llh` (N, 3) set, the
+    :attr:`separation` (N, 3: the forward minus the smoothed position, NED) of the same
+    epochs too.  No covariance of every epoch is held, and the arrays are allocated at
+    the first block (once the forward solution is let go)."""
+
+    def __init__(self, ep: Epochs, att: AttitudeSolution, consider: np.ndarray):
+        self._ep, self._att, self._consider = ep, att, consider
+        self.out = None
+        self.forward_llh = None
+        self.separation = None
+
+    def __call__(self, k0: int, k1: int, state, cov_pos, cov_vel) -> None:
+        ep, att = self._ep, self._att
+        if self.out is None:
+            self.out = trajectory_arrays(ep.time_s.size)
+            self.separation = np.empty((ep.time_s.size, 3))
+        rows = tuple(a[k0:k1] for a in self.out)
+        convert_rows(ep.time_s[k0:k1] - ep.t0, att.q_ib[k0:k1], att.cov_theta[k0:k1],
+                     state[:, 0:3], state[:, 3:6], cov_pos, cov_vel, self._consider, rows)
+        if self.forward_llh is not None:
+            from ...earth import ned_error
+            self.separation[k0:k1] = ned_error(self.forward_llh[k0:k1], rows[0])
+
+    def trajectory(self, name: str) -> Trajectory:
+        """The trajectory, once every block is filled."""
+        return trajectory_of(self._ep.time_s, self.out, name)
+
+
 def forward_trajectory(ep: Epochs, att: AttitudeSolution, pos: PositionSolution, name: str,
                        consider: np.ndarray) -> tuple[Trajectory, np.ndarray]:
     """The forward solution's trajectory at the epochs :func:`gino.result.forward_epochs`
@@ -111,9 +144,9 @@ def build_result(engine: str, ep: Epochs, initial: InitialState, att: AttitudeSo
                  forward: tuple[Trajectory, np.ndarray] | None, summary: dict,
                  consider: np.ndarray, traj: Trajectory | None = None) -> Result:
     """The :class:`Result` of a seed engine; ``traj`` is the solution's trajectory when
-    already built, ``forward`` the forward solution's of :func:`forward_trajectory`
-    (both with the same ``consider`` (9,), which is added to the variances,
-    :mod:`.consider`)."""
+    already built, ``forward`` the forward solution's of :func:`forward_trajectory` and
+    the separation (N, 3) of :class:`SolutionRows` (both trajectories with the same
+    ``consider`` (9,), which is added to the variances, :mod:`.consider`)."""
     if traj is None:
         traj = solution_trajectory(ep, att, pos, engine, consider)
     innovations, outliers = {}, []
@@ -133,10 +166,7 @@ def build_result(engine: str, ep: Epochs, initial: InitialState, att: AttitudeSo
     series = {"gyro_bias_rps": att.gyro_bias, "omega_ib_b_rps": att.omega,
               "accel_error_e_mps2": pos.state[:, 9:12]}
     if forward is not None:
-        from ...earth import ned_error
-        forward, forward_llh = forward
-        series["separation_ned_m"] = ned_error(forward_llh, traj.llh)
-        del forward_llh
+        forward, series["separation_ned_m"] = forward
     return Result(engine=engine, trajectory=traj, initial=initial, forward=forward,
                   outliers=tuple(outliers), innovations=innovations, series=series,
                   summary=summary)
