@@ -22,7 +22,7 @@ import numpy as np
 from ..options import ATTITUDE_ANTENNAS
 from ..windows import run_windowed
 from ...progress import check_stop, report
-from ...result import Result
+from ...result import Result, forward_epochs
 from ...settings import Choice
 from ...types import InitialState
 from .attitude_filter import AttitudeForward, attitude_smooth
@@ -81,6 +81,8 @@ def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, s
                     force: SpecificForce | None = None):
     """Attitude filter (and smoother): the solution, the forward solution, the tests.
 
+    With the smoother, the forward solution is that of the epochs
+    :func:`gino.result.forward_epochs` only (one a second, ``Result.forward``'s), and
     ``force``, when given, is filled from the smoothed attitude as the smoother goes.
     """
     R_gyro = np.eye(3) * gyro_variance(p, float(np.median(ep.dt_s)))
@@ -95,6 +97,9 @@ def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, s
         return forward, forward, tested
     smooth, cov_s = attitude_smooth(ep.dt_s, filt, fwd, noise,
                                     None if force is None else force.fill)
+    keep = forward_epochs(ep.time_s)
+    forward = AttitudeSolution(filt.q[keep].copy(), filt.omega[keep].copy(),
+                               filt.bias[keep].copy(), cov_f[keep].copy())
     return AttitudeSolution(smooth.q, smooth.omega, smooth.bias, cov_s), forward, tested
 
 
@@ -117,7 +122,10 @@ def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
     prior, noise = position_model(ep, initial, p, att, a_m[0])
     fwd = PositionForward(ep.force(a_m, C_eb), R_am, prior, noise, obs, p.critical)
-    s, cov_pos, cov_vel, inn = fwd.run(checkpoints=smoother)
+    # with the smoother, the forward covariances only where Result.forward is kept
+    s, cov_pos, cov_vel, inn = fwd.run(checkpoints=smoother,
+                                       cov_step=forward_epochs(ep.time_s).step if smoother
+                                       else 1)
     tested = TestedObs.of(obs.time_s, obs.antenna, inn, antenna_names(gnss), NED)
     if smoother:
         if with_forward is not None:

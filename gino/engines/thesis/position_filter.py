@@ -117,13 +117,13 @@ def _state_anomaly(keep, v, S, antennas, n_antennas, streak, last):
 
 @numba.njit(cache=True, nogil=True)
 def _position_epochs(k0, k1, inputs, carry, model, P_rows, record, s_f, cov_pos, cov_vel,
-                     inn):
+                     cov_step, inn):
     """Epochs ``k0 .. k1 - 1`` of :class:`PositionForward` (its
     :class:`.bundles.PositionFilterInputs`) from the ``carry``
     (:class:`.bundles.PositionCarry`, left with the state of ``k1 - 1``) and the step
-    ``model``; ``P_rows`` receives their covariances (row ``k - k0``); ``s_f``,
-    ``cov_pos``, ``cov_vel`` and ``inn`` their solution when ``record``.  Returns the
-    step model."""
+    ``model``; ``P_rows`` receives their covariances (row ``k - k0``); ``s_f``, ``inn``
+    and, at every ``cov_step``-th epoch (row ``k // cov_step``), ``cov_pos`` and
+    ``cov_vel`` their solution when ``record``.  Returns the step model."""
     ep, R_am, prior_P, noise, obs, critical, n_antennas = inputs
     innov, sd, acc, stat = inn
     n_obs = obs.k.size
@@ -173,8 +173,9 @@ def _position_epochs(k0, k1, inputs, carry, model, P_rows, record, s_f, cov_pos,
             j = j1
         if record:
             put_vector(s_f[k], 0, s)
-            put(cov_pos[k], 0, 0, P[0:3, 0:3])
-            put(cov_vel[k], 0, 0, P[3:6, 3:6])
+            if k % cov_step == 0:
+                put(cov_pos[k // cov_step], 0, 0, P[0:3, 0:3])
+                put(cov_vel[k // cov_step], 0, 0, P[3:6, 3:6])
     put_vector(carry.s, 0, s)
     put(carry.P, 0, 0, P_rows[k1 - 1 - k0])
     carry.j[0] = j
@@ -200,15 +201,16 @@ class PositionForward:
         self._checkpoints = {}
         self.P_last = None
 
-    def run(self, checkpoints: bool):
+    def run(self, checkpoints: bool, cov_step: int = 1):
         """Returns the filtered state (N, 12), its position and velocity covariances
-        (N, 3, 3) each and the :class:`.bundles.Innovations` (NED) of the GNSS
-        positions."""
+        (M, 3, 3) each at every ``cov_step``-th epoch from the first, and the
+        :class:`.bundles.Innovations` (NED) of the GNSS positions."""
         ep, obs = self._inputs.ep, self._inputs.obs
         n_ep, n_obs = ep.dt.size, obs.k.size
         s_f = np.empty((n_ep, N_POS))
-        cov_pos = np.empty((n_ep, 3, 3))
-        cov_vel = np.empty((n_ep, 3, 3))
+        n_cov = len(range(0, n_ep, cov_step))
+        cov_pos = np.empty((n_cov, 3, 3))
+        cov_vel = np.empty((n_cov, 3, 3))
         inn = Innovations(np.zeros((n_obs, 3)), np.zeros((n_obs, 3)),
                           np.ones((n_obs, 3), np.bool_), np.zeros((n_obs, 3)))
         carry = PositionCarry(self._s0.copy(), np.zeros((N_POS, N_POS)), np.zeros((5, 3)),
@@ -220,7 +222,7 @@ class PositionForward:
             if checkpoints:
                 self._checkpoints[k0] = (copied(carry), model)
             model = _position_epochs(k0, min(k0 + rows.shape[0], n_ep), self._inputs, carry,
-                                     model, rows, True, s_f, cov_pos, cov_vel, inn)
+                                     model, rows, True, s_f, cov_pos, cov_vel, cov_step, inn)
         self.P_last = carry.P
         return s_f, cov_pos, cov_vel, inn
 
@@ -233,7 +235,7 @@ class PositionForward:
 
 
 #: The solution arrays :meth:`PositionForward.again` does not record.
-_NO_SOLUTION = (np.empty((0, N_POS)), np.empty((0, 3, 3)), np.empty((0, 3, 3)),
+_NO_SOLUTION = (np.empty((0, N_POS)), np.empty((0, 3, 3)), np.empty((0, 3, 3)), 1,
                 Innovations(np.empty((0, 3)), np.empty((0, 3)), np.empty((0, 3), np.bool_),
                             np.empty((0, 3))))
 

@@ -6,11 +6,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...earth import ecef_to_llh, ned_error
 from ...result import InnovationSeries, Outlier, Result, forward_epochs
-from ...result_join import concat_trajectories
 from ...types import InitialState, Trajectory
 from .bundles import Innovations
-from .inputs import Epochs, convert_rows, trajectory, trajectory_arrays, trajectory_of
+from .inputs import (Epochs, check_finite, convert_rows, trajectory, trajectory_arrays,
+                     trajectory_of)
 
 NED = ("N", "E", "D")
 BODY_AXES = ("x", "y", "z")
@@ -75,7 +76,7 @@ class TestedObs:
                 for r, c in zip(rows, cols)]
 
 
-#: Epochs per piece of :func:`forward_trajectory` (rounded to whole seconds).
+#: Epochs per piece of the geodetic position of :func:`forward_trajectory`.
 FORWARD_PIECE = 1 << 16
 
 
@@ -112,7 +113,6 @@ class SolutionRows:
         convert_rows(ep.time_s[k0:k1] - ep.t0, att.q_ib[k0:k1], att.cov_theta[k0:k1],
                      state[:, 0:3], state[:, 3:6], cov_pos, cov_vel, self._consider, rows)
         if self.forward_llh is not None:
-            from ...earth import ned_error
             self.separation[k0:k1] = ned_error(self.forward_llh[k0:k1], rows[0])
 
     def trajectory(self, name: str) -> Trajectory:
@@ -124,19 +124,22 @@ def forward_trajectory(ep: Epochs, att: AttitudeSolution, pos: PositionSolution,
                        consider: np.ndarray) -> tuple[Trajectory, np.ndarray]:
     """The forward solution's trajectory at the epochs :func:`gino.result.forward_epochs`
     (one a second, ``Result.forward``) and its geodetic position (n, 3) at every epoch
-    (for the separation series), converted a piece at a time: no forward trajectory at
-    every epoch is held."""
+    (for the separation series).  ``att`` and the covariances of ``pos`` are those of
+    the forward epochs only (the forward filters keep no more, :func:`.kalman.kalman_attitude`,
+    :meth:`.position_filter.PositionForward.run`), its states those of every epoch."""
+    keep = forward_epochs(ep.time_s)
+    s = pos.state
+    time_s = ep.time_s[keep]
+    out = trajectory_arrays(time_s.size)
+    convert_rows(time_s - ep.t0, att.q_ib, att.cov_theta, s[keep, 0:3], s[keep, 3:6],
+                 pos.cov_pos, pos.cov_vel, consider, out)
     n = ep.time_s.size
-    step = forward_epochs(ep.time_s).step
-    piece = step * max(1, FORWARD_PIECE // step)
     llh = np.empty((n, 3))
-    parts = []
-    for a in range(0, n, piece):
-        part = solution_trajectory(ep, att, pos, name, consider, slice(a, min(n, a + piece)))
-        llh[a:a + len(part)] = part.llh
-        parts.append(part.select(slice(None, None, step)))
-        del part
-    return concat_trajectories(parts, name), llh
+    for a in range(0, n, FORWARD_PIECE):
+        piece = s[a:a + FORWARD_PIECE, 0:3]
+        check_finite(piece)
+        llh[a:a + len(piece)] = ecef_to_llh(piece)
+    return trajectory_of(time_s, out, name), llh
 
 
 def build_result(engine: str, ep: Epochs, initial: InitialState, att: AttitudeSolution,
