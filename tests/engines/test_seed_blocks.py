@@ -6,7 +6,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 from gino.engines.thesis import attitude_filter, filter_steps, kalman
 from gino.engines.thesis.bundles import AttitudeNoise, AttitudePrior, GyroEpochs
 from gino.earth import ecef_to_llh, ned_error
-from gino.engines.thesis.inputs import (AttitudeObs, SpecificForce, antenna_attitude_obs,
+from gino.engines.thesis.inputs import (AttitudeObs, ForceRows, antenna_attitude_obs,
                                         epochs_from_imu, specific_force)
 from gino.engines.thesis.model import gyro_design
 from gino.engines.thesis.params import seed_params
@@ -81,7 +81,9 @@ def test_filtering_blocks_again_from_checkpoints_equals_keeping_every_covariance
     assert np.abs(whole.trajectory.llh[::step] - whole.forward.llh).max() > 1e-10
 
 
-def test_specific_force_filled_by_blocks_equals_all_at_once():
+def test_specific_force_computed_by_blocks_equals_all_at_once():
+    # the position filter and its smoother compute each block's specific force
+    # (ForceRows) instead of keeping every epoch's
     sim = simulate_mmv(75.0, imu_rate_hz=50.0, seed=4, static_start_s=5.0, static_end_s=5.0)
     ep = epochs_from_imu(sim.imu, sim.truth.time_s[0])
     n = ep.time_s.size
@@ -91,11 +93,10 @@ def test_specific_force_filled_by_blocks_equals_all_at_once():
     omega = rng.normal(0.0, 0.1, (n, 3))
     cov = np.broadcast_to(np.diag([1e-6, 2e-6, 3e-6]), (n, 3, 3)).copy()
     whole = specific_force(ep, q, omega, cov, 1e-4)
-    blocks = SpecificForce(ep, 1e-4)
-    for k1 in range(n, 0, -97):
-        blocks.fill(max(k1 - 97, 0), k1, q, omega, cov)
-    for a, b in zip(whole, (blocks.a_m, blocks.R, blocks.C_eb)):
-        assert_array_equal(a, b)
+    rows = ForceRows(ep, q, omega, cov, 1e-4)
+    blocks = [rows(max(k1 - 97, 0), k1) for k1 in range(n, 0, -97)][::-1]
+    for a, b in zip(whole, zip(*blocks)):
+        assert_array_equal(a, np.concatenate(b))
     # a_m is C_eb f_b: its norm is that of the measured specific force
     assert_allclose(np.linalg.norm(whole[0], axis=1),
                     np.linalg.norm(ep.dv_b / ep.dt_s[:, None], axis=1), rtol=1e-12)
@@ -130,8 +131,7 @@ def test_smoothed_covariances_spread_block_by_block_equal_the_whole_array_conver
         forward_llh.append(ecef_to_llh(pos_fwd.state[:, 0:3]))
         rows.forward_llh = forward_llh[0]
 
-    pos, _ = kalman.kalman_position(ep, init, p, sim.gnss, att, True, None, with_forward,
-                                    smoothed)
+    pos, _ = kalman.kalman_position(ep, init, p, sim.gnss, att, True, with_forward, smoothed)
     assert pos.cov_pos is None and max(blocks) == 100 and sum(blocks) == n
     whole = solution_trajectory(ep, att, PositionSolution(pos.state, *whole_cov), "x",
                                 consider)

@@ -203,15 +203,13 @@ def _attitude_apply(hi, lo, filt, blk, P_next, e_next, smooth, cov_s):
     put(P_next, 0, 0, blk.P[0])
 
 
-def attitude_smooth(dt, filt: AttitudeStates, forward: AttitudeForward, noise, smoothed=None):
+def attitude_smooth(dt, filt: AttitudeStates, forward: AttitudeForward, noise):
     """RTS smoother of the forward filter ``forward`` (run with checkpoints; its states
     ``filt``) with the process ``noise``.
 
     The forward errors are zero after each reset, so the smoothed error w.r.t. the
     filtered nominal obeys ``e_k = J_k (e_{k+1} - c_k)`` with ``c_k`` the filtered nominal
     at ``k + 1`` seen from the propagated one (:func:`attitude_predicted_error_into`).
-    ``smoothed(k0, k1, q, omega, cov)``, optional, is called as the epochs ``k0 .. k1 - 1``
-    are done (while the next gains are being computed).
     Returns the smoothed :class:`.bundles.AttitudeStates` and attitude covariance
     (N, 3, 3).
     """
@@ -221,8 +219,6 @@ def attitude_smooth(dt, filt: AttitudeStates, forward: AttitudeForward, noise, s
     P_next = forward.P_last.copy()
     cov_s[-1] = P_next[0:3, 0:3]
     e_next = np.zeros(N_ATT)
-    done = smoothed if smoothed is not None else (lambda k0, k1, q, w, cov: None)
-    done(n_ep - 1, n_ep, smooth.q, smooth.omega, cov_s)
 
     def gains(hi, lo, blk):
         forward.again(lo + 1, hi + 1, blk.P)
@@ -230,7 +226,6 @@ def attitude_smooth(dt, filt: AttitudeStates, forward: AttitudeForward, noise, s
 
     def apply(hi, lo, blk):
         _attitude_apply(hi, lo, filt, blk, P_next, e_next, smooth, cov_s)
-        done(lo + 1, hi + 1, smooth.q, smooth.omega, cov_s)
 
     two_stage(gains, apply, n_ep, N_ATT)
     return smooth, cov_s

@@ -198,8 +198,10 @@ class PositionFilterInputs(NamedTuple):
 
     Attributes
     ----------
-    ep : :class:`ForceEpochs`
-    R_am : (N, 3, 3) (m/s^2)^2, covariance of the specific force
+    ep : :class:`ForceEpochs`, the specific force of the block being filtered (its
+        ``dt`` and ``has_next`` of every epoch)
+    R_am : (M, 3, 3) (m/s^2)^2, covariance of the specific force of that block
+    f0 : int, the block's first epoch (row ``k - f0`` of ``ep.a_m``, ``ep.C_eb``, ``R_am``)
     prior_P : (12, 12) covariance of the prior
     noise : :class:`PositionNoise`
     obs : :class:`.inputs.GnssObs`, the GNSS positions
@@ -209,6 +211,7 @@ class PositionFilterInputs(NamedTuple):
 
     ep: ForceEpochs
     R_am: np.ndarray
+    f0: int
     prior_P: np.ndarray
     noise: PositionNoise
     obs: object

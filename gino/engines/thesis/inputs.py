@@ -283,8 +283,7 @@ class SpecificForce:
         n = ep.time_s.size
         self._ep = ep
         self._t_rel = ep.time_s - ep.t0
-        self._white = np.ascontiguousarray(np.broadcast_to(white_var, ep.dt_s.shape),
-                                           dtype=np.float64)
+        self._white = _white_variance(ep, white_var)
         self.a_m = np.empty((n, 3))
         self.R = np.empty((n, 3, 3))
         self.C_eb = np.empty((n, 3, 3))
@@ -294,6 +293,34 @@ class SpecificForce:
         (C-contiguous, all epochs)."""
         _specific_force_kernel(self._t_rel, self._ep.dt_s, self._ep.dv_b, q_ib, omega,
                                cov_theta_b, self._white, self.a_m, self.R, self.C_eb, k0, k1)
+
+
+class ForceRows:
+    """The specific force of :class:`SpecificForce` from the attitude ``q_ib``, ``omega``,
+    ``cov_theta_b`` (all epochs), computed for the epochs ``k0 .. k1 - 1`` when called
+    (``(a_m, R, C_eb)``, row ``k - k0``, new arrays): the position filter and its
+    smoother compute each block's as they filter it instead of keeping every epoch's
+    (21 floats per epoch).  The same numbers as :func:`specific_force`'s."""
+
+    def __init__(self, ep: Epochs, q_ib, omega, cov_theta_b, white_var):
+        self._ep = ep
+        self._white = _white_variance(ep, white_var)
+        c = np.ascontiguousarray
+        self._att = (c(q_ib), c(omega), c(cov_theta_b))
+
+    def __call__(self, k0: int, k1: int):
+        ep, (q_ib, omega, cov) = self._ep, self._att
+        m = k1 - k0
+        out = (np.empty((m, 3)), np.empty((m, 3, 3)), np.empty((m, 3, 3)))
+        _specific_force_kernel(ep.time_s[k0:k1] - ep.t0, ep.dt_s[k0:k1], ep.dv_b[k0:k1],
+                               q_ib[k0:k1], omega[k0:k1], cov[k0:k1], self._white[k0:k1],
+                               *out, 0, m)
+        return out
+
+
+def _white_variance(ep: Epochs, white_var) -> np.ndarray:
+    """The accelerometer white-noise variance ``white_var`` (scalar or (N,)) per epoch."""
+    return np.ascontiguousarray(np.broadcast_to(white_var, ep.dt_s.shape), dtype=np.float64)
 
 
 def specific_force(ep: Epochs, q_ib, omega, cov_theta_b, white_var):

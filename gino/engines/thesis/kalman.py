@@ -27,9 +27,8 @@ from ...settings import Choice
 from ...types import InitialState
 from .attitude_filter import AttitudeForward, attitude_smooth
 from .bundles import AttitudePrior, PositionNoise, PositionPrior
-from .inputs import (Epochs, SpecificForce, antenna_attitude_obs, antenna_names,
-                     epochs_from_imu, gnss_obs, initial_attitude, initial_position,
-                     specific_force)
+from .inputs import (Epochs, ForceRows, antenna_attitude_obs, antenna_names,
+                     epochs_from_imu, gnss_obs, initial_attitude, initial_position)
 from .model import N_ATT, N_POS, gyro_design
 from .params import (SeedKalmanOptions, SeedParams, accel_error_sd,
                           accel_error_wander_sd, accel_variance, gyro_variance,
@@ -77,13 +76,11 @@ def position_model(ep: Epochs, initial: InitialState, p: SeedParams, att,
                                                 p.tau_accel_error, q_tilt)
 
 
-def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, smoother: bool,
-                    force: SpecificForce | None = None):
+def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, smoother: bool):
     """Attitude filter (and smoother): the solution, the forward solution, the tests.
 
     With the smoother, the forward solution is that of the epochs
-    :func:`gino.result.forward_epochs` only (one a second, ``Result.forward``'s), and
-    ``force``, when given, is filled from the smoothed attitude as the smoother goes.
+    :func:`gino.result.forward_epochs` only (one a second, ``Result.forward``'s).
     """
     R_gyro = np.eye(3) * gyro_variance(p, float(np.median(ep.dt_s)))
     noise = p.attitude_noise()
@@ -95,8 +92,7 @@ def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, s
                           ("attitude",), BODY_AXES)
     if not smoother:
         return forward, forward, tested
-    smooth, cov_s = attitude_smooth(ep.dt_s, filt, fwd, noise,
-                                    None if force is None else force.fill)
+    smooth, cov_s = attitude_smooth(ep.dt_s, filt, fwd, noise)
     keep = forward_epochs(ep.time_s)
     forward = AttitudeSolution(filt.q[keep].copy(), filt.omega[keep].copy(),
                                filt.bias[keep].copy(), cov_f[keep].copy())
@@ -104,9 +100,10 @@ def kalman_attitude(ep: Epochs, initial: InitialState, p: SeedParams, att_obs, s
 
 
 def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att, smoother,
-                    force: SpecificForce | None = None, with_forward=None, smoothed=None):
-    """Position filter (and smoother) driven by the attitude solution ``att`` (``force``:
-    its specific force when already computed): the solution and the tests.
+                    with_forward=None, smoothed=None):
+    """Position filter (and smoother) driven by the attitude solution ``att`` (its
+    specific force computed block by block, :class:`.inputs.ForceRows`): the solution and
+    the tests.
 
     When the smoother runs, ``with_forward(solution)`` receives the forward
     :class:`PositionSolution` before the smoother overwrites its states in place (so that
@@ -114,14 +111,10 @@ def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
     smoothed covariances block by block (:func:`.position_filter.position_smooth`; the
     solution returned has none).
     """
-    if force is None:
-        a_m, R_am, C_eb = specific_force(ep, att.q_ib, att.omega, att.cov_theta,
-                                         accel_variance(p, ep.dt_s))
-    else:
-        a_m, R_am, C_eb = force.a_m, force.R, force.C_eb
+    force = ForceRows(ep, att.q_ib, att.omega, att.cov_theta, accel_variance(p, ep.dt_s))
     obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)
-    prior, noise = position_model(ep, initial, p, att, a_m[0])
-    fwd = PositionForward(ep.force(a_m, C_eb), R_am, prior, noise, obs, p.critical)
+    prior, noise = position_model(ep, initial, p, att, force(0, 1)[0][0])
+    fwd = PositionForward(ep, force, prior, noise, obs, p.critical)
     # with the smoother, the forward covariances only where Result.forward is kept
     s, cov_pos, cov_vel, inn = fwd.run(checkpoints=smoother,
                                        cov_step=forward_epochs(ep.time_s).step if smoother
@@ -158,8 +151,7 @@ def _run_one(inputs, initial: InitialState, opts: SeedKalmanOptions, progress=No
     p = seed_params(inputs.error_model, opts, float(np.median(ep.dt_s)))
     report(progress, 0.0, "attitude filter")
     att_obs = antenna_attitude_obs(inputs, ep, opts)
-    force = SpecificForce(ep, accel_variance(p, ep.dt_s)) if smoother else None
-    att, att_fwd, att_tested = kalman_attitude(ep, initial, p, att_obs, smoother, force)
+    att, att_fwd, att_tested = kalman_attitude(ep, initial, p, att_obs, smoother)
     check_stop(should_stop)
     report(progress, 0.4, "position filter")
     consider = seed_consider(inputs, opts)
@@ -179,9 +171,9 @@ def _run_one(inputs, initial: InitialState, opts: SeedKalmanOptions, progress=No
                                                         NAME + " forward", consider)
         forward.append(traj_fwd)
 
-    pos, gnss_tested = kalman_position(ep, initial, p, inputs.gnss, att, smoother, force,
+    pos, gnss_tested = kalman_position(ep, initial, p, inputs.gnss, att, smoother,
                                        with_forward, rows)
-    del force, pending
+    del pending
     check_stop(should_stop)
     report(progress, 0.9, "result")
     traj = None

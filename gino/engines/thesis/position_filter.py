@@ -124,7 +124,7 @@ def _position_epochs(k0, k1, inputs, carry, model, P_rows, record, s_f, cov_pos,
     ``model``; ``P_rows`` receives their covariances (row ``k - k0``); ``s_f``, ``inn``
     and, at every ``cov_step``-th epoch (row ``k // cov_step``), ``cov_pos`` and
     ``cov_vel`` their solution when ``record``.  Returns the step model."""
-    ep, R_am, prior_P, noise, obs, critical, n_antennas = inputs
+    ep, R_am, f0, prior_P, noise, obs, critical, n_antennas = inputs
     innov, sd, acc, stat = inn
     n_obs = obs.k.size
     s = carry.s.copy()
@@ -143,7 +143,7 @@ def _position_epochs(k0, k1, inputs, carry, model, P_rows, record, s_f, cov_pos,
         else:
             put(P, 0, 0, prior_P)
         if ep.has_next[k]:
-            update_imu(s, P, ep.C_eb[k], ep.a_m[k], R_am[k], W)
+            update_imu(s, P, ep.C_eb[k - f0], ep.a_m[k - f0], R_am[k - f0], W)
         j1 = j
         while j1 < n_obs and obs.k[j1] == k:
             j1 += 1
@@ -183,8 +183,10 @@ def _position_epochs(k0, k1, inputs, carry, model, P_rows, record, s_f, cov_pos,
 
 
 class PositionForward:
-    """The forward position filter over the epochs ``ep`` (:class:`.bundles.ForceEpochs`,
-    the specific force of covariance ``R_am`` (N, 3, 3)) from the ``prior``
+    """The forward position filter over the epochs ``ep`` (:class:`.inputs.Epochs`) with
+    the specific force ``force(k0, k1)`` (:class:`.inputs.ForceRows`: ``a_m``, its
+    covariance and ``C_eb`` of the epochs ``k0 .. k1 - 1``, computed for each block as it
+    is filtered, the smoother's blocks again) from the ``prior``
     (:class:`.bundles.PositionPrior`) with the process ``noise``
     (:class:`.bundles.PositionNoise`) and the GNSS positions ``obs``
     (:class:`.inputs.GnssObs`), tested when ``critical`` > 0.
@@ -194,8 +196,9 @@ class PositionForward:
     block again from its checkpoint for its covariances (the smoother's).
     """
 
-    def __init__(self, ep, R_am, prior, noise, obs, critical):
-        self._inputs = PositionFilterInputs(ep, R_am, prior.P, noise, obs, critical,
+    def __init__(self, ep, force, prior, noise, obs, critical):
+        self._ep, self._force = ep, force
+        self._inputs = PositionFilterInputs(None, None, 0, prior.P, noise, obs, critical,
                                             np.unique(obs.antenna).size)
         self._s0 = prior.s
         self._checkpoints = {}
@@ -205,8 +208,8 @@ class PositionForward:
         """Returns the filtered state (N, 12), its position and velocity covariances
         (M, 3, 3) each at every ``cov_step``-th epoch from the first, and the
         :class:`.bundles.Innovations` (NED) of the GNSS positions."""
-        ep, obs = self._inputs.ep, self._inputs.obs
-        n_ep, n_obs = ep.dt.size, obs.k.size
+        obs = self._inputs.obs
+        n_ep, n_obs = self._ep.dt_s.size, obs.k.size
         s_f = np.empty((n_ep, N_POS))
         n_cov = len(range(0, n_ep, cov_step))
         cov_pos = np.empty((n_cov, 3, 3))
@@ -221,8 +224,9 @@ class PositionForward:
         for k0 in filter_blocks(n_ep):
             if checkpoints:
                 self._checkpoints[k0] = (copied(carry), model)
-            model = _position_epochs(k0, min(k0 + rows.shape[0], n_ep), self._inputs, carry,
-                                     model, rows, True, s_f, cov_pos, cov_vel, cov_step, inn)
+            k1 = min(k0 + rows.shape[0], n_ep)
+            model = _position_epochs(k0, k1, self._block(k0, k1), carry, model, rows, True,
+                                     s_f, cov_pos, cov_vel, cov_step, inn)
         self.P_last = carry.P
         return s_f, cov_pos, cov_vel, inn
 
@@ -230,8 +234,13 @@ class PositionForward:
         """The covariances of the epochs ``k0 .. k1 - 1`` (``k0`` the start of a block,
         ``k1`` at most the next one's) into ``P_rows``."""
         carry, model = self._checkpoints[k0]
-        _position_epochs(k0, k1, self._inputs, copied(carry), model, P_rows, False,
+        _position_epochs(k0, k1, self._block(k0, k1), copied(carry), model, P_rows, False,
                          *_NO_SOLUTION)
+
+    def _block(self, k0: int, k1: int) -> PositionFilterInputs:
+        """The filter's inputs with the specific force of the epochs ``k0 .. k1 - 1``."""
+        a_m, R_am, C_eb = self._force(k0, k1)
+        return self._inputs._replace(ep=self._ep.force(a_m, C_eb), R_am=R_am, f0=k0)
 
 
 #: The solution arrays :meth:`PositionForward.again` does not record.
