@@ -166,8 +166,9 @@ def build_result(engine: str, ep: Epochs, initial: InitialState, att: AttitudeSo
                                                          traj.sd_ned_m[:, 1]))),
         median_sd_heading_deg=float(np.degrees(np.median(traj.sd_rpy_rad[:, 2]))),
     )
+    # a copy, not a view that would keep the whole state (N, 12) in the result
     series = {"gyro_bias_rps": att.gyro_bias, "omega_ib_b_rps": att.omega,
-              "accel_error_e_mps2": pos.state[:, 9:12]}
+              "accel_error_e_mps2": np.ascontiguousarray(pos.state[:, 9:12])}
     if forward is not None:
         forward, series["separation_ned_m"] = forward
     return Result(engine=engine, trajectory=traj, initial=initial, forward=forward,
