@@ -104,9 +104,9 @@ def test_specific_force_computed_by_blocks_equals_all_at_once():
 
 def test_smoothed_covariances_spread_block_by_block_equal_the_whole_array_conversion(
         monkeypatch):
-    # the position smoother hands each block's covariances to SolutionRows (trajectory and
-    # separation rows) instead of keeping every epoch's; collected into whole arrays and
-    # converted at once they give the same bytes
+    # the position smoother hands each block's covariances and forward positions to
+    # SolutionRows (trajectory and separation rows) instead of keeping every epoch's;
+    # collected into whole arrays and converted at once they give the same bytes
     monkeypatch.setattr(filter_steps, "SMOOTH_BLOCK", 100)
     sim = simulate_mmv(75.0, imu_rate_hz=50.0, seed=6, static_start_s=10.0, static_end_s=5.0)
     init, inputs, opts = _run(sim)
@@ -121,15 +121,14 @@ def test_smoothed_covariances_spread_block_by_block_equal_the_whole_array_conver
     forward_llh = []
     blocks = []
 
-    def smoothed(k0, k1, state, cov_pos, cov_vel):
+    def smoothed(k0, k1, state, cov_pos, cov_vel, forward_pos):
         blocks.append(k1 - k0)
         whole_cov[0][k0:k1] = cov_pos
         whole_cov[1][k0:k1] = cov_vel
-        rows(k0, k1, state, cov_pos, cov_vel)
+        rows(k0, k1, state, cov_pos, cov_vel, forward_pos)
 
     def with_forward(pos_fwd):
         forward_llh.append(ecef_to_llh(pos_fwd.state[:, 0:3]))
-        rows.forward_llh = forward_llh[0]
 
     pos, _ = kalman.kalman_position(ep, init, p, sim.gnss, att, True, with_forward, smoothed)
     assert pos.cov_pos is None and max(blocks) == 100 and sum(blocks) == n

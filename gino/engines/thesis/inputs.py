@@ -400,19 +400,14 @@ def trajectory_arrays(n: int) -> tuple[np.ndarray, ...]:
             np.empty((n, 3)), np.empty((n, 3)))
 
 
-def check_finite(pos_e) -> None:
-    """A clear error when a solution's positions ``pos_e`` (n, 3) are not all finite."""
-    if not np.all(np.isfinite(pos_e)):
-        raise ProcessingError("the seed engine diverged (non-finite position); check the "
-                              "initial state and the IMU error model")
-
-
 def convert_rows(t_rel, q_ib, cov_theta_b, pos_e, vel_e, cov_pos_e, cov_vel_e, consider,
                  out) -> None:
     """The outputs ``out`` (:func:`trajectory_arrays`, the rows of these epochs) from the
     ECEF states and covariances of the same epochs (``t_rel``: seconds after ``t0``), with
     the variances ``consider`` (9,) added (None: none)."""
-    check_finite(pos_e)
+    if not np.all(np.isfinite(pos_e)):
+        raise ProcessingError("the seed engine diverged (non-finite position); check the "
+                              "initial state and the IMU error model")
     c = np.ascontiguousarray
     args = (t_rel, c(q_ib), c(cov_theta_b), c(pos_e), c(vel_e), c(cov_pos_e), c(cov_vel_e),
             np.zeros(9) if consider is None else c(consider, dtype=np.float64), out)

@@ -157,19 +157,18 @@ def _run_one(inputs, initial: InitialState, opts: SeedKalmanOptions, progress=No
     consider = seed_consider(inputs, opts)
     # the forward-only solution: forward position driven by the smoothed attitude is what
     # a surveyor compares with; its attitude sigma is the forward one.  Its trajectory (at
-    # one epoch a second, with its position at every epoch for the separation) is made
-    # before the position smoother overwrites the forward states, and the forward
-    # solutions are let go before that smoother runs (``pending`` holds the only reference
-    # to the forward attitude).  The smoother spreads its covariances into the smoothed
-    # trajectory and the separation block by block (``rows``).
+    # one epoch a second, from the forward solutions kept there) is made before the
+    # position smoother overwrites the forward states, and the forward solutions are let
+    # go before that smoother runs (``pending`` holds the only reference to the forward
+    # attitude).  The smoother spreads its covariances into the smoothed trajectory, and
+    # its forward positions into the separation, block by block (``rows``).
     rows = SolutionRows(ep, att, consider) if smoother else None
     pending, forward = [att_fwd], []
     del att_fwd
 
     def with_forward(pos_fwd):
-        traj_fwd, rows.forward_llh = forward_trajectory(ep, pending.pop(), pos_fwd,
-                                                        NAME + " forward", consider)
-        forward.append(traj_fwd)
+        forward.append(forward_trajectory(ep, pending.pop(), pos_fwd, NAME + " forward",
+                                          consider))
 
     pos, gnss_tested = kalman_position(ep, initial, p, inputs.gnss, att, smoother,
                                        with_forward, rows)

@@ -289,14 +289,16 @@ def position_smooth(dt, s, forward: PositionForward, noise, smoothed) -> None:
     """RTS smoother of the forward filter ``forward`` (run with checkpoints; with its
     process ``noise``), in place on its states ``s``.
 
-    ``smoothed(k0, k1, state, cov_pos, cov_vel)`` receives the smoothed states
-    ``s[k0:k1]`` and the position and velocity covariances (row ``k - k0``, arrays valid
-    during the call) of the epochs ``k0 .. k1 - 1`` as each block is done (the last epoch
-    first, then the blocks downwards): no covariance of every epoch is held.
+    ``smoothed(k0, k1, state, cov_pos, cov_vel, forward_pos)`` receives the smoothed
+    states ``s[k0:k1]``, the position and velocity covariances and the forward filter's
+    positions (row ``k - k0``, arrays valid during the call) of the epochs ``k0 .. k1 - 1``
+    as each block is done (the last epoch first, then the blocks downwards): no
+    covariance nor forward position of every epoch is held.
     """
     n_ep = s.shape[0]
     P_next = forward.P_last.copy()
-    smoothed(n_ep - 1, n_ep, s[n_ep - 1:], P_next[None, 0:3, 0:3], P_next[None, 3:6, 3:6])
+    smoothed(n_ep - 1, n_ep, s[n_ep - 1:], P_next[None, 0:3, 0:3], P_next[None, 3:6, 3:6],
+             s[n_ep - 1:, 0:3])
     state = [_initial_step_model(), np.zeros((5, 3))]
     cov_pos, cov_vel = block_rows(n_ep, 3), block_rows(n_ep, 3)
 
@@ -305,7 +307,9 @@ def position_smooth(dt, s, forward: PositionForward, noise, smoothed) -> None:
         state[0] = _position_gains(hi, lo, dt, s, noise, state[0], state[1], blk)
 
     def apply(hi, lo, blk):
+        forward_pos = s[lo + 1:hi + 1, 0:3].copy()
         _position_apply(hi, lo, s, blk, P_next, cov_pos, cov_vel)
-        smoothed(lo + 1, hi + 1, s[lo + 1:hi + 1], cov_pos[:hi - lo], cov_vel[:hi - lo])
+        smoothed(lo + 1, hi + 1, s[lo + 1:hi + 1], cov_pos[:hi - lo], cov_vel[:hi - lo],
+                 forward_pos)
 
     two_stage(gains, apply, n_ep, N_POS)

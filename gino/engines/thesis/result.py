@@ -10,8 +10,7 @@ from ...earth import ecef_to_llh, ned_error
 from ...result import InnovationSeries, Outlier, Result, forward_epochs
 from ...types import InitialState, Trajectory
 from .bundles import Innovations
-from .inputs import (Epochs, check_finite, convert_rows, trajectory, trajectory_arrays,
-                     trajectory_of)
+from .inputs import Epochs, convert_rows, trajectory, trajectory_arrays, trajectory_of
 
 NED = ("N", "E", "D")
 BODY_AXES = ("x", "y", "z")
@@ -76,10 +75,6 @@ class TestedObs:
                 for r, c in zip(rows, cols)]
 
 
-#: Epochs per piece of the geodetic position of :func:`forward_trajectory`.
-FORWARD_PIECE = 1 << 16
-
-
 def solution_trajectory(ep: Epochs, att: AttitudeSolution, pos: PositionSolution,
                         name: str, consider: np.ndarray, rows: slice = slice(None)
                         ) -> Trajectory:
@@ -92,19 +87,18 @@ def solution_trajectory(ep: Epochs, att: AttitudeSolution, pos: PositionSolution
 class SolutionRows:
     """The trajectory of the attitude solution ``att`` and the smoothed position states,
     filled block by block as the position smoother finishes them (it calls
-    ``rows(k0, k1, state, cov_pos, cov_vel)``, the arrays of the epochs ``k0 .. k1 - 1``),
-    with the variances ``consider`` (9,) added; with :attr:`forward_llh` (N, 3) set, the
+    ``rows(k0, k1, state, cov_pos, cov_vel, forward_pos)``, the arrays of the epochs
+    ``k0 .. k1 - 1``), with the variances ``consider`` (9,) added, and the
     :attr:`separation` (N, 3: the forward minus the smoothed position, NED) of the same
-    epochs too.  No covariance of every epoch is held, and the arrays are allocated at
-    the first block (once the forward solution is let go)."""
+    epochs.  No covariance nor forward position of every epoch is held, and the arrays
+    are allocated at the first block (once the forward solution is let go)."""
 
     def __init__(self, ep: Epochs, att: AttitudeSolution, consider: np.ndarray):
         self._ep, self._att, self._consider = ep, att, consider
         self.out = None
-        self.forward_llh = None
         self.separation = None
 
-    def __call__(self, k0: int, k1: int, state, cov_pos, cov_vel) -> None:
+    def __call__(self, k0: int, k1: int, state, cov_pos, cov_vel, forward_pos) -> None:
         ep, att = self._ep, self._att
         if self.out is None:
             self.out = trajectory_arrays(ep.time_s.size)
@@ -112,8 +106,7 @@ class SolutionRows:
         rows = tuple(a[k0:k1] for a in self.out)
         convert_rows(ep.time_s[k0:k1] - ep.t0, att.q_ib[k0:k1], att.cov_theta[k0:k1],
                      state[:, 0:3], state[:, 3:6], cov_pos, cov_vel, self._consider, rows)
-        if self.forward_llh is not None:
-            self.separation[k0:k1] = ned_error(self.forward_llh[k0:k1], rows[0])
+        self.separation[k0:k1] = ned_error(ecef_to_llh(forward_pos), rows[0])
 
     def trajectory(self, name: str) -> Trajectory:
         """The trajectory, once every block is filled."""
@@ -121,25 +114,19 @@ class SolutionRows:
 
 
 def forward_trajectory(ep: Epochs, att: AttitudeSolution, pos: PositionSolution, name: str,
-                       consider: np.ndarray) -> tuple[Trajectory, np.ndarray]:
+                       consider: np.ndarray) -> Trajectory:
     """The forward solution's trajectory at the epochs :func:`gino.result.forward_epochs`
-    (one a second, ``Result.forward``) and its geodetic position (n, 3) at every epoch
-    (for the separation series).  ``att`` and the covariances of ``pos`` are those of
-    the forward epochs only (the forward filters keep no more, :func:`.kalman.kalman_attitude`,
-    :meth:`.position_filter.PositionForward.run`), its states those of every epoch."""
+    (one a second, ``Result.forward``).  ``att`` and the covariances of ``pos`` are those
+    of these epochs only (the forward filters keep no more with the smoother,
+    :func:`.kalman.kalman_attitude`, :meth:`.position_filter.PositionForward.run`), its
+    states those of every epoch."""
     keep = forward_epochs(ep.time_s)
     s = pos.state
     time_s = ep.time_s[keep]
     out = trajectory_arrays(time_s.size)
     convert_rows(time_s - ep.t0, att.q_ib, att.cov_theta, s[keep, 0:3], s[keep, 3:6],
                  pos.cov_pos, pos.cov_vel, consider, out)
-    n = ep.time_s.size
-    llh = np.empty((n, 3))
-    for a in range(0, n, FORWARD_PIECE):
-        piece = s[a:a + FORWARD_PIECE, 0:3]
-        check_finite(piece)
-        llh[a:a + len(piece)] = ecef_to_llh(piece)
-    return trajectory_of(time_s, out, name), llh
+    return trajectory_of(time_s, out, name)
 
 
 def build_result(engine: str, ep: Epochs, initial: InitialState, att: AttitudeSolution,
