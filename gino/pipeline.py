@@ -76,10 +76,13 @@ def select_window(inputs: RunInputs, start_s: float | None, end_s: float | None)
     t0 = -np.inf if start_s is None else float(start_s)
     t1 = np.inf if end_s is None else float(end_s)
     imu = inputs.imu
-    keep = (imu.time_s >= t0) & (imu.time_s <= t1)
-    if keep.sum() < 2:
+    # the IMU's epochs increase: the window is a slice of them, its arrays views (a long
+    # run's windows copy no IMU data)
+    i0, i1 = (int(np.searchsorted(imu.time_s, t, side)) for t, side in ((t0, "left"),
+                                                                        (t1, "right")))
+    if i1 - i0 < 2:
         raise InputError(
-            f"processing window [{start_s}, {end_s}] holds {int(keep.sum())} IMU samples; the "
+            f"processing window [{start_s}, {end_s}] holds {max(i1 - i0, 0)} IMU samples; the "
             f"IMU record spans {imu.time_s[0]:.3f} to {imu.time_s[-1]:.3f} s")
     gnss = []
     for g in inputs.gnss:
@@ -89,7 +92,8 @@ def select_window(inputs: RunInputs, start_s: float | None, end_s: float | None)
         elif k.any():
             gnss.append(g.select(k))
     # a window that holds the whole record (the usual case) copies nothing
-    return replace(inputs, imu=imu if keep.all() else imu.select(keep), gnss=tuple(gnss))
+    return replace(inputs, imu=imu if i1 - i0 == len(imu) else imu.select(slice(i0, i1)),
+                   gnss=tuple(gnss))
 
 
 def load_inputs(run, progress: ProgressFn = None) -> RunInputs:
