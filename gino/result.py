@@ -105,8 +105,8 @@ class Result:
         Quality class (1 best ... 6 unusable) of every trajectory epoch, set by the QC.
     series_time_s : dict of str -> (m,) float64
         The epochs of the series that are not at every trajectory epoch, by name (``eskf``
-        with smoother: its state series and their sigmas at ``forward.time_s``, one a
-        second; the separation stays at every epoch).
+        and ``seed-kalman`` with smoother: their state series (and eskf's sigmas) at
+        ``forward.time_s``, one a second; the separation stays at every epoch).
     """
 
     engine: str

@@ -153,11 +153,17 @@ def build_result(engine: str, ep: Epochs, initial: InitialState, att: AttitudeSo
                                                          traj.sd_ned_m[:, 1]))),
         median_sd_heading_deg=float(np.degrees(np.median(traj.sd_rpy_rad[:, 2]))),
     )
-    # a copy, not a view that would keep the whole state (N, 12) in the result
-    series = {"gyro_bias_rps": att.gyro_bias, "omega_ib_b_rps": att.omega,
-              "accel_error_e_mps2": np.ascontiguousarray(pos.state[:, 9:12])}
+    # with a smoother the state series are kept where the forward solution is (one epoch
+    # a second, as eskf's), the separation at every epoch; copies, not views that would
+    # keep the whole states in the result
+    keep = slice(None) if forward is None else forward_epochs(ep.time_s)
+    series = {k: np.ascontiguousarray(v) for k, v in (
+        ("gyro_bias_rps", att.gyro_bias[keep]), ("omega_ib_b_rps", att.omega[keep]),
+        ("accel_error_e_mps2", pos.state[keep, 9:12]))}
+    series_time_s = {}
     if forward is not None:
+        series_time_s = dict.fromkeys(series, forward[0].time_s)
         forward, series["separation_ned_m"] = forward
     return Result(engine=engine, trajectory=traj, initial=initial, forward=forward,
                   outliers=tuple(outliers), innovations=innovations, series=series,
-                  summary=summary)
+                  summary=summary, series_time_s=series_time_s)
