@@ -1,8 +1,8 @@
 """Long runs in overlapping windows: the thesis engines' memory bounded by the window.
 
 ``seed-batch`` holds the block-banded normal matrix of every epoch, ``seed-kalman`` every
-epoch's solution and the inputs its smoother filters again block by block: their memory
-grows with the run (about 2.4 and 0.7 GB per hour of 200 Hz data).  A run longer than :data:`MAX_EPOCHS` epochs (or than
+epoch's smoothed attitude and position states and the trajectory its smoother fills block
+by block: their memory grows with the run (about 2.4 and 0.36 GB per hour of 200 Hz data).  A run longer than :data:`MAX_EPOCHS` epochs (or than
 ``[processing] window_s``) is therefore solved in windows that overlap by ``window_overlap_s``:
 
 * window ``k + 1`` starts inside window ``k``, from window ``k``'s state at that epoch (the
@@ -39,7 +39,7 @@ from ..settings import Options, declare, setting
 from ..types import InitialState, Trajectory
 
 #: Epochs above which a run is solved in windows (``window_s = 0``): one window then holds
-#: at most this many, about 4 GB for seed-batch and 1 GB for seed-kalman.
+#: at most this many, about 4 GB for seed-batch and 0.6 GB for seed-kalman.
 MAX_EPOCHS = 1_100_000
 #: The prior of a window from the adjusted solution of the previous one has its sigmas
 #: multiplied by this (the overlap's observations are in that solution already).
