@@ -322,9 +322,10 @@ def check_imu_units(gyro_rps: np.ndarray, accel_mps2: np.ndarray, dt_s: float, p
                 f"(set the gyro unit to deg/s)", path)
         if report is not None and allowed is not None and rest > allowed:
             # a cheaper IMU than the grade says, or deg/s read as rad/s: only the surveyor
-            # knows which, so say both
+            # knows which, so say both - unless the file was read as degrees already
+            read_as_deg = report.units.get("gyro") in ("deg/s", "deg")
             hint = (" - in deg/s it would fit the grade: are the values deg/s read as rad/s?"
-                    if np.radians(rest) <= allowed else "")
+                    if np.radians(rest) <= allowed and not read_as_deg else "")
             report.warn(f"{seen}, more than the grade's bias allows ({allowed:.3g} rad/s): "
                         f"check [imu] grade, the calibration and the gyro unit{hint}")
     if report is not None and p < 2.0e-5:

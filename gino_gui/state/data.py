@@ -124,6 +124,8 @@ def mounting_for_display(rpy_deg) -> list[float]:
 def inspection_text(session) -> str:
     """The inspection panel: what GINO understood of each file, in plain lines."""
     import numpy as np
+
+    from .wording import gui_terms
     lines = []
     for path, rep in session.inspect.items():
         lines.append(path)
@@ -151,7 +153,7 @@ def inspection_text(session) -> str:
         if len(gaps) > 10:
             lines.append(f"    ... and {len(gaps) - 10} more")
         for p in rep.get("problems", []):
-            lines.append(f"  problem: {p}")
+            lines.append(f"  problem: {gui_terms(p)}")
         lines.append("")
     imu = session.imu
     if imu is not None and not lines:

@@ -21,6 +21,7 @@ WORDS = (
     (r"the \[\[gnss\]\] lever_arm_m", "the lever arms (Data tab)"),
     (r"\[imu\] time_offset_s", "the IMU time offset (Data tab)"),
     (r"\[imu\] frame", "the sensor axes (Data tab)"),
+    (r"\[imu\] grade", "the IMU grade (Data tab)"),
     (r"with \[alignment\] back_to_start = true",
      "with “Carry the attitude back to the first IMU epoch” (Alignment tab)"),
     (r"\[imu\.csv\]", "the IMU columns and units"),

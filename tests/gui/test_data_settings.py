@@ -10,6 +10,8 @@ from gino_gui.state.columns import ColumnMap
 from gino_gui.state.data import mounting_for_display
 from gino_gui.state.wording import gui_words
 
+from .conftest import wait_job
+
 
 def test_the_columns_dialog_keeps_every_key_it_does_not_show(qtbot, tmp_path):
     path = tmp_path / "acc.csv"
@@ -176,3 +178,38 @@ def test_the_antenna_table_leaves_the_plots_their_width(loaded):
     # long record then never ended
     data = loaded.tab_pages["data"]
     assert data.gyro_plot.width() > 0.3 * data.width()
+
+
+def test_a_resting_gyro_above_the_grade_in_deg_s_is_not_called_deg_s_read_as_rad_s(
+        qtbot, window, sim_run, tmp_path, monkeypatch):
+    """A consumer gyro logged in °/s and read as °/s, with the default (tactical) grade: the
+    inspection report asks about the grade in the GUI's words, and does not suggest that
+    the °/s were read as rad/s (drive_0708 with the grade not yet set)."""
+    import tomllib
+
+    import tomli_w
+
+    from gino.io.kfgins import read_imu
+    imu = read_imu(sim_run.parent / "imu.txt")
+    gyro, accel = imu.rates()
+    gyro_deg_s = np.degrees(gyro) + 0.18          # a MEMS gyro's bias at rest
+    csv = tmp_path / "imu.csv"
+    csv.write_text("t,ax,ay,az,gx,gy,gz\n" + "".join(
+        f"{t:.4f},{a[0]:.6f},{a[1]:.6f},{a[2]:.6f},{g[0]:.6f},{g[1]:.6f},{g[2]:.6f}\n"
+        for t, a, g in zip(imu.time_s, accel, gyro_deg_s)))
+    run = tomllib.loads(sim_run.read_text())
+    run["imu"].update(file=str(csv), format="csv", kind="rate")
+    run["imu"]["csv"] = {"columns": ["time", "ax", "ay", "az", "gx", "gy", "gz"],
+                         "gyro_unit": "deg/s"}
+    for g in run["gnss"]:
+        g["file"] = str(sim_run.parent / g["file"])
+    run.pop("reference", None)
+    path = tmp_path / "run.toml"
+    path.write_text(tomli_w.dumps(run))
+    monkeypatch.setattr(files, "open_file", lambda *a, **k: str(path))
+    window.act_open.trigger()
+    assert wait_job(qtbot, window) == "done"
+    text = window.tab_pages["data"].report.toPlainText()
+    assert "more than the grade's bias allows" in text, text
+    assert "the IMU grade (Data tab)" in text and "[imu]" not in text
+    assert "read as rad/s" not in text, text
