@@ -265,11 +265,15 @@ class RunConfig:
             if new is not None and table in data:
                 data[table] = switch(data[table], table, new)
         _merge(data, changes)
-        return validate(data, self.path if path is None else Path(path).resolve())
+        return validate(data, self.path if path is None else Path(path).resolve(),
+                        need_gnss=bool(self.gnss))
 
 
-def validate(data: Mapping, path: Path | None = None) -> RunConfig:
+def validate(data: Mapping, path: Path | None = None, need_gnss: bool = True) -> RunConfig:
     """The :class:`RunConfig` of a run-file table.
+
+    ``need_gnss=False`` accepts a run without ``[[gnss]]``: the IMU record of a calibration
+    session on a table, which has no GNSS (``gino calibrate``, the GUI's calibration page).
 
     Raises
     ------
@@ -287,13 +291,13 @@ def validate(data: Mapping, path: Path | None = None) -> RunConfig:
                                f"{', '.join(top)}")
     if "imu" not in data:
         raise RunFileError("imu: missing (required): the run file needs an [imu] table")
-    if "gnss" not in data:
+    if "gnss" not in data and need_gnss:
         raise RunFileError("gnss: missing (required): the run file needs at least one "
                            "[[gnss]] table")
     warnings: list[str] = []
     info = RunInfo.from_table({k: data[k] for k in RunInfo.keys() if k in data}, "")
     imu = tables["imu"].from_table(data["imu"], "imu", _hint("imu"))
-    gnss = _check_gnss(data["gnss"])
+    gnss = _check_gnss(data["gnss"]) if "gnss" in data else []
     method, alignment, _, align_data = _check_selected("alignment", data.get("alignment", {}),
                                                        warnings)
     engine, engine_opts, window, proc_data = _check_selected("processing",
@@ -307,6 +311,8 @@ def validate(data: Mapping, path: Path | None = None) -> RunConfig:
     qc = tables["qc"].from_table(data.get("qc", {}), "qc", _hint("qc"))
     out = {**info.to_table(), "imu": imu.to_table(), "gnss": [g.to_table() for g in gnss],
            "alignment": align_data, "processing": proc_data}
+    if not gnss:
+        del out["gnss"]         # an IMU-only session stays one when written
     if "static" in data:
         out["static"] = static.to_table()
     if reference is not None:
@@ -458,9 +464,9 @@ def rebase(data: dict, old: Path, new: Path) -> dict:
     return data
 
 
-def parse_run(dict_or_toml_text, path=None) -> RunConfig:
+def parse_run(dict_or_toml_text, path=None, need_gnss: bool = True) -> RunConfig:
     """Validate a run given as a dict or TOML text; ``path`` is where it lives (for
-    relative paths and messages)."""
+    relative paths and messages); ``need_gnss`` as for :func:`validate`."""
     where = str(path) if path is not None else "run file"
     if isinstance(dict_or_toml_text, str):
         try:
@@ -471,29 +477,30 @@ def parse_run(dict_or_toml_text, path=None) -> RunConfig:
         data = dict_or_toml_text
     p = None if path is None else Path(path).expanduser().resolve()
     try:
-        return validate(data, p)
+        return validate(data, p, need_gnss)
     except RunFileError as exc:
         if path is None:
             raise
         raise RunFileError(f"{path}: {exc}") from None
 
 
-def load_run(path) -> RunConfig:
-    """Read and validate a run file."""
+def load_run(path, need_gnss: bool = True) -> RunConfig:
+    """Read and validate a run file (``need_gnss`` as for :func:`validate`)."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8-sig")   # a byte-order mark is not TOML
     except UnicodeDecodeError:
         raise RunFileError(f"{path}: not a text (UTF-8) file") from None
-    return parse_run(text, path)
+    return parse_run(text, path, need_gnss)
 
 
-def write_run(run: RunConfig | dict, path) -> Path:
-    """Write ``run`` (validated first when a dict) as TOML, atomically."""
+def write_run(run: RunConfig | dict, path, need_gnss: bool = True) -> Path:
+    """Write ``run`` (validated first when a dict, ``need_gnss`` as for :func:`validate`) as
+    TOML, atomically."""
     from .io.atomic import atomic_write
     path = Path(path)
     if not isinstance(run, RunConfig):
-        run = parse_run(run, path)
+        run = parse_run(run, path, need_gnss)
     new_folder = path.expanduser().resolve().parent
     data = run.data
     if run.path is not None and new_folder != run.folder:

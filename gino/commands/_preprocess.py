@@ -46,7 +46,7 @@ def load_source(args):
     if len(given) != 1:
         raise InputError("give exactly one input: a run file, --imu FILE or --xyz ACCEL GYRO")
     if args.run:
-        cfg = load_run(args.run)
+        cfg = load_run(args.run, need_gnss=False)      # a calibration table has no GNSS
         return cfg, read_raw_imu(cfg)
     if args.imu:
         from ..io.detect import detect_format
@@ -130,7 +130,7 @@ def merge(base: dict, extra: dict) -> dict:
 def write_run_copy(cfg, path, extra: dict) -> None:
     """A copy of the run with ``extra`` merged in (relative paths kept as written)."""
     from ..runfile import write_run
-    write_run(merge(cfg.data, _clean(extra)), path)
+    write_run(merge(cfg.data, _clean(extra)), path, need_gnss=bool(cfg.gnss))
 
 
 def finish(args, result: dict, text: str) -> int:

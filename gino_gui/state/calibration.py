@@ -28,15 +28,19 @@ class CalibrationSession:
 
 
 def read_session(path):
-    """The IMU record of a calibration session: a run file (its ``[imu]``) or a KF-GINS
-    IMU file."""
+    """The IMU record of a calibration session: a run file (its ``[imu]``; no ``[[gnss]]``
+    needed) or a KF-GINS IMU file."""
     from gino import io as gio
-    from gino.errors import InputError
+    from gino.errors import GinoError, InputError
     from gino.io.detect import detect_format
     p = Path(path)
     if p.suffix.lower() == ".toml":
         from gino.runfile import load_run
-        return gio.read_imu(load_run(p))
+        try:
+            return gio.read_imu(load_run(p, need_gnss=False))
+        except GinoError as exc:
+            exc.as_written = True   # the session's file, not the run on the Data tab
+            raise
     found = detect_format(p)
     if found != "kfgins-imu":
         raise InputError(f"{p.name} is not a KF-GINS IMU file (detected: {found}); open the "
@@ -56,7 +60,7 @@ def session_site(path, gnss) -> tuple[float, float, str] | None:
         from gino.errors import GinoError
         from gino.runfile import load_run
         try:
-            found = gio.read_gnss(load_run(p))
+            found = gio.read_gnss(load_run(p, need_gnss=False))
         except (GinoError, OSError):
             found = ()
         if found:

@@ -78,6 +78,35 @@ def test_open_a_simulated_session_through_the_dialog(qtbot, window, six_face_run
     assert tab.res_table.rowCount() == 12
 
 
+def test_a_session_run_file_needs_no_gnss(qtbot, window, six_face_run, tmp_path,
+                                          monkeypatch, gui_env):
+    """A calibration table has no GNSS: its run file holds only [imu] (the Xsens record of
+    the user guide); an error in it names that file and its key, not the Data tab."""
+    import tomllib
+
+    import tomli_w
+
+    from gino_gui.dialogs import files
+    run = tomllib.loads(six_face_run.read_text())
+    del run["gnss"]
+    run["imu"]["file"] = str(six_face_run.parent / run["imu"]["file"])
+    session = tmp_path / "table.toml"
+    session.write_text(tomli_w.dumps(run))
+    tab = window.tab_pages["calibration"]
+    monkeypatch.setattr(files, "open_file", lambda *a, **k: str(session))
+    tab.open_session()
+    assert wait_job(qtbot, window) == "done"
+    assert tab.state.cal.imu is not None and tab.path.text().endswith("table.toml")
+    assert "from the GNSS" not in tab.state.cal.site_note
+    run["imu"]["grade"] = "consumer"
+    session.write_text(tomli_w.dumps(run))
+    monkeypatch.setattr("gino_gui.dialogs.message.RAISE", False)
+    tab.open_session()
+    assert wait_job(qtbot, window) == "failed"
+    text = gui_env[-1].informativeText()
+    assert "table.toml" in text and "imu.grade" in text and "Data tab" not in text, text
+
+
 def test_an_imu_file_of_another_format_is_refused_with_advice(tmp_path):
     from gino_gui.state.calibration import read_session
     f = tmp_path / "session.pos"

@@ -144,6 +144,26 @@ def test_calibrate_six_face_from_an_imu_file(tmp_path, capsys):
                                atol=4 * max(table["accel_scale_sd_ppm"]))
 
 
+def test_calibrate_a_session_run_file_without_gnss_and_write_a_copy(tmp_path, capsys):
+    """A calibration table has no GNSS: ``gino calibrate`` takes a run file of only [imu]
+    and ``--write`` keeps it one; ``gino process`` still
+    needs the antennas."""
+    from gino.errors import RunFileError
+    from gino.simulate import simulate_six_face
+    sim = simulate_six_face(grade="mems", seed=5, hold_s=40.0, lead_s=10.0)
+    kfgins.write_imu(tmp_path / "session.txt", sim.imu)
+    run = tmp_path / "table.toml"
+    run.write_text('[imu]\nfile = "session.txt"\nformat = "kfgins"\n')
+    assert main(["calibrate", str(run), "--lat-deg", "45", "--h-m", "100", "--write",
+                 str(tmp_path / "calibrated.toml"), "--json"]) == 0
+    assert sorted(_json_line(capsys)["faces"]) == ["x+", "x-", "y+", "y-", "z+", "z-"]
+    copy = load_run(tmp_path / "calibrated.toml", need_gnss=False)
+    assert copy.gnss == () and "gnss" not in copy.data
+    assert copy.imu.calibration is not None
+    with pytest.raises(RunFileError, match=r"gnss: missing \(required\)"):
+        load_run(run)
+
+
 def test_calibrate_multi_position_on_the_xsens_files(shared_data, tmp_path, capsys):
     folder = shared_data / "imu_tk_xsens_multipos"
     assert main(["calibrate", "--method", "multi-position", "--xyz", str(folder / "xsens_acc.mat"),
