@@ -63,13 +63,7 @@ def run(args) -> int:
                              nominal_scale=scale, calibrate_gyro=not args.no_gyro)
         cal = res.calibration
         stats = res.summary()
-        lines = [f"multi-position calibration on {stats['poses']} static poses, g = {g:.5f} m/s^2",
-                 f"|f| - g RMS: before {stats['accel_rms_before_pct_g']:.3f} % of g, after "
-                 f"{stats['accel_rms_after_pct_g']:.4f} % of g"]
-        if not args.no_gyro:
-            lines.append(f"gravity direction after integrating the gyros between poses: RMS "
-                         f"{stats['gyro_direction_rms_before_deg']:.3f} deg before, "
-                         f"{stats['gyro_direction_rms_after_deg']:.3f} deg after")
+        lines = [f"multi-position calibration, g = {g:.5f} m/s^2", *res.describe()]
     table = cal.to_table()
     path = pp.write_toml(pp.out_path(args, cfg, "calibration.toml"), pp.nest("imu.calibration", table),
                          f"gino calibrate --method {args.method}")

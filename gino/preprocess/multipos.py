@@ -23,7 +23,7 @@ from scipy.optimize import least_squares
 from ..errors import InputError
 from ..rotation import quat_mult_kernel, quat_to_dcm_kernel, rotvec_to_quat_kernel
 from ..types import ImuData
-from ..units import G0
+from ..units import ARCSEC, G0
 from .calibration import Calibration
 from .static import detect_static_windows, window_slices
 
@@ -118,6 +118,26 @@ class MultiPositionResult:
                 "accel_rms_after_pct_g": 100 * self.rms_after,
                 "gyro_direction_rms_before_deg": float(np.degrees(self.gyro_rms_before)),
                 "gyro_direction_rms_after_deg": float(np.degrees(self.gyro_rms_after))}
+
+    def describe(self) -> tuple[str, ...]:
+        """The fit in sentences (``gino calibrate``, the GUI's calibration page): the poses,
+        ``|f| - g`` before and after, the axis misalignments (arcsec) and the gyro fit."""
+        s = self.summary()
+        a_yz, a_zy, a_zx = np.asarray(self.accel_theta[:3]) / ARCSEC
+        lines = [f"{s['poses']} static poses; |f| - g RMS: before "
+                 f"{s['accel_rms_before_pct_g']:.3f} % of g, after "
+                 f"{s['accel_rms_after_pct_g']:.4f} % of g",
+                 f"accelerometer axis misalignment (arcsec): yz {a_yz:.0f}, zy {a_zy:.0f}, "
+                 f"zx {a_zx:.0f}"]
+        if np.isfinite(self.gyro_rms_before):
+            names = ("yz", "zy", "xz", "zx", "xy", "yx")
+            angles = ", ".join(f"{n} {v:.0f}" for n, v in
+                               zip(names, np.asarray(self.gyro_theta[:6]) / ARCSEC))
+            lines += [f"gravity direction after integrating the gyros between poses: RMS "
+                      f"{s['gyro_direction_rms_before_deg']:.3f} deg before, "
+                      f"{s['gyro_direction_rms_after_deg']:.3f} deg after",
+                      f"gyro axis misalignment (arcsec): {angles}"]
+        return tuple(lines)
 
 
 def _gyro_scale_start(res_fn, scales) -> float:

@@ -148,7 +148,7 @@ class CalibrationState:
                 mp = multipos.multi_position(imu, windows,
                                              gravity_mps2=calibration.local_gravity(lat, h))
                 result = mp.calibration
-                notes = tuple(f"{k}: {v:.4g}" for k, v in mp.summary().items())
+                notes = mp.describe()
             return replace(result, messages=tuple(result.messages) + notes), result.apply(imu)
         return job
 

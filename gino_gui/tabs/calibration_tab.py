@@ -80,7 +80,11 @@ class CalibrationTab(Tab):
         self.win_table.verticalHeader().setVisible(False)
         self.res_table = QTableWidget(0, 5)
         self.res_table.setHorizontalHeaderLabels(["sensor", "axis", "quantity", "value", "1σ"])
-        self.res_table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.Stretch)
+        # the short columns take what they need, so that the numbers are never cut off
+        header = self.res_table.horizontalHeader()
+        header.setSectionResizeMode(QHeaderView.ResizeMode.Stretch)
+        for column in (0, 1):
+            header.setSectionResizeMode(column, QHeaderView.ResizeMode.ResizeToContents)
         self.res_table.verticalHeader().setVisible(False)
         self.messages = QPlainTextEdit()
         self.messages.setReadOnly(True)
@@ -248,13 +252,10 @@ class CalibrationTab(Tab):
             g = local_gravity(math.radians(cal.lat_deg), cal.h_m)
             _, a0 = cal.imu.rates()
             _, a1 = after.rates()
-            plots.fast_curve(self.resid, cal.imu.time_s, (np.linalg.norm(a0, axis=1) - g) * 1e5,
-                             (150, 150, 150), "raw")
             raw = (np.linalg.norm(a0, axis=1) - g) * 1e5
             fixed = (np.linalg.norm(a1, axis=1) - g) * 1e5
-            plots.fast_curve(self.resid, cal.imu.time_s, raw, (150, 150, 150), "raw")
-            plots.fast_curve(self.resid, after.time_s, fixed, plots.AXIS_COLOURS[2],
-                             "calibrated")
+            plots.fast_curve(self.resid, cal.imu.time_s, raw, (150, 150, 150), "before")
+            plots.fast_curve(self.resid, after.time_s, fixed, plots.AXIS_COLOURS[2], "after")
             for w in cal.windows:
                 plots.spans(self.resid, [(w.start_s, w.end_s)], colour=FACE_BRUSH)
             # the turns between the faces swing by thousands of mGal: scale to the faces

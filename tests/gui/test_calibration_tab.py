@@ -115,21 +115,34 @@ def test_an_imu_file_of_another_format_is_refused_with_advice(tmp_path):
         read_session(f)
 
 
-def test_multi_position_calibration(qtbot, window):
-    from .data import multi_pose_session
-    tab = window.tab_pages["calibration"]
-    tab.state.apply_loaded(("/data/poses.txt", multi_pose_session(), None))
+def _fit_multi_position(qtbot, window, tab, poses: int) -> str:
+    """Method multi-position, detect (``poses`` found), calibrate; the messages, which say
+    that |f| - g after the fit is under 0.05 % of g."""
     tab.method.setCurrentText("multi-position")
     assert tab.state.cal.method == "multi-position"
     tab.detect()
     assert wait_job(qtbot, window) == "done"
-    assert len(tab.state.cal.windows) == 14
+    assert len(tab.state.cal.windows) == poses
     tab.calibrate()
     assert wait_job(qtbot, window) == "done"
     text = tab.messages.toPlainText()
-    assert "accel_rms_after_pct_g" in text
-    after = float(text.split("accel_rms_after_pct_g: ")[1].split()[0])
-    assert after < 0.05
+    assert f"{poses} static poses; |f| - g RMS: before" in text
+    assert float(text.split("% of g, after ")[1].split()[0]) < 0.05
+    return text
+
+
+def test_multi_position_calibration(qtbot, window):
+    from .data import multi_pose_session
+    tab = window.tab_pages["calibration"]
+    tab.state.apply_loaded(("/data/poses.txt", multi_pose_session(), None))
+    # the fit in words, misalignments included; no identifiers
+    text = _fit_multi_position(qtbot, window, tab, 14)
+    assert "_pct_g" not in text
+    assert "accelerometer axis misalignment (arcsec): yz" in text
+    assert "gyro axis misalignment (arcsec): yz" in text
+    # one curve before, one after (the plot's title says so)
+    curves = tab.resid.getPlotItem().listDataItems()
+    assert [c.name() for c in curves] == ["before", "after"]
     tab.apply_to_run()
     assert window.session.run["imu"]["calibration"]["method"] == "multi-position"
 
@@ -141,3 +154,28 @@ def test_the_calibration_site_comes_from_the_gnss_of_the_run(qtbot, loaded, six_
     assert lat == pytest.approx(np.degrees(first[0])) and h == pytest.approx(first[2])
     assert "Data tab" in note
     assert session_site(six_face_run.parent / "imu.txt", []) is None
+
+
+def test_the_xsens_record_of_the_guide_calibrates_through_the_page(qtbot, window, shared_data,
+                                                                  monkeypatch):
+    """docs/user-guide/examples/xsens_multipos.toml (two raw count files, no GNSS) opens,
+    its 38 poses are found, multi-position fits them, and the estimate's numbers are not cut
+    off on a narrow window."""
+    from pathlib import Path
+
+    from gino_gui.dialogs import files
+    example = (Path(__file__).resolve().parents[2] / "docs" / "user-guide" / "examples" /
+               "xsens_multipos.toml")
+    tab = window.tab_pages["calibration"]
+    window.tabs.setCurrentWidget(tab)
+    monkeypatch.setattr(files, "open_file", lambda *a, **k: str(example))
+    tab.open_session()
+    assert wait_job(qtbot, window) == "done"
+    _fit_multi_position(qtbot, window, tab, 38)
+    window.resize(1000, 800)        # a laptop screen: as narrow as the window goes
+    qtbot.waitUntil(lambda: window.width() < 1280)
+    metrics = tab.res_table.fontMetrics()
+    for row in range(tab.res_table.rowCount()):
+        for column in (3, 4):
+            text = tab.res_table.item(row, column).text()
+            assert metrics.horizontalAdvance(text) < tab.res_table.columnWidth(column), text
