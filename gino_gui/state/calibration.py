@@ -44,7 +44,9 @@ def read_session(path):
     found = detect_format(p)
     if found != "kfgins-imu":
         raise InputError(f"{p.name} is not a KF-GINS IMU file (detected: {found}); open the "
-                         f"session's run file instead, which says how to read it")
+                         f"session's run file instead, which says how to read it: a run file "
+                         f"of only [imu] (columns, units, a second file for the gyros), as "
+                         f"the user guide's examples/xsens_multipos.toml")
     from gino.io.kfgins import read_imu
     return read_imu(p)
 

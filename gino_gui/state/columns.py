@@ -251,15 +251,19 @@ def _plain(text: str) -> str:
     return text
 
 
+def _xyz(values, names: str = "xyz") -> str:
+    """``x 1.000, y -0.500, z 9.810``: three numbers as a surveyor reads them."""
+    return ", ".join(f"{n} {v:.3f}" for n, v in zip(names, values))
+
+
 def _imu_summary(imu) -> str:
     import numpy as np
 
     from gino.units import DEG
     gyro, accel = imu.rates()
     return (f"the first {len(imu)} samples, from {imu.time_s[0]:.3f} s of the GPS week, at "
-            f"{imu.rate_hz:.4g} Hz as {imu.kind}s; first sample: gyro "
-            f"{np.array2string(gyro[0] / DEG, precision=3)} °/s, accel "
-            f"{np.array2string(accel[0], precision=3)} m/s²; mean |f| = "
+            f"{imu.rate_hz:.4g} Hz as {imu.kind}s; first sample: gyro {_xyz(gyro[0] / DEG)} °/s, "
+            f"accel {_xyz(accel[0])} m/s²; mean |f| = "
             f"{np.linalg.norm(accel, axis=1).mean():.4f} m/s²")
 
 
@@ -267,8 +271,7 @@ def _gnss_summary(g) -> str:
     import numpy as np
     lat, lon, h = np.degrees(g.llh[0, 0]), np.degrees(g.llh[0, 1]), g.llh[0, 2]
     return (f"the first {len(g)} epochs, from {g.time_s[0]:.3f} s of the GPS week; lat "
-            f"{lat:.8f}°, lon {lon:.8f}°, h {h:.3f} m, σ NED "
-            f"{np.array2string(g.sd_ned_m[0], precision=3)} m")
+            f"{lat:.8f}°, lon {lon:.8f}°, h {h:.3f} m, σ {_xyz(g.sd_ned_m[0], 'NED')} m")
 
 
 #: The choices of the dialog's boxes, from the declarations of [imu.csv] and [gnss.csv].

@@ -111,7 +111,8 @@ def test_an_imu_file_of_another_format_is_refused_with_advice(tmp_path):
     from gino_gui.state.calibration import read_session
     f = tmp_path / "session.pos"
     f.write_text("% GPST lat lon\n", encoding="utf-8")
-    with pytest.raises(InputError, match="open the session's run file"):
+    with pytest.raises(InputError, match="open the session's run file .* as the user guide's "
+                                         "examples/xsens_multipos.toml"):
         read_session(f)
 
 

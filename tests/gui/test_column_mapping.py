@@ -44,6 +44,8 @@ def test_preview_says_what_is_wrong_then_what_it_read(qtbot, imu_csv):
     assert dlg.ok_button.isEnabled(), dlg.result.text()
     assert "at 100 Hz as rates" in dlg.result.text()
     assert "mean |f| = 9.80" in dlg.result.text()
+    # the first sample as numbers, not as a Python array
+    assert "first sample: gyro x " in dlg.result.text() and "[" not in dlg.result.text()
     t = dlg.table()
     assert t["columns"] == ["time", "temperature", "ax", "ay", "az", "gx", "gy", "gz"]
     assert t["accel_unit"] == "g" and t["gyro_unit"] == "deg/s"
