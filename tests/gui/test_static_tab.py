@@ -107,6 +107,30 @@ def test_allan_deviation_and_error_model(qtbot, window, tab):
             assert f"{sensor} bias instability" in tab.allan_page.info.toPlainText()
 
 
+def test_allan_takes_the_longest_static_window_and_names_the_terms(qtbot, window, tab):
+    """The whole record mixes the motion into the noise: until the user chooses, the Allan
+    page analyses the longest static window; the fitted terms are named as the
+    Integration tab's error model names them, with units."""
+    tab.windows_page.detect()
+    wait_job(qtbot, window)
+    windows = tab.state.windows
+    longest = max(range(len(windows)), key=lambda i: windows[i].end_s - windows[i].start_s)
+    page = tab.allan_page
+    assert page.window.currentData() == longest
+    page.compute()
+    assert wait_job(qtbot, window) == "done"
+    text = page.info.toPlainText()
+    assert "Angle random walk (deg/sqrt(h)): " in text and "gyro_arw_deg_sqrth" not in text
+    page.use()
+    assert "_deg_sqrth" not in page.info.toPlainText()
+    # a choice of the user is kept when the windows change
+    page.window.setCurrentIndex(0)
+    page.window.activated.emit(0)
+    tab.windows_page.detect()
+    wait_job(qtbot, window)
+    assert page.window.currentData() is None
+
+
 def test_detect_without_a_record_says_what_to_do(window):
     tab = window.tab_pages["static"]
     with pytest.raises(InputError, match="no IMU record is loaded"):

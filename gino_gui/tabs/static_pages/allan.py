@@ -10,6 +10,7 @@ from gino.units import DEG
 
 from ... import plots
 from ...dialogs import message
+from ...state.integration import ERROR_KEYS
 from ...state.static import allan_curves
 from . import report_panel, side_by_side, window_items
 
@@ -22,6 +23,10 @@ class AllanPage(QWidget):
         self.tab = tab
         self.state = tab.state
         self.window = QComboBox()
+        # the longest static window until the user chooses: the whole record of a run mixes
+        # the motion into the noise (a bias instability of thousands of deg/h)
+        self.chosen = False
+        self.window.activated.connect(lambda *_: setattr(self, "chosen", True))
         compute = QPushButton("Compute Allan deviation")
         compute.clicked.connect(lambda *_: self.compute())
         use = QPushButton("Use the fitted terms as the IMU error model")
@@ -54,16 +59,19 @@ class AllanPage(QWidget):
             return
         self.info.appendPlainText(
             "Used as the IMU error model of the run (Integration tab): "
-            + ", ".join(terms) + "." + "".join(f"\n{n}." for n in notes))
+            + ", ".join(_label(k) for k in terms) + "." + "".join(f"\n{n}." for n in notes))
 
     def show_windows(self) -> None:
-        """The data to analyse: the whole record or one window (the choice kept)."""
+        """The data to analyse: the whole record or one window (the user's choice kept, else
+        the longest window)."""
         current = self.window.currentData()
         windows = self.state.windows
         self.window.clear()
         self.window.addItem("whole record", None)
         for text, i in window_items(windows):
             self.window.addItem(text, i)
+        if windows and not self.chosen:
+            current = max(range(len(windows)), key=lambda i: windows[i].end_s - windows[i].start_s)
         if current is not None and current < len(windows):
             self.window.setCurrentIndex(current + 1)
 
@@ -83,4 +91,9 @@ class AllanPage(QWidget):
                 plots.fast_curve(plot, tau, fit * scale, c, width=1,
                                  style=Qt.PenStyle.DashLine)
         self.info.setPlainText("Fitted (worst axis):\n" + "\n".join(
-            f"{k} = {v:.4g}" for k, v in a.errors_table().items()))
+            f"{_label(k)}: {v:.4g}" for k, v in a.errors_table().items()))
+
+
+def _label(key: str) -> str:
+    """An error-model term as the Integration tab's table names it, with its unit."""
+    return dict(ERROR_KEYS).get(key, key)
