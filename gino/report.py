@@ -99,8 +99,42 @@ def format_summary(result: Result) -> str:
                              + (f", r p h {_triple(ref['rms_error_over_sd_rpy'])}"
                                 if "rms_error_over_sd_rpy" in ref else ""))
     lines += format_qc(result.summary.get("qc"))
-    skip = {"engine", "alignment"}
     for key, value in result.summary.items():
-        if key not in skip and isinstance(value, (int, float, str, bool)):
-            lines.append(f"{key:13s} {_num(value)}")
+        if key in _SAID:
+            continue
+        if isinstance(value, (list, tuple)) and value and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            text = " ".join(_num(v) for v in value)
+        elif isinstance(value, (int, float, str, bool)):
+            text = _num(value)
+        else:
+            continue
+        lines.append(f"{FIGURES.get(key, key):13s} {text}")
     return "\n".join(lines)
+
+
+#: The engines' own figures in the report, in words with their units, by their key in
+#: summary.json (a key not listed is shown as it is).
+FIGURES = {
+    "n_gnss": "GNSS epochs per antenna",
+    "vehicle": "vehicle profile", "states": "filter states", "smoother": "backward smoother",
+    "n_nodes": "smoother nodes", "n_antenna_attitudes": "three-antenna attitudes",
+    "gnss_time_delay_s": "GNSS time delay estimated (s)",
+    "gnss_time_delay_sd_s": "GNSS time delay sigma (s)",
+    "nhc_boresight_deg": "NHC boresight pitch, yaw (deg)",
+    "nhc_boresight_sd_deg": "NHC boresight sigma (deg)",
+    "nhc_pitch_compliance_deg_mps2": "pitch compliance (deg per m/s^2)",
+    "nhc_pitch_compliance_sd_deg_mps2": "pitch compliance sigma (deg per m/s^2)",
+    "attitude_iterations": "attitude iterations", "position_iterations": "position iterations",
+    "median_position_correlation_next": "median correlation of successive positions",
+    "median_sd_horizontal_m": "median horizontal sigma (m)",
+    "median_sd_heading_deg": "median heading sigma (deg)",
+    "mechanization": "mechanization", "duration_s": "duration (s)",
+    "end_offset_ned_m": "end minus start N E D (m)", "end_sd_ned_m": "end sigma N E D (m)",
+    "end_speed_mps": "speed at the end (m/s)",
+    "forward_time_s": "forward filter time (s)", "smoother_time_s": "smoother time (s)",
+    "engine_time_s": "engine time (s)", "qc_time_s": "quality control time (s)",
+    "process_time_s": "processing time (s)",
+}
+#: summary.json keys the report has said above (the epochs, the outliers) or shows elsewhere
+_SAID = {"engine", "alignment", "n_imu", "n_epochs", "n_outliers", "n_rejected"}

@@ -59,6 +59,12 @@ def test_run_an_engine_and_look_at_the_results(qtbot, loaded, engine):
     result = loaded.session.result
     assert result.engine == engine
     assert "engine" in integ.summary.toPlainText()
+    # the engine's figures in words with units, not summary.json keys
+    report = integ.summary.toPlainText()
+    assert "processing time (s)" in report and "process_time_s" not in report
+    assert "n_rejected" not in report and "n_imu" not in report
+    if engine == "eskf":
+        assert "smoother nodes" in report and "n_nodes" not in report
     res = loaded.tab_pages["results"]
     assert res.info.text().startswith(engine)
     assert len(res.att.plots[2].listDataItems()) >= 1
