@@ -327,6 +327,13 @@ class ResultsTab(Tab):
             self.err_att.plots[0].setTitle("roll error: load a reference on the Data tab")
             return
         self._show_comparison(True)
+        # an empty table and empty axes would look like a failure: say how to get the drift
+        self.drift.setVisible(bool(outages))
+        self.drift_plot.setVisible(bool(outages))
+        self.drift_label.setText(
+            "Drift during GNSS outages" if outages else
+            "Drift during GNSS outages: none simulated (Integration tab › GNSS outage "
+            "simulation removes the GNSS in chosen windows; run again to see the drift)")
         pos_err, att_err = rs.errors(found)
         stats = found.summary()
         ratio = ("" if "rms_error_over_sd_ned" not in stats else

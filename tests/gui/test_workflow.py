@@ -69,7 +69,10 @@ def test_run_an_engine_and_look_at_the_results(qtbot, loaded, engine):
     assert res.info.text().startswith(engine)
     assert len(res.att.plots[2].listDataItems()) >= 1
     assert len(res.err_pos.plots[0].listDataItems()) >= 1
-    assert not res.err_pos.isHidden() and not res.drift.isHidden()
+    assert not res.err_pos.isHidden()
+    # no outage simulated: no empty drift table, but how to get one
+    assert res.drift.isHidden() and res.drift_plot.isHidden()
+    assert "none simulated (Integration tab" in res.drift_label.text()
     if engine in ("eskf", "seed-kalman"):
         res.choose_series("separation_ned_m")
         # in words, not the identifier
@@ -123,7 +126,8 @@ def test_outage_windows_are_drawn_and_draggable(qtbot, loaded):
     integ.run_button.click()
     assert wait_job(qtbot, loaded) == "done"
     res = loaded.tab_pages["results"]
-    assert res.drift.rowCount() == 1
+    assert res.drift.rowCount() == 1 and not res.drift.isHidden()
+    assert res.drift_label.text() == "Drift during GNSS outages"
     assert float(res.drift.item(0, 2).text()) > 0
     curve = res.drift_plot.getPlotItem().listDataItems()[0]
     assert curve.xData[0] >= 0 and curve.xData[-1] <= 25.0
