@@ -154,7 +154,8 @@ class AlignmentTab(Tab):
         self.table.setRowCount(len(rows))
         for i, (name, value, sd) in enumerate(rows):
             self.table.setItem(i, 0, QTableWidgetItem(name))
-            self.table.setItem(i, 1, QTableWidgetItem("" if value is None else f"{value:.9g}"))
+            self.table.setItem(i, 1, QTableWidgetItem("" if value is None else
+                                                      f"{value:.{_DECIMALS[name]}f}"))
             self.table.setItem(i, 2, QTableWidgetItem("not determined" if sd is None and
                                                       name.endswith("(°)") and "itude" not in name
                                                       else ("" if sd is None else f"{sd:.4g}")))
@@ -164,3 +165,9 @@ class AlignmentTab(Tab):
         from ..state.wording import gui_terms
         self.warnings.setPlainText("\n".join(gui_terms(w) for w in d["warnings"])
                                    or "No warnings.")
+
+
+#: Decimals of each value: 1 mm in position (1e-8 deg is 1 mm), 0.001 deg in attitude, far
+#: below the σ of any alignment (no false precision such as roll -1.91773707 ± 3.37).
+_DECIMALS = {"latitude (°)": 8, "longitude (°)": 8, "height (m)": 3, "roll (°)": 3,
+             "pitch (°)": 3, "heading (°)": 3, "north σ (m)": 3, "east σ (m)": 3}

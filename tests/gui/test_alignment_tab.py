@@ -35,6 +35,9 @@ def test_antenna_alignment_then_freeze_it(qtbot, loaded):
     d = rep.to_dict()
     assert abs((d["heading_deg"] - truth_heading + 180) % 360 - 180) < 3 * d["sd_heading_deg"] + 0.5
     assert tab.table.item(5, 2).text() not in ("", "not determined")
+    # as many digits as the σ warrants: 0.001 deg, 1e-8 deg (1 mm) of latitude
+    assert tab.table.item(5, 1).text() == f"{d['heading_deg']:.3f}"
+    assert tab.table.item(0, 1).text() == f"{d['lat_deg']:.8f}"
     assert tab.warnings.toPlainText() in ("No warnings.", "\n".join(rep.warnings))
     tab.freeze_button.click()
     t = loaded.session.run["alignment"]
