@@ -168,10 +168,13 @@ class LeverPage(_Page):
         self.table = QTableWidget(0, 4)
         self.table.setHorizontalHeaderLabels(["antenna / angle", "x (m) or roll (°)",
                                               "y (m) or pitch (°)", "z (m) or yaw (°)"])
-        self.table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.Stretch)
+        # each column as wide as its values ("+1.004 ± 0.006" on one line, never cut)
+        self.table.horizontalHeader().setSectionResizeMode(
+            QHeaderView.ResizeMode.ResizeToContents)
+        self.table.setWordWrap(False)
         self.table.verticalHeader().setVisible(False)
         self.result = _text_panel("")
-        self.table.setMaximumHeight(150)
+        self.table.setMaximumHeight(180)       # three antennas and the boresight, unscrolled
         f = QFormLayout()
         f.addRow(self.note)
         f.addRow("Trajectory", self.source)
@@ -228,9 +231,14 @@ class LeverPage(_Page):
         for i, (name, value, sd, unit) in enumerate(rows):
             self.table.setItem(i, 0, QTableWidgetItem(name))
             for k in range(3):
-                digits = 4 if unit == "m" else 3
+                digits = 3                      # 1 mm, 0.001 deg: below any σ here
                 self.table.setItem(i, 1 + k, QTableWidgetItem(
                     f"{value[k]:+.{digits}f} ± {sd[k]:.{digits}f}"))
+        # the form is as wide as the table needs, so no column is scrolled out of view
+        header = self.table.horizontalHeader()
+        self.table.setMinimumWidth(2 * self.table.frameWidth() + sum(
+            max(self.table.sizeHintForColumn(c), header.sectionSizeHint(c))
+            for c in range(self.table.columnCount())))
         rms = ", ".join(f"{n} {r:.3f} m" for n, r in zip(cal.names, cal.rms_residual_m)
                         if np.isfinite(r))
         where = (f"fitted to {rep.trajectory_name}" if rep.source == "trajectory"

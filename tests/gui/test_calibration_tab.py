@@ -180,3 +180,24 @@ def test_the_xsens_record_of_the_guide_calibrates_through_the_page(qtbot, window
         for column in (3, 4):
             text = tab.res_table.item(row, column).text()
             assert metrics.horizontalAdvance(text) < tab.res_table.columnWidth(column), text
+
+
+def test_the_lever_arm_table_shows_each_value_whole(qtbot, loaded):
+    """Lever arms and boresight fitted to the reference: every "value ± σ" on one line and
+    not cut off, on a window as narrow as it goes."""
+    cal = loaded.tab_pages["calibration"]
+    loaded.tabs.setCurrentWidget(cal)
+    cal.show_page("boresight")
+    page = cal.boresight_page
+    page.calibrate()
+    assert wait_job(qtbot, loaded) == "done"
+    assert page.table.rowCount() == 4                       # three antennas + boresight
+    loaded.resize(1000, 800)
+    qtbot.waitUntil(lambda: loaded.width() < 1280)
+    metrics = page.table.fontMetrics()
+    for row in range(page.table.rowCount()):
+        for column in range(4):
+            text = page.table.item(row, column).text()
+            assert metrics.horizontalAdvance(text) < page.table.columnWidth(column), text
+    assert page.table.horizontalScrollBar().maximum() == 0        # nothing scrolled away
+    assert page.table.verticalScrollBar().maximum() == 0
