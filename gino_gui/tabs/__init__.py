@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from PySide6.QtWidgets import QDoubleSpinBox, QWidget
+from PySide6.QtCore import Qt
+from PySide6.QtWidgets import QDoubleSpinBox, QFrame, QScrollArea, QWidget
 
 
 def spin_box(lo: float = -1e10, hi: float = 1e10, decimals: int = 6,
@@ -14,6 +15,19 @@ def spin_box(lo: float = -1e10, hi: float = 1e10, decimals: int = 6,
     s.setSuffix(suffix)
     s.setKeyboardTracking(False)
     return s
+
+
+def scrolled(widget: QWidget) -> QScrollArea:
+    """``widget`` in a vertical scroll area: a long form must not set the window's minimum
+    height above a laptop screen's (1366 x 768); it keeps its width."""
+    area = QScrollArea()
+    area.setWidget(widget)
+    area.setWidgetResizable(True)
+    area.setFrameShape(QFrame.Shape.NoFrame)
+    area.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
+    area.setMinimumWidth(widget.minimumSizeHint().width()
+                         + area.verticalScrollBar().sizeHint().width())
+    return area
 
 
 class Tab(QWidget):

@@ -13,7 +13,7 @@ from gino.alignment import METHODS
 from ..dialogs import message
 from ..forms import SettingsForm
 from ..state.alignment import AlignmentState
-from . import Tab, spin_box
+from . import Tab, scrolled, spin_box
 
 #: keys the tab edits with its own window widgets
 _WINDOW_KEYS = ("start_s", "end_s")
@@ -47,7 +47,7 @@ class AlignmentTab(Tab):
             self.forms[c.name] = form
             self.method_pages.addWidget(form)
         given_box = QGroupBox("Options of the method")
-        QVBoxLayout(given_box).addWidget(self.method_pages)
+        QVBoxLayout(given_box).addWidget(scrolled(self.method_pages))
         self.given_box = given_box
         box = QGroupBox("Method")
         f = QFormLayout(box)
@@ -74,12 +74,11 @@ class AlignmentTab(Tab):
         top = QHBoxLayout()
         left = QVBoxLayout()
         left.addWidget(box)
-        left.addWidget(given_box)
+        left.addWidget(given_box, 1)
         b = QHBoxLayout()
         b.addWidget(self.align_button)
         b.addWidget(self.freeze_button)
         left.addLayout(b)
-        left.addStretch(1)
         top.addLayout(left, 1)
         right = QVBoxLayout()
         self.result_label = QLabel("No alignment yet.")

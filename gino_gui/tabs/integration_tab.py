@@ -26,7 +26,7 @@ from .. import plots
 from ..dialogs import message
 from ..forms import SettingsForm
 from ..state.integration import ERROR_KEYS, IntegrationState
-from . import Tab
+from . import Tab, scrolled
 from .engine_fit import EngineFitBanner
 
 GRADES = grade_names()
@@ -152,7 +152,7 @@ class IntegrationTab(Tab):
         rv.addWidget(QLabel("Run report"))
         rv.addWidget(self.summary, 1)
         split = QSplitter()
-        split.addWidget(left)
+        split.addWidget(scrolled(left))
         split.addWidget(right)
         split.setStretchFactor(1, 2)
         QVBoxLayout(self).addWidget(split)

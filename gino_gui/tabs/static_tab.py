@@ -12,7 +12,7 @@ from gino.units import DEG
 
 from .. import plots
 from ..state.static import StaticState
-from . import Tab
+from . import Tab, scrolled
 from .static_pages.allan import AllanPage
 from .static_pages.bias import BiasPage
 from .static_pages.denoise import DenoisePage
@@ -39,7 +39,7 @@ class StaticTab(Tab):
         self.pages = QTabWidget()
         for page in (self.windows_page, self.denoise_page, self.bias_page, self.allan_page,
                      self.drift_page):
-            self.pages.addTab(page, page.TITLE)
+            self.pages.addTab(scrolled(page), page.TITLE)
         top = QSplitter(Qt.Orientation.Vertical)
         top.addWidget(self.record)
         top.addWidget(self.record_accel)

@@ -101,3 +101,13 @@ def test_a_tab_that_fails_to_update_is_reported_and_the_others_still_update(
     window.session.events.settings.emit()
     assert gui_env[-1].text() == "Could not update the Static & denoising tab."
     assert seen == [1]
+
+
+def test_the_window_fits_a_laptop_screen(loaded):
+    """1366 x 768 (a field laptop) less a task bar and a title bar: the long forms
+    (Integration, Alignment, the Static pages) scroll instead of setting the window's
+    minimum height (875 pixels before)."""
+    for index in range(loaded.tabs.count()):
+        loaded.tabs.setCurrentIndex(index)
+        hint = loaded.minimumSizeHint()
+        assert hint.width() <= 1366 and hint.height() <= 698, (loaded.tabs.tabText(index), hint)
