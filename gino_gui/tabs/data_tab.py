@@ -3,6 +3,7 @@ reference, overview plots and the inspection report."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from PySide6.QtCore import Qt, QTimer
@@ -322,7 +323,8 @@ class DataTab(Tab):
                 self.state.set_antenna(row, "name", item.text().strip())
             elif 3 <= col <= 5:
                 lever = list(self.state.antennas[row].get("lever_arm_m", [0.0, 0.0, 0.0]))
-                lever[col - 3] = float(item.text())
+                lever[col - 3] = _metres(item.text(), f"the lever {'xyz'[col - 3]} of antenna "
+                                                      f"{row + 1}")
                 self.state.set_antenna(row, "lever_arm_m", lever)
             elif col == SD_COL:
                 self.state.set_antenna_sd(row, item.text())
@@ -465,3 +467,16 @@ class DataTab(Tab):
                                plots.ANTENNA_COLOURS[k % 3], g.name, symbol="o",
                                symbolSize=3, symbolPen=None,
                                symbolBrush=plots.ANTENNA_COLOURS[k % 3])
+
+
+def _metres(text: str, what: str) -> float:
+    """A length typed into a cell; a ValueError in the surveyor's words otherwise (not
+    Python's "could not convert string to float"), and never a NaN or an infinity."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value):
+        raise ValueError(f"{what} is a number in metres (forward, right, down from the IMU), "
+                         f"e.g. -1.25")
+    return value

@@ -49,6 +49,17 @@ def test_lever_arm_edit_goes_into_the_run(loaded):
     assert loaded.session.dirty
 
 
+@pytest.mark.parametrize("typed", ["abc", "nan", "inf"])
+def test_a_lever_arm_that_is_not_a_length_is_refused_in_words(loaded, gui_env, typed):
+    data = loaded.tab_pages["data"]
+    data.gnss_table.item(0, 4).setText(typed)
+    box = gui_env[-1]
+    assert box.text() == f"{typed!r} is not usable here."
+    assert box.informativeText().startswith("the lever y of antenna 1 is a number in metres")
+    assert loaded.session.run["gnss"][0]["lever_arm_m"] == [1.0, 0.0, -1.45]
+    assert data.gnss_table.item(0, 4).text() == "0.000"           # the run's value again
+
+
 @pytest.mark.parametrize("engine", ["eskf", "seed-kalman", "seed-batch", "free-inertial"])
 def test_run_an_engine_and_look_at_the_results(qtbot, loaded, engine):
     integ = loaded.tab_pages["integration"]
