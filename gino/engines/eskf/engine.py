@@ -81,9 +81,11 @@ class EskfOptions(ConsiderOptions, AntennaAttitudeOption, SmootherOption):
                                 "and ZARU at stops) and their sigmas the filter uses where "
                                 "this table sets nothing (gino.engines.vehicles); none: only "
                                 "the keys given")
-    states: int = setting(21, choices=(15, 21), label="States",
+    states: int = setting(21, choices=(15, 21), label="Navigation and sensor states",
                           help="15: position, velocity, attitude, gyro and accelerometer "
-                               "biases; 21: also their scale factors")
+                               "biases; 21: also their scale factors. The time offset (1), "
+                               "the NHC boresight (2) and its pitch compliance (1) add their "
+                               "own when they are estimated (the run report counts them all)")
     zupt: bool = setting(False, label="Zero-velocity updates",
                          help="zero velocity in the static windows (the run's [static] "
                               "windows and the stops found in the IMU record)")
