@@ -102,6 +102,9 @@ class MultiPositionResult:
     gyro_rms_before, gyro_rms_after : float
         RMS gravity-direction mismatch (rad) after integrating between poses, with the
         starting gyro scale and after calibration.
+    accel_theta_sd, gyro_theta_sd : (9,) float64
+        1-sigma of ``accel_theta`` and ``gyro_theta`` (:func:`parameter_sd`); NaN for the
+        gyros when they were not calibrated.
     """
 
     calibration: Calibration
@@ -112,6 +115,8 @@ class MultiPositionResult:
     rms_after: float
     gyro_rms_before: float
     gyro_rms_after: float
+    accel_theta_sd: np.ndarray
+    gyro_theta_sd: np.ndarray
 
     def summary(self) -> dict:
         return {"poses": len(self.windows), "accel_rms_before_pct_g": 100 * self.rms_before,
@@ -123,21 +128,34 @@ class MultiPositionResult:
         """The fit in sentences (``gino calibrate``, the GUI's calibration page): the poses,
         ``|f| - g`` before and after, the axis misalignments (arcsec) and the gyro fit."""
         s = self.summary()
-        a_yz, a_zy, a_zx = np.asarray(self.accel_theta[:3]) / ARCSEC
         lines = [f"{s['poses']} static poses; |f| - g RMS: before "
                  f"{s['accel_rms_before_pct_g']:.3f} % of g, after "
                  f"{s['accel_rms_after_pct_g']:.4f} % of g",
-                 f"accelerometer axis misalignment (arcsec): yz {a_yz:.0f}, zy {a_zy:.0f}, "
-                 f"zx {a_zx:.0f}"]
+                 "accelerometer axis misalignment (arcsec, ± 1 sigma): "
+                 + _angles(("yz", "zy", "zx"), self.accel_theta, self.accel_theta_sd)]
         if np.isfinite(self.gyro_rms_before):
-            names = ("yz", "zy", "xz", "zx", "xy", "yx")
-            angles = ", ".join(f"{n} {v:.0f}" for n, v in
-                               zip(names, np.asarray(self.gyro_theta[:6]) / ARCSEC))
+            angles = _angles(("yz", "zy", "xz", "zx", "xy", "yx"), self.gyro_theta,
+                             self.gyro_theta_sd)
             lines += [f"gravity direction after integrating the gyros between poses: RMS "
                       f"{s['gyro_direction_rms_before_deg']:.3f} deg before, "
                       f"{s['gyro_direction_rms_after_deg']:.3f} deg after",
-                      f"gyro axis misalignment (arcsec): {angles}"]
+                      f"gyro axis misalignment (arcsec, ± 1 sigma): {angles}"]
         return tuple(lines)
+
+
+def _angles(names, theta, sd) -> str:
+    return ", ".join(f"{n} {v:.0f} ± {e:.0f}" for n, v, e in
+                     zip(names, np.asarray(theta) / ARCSEC, np.asarray(sd) / ARCSEC))
+
+
+def parameter_sd(sol) -> np.ndarray:
+    """1-sigma of the parameters of a :func:`scipy.optimize.least_squares` solution: the
+    Gauss-Newton covariance ``s^2 (J' J)^-1`` at the solution, with the residuals' variance
+    ``s^2`` estimated from their own scatter (residuals minus parameters degrees of
+    freedom), since the poses' noise is not known beforehand."""
+    J, r = sol.jac, sol.fun
+    s2 = float(r @ r) / max(r.size - J.shape[1], 1)
+    return np.sqrt(np.maximum(np.diag(np.linalg.pinv(J.T @ J)), 0.0) * s2)
 
 
 def _gyro_scale_start(res_fn, scales) -> float:
@@ -189,7 +207,7 @@ def multi_position(imu: ImuData, windows=None, gravity_mps2: float = G0,
     start = _ellipsoid_start(means, g)
     sol = least_squares(_accel_residual, start, args=(means, g), method="lm",
                         x_scale=np.abs(start) + 1e-3)
-    a_theta = sol.x
+    a_theta, a_sd = sol.x, parameter_sd(sol)
     rms_after = float(np.sqrt(np.mean(_accel_residual(a_theta, means, g) ** 2)) / g)
     a_m = accel_matrix(a_theta)
     a_b = a_theta[6:9]
@@ -198,6 +216,7 @@ def multi_position(imu: ImuData, windows=None, gravity_mps2: float = G0,
     g_b = np.sum([gyro_raw[sl].sum(axis=0) for sl in slices], axis=0) / n_samples.sum()
     g_theta = np.array([0, 0, 0, 0, 0, 0, 1.0, 1.0, 1.0])
     g_rms0 = g_rms1 = float("nan")
+    g_sd = np.full(9, np.nan)
     if calibrate_gyro:
         f_poses = (means - a_b) @ a_m.T
         u = f_poses / np.linalg.norm(f_poses, axis=1)[:, None]
@@ -221,12 +240,12 @@ def multi_position(imu: ImuData, windows=None, gravity_mps2: float = G0,
         g_rms0 = float(np.sqrt(np.mean(residual(g0) ** 2)))
         sol_g = least_squares(residual, g0, method="lm",
                               x_scale=np.array([1e-2] * 6 + [abs(k0)] * 3))
-        g_theta = sol_g.x
+        g_theta, g_sd = sol_g.x, parameter_sd(sol_g)
         g_rms1 = float(np.sqrt(np.mean(residual(g_theta) ** 2)))
     cal = Calibration(accel_bias=a_b, accel_matrix=a_m, gyro_bias=g_b,
                       gyro_matrix=gyro_matrix(g_theta), method="multi-position", pulses=True,
                       stats={"poses": len(windows), "accel_rms_before_pct_g": 100 * rms_before,
                              "accel_rms_after_pct_g": 100 * rms_after})
     return MultiPositionResult(cal, windows, a_theta, g_theta, rms_before, rms_after,
-                               g_rms0, g_rms1)
+                               g_rms0, g_rms1, a_sd, g_sd)
 

@@ -139,8 +139,8 @@ def test_multi_position_calibration(qtbot, window):
     # the fit in words, misalignments included; no identifiers
     text = _fit_multi_position(qtbot, window, tab, 14)
     assert "_pct_g" not in text
-    assert "accelerometer axis misalignment (arcsec): yz" in text
-    assert "gyro axis misalignment (arcsec): yz" in text
+    assert "accelerometer axis misalignment (arcsec, ± 1 sigma): yz" in text
+    assert "gyro axis misalignment (arcsec, ± 1 sigma): yz" in text
     # one curve before, one after (the plot's title says so)
     curves = tab.resid.getPlotItem().listDataItems()
     assert [c.name() for c in curves] == ["before", "after"]

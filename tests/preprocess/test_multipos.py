@@ -57,3 +57,31 @@ def test_xsens_record_is_calibrated_below_half_a_percent_of_g(xsens_imu):
     assert abs(np.linalg.norm(f) - 9.81744) < 0.005 * 9.81744
     # the calibrated gyros read rad/s: the static poses show (almost) no rotation
     assert np.abs(cal.between(w.start_s, w.end_s).gyro.mean(axis=0)).max() < 0.01
+
+
+def test_the_misalignment_sigmas_cover_the_truth_on_synthetic_poses():
+    # five noise draws of the same poses: every estimate within 4 sigma of the truth, and
+    # the sigma of the size the scatter of the estimates says
+    est, sd = [], []
+    for seed in range(5):
+        imu, windows, theta, _ = _accel_poses(np.random.default_rng(10 + seed))
+        res = multi_position(imu, windows, gravity_mps2=G, nominal_offset=32768.0,
+                             nominal_scale=None, calibrate_gyro=False)
+        est.append(res.accel_theta[:3])
+        sd.append(res.accel_theta_sd[:3])
+        assert np.all(np.isnan(res.gyro_theta_sd))
+    est, sd = np.array(est), np.array(sd)
+    assert np.all(np.abs(est - theta[:3]) < 4 * sd)
+    assert np.all(sd < 2e-4)                               # 40 arcsec
+    spread = np.sqrt(np.mean((est - theta[:3]) ** 2, axis=0))
+    assert np.all(spread < 3 * sd.mean(axis=0)) and np.all(spread > sd.mean(axis=0) / 3)
+
+
+def test_the_xsens_fit_reports_a_sigma_for_every_misalignment(xsens_imu):
+    res = multi_position(xsens_imu, gravity_mps2=9.81744, nominal_offset=32768.0,
+                         nominal_scale=None)
+    assert np.all(np.isfinite(res.accel_theta_sd)) and np.all(res.accel_theta_sd > 0)
+    assert np.all(np.isfinite(res.gyro_theta_sd)) and np.all(res.gyro_theta_sd > 0)
+    lines = res.describe()
+    assert "± 1 sigma" in lines[1] and lines[1].count("±") == 4
+    assert lines[-1].count("±") == 7
