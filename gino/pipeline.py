@@ -75,15 +75,12 @@ def select_window(inputs: RunInputs, start_s: float | None, end_s: float | None)
     """Restrict IMU and GNSS to ``[start_s, end_s]`` (None = open)."""
     t0 = -np.inf if start_s is None else float(start_s)
     t1 = np.inf if end_s is None else float(end_s)
-    imu = inputs.imu
-    # the IMU's epochs increase: the window is a slice of them, its arrays views (a long
-    # run's windows copy no IMU data)
-    i0, i1 = (int(np.searchsorted(imu.time_s, t, side)) for t, side in ((t0, "left"),
-                                                                        (t1, "right")))
-    if i1 - i0 < 2:
+    # a slice of the increasing epochs: views, so a long run's windows copy no IMU data
+    imu = inputs.imu.between(t0, t1)
+    if len(imu) < 2:
         raise InputError(
-            f"processing window [{start_s}, {end_s}] holds {max(i1 - i0, 0)} IMU samples; the "
-            f"IMU record spans {imu.time_s[0]:.3f} to {imu.time_s[-1]:.3f} s")
+            f"processing window [{start_s}, {end_s}] holds {len(imu)} IMU samples; the "
+            f"IMU record spans {inputs.imu.time_s[0]:.3f} to {inputs.imu.time_s[-1]:.3f} s")
     gnss = []
     for g in inputs.gnss:
         k = (g.time_s >= t0) & (g.time_s <= t1)
@@ -91,9 +88,7 @@ def select_window(inputs: RunInputs, start_s: float | None, end_s: float | None)
             gnss.append(g)
         elif k.any():
             gnss.append(g.select(k))
-    # a window that holds the whole record (the usual case) copies nothing
-    return replace(inputs, imu=imu if i1 - i0 == len(imu) else imu.select(slice(i0, i1)),
-                   gnss=tuple(gnss))
+    return replace(inputs, imu=imu, gnss=tuple(gnss))
 
 
 def load_inputs(run, progress: ProgressFn = None) -> RunInputs:

@@ -17,6 +17,22 @@ def forward_epochs(time_s: np.ndarray) -> slice:
     return slice(None, None, max(1, int(round(1.0 / dt))))
 
 
+def solution_statistics(trajectory: Trajectory, outliers) -> dict:
+    """The summary's figures of a solution that follow from its trajectory and outliers:
+    the epoch count, the outliers by source and the median horizontal and heading sigma
+    (the seed engines' summaries; :func:`gino.result_join.join_summaries` states them
+    again for a joined result)."""
+    out = {"n_epochs": len(trajectory),
+           "n_outliers_by_source": {s: sum(o.source == s for o in outliers)
+                                    for s in sorted({o.source for o in outliers})}}
+    if trajectory.sd_ned_m is not None:
+        out["median_sd_horizontal_m"] = float(np.median(np.hypot(trajectory.sd_ned_m[:, 0],
+                                                                 trajectory.sd_ned_m[:, 1])))
+    if trajectory.sd_rpy_rad is not None:
+        out["median_sd_heading_deg"] = float(np.degrees(np.median(trajectory.sd_rpy_rad[:, 2])))
+    return out
+
+
 @dataclass(frozen=True)
 class Outlier:
     """One observation rejected by a statistical test.

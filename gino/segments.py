@@ -187,24 +187,12 @@ def _gnss_velocity(gnss, t_s: float, q_nb):
     return vel, sd, bool(np.hypot(vel[0], vel[1]) > COURSE_SPEED_MPS)
 
 
-def _joined_summary(results: list[Result]) -> dict:
-    """The first piece's summary with the counts and times every piece has summed and
-    every piece's warnings."""
-    summary = dict(results[0].summary)
-    for key, value in results[0].summary.items():
-        if isinstance(value, (int, float)) and not isinstance(value, bool) and all(
-                isinstance(r.summary.get(key), type(value)) for r in results):
-            summary[key] = sum(r.summary[key] for r in results)
-    summary["warnings"] = [w for r in results for w in r.summary.get("warnings", ())]
-    return summary
-
-
 def join_results(results: list[Result]) -> Result:
     """One result from the results of consecutive pieces of a run (``results``, which
     this empties)."""
     if len(results) == 1:
         return results.pop()
-    return join(results, summary=_joined_summary(results))
+    return join(results)
 
 
 def run_in_segments(engine, inputs, initial: InitialState, options, bridge_s: float,
@@ -230,8 +218,9 @@ def run_in_segments(engine, inputs, initial: InitialState, options, bridge_s: fl
                                              results[-1].trajectory)
             restarts.append(restart)
         t0, t1 = piece.time_s[0], piece.time_s[-1]
-        gnss = tuple(g.select((g.time_s >= t0) & (g.time_s <= t1)) for g in inputs.gnss)
-        part = replace(inputs, imu=piece, gnss=tuple(g for g in gnss if len(g)))
+        # an antenna without an epoch in the piece is left out (GnssData holds at least one)
+        inside = [(g, (g.time_s >= t0) & (g.time_s <= t1)) for g in inputs.gnss]
+        part = replace(inputs, imu=piece, gnss=tuple(g.select(m) for g, m in inside if m.any()))
         results.append(engine(part, initial, options,
                               sub_progress(progress, j / len(bounds), (j + 1) / len(bounds)),
                               should_stop))

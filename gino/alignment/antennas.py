@@ -165,8 +165,9 @@ def three_antenna_attitude(gnss_list, time_s=None, antenna_v=None, C_bv=None,
     own = np.ones((m, n))         # share of each variance that is the antenna's own
     ok = np.ones(n, bool)
     for j, g in enumerate(gnss_list):
-        i = np.clip(np.searchsorted(g.time_s, t), 1, max(len(g) - 1, 1))
-        near = np.where(np.abs(g.time_s[i - 1] - t) <= np.abs(g.time_s[i] - t), i - 1, i)
+        i = np.clip(np.searchsorted(g.time_s, t), 0, len(g) - 1)
+        before = np.maximum(i - 1, 0)          # an antenna of one epoch has no neighbour
+        near = np.where(np.abs(g.time_s[before] - t) <= np.abs(g.time_s[i] - t), before, i)
         exact = np.abs(g.time_s[near] - t) <= match_tolerance_s
         p_int, ok_int = antenna_pos_e_at(g, t, max_gap_s)
         pos[j] = np.where(exact[:, None], g.pos_e()[near], p_int)

@@ -2,8 +2,9 @@
 
 ``seed-batch`` holds the block-banded normal matrix of every epoch, ``seed-kalman`` every
 epoch's smoothed attitude and position states and the trajectory its smoother fills block
-by block: their memory grows with the run (about 2.4 and 0.36 GB per hour of 200 Hz data).  A run longer than :data:`MAX_EPOCHS` epochs (or than
-``[processing] window_s``) is therefore solved in windows that overlap by ``window_overlap_s``:
+by block: their memory grows with the run (``bench/bench_long.py``; figures in
+``bench/RESULTS.md``).  A run longer than :data:`MAX_EPOCHS` epochs (or than ``[processing]
+window_s``) is therefore solved in windows that overlap by ``window_overlap_s``:
 
 * window ``k + 1`` starts inside window ``k``, from window ``k``'s state at that epoch (the
   forward filter's for ``seed-kalman``, whose forward pass is thereby continued; the
@@ -39,7 +40,7 @@ from ..settings import Options, declare, setting
 from ..types import InitialState, Trajectory
 
 #: Epochs above which a run is solved in windows (``window_s = 0``): one window then holds
-#: at most this many, about 4 GB for seed-batch and 0.6 GB for seed-kalman.
+#: at most this many (about 1.5 h at 200 Hz, 3 h at 100 Hz).
 MAX_EPOCHS = 1_100_000
 #: The prior of a window from the adjusted solution of the previous one has its sigmas
 #: multiplied by this (the overlap's observations are in that solution already).
@@ -131,22 +132,6 @@ def _trim(res: Result, lo: float, hi: float) -> Result:
                                   for k, t in res.series_time_s.items()})
 
 
-def _summed(key: str) -> bool:
-    return key.startswith("n_") or key.endswith("_time_s") or key.endswith("iterations")
-
-
-def _join_summaries(summaries, windows) -> dict:
-    out = dict(summaries[0])
-    for s in summaries[1:]:
-        for k, v in s.items():
-            if _summed(k) and isinstance(v, (int, float)) and not isinstance(v, bool):
-                out[k] = out.get(k, 0) + v
-            elif isinstance(v, list):
-                out[k] = list(dict.fromkeys([*out.get(k, []), *v]))
-    out["windows"] = [[round(a, 3), round(b, 3)] for a, b, _, _ in windows]
-    return out
-
-
 def run_windowed(run_one, prior, inputs, initial: InitialState, opts, progress=None,
                  should_stop=None) -> Result:
     """``run_one(inputs, initial, opts, progress, should_stop)`` on the windows of
@@ -172,4 +157,4 @@ def run_windowed(run_one, prior, inputs, initial: InitialState, opts, progress=N
         parts.append(_trim(res, lo, hi))
         del res
     return join(parts, initial=initial,
-                summary=_join_summaries([p.summary for p in parts], windows))
+                summary={"windows": [[round(a, 3), round(b, 3)] for a, b, _, _ in windows]})

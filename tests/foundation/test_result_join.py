@@ -72,3 +72,36 @@ def test_what_not_every_piece_has_is_left_out_rather_than_misaligned():
     assert "gyro_bias_rps" not in joined.series
     assert "gyro_bias_rps" not in joined.series_time_s
     assert joined.series["separation_ned_m"].shape == (20, 3)
+
+
+def test_a_series_at_its_own_epochs_in_one_piece_only_keeps_rows_and_epochs_together():
+    rng = np.random.default_rng(9)
+
+    def every(t0):
+        p = _piece(t0, rng)
+        return replace(p, series={**p.series, "gyro_bias_rps": rng.normal(size=(10, 3))},
+                       series_time_s={})
+    for parts in ([every(0.0), _piece(10.0, rng)], [_piece(0.0, rng), every(10.0)]):
+        joined = join(parts)
+        rows = joined.series["gyro_bias_rps"]
+        assert rows.shape == (12, 3)
+        assert joined.series_epochs("gyro_bias_rps").shape == (12,)
+
+
+def test_the_joined_summary_adds_up_counts_and_times_and_states_the_solution_again():
+    rng = np.random.default_rng(10)
+    parts = [_piece(0.0, rng), _piece(10.0, rng)]
+    for p, n in zip(parts, (7, 9)):
+        object.__setattr__(p, "summary", {
+            "n_epochs": 99, "median_sd_horizontal_m": 5.0, "engine_time_s": 0.1 * n,
+            "n_observations": {"gnss_pos": n}, "gnss_time_delay_s": 0.01 * n,
+            "warnings": ["gap", f"piece {n}"], "n_outliers_by_source": {"ant1": 40}})
+    sd = np.concatenate([p.trajectory.sd_ned_m for p in parts])
+    joined = join(parts)
+    s = joined.summary
+    assert s["n_epochs"] == 20                                  # not 99 + 99
+    assert s["median_sd_horizontal_m"] == np.median(np.hypot(sd[:, 0], sd[:, 1]))
+    assert s["n_outliers_by_source"] == {"ant1": 2}             # from the joined outliers
+    assert s["engine_time_s"] == 1.6 and s["n_observations"] == {"gnss_pos": 16}
+    assert s["gnss_time_delay_s"] == 0.07                       # an estimate: the first's
+    assert s["warnings"] == ["gap", "piece 7", "piece 9"]

@@ -117,6 +117,23 @@ def test_after_an_imu_gap_the_solution_restarts_and_warns(process_sample, t0, le
     assert not np.any((traj.time_s > t0 + 1e-6) & (traj.time_s < t0 + length - 1e-6))
 
 
+@pytest.mark.parametrize("engine", ["eskf", "seed-kalman"])
+def test_short_pieces_between_imu_gaps_with_one_or_no_gnss_epoch_are_processed(
+        process_sample, engine):
+    # IMU left only in (t0 + 4.9, t0 + 5.5] (each antenna's one epoch: at .0, .2 and .45 s)
+    # and in (t0 + 20.5, t0 + 20.9] (no GNSS epoch) before the record goes on at t0 + 30
+    t0 = 389260.0
+    keep = [(t0 + 4.9, t0 + 5.5), (t0 + 20.5, t0 + 20.9)]
+    edit = lambda lines: [s for s in lines if not t0 < time_of(s) <= t0 + 30.0
+                          or any(a < time_of(s) <= b for a, b in keep)]
+    p = process_sample({"processing": {"engine": engine}}, imu_edit=edit)
+    assert p.code == 0 and p.qc["verdict"] == "warn", p.qc["reasons"]
+    assert len(p.reasons("imu_gap")) == 3 and len(p.summary["restarts"]) == 3
+    traj, quality = p.check_outputs_complete()
+    # the joined summary states the joined solution's figures, not the pieces' sums
+    assert p.summary.get("n_epochs", len(traj)) == len(traj)
+
+
 def test_the_rejection_thresholds_are_settings(process_sample):
     p = process_sample({"qc": {"rejection_warn_fraction": 0.0,
                                "rejection_fail_fraction": 0.0}})

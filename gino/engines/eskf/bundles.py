@@ -47,7 +47,8 @@ class Nodes(NamedTuple):
     k : (m,) int IMU epoch of the node; Ppred, Ppost : (m, nx (nx + 1) / 2) covariance
     before and after its observations, each the packed upper triangle of the symmetric
     matrix (:func:`gino.estimation.dense.put_packed`: a third of the nodes' memory
-    saved); Phi : (m, nx, nx) transition from the previous node; delta :
+    saved; the filter keeps its covariances exactly symmetric, the initial one only to
+    about 1e-19 of its rotation from NED); Phi : (m, nx, nx) transition from the previous node; delta :
     (m, nx) the correction fed back there; err : (m, nx) the nominal values of the
     non-navigation states (biases, scale factors, ...) after it.
     """

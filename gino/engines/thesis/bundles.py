@@ -38,8 +38,10 @@ class ForceEpochs(NamedTuple):
     Attributes
     ----------
     dt : (N,) s, interval to the next epoch
-    a_m : (N, 3) m/s^2, specific force in ECEF at mid-interval (``C_eb f_b``)
-    C_eb : (N, 3, 3) the attitude that rotated it (designs the accelerometer error ``b``)
+    a_m : (M, 3) m/s^2, specific force in ECEF at mid-interval (``C_eb f_b``), of every
+        epoch (M = N, seed-batch) or of one block of the position filter (row ``k - f0``,
+        :class:`PositionFilterInputs`)
+    C_eb : (M, 3, 3) the attitude that rotated it (designs the accelerometer error ``b``)
     has_next : (N,) bool, False at the last epoch (no sample after it)
     """
 

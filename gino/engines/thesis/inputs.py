@@ -59,8 +59,9 @@ class Epochs:
         return GyroEpochs(self.dt_s, self.omega_m, self.has_next)
 
     def force(self, a_m, C_eb) -> ForceEpochs:
-        """The position model's inputs per epoch, with the specific force ``a_m`` (N, 3)
-        rotated by ``C_eb`` (N, 3, 3) (:func:`specific_force`)."""
+        """The position model's inputs, with the specific force ``a_m`` (M, 3) rotated by
+        ``C_eb`` (M, 3, 3) of every epoch (:func:`specific_force`, M = N) or of one block
+        (:class:`ForceRows`)."""
         return ForceEpochs(self.dt_s, a_m, C_eb, self.has_next)
 
 
@@ -270,37 +271,18 @@ def _specific_force_kernel(t_rel, dt, dv_b, q_ib, omega, cov_theta_b, white_var,
             R[k, i, i] += white_var[k]
 
 
-class SpecificForce:
-    """``a_m = C_eb f_b`` (N, 3) at mid-interval, its covariance and ``C_eb`` (N, 3, 3),
-    filled epoch range by epoch range with :meth:`fill` as the attitude becomes known.
+class ForceRows:
+    """``a_m = C_eb f_b`` at mid-interval, its covariance ``R`` and ``C_eb`` from the
+    attitude ``q_ib``, ``omega``, ``cov_theta_b`` (all epochs), computed for the epochs
+    ``k0 .. k1 - 1`` when called (``(a_m, R, C_eb)``, row ``k - k0``, new arrays): the
+    position filter and its smoother compute each block's as they filter it instead of
+    keeping every epoch's (21 floats per epoch); :meth:`fill` writes them into arrays of
+    every epoch (seed-batch, :func:`specific_force`).
 
     The covariance holds the accelerometer white noise ``white_var`` (N,) and the
     attitude error: ``[a x] cov(theta_e) [a x]'`` with ``cov(theta_e) = C_eb cov(theta_b)
     C_be``.
     """
-
-    def __init__(self, ep: Epochs, white_var):
-        n = ep.time_s.size
-        self._ep = ep
-        self._t_rel = ep.time_s - ep.t0
-        self._white = _white_variance(ep, white_var)
-        self.a_m = np.empty((n, 3))
-        self.R = np.empty((n, 3, 3))
-        self.C_eb = np.empty((n, 3, 3))
-
-    def fill(self, k0: int, k1: int, q_ib, omega, cov_theta_b) -> None:
-        """Epochs ``k0 .. k1 - 1`` from the attitude ``q_ib``, ``omega``, ``cov_theta_b``
-        (C-contiguous, all epochs)."""
-        _specific_force_kernel(self._t_rel, self._ep.dt_s, self._ep.dv_b, q_ib, omega,
-                               cov_theta_b, self._white, self.a_m, self.R, self.C_eb, k0, k1)
-
-
-class ForceRows:
-    """The specific force of :class:`SpecificForce` from the attitude ``q_ib``, ``omega``,
-    ``cov_theta_b`` (all epochs), computed for the epochs ``k0 .. k1 - 1`` when called
-    (``(a_m, R, C_eb)``, row ``k - k0``, new arrays): the position filter and its
-    smoother compute each block's as they filter it instead of keeping every epoch's
-    (21 floats per epoch).  The same numbers as :func:`specific_force`'s."""
 
     def __init__(self, ep: Epochs, q_ib, omega, cov_theta_b, white_var):
         self._ep = ep
@@ -317,6 +299,12 @@ class ForceRows:
                                *out, 0, m)
         return out
 
+    def fill(self, k0: int, k1: int, a_m, R, C_eb) -> None:
+        """Rows ``k0 .. k1 - 1`` of ``a_m`` (N, 3), ``R`` and ``C_eb`` (N, 3, 3)."""
+        ep = self._ep
+        _specific_force_kernel(ep.time_s - ep.t0, ep.dt_s, ep.dv_b, *self._att, self._white,
+                               a_m, R, C_eb, k0, k1)
+
 
 def _white_variance(ep: Epochs, white_var) -> np.ndarray:
     """The accelerometer white-noise variance ``white_var`` (scalar or (N,)) per epoch."""
@@ -324,14 +312,13 @@ def _white_variance(ep: Epochs, white_var) -> np.ndarray:
 
 
 def specific_force(ep: Epochs, q_ib, omega, cov_theta_b, white_var):
-    """:class:`SpecificForce` of all epochs: ``(a_m, R, C_eb)``, in two halves at once."""
-    out = SpecificForce(ep, white_var)
-    args = (np.ascontiguousarray(q_ib), np.ascontiguousarray(omega),
-            np.ascontiguousarray(cov_theta_b))
+    """:class:`ForceRows` of all epochs: ``(a_m, R, C_eb)``, in two halves at once."""
+    force = ForceRows(ep, q_ib, omega, cov_theta_b, white_var)
     n, m = ep.time_s.size, ep.time_s.size // 2
+    out = (np.empty((n, 3)), np.empty((n, 3, 3)), np.empty((n, 3, 3)))
     with ThreadPoolExecutor(2) as pool:
-        list(pool.map(lambda r: out.fill(*r, *args), [(0, m), (m, n)]))
-    return out.a_m, out.R, out.C_eb
+        list(pool.map(lambda r: force.fill(*r, *out), [(0, m), (m, n)]))
+    return out
 
 
 # ----------------------------------------------------------------------------- output

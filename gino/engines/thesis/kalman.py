@@ -107,9 +107,10 @@ def kalman_position(ep: Epochs, initial: InitialState, p: SeedParams, gnss, att,
 
     When the smoother runs, ``with_forward(solution)`` receives the forward
     :class:`PositionSolution` before the smoother overwrites its states in place (so that
-    the forward states are not copied), and ``smoothed(k0, k1, cov_pos, cov_vel)`` the
-    smoothed covariances block by block (:func:`.position_filter.position_smooth`; the
-    solution returned has none).
+    the forward states are not copied), and ``smoothed(k0, k1, state, cov_pos, cov_vel,
+    forward_pos)`` each block's smoothed states and covariances with the forward position
+    they replace (:func:`.position_filter.position_smooth`; the solution returned has no
+    covariances).
     """
     force = ForceRows(ep, att.q_ib, att.omega, att.cov_theta, accel_variance(p, ep.dt_s))
     obs = gnss_obs(gnss, ep, att.q_ib, att.omega, att.cov_theta)

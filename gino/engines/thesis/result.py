@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...earth import ecef_to_llh, ned_error
-from ...result import InnovationSeries, Outlier, Result, forward_epochs
+from ...result import InnovationSeries, Outlier, Result, forward_epochs, solution_statistics
 from ...types import InitialState, Trajectory
 from .bundles import Innovations
 from .inputs import Epochs, convert_rows, trajectory, trajectory_arrays, trajectory_of
@@ -144,15 +144,7 @@ def build_result(engine: str, ep: Epochs, initial: InitialState, att: AttitudeSo
         innovations.update(t.series())
         outliers.extend(t.outliers(test))
     outliers.sort(key=lambda o: o.time_s)
-    summary = dict(summary)
-    summary.update(
-        n_epochs=int(ep.time_s.size),
-        n_outliers_by_source={s: sum(o.source == s for o in outliers)
-                              for s in sorted({o.source for o in outliers})},
-        median_sd_horizontal_m=float(np.median(np.hypot(traj.sd_ned_m[:, 0],
-                                                         traj.sd_ned_m[:, 1]))),
-        median_sd_heading_deg=float(np.degrees(np.median(traj.sd_rpy_rad[:, 2]))),
-    )
+    summary = {**summary, **solution_statistics(traj, outliers)}
     # with a smoother the state series are kept where the forward solution is (one epoch
     # a second, as eskf's), the separation at every epoch; copies, not views that would
     # keep the whole states in the result
