@@ -75,12 +75,14 @@ def select_window(inputs: RunInputs, start_s: float | None, end_s: float | None)
     """Restrict IMU and GNSS to ``[start_s, end_s]`` (None = open)."""
     t0 = -np.inf if start_s is None else float(start_s)
     t1 = np.inf if end_s is None else float(end_s)
+    t = inputs.imu.time_s
+    n = int(np.searchsorted(t, t1, side="right") - np.searchsorted(t, t0, side="left"))
+    if n < 2:         # checked first: an ImuData of fewer samples would refuse in its words
+        raise InputError(
+            f"processing window [{start_s}, {end_s}] holds {max(n, 0)} IMU samples; the "
+            f"IMU record spans {t[0]:.3f} to {t[-1]:.3f} s")
     # a slice of the increasing epochs: views, so a long run's windows copy no IMU data
     imu = inputs.imu.between(t0, t1)
-    if len(imu) < 2:
-        raise InputError(
-            f"processing window [{start_s}, {end_s}] holds {len(imu)} IMU samples; the "
-            f"IMU record spans {inputs.imu.time_s[0]:.3f} to {inputs.imu.time_s[-1]:.3f} s")
     gnss = []
     for g in inputs.gnss:
         k = (g.time_s >= t0) & (g.time_s <= t1)
