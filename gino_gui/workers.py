@@ -40,6 +40,7 @@ class _Signals(QObject):
 class _Task:
     def __init__(self, job, signals: _Signals, stop: threading.Event):
         self._job = job
+        self.value = None
         self._signals = signals
         self._stop = stop
         self._last = (-1.0, 0.0)
@@ -51,18 +52,25 @@ class _Task:
             self._last = (fraction, now)
             self._signals.progress.emit(float(fraction), str(message))
 
+    def release(self) -> None:
+        """Let the job and its value go (on the GUI thread, once the worker is done)."""
+        self._job = self.value = None
+
     def run(self) -> None:
+        # the value stays on the task, not in a local the worker thread lets go last: what
+        # the job made and holds is released on the GUI thread (JobRunner.start)
         try:
-            value = self._job(self._progress, self._stop.is_set)
+            self.value = self._job(self._progress, self._stop.is_set)
         except Cancelled:
             self._signals.cancelled.emit()
         except BaseException as exc:  # noqa: BLE001 - reported to the GUI thread
+            self.value = exc
             self._signals.failed.emit(exc, traceback.format_exc())
         else:
             if self._stop.is_set():
                 self._signals.cancelled.emit()
             else:
-                self._signals.done.emit(value)
+                self._signals.done.emit(self.value)
 
 
 @dataclass
@@ -90,6 +98,8 @@ class JobRunner(QObject):
         super().__init__(parent)
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="gino-job")
         self._future = None
+        self._task: _Task | None = None
+        self._retired: _Task | None = None
         self._pending: _Pending | None = None
         self._stop = threading.Event()
         self._signals: _Signals | None = None
@@ -113,7 +123,16 @@ class JobRunner(QObject):
         self._signals.cancelled.connect(self._on_cancelled)
         self.last_error = None
         self.started.emit(title)
-        self._future = self._pool.submit(_Task(job, self._signals, self._stop).run)
+        # A QObject (the task's signals, a widget the job holds) whose last reference the
+        # worker thread drops is destroyed there and can deadlock against the GUI thread's
+        # own deletions (seen in the screenshot test).  The worker lets a task go just after
+        # it returns, so the GUI thread keeps each task until the next one has started: by
+        # then the worker has let go of it, and this thread releases it (the job and its
+        # value at once, so that a run's result is not held beside the next one's).
+        if self._task is not None:
+            self._task.release()
+        self._retired, self._task = self._task, _Task(job, self._signals, self._stop)
+        self._future = self._pool.submit(self._task.run)
         return True
 
     def cancel(self) -> None:

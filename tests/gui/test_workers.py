@@ -107,3 +107,29 @@ def test_jobs_run_on_one_python_thread_that_keeps_its_state(qtbot):
     assert threads[0] is threads[1]
     assert not isinstance(threads[0], threading._DummyThread)
     assert runner.wait(1000)
+
+
+class _Recorded:
+    """A job, and a value, that note the thread they are let go on."""
+
+    def __init__(self, name, released):
+        self.name, self.released = name, released
+
+    def __call__(self, progress, should_stop):
+        return _Recorded(self.name + " value", self.released)
+
+    def __del__(self):
+        self.released[self.name] = threading.current_thread()
+
+
+def test_jobs_their_values_and_signals_are_let_go_on_the_gui_thread(qtbot):
+    # a QObject whose last reference the worker drops is destroyed on the worker thread,
+    # which can deadlock against the GUI thread's own deletions
+    runner = JobRunner()
+    released = {}
+    for name in ("first", "second", "third"):
+        with qtbot.waitSignal(runner.finished, timeout=10000):
+            runner.start(name, _Recorded(name, released), lambda v: None)
+        time.sleep(0.05)          # the worker has returned and let go of what it held
+    assert {"first", "first value", "second", "second value"} <= set(released)
+    assert all(t is threading.main_thread() for t in released.values()), released
