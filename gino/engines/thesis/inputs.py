@@ -291,19 +291,21 @@ class ForceRows:
         self._att = (c(q_ib), c(omega), c(cov_theta_b))
 
     def __call__(self, k0: int, k1: int):
-        ep, (q_ib, omega, cov) = self._ep, self._att
         m = k1 - k0
         out = (np.empty((m, 3)), np.empty((m, 3, 3)), np.empty((m, 3, 3)))
-        _specific_force_kernel(ep.time_s[k0:k1] - ep.t0, ep.dt_s[k0:k1], ep.dv_b[k0:k1],
-                               q_ib[k0:k1], omega[k0:k1], cov[k0:k1], self._white[k0:k1],
-                               *out, 0, m)
+        self._into(k0, k1, *out)
         return out
 
     def fill(self, k0: int, k1: int, a_m, R, C_eb) -> None:
         """Rows ``k0 .. k1 - 1`` of ``a_m`` (N, 3), ``R`` and ``C_eb`` (N, 3, 3)."""
-        ep = self._ep
-        _specific_force_kernel(ep.time_s - ep.t0, ep.dt_s, ep.dv_b, *self._att, self._white,
-                               a_m, R, C_eb, k0, k1)
+        self._into(k0, k1, a_m[k0:k1], R[k0:k1], C_eb[k0:k1])
+
+    def _into(self, k0: int, k1: int, a_m, R, C_eb) -> None:
+        """The epochs ``k0 .. k1 - 1`` into arrays of those epochs (row ``k - k0``)."""
+        ep, (q_ib, omega, cov) = self._ep, self._att
+        _specific_force_kernel(ep.time_s[k0:k1] - ep.t0, ep.dt_s[k0:k1], ep.dv_b[k0:k1],
+                               q_ib[k0:k1], omega[k0:k1], cov[k0:k1], self._white[k0:k1],
+                               a_m, R, C_eb, 0, k1 - k0)
 
 
 def _white_variance(ep: Epochs, white_var) -> np.ndarray:
